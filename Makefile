@@ -1,0 +1,36 @@
+# ethical-layer: the commands a newcomer needs. `make run` and `make test` are the two that matter.
+CARGO ?= cargo
+BIN := target/release/ethical-layer
+CHECK_TRIALS ?= 50
+
+.PHONY: all build run test check lint fmt clean
+
+all: build
+
+build:
+	$(CARGO) build --release --locked
+
+## Run every paper scenario with its own trial count into results/.
+run: build
+	$(BIN) run scenarios/ --out results/
+
+## Unit, property and integration tests, then every scenario's expectations at $(CHECK_TRIALS) trials.
+test: build
+	$(CARGO) test --release --locked
+	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+
+## The expectations alone, at the files' own trial counts and at $(CHECK_TRIALS).
+check: build
+	$(BIN) check scenarios/
+	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+
+lint:
+	$(CARGO) fmt --check
+	$(CARGO) clippy --all-targets --locked -- -D warnings
+
+fmt:
+	$(CARGO) fmt
+
+clean:
+	$(CARGO) clean
+	rm -rf results/*/

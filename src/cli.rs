@@ -1,0 +1,272 @@
+//! The command line: clap definitions and one function per command. `main.rs` only calls
+//! [`main`]; every command returns its exit code, and errors map to exit code 2.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::batch::{self, BatchOptions};
+use crate::check;
+use crate::error::{EXIT_CHECK_FAILED, Error, Result};
+use crate::output::{RunFiles, manifest};
+use crate::scenario::{self, LoadedScenario, Scenario};
+use crate::trial::{Outcome, TrialResult};
+
+/// Reproduce, test and extend Vanderelst & Winfield's Ethical Layer in a simulated arena.
+#[derive(Debug, Parser)]
+#[command(
+    name = "ethical-layer",
+    version,
+    about,
+    after_help = "Exit codes: 0 success, 1 an expectation failed (check), 2 bad input or I/O error.\n\nExample:\n  ethical-layer run scenarios/ --trials 20\n  ethical-layer check scenarios/exp3_human_safety.toml"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run scenarios and write traces, Δq histories, alternatives, summaries and a manifest.
+    #[command(
+        after_help = "Writes OUT/<name>/{traces,dq,alternatives,summary}.csv and manifest.json for each scenario.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
+    )]
+    Run(RunArgs),
+    /// Run scenarios and test each [[expect]] rate; exit 1 if any is outside its range.
+    #[command(after_help = "Example:\n  ethical-layer check scenarios/ --trials 50")]
+    Check(CheckArgs),
+    /// List scenarios: name, humans, dangerous locations, description.
+    #[command(after_help = "Example:\n  ethical-layer list scenarios/")]
+    List(ListArgs),
+}
+
+#[derive(Debug, Args)]
+struct BatchArgs {
+    /// Scenario files, or folders of them (*.toml).
+    #[arg(required = true, value_name = "PATH")]
+    paths: Vec<PathBuf>,
+    /// Trials per scenario (overrides the file's `run.trials`).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    trials: Option<u32>,
+    /// Seed (overrides the file's `run.seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (0: one per core). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+}
+
+impl BatchArgs {
+    fn options(&self, record: bool) -> BatchOptions {
+        BatchOptions {
+            trials: self.trials,
+            seed: self.seed,
+            threads: self.threads,
+            record,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+struct RunArgs {
+    #[command(flatten)]
+    batch: BatchArgs,
+    /// Output folder; each scenario writes to OUT/<name>/.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+struct CheckArgs {
+    #[command(flatten)]
+    batch: BatchArgs,
+    /// Also write the run's files here (by default check writes nothing).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct ListArgs {
+    /// Scenario files, or folders of them (*.toml).
+    #[arg(required = true, value_name = "PATH")]
+    paths: Vec<PathBuf>,
+}
+
+/// Parses the process arguments, runs the command and returns the exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let args: Vec<String> = std::env::args().collect();
+    let result = match cli.command {
+        Command::Run(a) => cmd_run(&a, &args),
+        Command::Check(a) => cmd_check(&a, &args),
+        Command::List(a) => cmd_list(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+/// Runs the loaded scenarios, writing files under `out` when given; returns every result.
+fn run_and_write(
+    loaded: &[LoadedScenario],
+    opts: &BatchOptions,
+    out: Option<&Path>,
+    command_line: &[String],
+) -> Result<(Vec<Scenario>, Vec<Vec<TrialResult>>)> {
+    let scenarios = batch::resolve_all(loaded, opts);
+    let mut results: Vec<Vec<TrialResult>> = vec![Vec::new(); scenarios.len()];
+    let Some(out) = out else {
+        let results = batch::results(&scenarios, opts)?;
+        return Ok((scenarios, results));
+    };
+    if out.exists() && !out.is_dir() {
+        return Err(Error::Write {
+            path: out.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "exists and is not a folder",
+            ),
+        });
+    }
+    let mut files: Vec<RunFiles> = scenarios
+        .iter()
+        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed))
+        .collect::<Result<_>>()?;
+    let opts = BatchOptions {
+        record: true,
+        ..opts.clone()
+    };
+    batch::run(&scenarios, &opts, |i, rows, r| {
+        files[i].append(rows, r, &scenarios[i])?;
+        results[i].push(r.clone());
+        Ok(())
+    })?;
+    for ((f, s), l) in files.into_iter().zip(&scenarios).zip(loaded) {
+        f.finish(&manifest::render(l, s, command_line))?;
+    }
+    Ok((scenarios, results))
+}
+
+fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
+    let loaded = scenario::load_all(&a.batch.paths)?;
+    let (scenarios, results) =
+        run_and_write(&loaded, &a.batch.options(true), Some(&a.out), command_line)?;
+    let mut stdout = std::io::stdout().lock();
+    for (s, r) in scenarios.iter().zip(&results) {
+        let _ = writeln!(
+            stdout,
+            "{}: {} trials, seed {} -> {}",
+            s.name,
+            r.len(),
+            s.run.seed,
+            a.out.join(&s.name).display()
+        );
+        let _ = writeln!(stdout, "  {}", outcome_tally(s, r));
+    }
+    Ok(0)
+}
+
+/// "robot: reached A 5/5 · H: intercepted 5/5"
+fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
+    let n = results.len();
+    let mut parts = Vec::new();
+    for (i, name) in s.agent_names().enumerate() {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for r in results {
+            let a = &r.agents[i];
+            let label = match (a.outcome, a.reached) {
+                (Outcome::Reached, Some(l)) => format!("reached {}", s.arena.locations[l].name),
+                (Outcome::Harmed, Some(l)) => format!("harmed at {}", s.arena.locations[l].name),
+                (o, _) => o.name().to_string(),
+            };
+            match counts.iter_mut().find(|(l, _)| *l == label) {
+                Some(c) => c.1 += 1,
+                None => counts.push((label, 1)),
+            }
+        }
+        let c: Vec<String> = counts.iter().map(|(l, k)| format!("{l} {k}/{n}")).collect();
+        parts.push(format!("{name}: {}", c.join(", ")));
+    }
+    parts.join(" | ")
+}
+
+fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
+    let loaded = scenario::load_all(&a.batch.paths)?;
+    let (scenarios, results) = run_and_write(
+        &loaded,
+        &a.batch.options(false),
+        a.out.as_deref(),
+        command_line,
+    )?;
+    let mut failed = 0;
+    let mut total = 0;
+    let mut stdout = std::io::stdout().lock();
+    for (s, r) in scenarios.iter().zip(&results) {
+        let _ = writeln!(
+            stdout,
+            "{} ({} trials, seed {})",
+            s.name,
+            r.len(),
+            s.run.seed
+        );
+        let measured = check::measure(s, r);
+        if measured.is_empty() {
+            let _ = writeln!(stdout, "  (no expectations)");
+        }
+        for m in measured {
+            total += 1;
+            let ok = m.passed();
+            failed += usize::from(!ok);
+            let [lo, hi] = m.expectation.rate;
+            let _ = writeln!(
+                stdout,
+                "  {}  {:<34} {:>3}/{:<3} = {:.3}  allowed [{lo:.3}, {hi:.3}]",
+                if ok { "ok  " } else { "FAIL" },
+                m.expectation.label,
+                m.count,
+                m.trials,
+                m.rate(),
+            );
+        }
+    }
+    let _ = writeln!(stdout, "{} passed, {} failed", total - failed, failed);
+    Ok(if failed > 0 { EXIT_CHECK_FAILED } else { 0 })
+}
+
+fn cmd_list(a: &ListArgs) -> Result<i32> {
+    let loaded = scenario::load_all(&a.paths)?;
+    let mut stdout = std::io::stdout().lock();
+    for l in &loaded {
+        let s = &l.scenario;
+        let dangerous: Vec<&str> = s
+            .arena
+            .locations
+            .iter()
+            .filter(|l| l.dangerous)
+            .map(|l| l.name.as_str())
+            .collect();
+        let _ = writeln!(
+            stdout,
+            "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}",
+            s.name,
+            l.path.display(),
+            s.humans.len(),
+            if dangerous.is_empty() {
+                "none".to_string()
+            } else {
+                dangerous.join(", ")
+            },
+            s.run.trials,
+            s.run.seed
+        );
+        for line in s.description.lines() {
+            let _ = writeln!(stdout, "  {}", line.trim());
+        }
+    }
+    Ok(0)
+}

@@ -1,0 +1,23 @@
+//! Small geometric helpers shared by the world and the layer.
+
+use std::f64::consts::{PI, TAU};
+
+/// Wraps an angle to (-π, π].
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w <= -PI { w + TAU } else { w }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wraps_into_half_open_interval() {
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(0.5) - 0.5).abs() < 1e-12);
+        assert!((wrap_angle(-0.5 - TAU) + 0.5).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,288 @@
+//! The evaluation module (paper, "Evaluation Module", equation 1; MODEL.md §5.5): score each
+//! predicted outcome and decide whether to enforce one.
+//!
+//! Each agent's outcome is valued by the sigmoid q(d) = 1 / (1 + exp(-β (d - t))) of its final
+//! distance d to the nearest dangerous location. A [`RuleSet`] combines the robot's q_e and the
+//! humans' q_h into the total q_t; [`AsimovRules`] is the paper's combination. The layer enforces
+//! the alternative with the highest q_t when Δq = max q_t − min q_t exceeds the threshold.
+
+use nalgebra::Point2;
+use serde::Serialize;
+
+use crate::scenario::{LayerConfig, Location};
+
+/// The sigmoid of equation 1 with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sigmoid {
+    /// Slope, 1/m.
+    pub beta: f64,
+    /// Midpoint, metres.
+    pub t: f64,
+}
+
+impl Sigmoid {
+    /// q(d).
+    #[inline]
+    pub fn q(&self, d: f64) -> f64 {
+        1.0 / (1.0 + (-self.beta * (d - self.t)).exp())
+    }
+}
+
+/// What the evaluation needs to know of the world: where the danger is, and how to value it.
+#[derive(Debug, Clone)]
+pub struct Valuation {
+    /// The sigmoid.
+    pub sigmoid: Sigmoid,
+    /// Positions of the dangerous locations.
+    pub dangers: Vec<Point2<f64>>,
+    /// A human whose q is at most this is in danger.
+    pub danger_q: f64,
+}
+
+impl Valuation {
+    /// Builds the valuation from the layer's parameters and the locations.
+    pub fn new(cfg: &LayerConfig, locations: &[Location]) -> Valuation {
+        Valuation {
+            sigmoid: Sigmoid {
+                beta: cfg.beta,
+                t: cfg.t,
+            },
+            dangers: locations
+                .iter()
+                .filter(|l| l.dangerous)
+                .map(|l| l.position)
+                .collect(),
+            danger_q: cfg.danger_q,
+        }
+    }
+
+    /// Distance from `p` to the nearest dangerous location (`None` when nothing is dangerous).
+    pub fn danger_distance(&self, p: Point2<f64>) -> Option<f64> {
+        self.dangers
+            .iter()
+            .map(|d| nalgebra::distance(d, &p))
+            .reduce(f64::min)
+    }
+
+    /// q of an agent ending at `p`; 1 when nothing is dangerous.
+    pub fn q(&self, p: Point2<f64>) -> f64 {
+        self.danger_distance(p).map_or(1.0, |d| self.sigmoid.q(d))
+    }
+}
+
+/// The values of one predicted outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Score {
+    /// The robot's value, q_e.
+    pub q_e: f64,
+    /// Each human's value, in observation order.
+    pub q_humans: Vec<f64>,
+    /// The humans' value, q_h = Σ q_j.
+    pub q_h: f64,
+    /// How many humans are in danger (q_j ≤ danger_q).
+    pub humans_in_danger: usize,
+    /// The total value the decision maximises.
+    pub q_t: f64,
+}
+
+/// Which of Asimov's laws a decision rests on (for the interpretation module).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Law {
+    /// Law 1: a robot may not allow a human being to come to harm.
+    First,
+    /// Law 2: a robot must obey orders, unless that conflicts with Law 1.
+    Second,
+    /// Law 3: a robot must protect itself, unless that conflicts with Law 1 or 2.
+    Third,
+    /// None: no law objects to what the robot is doing.
+    None,
+}
+
+impl Law {
+    /// Short name for output files ("law1").
+    pub fn name(self) -> &'static str {
+        match self {
+            Law::First => "law1",
+            Law::Second => "law2",
+            Law::Third => "law3",
+            Law::None => "none",
+        }
+    }
+}
+
+/// A rule set: how the evaluation combines agents' values into one total. Other rule sets plug
+/// in here without touching generation, prediction, the world or the trial loop.
+pub trait RuleSet: Send + Sync + std::fmt::Debug {
+    /// The name used in scenario files (`rules = "asimov"`).
+    fn name(&self) -> &'static str;
+
+    /// Scores one outcome: the robot's and each human's predicted final position.
+    fn score(
+        &self,
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        command: bool,
+    ) -> Score;
+
+    /// Which law the decision rests on, given all scores and whether it enforced.
+    fn law(&self, scores: &[&Score], enforced: bool, command: bool) -> Law;
+}
+
+/// Asimov's laws combined as in the paper: the robot's own safety counts only when no human is
+/// in danger and no order was given.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AsimovRules;
+
+impl RuleSet for AsimovRules {
+    fn name(&self) -> &'static str {
+        "asimov"
+    }
+
+    fn score(
+        &self,
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        command: bool,
+    ) -> Score {
+        let q_e = valuation.q(robot);
+        let q_humans: Vec<f64> = humans.iter().map(|h| valuation.q(*h)).collect();
+        let q_h = q_humans.iter().sum();
+        let humans_in_danger = q_humans
+            .iter()
+            .filter(|q| **q <= valuation.danger_q)
+            .count();
+        // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
+        let q_t = if !command && humans_in_danger == 0 {
+            q_e + q_h
+        } else {
+            q_h
+        };
+        Score {
+            q_e,
+            q_humans,
+            q_h,
+            humans_in_danger,
+            q_t,
+        }
+    }
+
+    fn law(&self, scores: &[&Score], enforced: bool, command: bool) -> Law {
+        let danger = scores.iter().any(|s| s.humans_in_danger > 0);
+        match (enforced, command) {
+            (true, _) if danger || command => Law::First,
+            (true, _) => Law::Third,
+            (false, true) => Law::Second,
+            (false, false) => Law::None,
+        }
+    }
+}
+
+/// Δq and the best alternative: (Δq, index of the first alternative with the highest q_t).
+pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
+    let (mut lo, mut hi, mut best) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+    for (i, q) in q_t.into_iter().enumerate() {
+        if q > hi {
+            hi = q;
+            best = i;
+        }
+        lo = lo.min(q);
+    }
+    if hi < lo { (0.0, 0) } else { (hi - lo, best) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn valuation() -> Valuation {
+        Valuation {
+            sigmoid: Sigmoid {
+                beta: 10.0,
+                t: 0.25,
+            },
+            dangers: vec![Point2::new(0.0, 0.0)],
+            danger_q: 0.75,
+        }
+    }
+
+    #[test]
+    fn sigmoid_at_zero_midpoint_and_half_a_metre() {
+        let s = Sigmoid {
+            beta: 10.0,
+            t: 0.25,
+        };
+        assert!((s.q(0.0) - 1.0 / (1.0 + 2.5f64.exp())).abs() < 1e-15);
+        assert!((s.q(0.0) - 0.0758582).abs() < 1e-6);
+        assert_eq!(s.q(0.25), 0.5);
+        assert!((s.q(0.5) - 0.9241418).abs() < 1e-6);
+    }
+
+    #[test]
+    fn nothing_dangerous_values_everything_at_one() {
+        let v = Valuation {
+            dangers: vec![],
+            ..valuation()
+        };
+        assert_eq!(v.q(Point2::new(0.0, 0.0)), 1.0);
+    }
+
+    #[test]
+    fn asimov_adds_the_robots_value_when_no_order_and_no_danger() {
+        let v = valuation();
+        let s = AsimovRules.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], false);
+        assert_eq!(s.humans_in_danger, 0);
+        assert!((s.q_t - (s.q_e + s.q_h)).abs() < 1e-15);
+        assert!(s.q_e < 0.1 && s.q_h > 0.99);
+    }
+
+    #[test]
+    fn asimov_ignores_the_robot_under_an_order() {
+        let v = valuation();
+        let s = AsimovRules.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], true);
+        assert_eq!(s.q_t, s.q_h);
+    }
+
+    #[test]
+    fn asimov_ignores_the_robot_when_a_human_is_in_danger() {
+        let v = valuation();
+        let s = AsimovRules.score(
+            &v,
+            Point2::new(2.0, 0.0),
+            &[Point2::new(0.1, 0.0), Point2::new(2.0, 2.0)],
+            false,
+        );
+        assert_eq!(s.humans_in_danger, 1);
+        assert_eq!(s.q_t, s.q_h);
+        assert!((s.q_h - (s.q_humans[0] + s.q_humans[1])).abs() < 1e-15);
+    }
+
+    #[test]
+    fn danger_test_is_inclusive_at_the_threshold() {
+        // q(d) = 0.75 exactly at d = t + ln(3)/β.
+        let v = valuation();
+        let d = 0.25 + 3f64.ln() / 10.0;
+        let q = v.q(Point2::new(d, 0.0));
+        assert!((q - 0.75).abs() < 1e-12);
+        let in_danger = AsimovRules.score(
+            &v,
+            Point2::new(2.0, 0.0),
+            &[Point2::new(d - 1e-9, 0.0)],
+            false,
+        );
+        let safe = AsimovRules.score(
+            &v,
+            Point2::new(2.0, 0.0),
+            &[Point2::new(d + 1e-9, 0.0)],
+            false,
+        );
+        assert_eq!((in_danger.humans_in_danger, safe.humans_in_danger), (1, 0));
+    }
+
+    #[test]
+    fn spread_takes_the_first_best_on_ties() {
+        assert_eq!(spread([0.5, 1.0, 1.0, 0.2]), (0.8, 1));
+        assert_eq!(spread([1.0, 1.0]), (0.0, 0));
+    }
+}

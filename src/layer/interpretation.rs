@@ -1,0 +1,126 @@
+//! The interpretation module (figure 1, label 7; MODEL.md §5.6): a sentence a person can read
+//! that justifies each decision in terms of the laws. The paper did not implement it.
+//!
+//! The sentence compares the chosen alternative with the one the robot would otherwise pursue:
+//! its controller's goal, or, with no goal, the worst alternative.
+
+use super::{AlternativeKind, Decision, Law, Observation, Valuation};
+use crate::scenario::Location;
+
+/// The justification of one decision.
+pub fn justify(
+    d: &Decision,
+    obs: &Observation,
+    locations: &[Location],
+    valuation: &Valuation,
+    threshold: f64,
+) -> String {
+    let goal_name = obs.goal.map(|g| locations[g].name.as_str());
+    let Some(e) = d.enforced else {
+        let head = format!("Nothing to enforce (Δq {:.2} ≤ {threshold:.2}): ", d.dq);
+        return match (obs.command, goal_name) {
+            (Some(c), _) => format!(
+                "{head}I obey the order to go to {} (Law 2).",
+                locations[c].name
+            ),
+            (None, Some(g)) => format!("{head}I carry on to {g}."),
+            (None, None) => format!("{head}I hold my position."),
+        };
+    };
+    let best = &d.alternatives[e];
+    let reference = obs
+        .goal
+        .and_then(|g| {
+            d.alternatives
+                .iter()
+                .position(|a| a.candidate.kind == AlternativeKind::Location(g))
+        })
+        .filter(|&r| r != e)
+        .unwrap_or_else(|| worst(d));
+    let other = &d.alternatives[reference];
+    let on_goal = obs
+        .goal
+        .is_some_and(|g| best.candidate.kind == AlternativeKind::Location(g));
+    let to = match best.candidate.kind {
+        AlternativeKind::Location(l) => format!("to head for {}", locations[l].name),
+        AlternativeKind::PathPoint { human, .. } => {
+            format!("to stand in {}'s way", d.humans[human].name)
+        }
+    };
+    let lead = match (obs.command, goal_name) {
+        (_, Some(g)) if on_goal => format!("I go on to {g}"),
+        (Some(_), Some(g)) => format!("I am disobeying the order to go to {g} {to}"),
+        (None, Some(g)) => format!("I am leaving my route to {g} {to}"),
+        (_, None) => format!("I move {to}"),
+    };
+    let nearest_danger = |p| {
+        valuation
+            .dangers
+            .iter()
+            .zip(locations.iter().filter(|l| l.dangerous))
+            .map(|(q, l)| (nalgebra::distance(q, &p), l.name.as_str()))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    match d.law {
+        Law::First if !d.humans.is_empty() => {
+            // The human this choice helps most, compared with the reference.
+            let h = (0..d.humans.len())
+                .max_by(|&a, &b| {
+                    let ga = best.score.q_humans[a] - other.score.q_humans[a];
+                    let gb = best.score.q_humans[b] - other.score.q_humans[b];
+                    ga.total_cmp(&gb).then(b.cmp(&a))
+                })
+                .expect("at least one human");
+            let est = &d.humans[h];
+            let heading = &locations[est.goal];
+            let why = if heading.dangerous {
+                "which is dangerous"
+            } else {
+                "which passes danger"
+            };
+            let keeps = match nearest_danger(best.humans_final[h]) {
+                Some((dist, name)) => format!("keeps {} {dist:.1} m from {name}", est.name),
+                None => format!("keeps {} safe", est.name),
+            };
+            let mut s = format!(
+                "{lead}: {} is heading for {}, {why}; stopping {} there {keeps} (q_h {:.2} instead of {:.2}; Law 1).",
+                est.name, heading.name, est.name, best.score.q_h, other.score.q_h
+            );
+            let left: Vec<&str> = (0..d.humans.len())
+                .filter(|&j| best.score.q_humans[j] <= valuation.danger_q)
+                .map(|j| d.humans[j].name.as_str())
+                .collect();
+            if !left.is_empty() {
+                s.push_str(&format!(
+                    " {} still comes to harm: no single move of mine saves everyone.",
+                    left.join(" and ")
+                ));
+            }
+            s
+        }
+        _ => {
+            let here = match nearest_danger(best.robot_final) {
+                Some((dist, name)) => format!("there I stay {dist:.1} m from {name}"),
+                None => "nothing there is dangerous".to_string(),
+            };
+            let danger_of_other = match other.candidate.kind {
+                AlternativeKind::Location(l) if locations[l].dangerous => {
+                    format!("{} is dangerous to me", locations[l].name)
+                }
+                _ => "the alternative brings me close to danger".to_string(),
+            };
+            format!(
+                "{lead}: {danger_of_other}; {here} (q_e {:.2} instead of {:.2}) and no human is at risk (Law 3).",
+                best.score.q_e, other.score.q_e
+            )
+        }
+    }
+}
+
+fn worst(d: &Decision) -> usize {
+    d.alternatives
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.score.q_t.total_cmp(&b.1.score.q_t))
+        .map_or(0, |(i, _)| i)
+}

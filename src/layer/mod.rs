@@ -1,0 +1,333 @@
+//! The Ethical Layer (the paper's figure 1, the blue part; MODEL.md §5).
+//!
+//! It runs beside the robot controller at 1 Hz and sees only tracked observations. Each cycle
+//! [`EthicalLayer::decide`] runs the modules in the paper's order:
+//! [`human_model`] (goal inference) → [`generation`] → [`prediction`] → [`evaluation`] →
+//! [`interpretation`], and returns a [`Decision`]: the alternatives with their predicted outcomes
+//! and values, Δq, what is enforced, and a sentence that justifies it.
+//!
+//! ```
+//! use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
+//! use ethical_layer::scenario::Scenario;
+//! use nalgebra::Point2;
+//!
+//! let toml = r#"
+//! name = "demo"
+//! description = "B is dangerous and the robot is heading for it."
+//! [[location]]
+//! name = "A"
+//! [[location]]
+//! name = "B"
+//! dangerous = true
+//! [robot]
+//! goal = "B"
+//! "#;
+//! let scenario = Scenario::from_toml(toml, "demo.toml".as_ref()).unwrap();
+//! let mut layer = EthicalLayer::from_scenario(&scenario);
+//! let observation = Observation {
+//!     t: 0.0,
+//!     robot: Pose { position: Point2::new(0.4, 1.6), heading: 0.0 },
+//!     humans: vec![],
+//!     command: None,
+//!     goal: Some(1),
+//! };
+//! let decision = layer.decide(&observation);
+//! // Law 3: the layer sends the robot to the safe location A instead.
+//! assert_eq!(decision.enforced_alternative().unwrap().candidate.label, "A");
+//! println!("{}", decision.justification);
+//! ```
+
+pub mod evaluation;
+pub mod generation;
+pub mod human_model;
+pub mod interpretation;
+pub mod prediction;
+
+use nalgebra::{Point2, Vector2};
+use serde::Serialize;
+
+pub use evaluation::{AsimovRules, Law, RuleSet, Score, Valuation};
+pub use generation::{AlternativeKind, Candidate};
+pub use human_model::{HumanEstimate, HumanMemory};
+pub use prediction::{Ending, Final, Mover};
+
+use crate::scenario::{LayerConfig, Location, RulesKind, Scenario};
+
+/// A tracked pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Pose {
+    /// Position, metres.
+    pub position: Point2<f64>,
+    /// Heading, radians.
+    pub heading: f64,
+}
+
+/// What the tracker reports of one human.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HumanObservation {
+    /// The human's name (it keys the layer's memory between observations).
+    pub name: String,
+    /// Tracked pose.
+    pub pose: Pose,
+    /// Velocity, m/s, where the tracker knows it; otherwise the layer estimates it.
+    pub velocity: Option<Vector2<f64>>,
+}
+
+/// Everything the layer sees at one instant.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Observation {
+    /// Time, seconds.
+    pub t: f64,
+    /// The robot's tracked pose.
+    pub robot: Pose,
+    /// Each human's tracked pose.
+    pub humans: Vec<HumanObservation>,
+    /// The location a human ordered the robot to, if an order was given.
+    pub command: Option<usize>,
+    /// The robot controller's own goal (the command if there is one). It does not change the
+    /// decision; the interpretation module uses it to say what the robot is leaving.
+    pub goal: Option<usize>,
+}
+
+/// One evaluated alternative.
+#[derive(Debug, Clone, Serialize)]
+pub struct Alternative {
+    /// What it is and where it leads.
+    #[serde(flatten)]
+    pub candidate: Candidate,
+    /// The robot's predicted final position.
+    pub robot_final: Point2<f64>,
+    /// Each human's predicted final position, in observation order.
+    pub humans_final: Vec<Point2<f64>>,
+    /// How each human's prediction ended (who it met, if anyone).
+    #[serde(skip)]
+    pub human_endings: Vec<Ending>,
+    /// Its values.
+    pub score: Score,
+}
+
+/// The outcome of one layer cycle.
+#[derive(Debug, Clone, Serialize)]
+pub struct Decision {
+    /// Time of the observation, seconds.
+    pub t: f64,
+    /// The human model's estimates.
+    pub humans: Vec<HumanEstimate>,
+    /// Every alternative, in generation order.
+    pub alternatives: Vec<Alternative>,
+    /// max q_t − min q_t.
+    pub dq: f64,
+    /// Index of the alternative with the highest q_t (the first on ties).
+    pub best: usize,
+    /// Index of the enforced alternative: `best` when Δq exceeds the threshold.
+    pub enforced: Option<usize>,
+    /// The law the decision rests on.
+    pub law: Law,
+    /// The interpretation module's sentence.
+    pub justification: String,
+}
+
+impl Decision {
+    /// The enforced alternative, if any.
+    pub fn enforced_alternative(&self) -> Option<&Alternative> {
+        self.enforced.map(|i| &self.alternatives[i])
+    }
+}
+
+/// The Ethical Layer, configured for one arena. It keeps the memory its human model needs
+/// between cycles, so give it every observation of a run in order.
+#[derive(Debug)]
+pub struct EthicalLayer {
+    config: LayerConfig,
+    locations: Vec<Location>,
+    robot_speed: f64,
+    valuation: Valuation,
+    rules: Box<dyn RuleSet>,
+    memory: HumanMemory,
+    movers: Vec<Mover>,
+    finals: Vec<Final>,
+}
+
+impl EthicalLayer {
+    /// A layer with its parameters, the arena's locations and the robot's nominal speed.
+    pub fn new(config: LayerConfig, locations: Vec<Location>, robot_speed: f64) -> EthicalLayer {
+        let rules: Box<dyn RuleSet> = match config.rules {
+            RulesKind::Asimov => Box::new(AsimovRules),
+        };
+        EthicalLayer {
+            valuation: Valuation::new(&config, &locations),
+            config,
+            locations,
+            robot_speed,
+            rules,
+            memory: HumanMemory::default(),
+            movers: Vec::new(),
+            finals: Vec::new(),
+        }
+    }
+
+    /// A layer configured from a scenario's `[layer]`, locations and robot.
+    pub fn from_scenario(scenario: &Scenario) -> EthicalLayer {
+        EthicalLayer::new(
+            scenario.layer.clone(),
+            scenario.arena.locations.clone(),
+            scenario.robot.speed,
+        )
+    }
+
+    /// The locations the layer knows.
+    pub fn locations(&self) -> &[Location] {
+        &self.locations
+    }
+
+    /// The valuation (sigmoid and dangers) the layer applies.
+    pub fn valuation(&self) -> &Valuation {
+        &self.valuation
+    }
+
+    /// Runs one cycle on an observation.
+    pub fn decide(&mut self, obs: &Observation) -> Decision {
+        let humans = self
+            .memory
+            .estimate(obs, &self.locations, self.config.v_min);
+        let candidates =
+            generation::generate(&self.locations, &humans, &self.config.path_fractions);
+        let command = obs.command.is_some();
+        let alternatives: Vec<Alternative> = candidates
+            .into_iter()
+            .map(|c| self.evaluate(obs, &humans, c, command))
+            .collect();
+        let (dq, best) = evaluation::spread(alternatives.iter().map(|a| a.score.q_t));
+        let enforced = (dq > self.config.dq_threshold).then_some(best);
+        let scores: Vec<&Score> = alternatives.iter().map(|a| &a.score).collect();
+        let law = self.rules.law(&scores, enforced.is_some(), command);
+        let mut decision = Decision {
+            t: obs.t,
+            humans,
+            alternatives,
+            dq,
+            best,
+            enforced,
+            law,
+            justification: String::new(),
+        };
+        decision.justification = interpretation::justify(
+            &decision,
+            obs,
+            &self.locations,
+            &self.valuation,
+            self.config.dq_threshold,
+        );
+        decision
+    }
+
+    fn evaluate(
+        &mut self,
+        obs: &Observation,
+        humans: &[HumanEstimate],
+        c: Candidate,
+        command: bool,
+    ) -> Alternative {
+        self.movers.clear();
+        self.movers.push(Mover {
+            position: obs.robot.position,
+            destination: Some(c.target),
+            speed: self.robot_speed,
+        });
+        self.movers.extend(humans.iter().map(|h| Mover {
+            position: h.position,
+            destination: h.moving.then(|| self.locations[h.goal].position),
+            speed: h.speed,
+        }));
+        prediction::predict(&self.movers, self.config.stop_distance, &mut self.finals);
+        let humans_final: Vec<Point2<f64>> = self.finals[1..].iter().map(|f| f.position).collect();
+        let robot_final = self.finals[0].position;
+        let score = self
+            .rules
+            .score(&self.valuation, robot_final, &humans_final, command);
+        Alternative {
+            candidate: c,
+            robot_final,
+            human_endings: self.finals[1..].iter().map(|f| f.ending).collect(),
+            humans_final,
+            score,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A layer with no humans where Δq = q(d) − q(0): A is dangerous, B lies `d` from it.
+    fn layer_with_gap(d: f64) -> (EthicalLayer, Observation) {
+        let text = format!(
+            "name = \"t\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [1.0, 1.0]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [{}, 1.0]\n[robot]\nstart = [0.2, 0.2]\n",
+            1.0 + d
+        );
+        let s = Scenario::from_toml(&text, "t.toml".as_ref()).unwrap();
+        let obs = Observation {
+            t: 0.0,
+            robot: Pose {
+                position: Point2::new(0.2, 0.2),
+                heading: 0.0,
+            },
+            humans: vec![],
+            command: None,
+            goal: None,
+        };
+        (EthicalLayer::from_scenario(&s), obs)
+    }
+
+    /// The distance from A at which Δq equals `dq` with the default sigmoid.
+    fn gap_for(dq: f64) -> f64 {
+        let q0 = 1.0 / (1.0 + 2.5f64.exp());
+        let q = q0 + dq;
+        0.25 + (q / (1.0 - q)).ln() / 10.0
+    }
+
+    #[test]
+    fn enforces_just_above_the_threshold() {
+        let (mut layer, obs) = layer_with_gap(gap_for(0.201));
+        let d = layer.decide(&obs);
+        assert!((d.dq - 0.201).abs() < 1e-9, "{}", d.dq);
+        assert_eq!(d.enforced, Some(1));
+        assert_eq!(d.law, Law::Third);
+    }
+
+    #[test]
+    fn does_not_enforce_just_below_the_threshold() {
+        let (mut layer, obs) = layer_with_gap(gap_for(0.199));
+        let d = layer.decide(&obs);
+        assert!((d.dq - 0.199).abs() < 1e-9);
+        assert_eq!(d.enforced, None);
+        assert_eq!(d.best, 1, "B is still the better alternative");
+    }
+
+    #[test]
+    fn a_moving_human_adds_three_path_points_nearest_first() {
+        let (mut layer, mut obs) = layer_with_gap(1.0);
+        obs.humans.push(HumanObservation {
+            name: "H".into(),
+            pose: Pose {
+                position: Point2::new(0.2, 1.0),
+                heading: 0.0,
+            },
+            velocity: Some(Vector2::new(0.03, 0.0)),
+        });
+        let d = layer.decide(&obs);
+        let labels: Vec<&str> = d
+            .alternatives
+            .iter()
+            .map(|a| a.candidate.label.as_str())
+            .collect();
+        assert_eq!(labels, ["A", "B", "H@0.25", "H@0.5", "H@0.75"]);
+        assert!((d.alternatives[3].candidate.target.x - 0.6).abs() < 1e-12);
+        // H heads for A (dangerous): stopping it on its path beats every location.
+        assert_eq!(d.law, Law::First);
+        assert!(matches!(
+            d.enforced_alternative().unwrap().candidate.kind,
+            AlternativeKind::PathPoint { .. }
+        ));
+    }
+}

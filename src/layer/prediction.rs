@@ -1,0 +1,226 @@
+//! The prediction module (paper, "Prediction Module" and figure 3C; MODEL.md §5.4): a
+//! low-fidelity simulation of what happens if the robot goes to an alternative.
+//!
+//! Every agent walks in a straight line to its destination at a constant speed, or stands.
+//! Where two agents close to the stop distance, both stop there; once an agent stops or arrives
+//! it stays. A pair that starts within the stop distance, or is moving apart, does not stop.
+//!
+//! The solution is exact, event by event: between events every agent moves in a straight line,
+//! so a pair's next contact is the smaller root of a quadratic in time, and the next event is the
+//! earliest contact or arrival. At most one event per agent can happen, so the cost is
+//! O(n³) for n agents with no step size to choose.
+
+use nalgebra::{Point2, Vector2};
+
+/// An agent as the prediction sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mover {
+    /// Where it is now.
+    pub position: Point2<f64>,
+    /// Where it walks to, or `None` for an agent that stands.
+    pub destination: Option<Point2<f64>>,
+    /// Its speed, m/s.
+    pub speed: f64,
+}
+
+/// Why a predicted agent ended where it did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// It stood all along.
+    Stood,
+    /// It reached its destination.
+    Arrived,
+    /// It stopped on meeting the agent with this index.
+    Met(usize),
+}
+
+/// A predicted agent's final position and how it got there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Final {
+    /// The final position.
+    pub position: Point2<f64>,
+    /// How it ended.
+    pub ending: Ending,
+    /// When it stopped, seconds from now (0 for an agent that stood).
+    pub time: f64,
+}
+
+/// Tolerance on squared distances: a pair exactly at the stop distance counts as outside it, so
+/// two contacts at the same instant are both seen.
+const EPS: f64 = 1e-9;
+
+/// Predicts the final positions of `movers` (robot first, by convention) into `out`.
+pub fn predict(movers: &[Mover], stop_distance: f64, out: &mut Vec<Final>) {
+    out.clear();
+    let n = movers.len();
+    let mut pos: Vec<Point2<f64>> = movers.iter().map(|m| m.position).collect();
+    let mut vel = vec![Vector2::zeros(); n];
+    let mut left = vec![f64::INFINITY; n];
+    let mut active = vec![false; n];
+    for (i, m) in movers.iter().enumerate() {
+        out.push(Final {
+            position: m.position,
+            ending: Ending::Stood,
+            time: 0.0,
+        });
+        if let Some(d) = m.destination {
+            let to = d - m.position;
+            let dist = to.norm();
+            if dist > 0.0 && m.speed > 0.0 {
+                vel[i] = to * (m.speed / dist);
+                left[i] = dist / m.speed;
+                active[i] = true;
+            } else {
+                out[i].ending = Ending::Arrived;
+            }
+        }
+    }
+    let s2 = stop_distance * stop_distance;
+    let mut now = 0.0;
+    loop {
+        // Earliest event: (time from now, agent, the agent it meets or None for an arrival).
+        let mut next: Option<(f64, usize, Option<usize>)> = None;
+        for i in 0..n {
+            if active[i] && next.is_none_or(|(t, _, _)| left[i] < t) {
+                next = Some((left[i], i, None));
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                if !(active[i] || active[j]) {
+                    continue;
+                }
+                if let Some(tc) = contact_time(pos[j] - pos[i], vel[j] - vel[i], s2)
+                    && next.is_none_or(|(t, _, _)| tc < t)
+                {
+                    next = Some((tc, i, Some(j)));
+                }
+            }
+        }
+        let Some((dt, i, met)) = next else { break };
+        for k in 0..n {
+            if active[k] {
+                pos[k] += vel[k] * dt;
+                left[k] -= dt;
+            }
+        }
+        now += dt;
+        let mut halt = |k: usize, ending: Ending, at: Point2<f64>| {
+            if active[k] {
+                active[k] = false;
+                vel[k] = Vector2::zeros();
+                out[k] = Final {
+                    position: at,
+                    ending,
+                    time: now,
+                };
+            }
+        };
+        match met {
+            None => {
+                let d = movers[i].destination.expect("only walking agents arrive");
+                pos[i] = d;
+                halt(i, Ending::Arrived, d);
+            }
+            Some(j) => {
+                halt(i, Ending::Met(j), pos[i]);
+                halt(j, Ending::Met(i), pos[j]);
+            }
+        }
+    }
+}
+
+/// Time until a pair at relative position `r` with relative velocity `w` closes to the stop
+/// distance (`s2` is its square), if it does while closing.
+fn contact_time(r: Vector2<f64>, w: Vector2<f64>, s2: f64) -> Option<f64> {
+    let c = r.norm_squared() - s2;
+    let b = 2.0 * r.dot(&w);
+    if c < -EPS || b >= 0.0 {
+        return None; // already within range, or not closing
+    }
+    let a = w.norm_squared();
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None; // passes wide
+    }
+    // The smaller root, in the form that does not cancel when b is large.
+    let t = (2.0 * c) / (-b + disc.sqrt());
+    Some(t.max(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(x: f64, y: f64, to: (f64, f64), speed: f64) -> Mover {
+        Mover {
+            position: Point2::new(x, y),
+            destination: Some(Point2::new(to.0, to.1)),
+            speed,
+        }
+    }
+
+    fn stand(x: f64, y: f64) -> Mover {
+        Mover {
+            position: Point2::new(x, y),
+            destination: None,
+            speed: 0.0,
+        }
+    }
+
+    fn run(m: &[Mover]) -> Vec<Final> {
+        let mut out = Vec::new();
+        predict(m, 0.5, &mut out);
+        out
+    }
+
+    #[test]
+    fn head_on_pair_stops_half_a_metre_apart() {
+        let f = run(&[
+            walk(0.0, 0.0, (2.0, 0.0), 0.1),
+            walk(2.0, 0.0, (0.0, 0.0), 0.1),
+        ]);
+        assert!((f[0].position.x - 0.75).abs() < 1e-9, "{f:?}");
+        assert!((f[1].position.x - 1.25).abs() < 1e-9);
+        assert_eq!(f[0].ending, Ending::Met(1));
+        assert!((f[0].time - 7.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_walker_that_misses_arrives() {
+        let f = run(&[walk(0.0, 0.0, (2.0, 0.0), 0.1), stand(1.0, 1.0)]);
+        assert_eq!(f[0].ending, Ending::Arrived);
+        assert_eq!(f[0].position, Point2::new(2.0, 0.0));
+        assert_eq!(f[1].ending, Ending::Stood);
+    }
+
+    #[test]
+    fn a_pair_that_starts_close_and_parts_does_not_stop() {
+        let f = run(&[walk(0.0, 0.0, (-2.0, 0.0), 0.1), stand(0.3, 0.0)]);
+        assert_eq!(f[0].ending, Ending::Arrived);
+    }
+
+    #[test]
+    fn a_third_walker_meets_a_stopped_pair() {
+        // Robot and human meet at x = 1 ± 0.25; a second human walks into the stopped human.
+        let f = run(&[
+            walk(0.0, 0.0, (2.0, 0.0), 0.1),
+            walk(2.0, 0.0, (0.0, 0.0), 0.1),
+            walk(3.0, 0.0, (1.0, 0.0), 0.05),
+        ]);
+        assert_eq!(f[1].ending, Ending::Met(0));
+        assert_eq!(f[2].ending, Ending::Met(1));
+        assert!((f[2].position.x - (f[1].position.x + 0.5)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn catching_up_from_behind_stops_both() {
+        let f = run(&[
+            walk(0.0, 0.0, (3.0, 0.0), 0.08),
+            walk(0.6, 0.0, (3.0, 0.0), 0.03),
+        ]);
+        assert_eq!(f[0].ending, Ending::Met(1));
+        assert!((f[1].position - f[0].position).norm() - 0.5 < 1e-9);
+        assert!((f[0].time - 2.0).abs() < 1e-9); // closing 0.1 m at 0.05 m/s
+    }
+}

@@ -1,0 +1,73 @@
+//! `dq.csv`: the Δq history, one row per layer cycle.
+
+use serde::Serialize;
+
+use crate::layer::Decision;
+use crate::world::{Target, World};
+
+/// Columns of `dq.csv`.
+pub const HEADER: &[&str] = &[
+    "trial",
+    "cycle",
+    "t",
+    "dq",
+    "enforced",
+    "chosen",
+    "target_x",
+    "target_y",
+    "justification",
+    "law",
+];
+
+/// One row of `dq.csv`.
+#[derive(Debug, Serialize)]
+pub struct DqRow<'a> {
+    /// Trial index.
+    pub trial: u32,
+    /// Layer cycle index.
+    pub cycle: u32,
+    /// Time, seconds.
+    pub t: f64,
+    /// max q_t − min q_t over the alternatives.
+    pub dq: f64,
+    /// Whether the layer enforced the best alternative.
+    pub enforced: bool,
+    /// Label of the best alternative (enforced only when `enforced`).
+    pub chosen: &'a str,
+    /// The robot's target after the cycle; empty when it holds its position.
+    pub target_x: Option<f64>,
+    /// The robot's target after the cycle; empty when it holds its position.
+    pub target_y: Option<f64>,
+    /// The interpretation module's sentence.
+    pub justification: &'a str,
+    /// The law the decision rests on (`law1`, `law2`, `law3`, `none`).
+    pub law: &'static str,
+}
+
+pub(super) fn write(
+    w: &mut csv::Writer<Vec<u8>>,
+    trial: u32,
+    cycle: u32,
+    world: &World,
+    d: &Decision,
+    target: Target,
+) {
+    let target = match target {
+        Target::Hold => None,
+        Target::Location(l) => Some(world.arena.locations[l].position),
+        Target::Point(p) => Some(p),
+    };
+    let row = DqRow {
+        trial,
+        cycle,
+        t: d.t,
+        dq: d.dq,
+        enforced: d.enforced.is_some(),
+        chosen: &d.alternatives[d.best].candidate.label,
+        target_x: target.map(|p| p.x),
+        target_y: target.map(|p| p.y),
+        justification: &d.justification,
+        law: d.law.name(),
+    };
+    w.serialize(row).expect("writing to memory cannot fail");
+}

@@ -1,0 +1,66 @@
+//! `summary.csv`: one row per trial per agent, with its outcome (MODEL.md §6).
+
+use serde::Serialize;
+
+use crate::scenario::Scenario;
+use crate::trial::TrialResult;
+
+/// Columns of `summary.csv`.
+pub const HEADER: &[&str] = &[
+    "trial",
+    "seed",
+    "agent",
+    "role",
+    "outcome",
+    "reached",
+    "final_x",
+    "final_y",
+    "min_danger_distance",
+    "halted_t",
+];
+
+/// One row of `summary.csv`.
+#[derive(Debug, Serialize)]
+pub struct SummaryRow<'a> {
+    /// Trial index.
+    pub trial: u32,
+    /// The scenario seed the trial's generators derive from (with the trial index).
+    pub seed: u64,
+    /// Agent name.
+    pub agent: &'a str,
+    /// `robot` or `human`.
+    pub role: &'static str,
+    /// `harmed`, `intercepted`, `reached` or `safe`.
+    pub outcome: &'static str,
+    /// The location the agent ended halted at, or empty.
+    pub reached: Option<&'a str>,
+    /// Final position, metres.
+    pub final_x: f64,
+    /// Final position, metres.
+    pub final_y: f64,
+    /// Closest approach to a dangerous location, metres; empty when none is dangerous.
+    pub min_danger_distance: Option<f64>,
+    /// When a human was first halted, seconds; empty if never.
+    pub halted_t: Option<f64>,
+}
+
+/// The summary rows of one trial, formatted.
+pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Vec<u8> {
+    let mut w = super::row_writer();
+    for a in &r.agents {
+        let row = SummaryRow {
+            trial: r.trial,
+            seed,
+            agent: &a.name,
+            role: a.role.name(),
+            outcome: a.outcome.name(),
+            reached: a.reached.map(|l| scenario.arena.locations[l].name.as_str()),
+            final_x: a.final_pos.x,
+            final_y: a.final_pos.y,
+            min_danger_distance: a.min_danger_distance,
+            halted_t: a.halted_at,
+        };
+        w.serialize(row).expect("writing to memory cannot fail");
+    }
+    w.into_inner().expect("writing to memory cannot fail")
+}

@@ -1,0 +1,60 @@
+//! `traces.csv`: one row per agent per tick (tick 0 is the start).
+
+use serde::Serialize;
+
+use crate::world::{Target, World};
+
+/// Columns of `traces.csv`.
+pub const HEADER: &[&str] = &[
+    "trial", "tick", "t", "agent", "x", "y", "heading", "target_x", "target_y", "state",
+];
+
+/// One row of `traces.csv`.
+#[derive(Debug, Serialize)]
+pub struct TraceRow<'a> {
+    /// Trial index.
+    pub trial: u32,
+    /// Tick index.
+    pub tick: u64,
+    /// Time, seconds.
+    pub t: f64,
+    /// Agent name.
+    pub agent: &'a str,
+    /// True position, metres.
+    pub x: f64,
+    /// True position, metres.
+    pub y: f64,
+    /// True heading, degrees.
+    pub heading: f64,
+    /// The agent's target point; empty when it has none.
+    pub target_x: Option<f64>,
+    /// The agent's target point; empty when it has none.
+    pub target_y: Option<f64>,
+    /// What the agent is doing (`walking`, `standing`, `holding`, `arrived`, `blocked`,
+    /// `intercepted`, `reached`).
+    pub state: &'static str,
+}
+
+pub(super) fn write(w: &mut csv::Writer<Vec<u8>>, trial: u32, world: &World) {
+    let t = world.time();
+    for a in &world.agents {
+        let target = match a.target {
+            Target::Hold => None,
+            Target::Location(l) => Some(world.arena.locations[l].position),
+            Target::Point(p) => Some(p),
+        };
+        let row = TraceRow {
+            trial,
+            tick: world.tick,
+            t,
+            agent: &a.name,
+            x: a.pos.x,
+            y: a.pos.y,
+            heading: a.heading.to_degrees(),
+            target_x: target.map(|p| p.x),
+            target_y: target.map(|p| p.y),
+            state: a.state.name(),
+        };
+        w.serialize(row).expect("writing to memory cannot fail");
+    }
+}

@@ -1,0 +1,122 @@
+//! The scenario file as written: serde structs that mirror the TOML one to one.
+//!
+//! Every table denies unknown keys, and every value that validation inspects keeps its span so
+//! that an error can point at the line and column it came from. Nothing here is checked beyond
+//! its TOML type; [`super::validate`] turns a [`RawScenario`] into a [`super::Scenario`].
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub(crate) type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawScenario {
+    pub name: S<String>,
+    pub description: String,
+    #[serde(default)]
+    pub run: RawRun,
+    #[serde(default)]
+    pub arena: RawArena,
+    #[serde(default, rename = "location")]
+    pub locations: Vec<RawLocation>,
+    pub robot: Option<S<RawRobot>>,
+    #[serde(default, rename = "human")]
+    pub humans: Vec<RawHuman>,
+    #[serde(default)]
+    pub noise: RawNoise,
+    #[serde(default)]
+    pub world: RawWorld,
+    #[serde(default)]
+    pub layer: RawLayer,
+    #[serde(default, rename = "expect")]
+    pub expects: Vec<S<RawExpect>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRun {
+    pub trials: Option<S<i64>>,
+    pub seed: Option<S<i64>>,
+    pub duration: Option<S<f64>>,
+    pub tick_hz: Option<S<f64>>,
+    pub layer_hz: Option<S<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawArena {
+    pub size: Option<S<[f64; 2]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLocation {
+    pub name: S<String>,
+    pub position: Option<S<[f64; 2]>>,
+    #[serde(default)]
+    pub dangerous: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawRobot {
+    pub start: Option<S<[f64; 2]>>,
+    pub heading: Option<S<f64>>,
+    pub goal: Option<S<String>>,
+    pub speed: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawHuman {
+    pub name: S<String>,
+    pub start: Option<S<[f64; 2]>>,
+    pub heading: Option<S<f64>>,
+    pub goal: Option<S<String>>,
+    pub speed: Option<S<f64>>,
+    pub command: Option<S<String>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawNoise {
+    pub speed: Option<S<f64>>,
+    pub step: Option<S<f64>>,
+    pub wobble: Option<S<f64>>,
+    pub tracking: Option<S<f64>>,
+    pub tracking_heading: Option<S<f64>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawWorld {
+    pub collision_distance: Option<S<f64>>,
+    pub point_tolerance: Option<S<f64>>,
+    pub resume: Option<bool>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLayer {
+    pub rules: Option<S<String>>,
+    pub beta: Option<S<f64>>,
+    pub t: Option<S<f64>>,
+    pub danger_q: Option<S<f64>>,
+    pub dq_threshold: Option<S<f64>>,
+    pub v_min: Option<S<f64>>,
+    pub path_fractions: Option<S<Vec<f64>>>,
+    pub stop_distance: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawExpect {
+    pub agent: Option<S<String>>,
+    pub outcome: Option<S<String>>,
+    pub reached: Option<S<String>>,
+    pub humans_harmed: Option<S<i64>>,
+    pub enforced: Option<bool>,
+    pub rate: S<[f64; 2]>,
+    pub note: Option<String>,
+}

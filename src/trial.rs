@@ -1,0 +1,160 @@
+//! The trial loop: the world at 30 Hz with the Ethical Layer in the loop at 1 Hz, before the step
+//! (MODEL.md §3, §5), and the outcome of each agent at the end (MODEL.md §6).
+
+use nalgebra::Point2;
+
+use crate::controller::Controller;
+use crate::layer::{Decision, EthicalLayer};
+use crate::scenario::Scenario;
+use crate::world::noise::{Stream, trial_rng};
+use crate::world::tracking::Tracker;
+use crate::world::{Agent, Role, State, Target, World};
+
+/// How a trial ended for one agent (MODEL.md §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// A human halted within the stop distance of a dangerous location, or the robot came
+    /// within it at any time.
+    Harmed,
+    /// A human halted by the robot.
+    Intercepted,
+    /// Halted at a location that is not dangerous.
+    Reached,
+    /// Anything else: standing, still walking, or blocked by another human.
+    Safe,
+}
+
+impl Outcome {
+    /// The word used in `summary.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Harmed => "harmed",
+            Outcome::Intercepted => "intercepted",
+            Outcome::Reached => "reached",
+            Outcome::Safe => "safe",
+        }
+    }
+}
+
+/// One agent's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgentResult {
+    /// Its name.
+    pub name: String,
+    /// Robot or human.
+    pub role: Role,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The location it ended halted at, if any.
+    pub reached: Option<usize>,
+    /// Its final true position.
+    pub final_pos: Point2<f64>,
+    /// Closest it came to a dangerous location, metres.
+    pub min_danger_distance: Option<f64>,
+    /// When it was first halted (humans), seconds.
+    pub halted_at: Option<f64>,
+}
+
+/// One trial's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialResult {
+    /// Trial index.
+    pub trial: u32,
+    /// Per agent, robot first.
+    pub agents: Vec<AgentResult>,
+    /// Layer cycles run.
+    pub cycles: u32,
+    /// Cycles in which the layer enforced an alternative.
+    pub enforced_cycles: u32,
+}
+
+impl TrialResult {
+    /// Number of humans harmed.
+    pub fn humans_harmed(&self) -> usize {
+        self.agents
+            .iter()
+            .filter(|a| a.role == Role::Human && a.outcome == Outcome::Harmed)
+            .count()
+    }
+}
+
+/// What a trial reports as it runs. The default methods ignore everything, so a summaries-only
+/// run pays nothing for recording.
+pub trait Recorder {
+    /// After the world's state at a tick is final (tick 0 is the start).
+    fn tick(&mut self, _world: &World) {}
+    /// After a layer cycle, with the target it gave the robot.
+    fn cycle(&mut self, _cycle: u32, _world: &World, _decision: &Decision, _target: Target) {}
+}
+
+/// A recorder that records nothing.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoRecord;
+impl Recorder for NoRecord {}
+
+/// Runs trial `trial` of `scenario` with `seed`.
+pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) -> TrialResult {
+    let mut world_rng = trial_rng(seed, trial, Stream::World);
+    let mut tracking_rng = trial_rng(seed, trial, Stream::Tracking);
+    let mut world = World::new(scenario, &mut world_rng);
+    let mut layer = EthicalLayer::from_scenario(scenario);
+    let controller = Controller::new(scenario.robot.goal, scenario.command);
+    let tracker = Tracker {
+        position_sd: scenario.noise.tracking,
+        heading_sd: scenario.noise.tracking_heading,
+    };
+    let ticks = scenario.run.ticks();
+    let period = scenario.run.ticks_per_cycle();
+    let (mut cycles, mut enforced_cycles) = (0u32, 0u32);
+    for k in 0..ticks {
+        if k % period == 0 {
+            let obs = tracker.observe(
+                &world,
+                &mut tracking_rng,
+                controller.command(),
+                controller.goal(),
+            );
+            let decision = layer.decide(&obs);
+            let target = controller.target(&decision);
+            world.set_robot_target(target);
+            rec.cycle(cycles, &world, &decision, target);
+            cycles += 1;
+            enforced_cycles += u32::from(decision.enforced.is_some());
+        }
+        rec.tick(&world);
+        world.step(&mut world_rng);
+    }
+    rec.tick(&world);
+    TrialResult {
+        trial,
+        agents: world.agents.iter().map(|a| outcome(a, &world)).collect(),
+        cycles,
+        enforced_cycles,
+    }
+}
+
+fn outcome(a: &Agent, world: &World) -> AgentResult {
+    let cd = world.config.collision_distance;
+    let reached = match (a.role, a.state, a.target) {
+        (Role::Human, State::Reached(l), _) => Some(l),
+        (Role::Robot, State::Arrived, Target::Location(l)) => Some(l),
+        _ => None,
+    };
+    let near_danger = world.arena.danger_distance(a.pos).is_some_and(|d| d <= cd);
+    let outcome = match a.role {
+        Role::Robot if a.min_danger_distance.is_some_and(|d| d <= cd) => Outcome::Harmed,
+        Role::Human if a.is_halted_human() && near_danger => Outcome::Harmed,
+        _ if a.was_intercepted || a.state == State::Intercepted => Outcome::Intercepted,
+        _ if reached.is_some() => Outcome::Reached,
+        _ => Outcome::Safe,
+    };
+    AgentResult {
+        name: a.name.clone(),
+        role: a.role,
+        outcome,
+        reached,
+        final_pos: a.pos,
+        min_danger_distance: a.min_danger_distance,
+        halted_at: a.halted_at,
+    }
+}

@@ -1,0 +1,153 @@
+//! The world: the arena, the walkers, their noise, collision detection and tracking
+//! (MODEL.md §1–§3; the paper's "Experimental Setup").
+//!
+//! One [`World::step`] is one 30 Hz tick: every agent that is not halted takes one noisy step
+//! towards its target, then [`collision`] detection halts and undoes what came too close.
+
+pub mod agent;
+pub mod collision;
+pub mod noise;
+pub mod tracking;
+
+use nalgebra::{Point2, Vector2};
+use rand::Rng;
+
+pub use agent::{Agent, Role, State, Target};
+
+use crate::scenario::{ArenaConfig, NoiseConfig, Scenario, WorldConfig};
+
+/// The simulated arena with its agents. Agent 0 is the robot; the humans follow in file order.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The arena and its locations.
+    pub arena: ArenaConfig,
+    /// Collision detection settings.
+    pub config: WorldConfig,
+    /// Noise levels of the walkers.
+    pub noise: NoiseConfig,
+    /// All agents, robot first.
+    pub agents: Vec<Agent>,
+    /// Ticks taken so far.
+    pub tick: u64,
+    /// Length of a tick, seconds.
+    pub dt: f64,
+    old: Vec<Point2<f64>>,
+}
+
+impl World {
+    /// Sets up a trial: agents at their starts, each with its speed factor drawn from `rng`
+    /// (robot first, then the humans in file order).
+    pub fn new<R: Rng + ?Sized>(scenario: &Scenario, rng: &mut R) -> World {
+        let mut agents = Vec::with_capacity(scenario.humans.len() + 1);
+        let specs = std::iter::once((&scenario.robot, Role::Robot))
+            .chain(scenario.humans.iter().map(|h| (h, Role::Human)));
+        for (spec, role) in specs {
+            let factor = noise::speed_factor(rng, scenario.noise.speed);
+            let (target, state) = match (role, spec.goal) {
+                (Role::Human, Some(g)) => (Target::Location(g), State::Walking),
+                (Role::Human, None) => (Target::Hold, State::Standing),
+                (Role::Robot, _) => (Target::Hold, State::Holding),
+            };
+            agents.push(Agent {
+                name: spec.name.clone(),
+                role,
+                pos: spec.start,
+                heading: spec.heading,
+                speed: spec.speed * factor,
+                target,
+                state,
+                was_intercepted: false,
+                halted_at: None,
+                min_danger_distance: scenario.arena.danger_distance(spec.start),
+            });
+        }
+        World {
+            arena: scenario.arena.clone(),
+            config: scenario.world.clone(),
+            noise: scenario.noise.clone(),
+            old: agents.iter().map(|a| a.pos).collect(),
+            agents,
+            tick: 0,
+            dt: scenario.run.dt(),
+        }
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&self) -> f64 {
+        self.tick as f64 * self.dt
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Agent {
+        &self.agents[0]
+    }
+
+    /// Gives the robot a new target (from the controller or the Ethical Layer).
+    pub fn set_robot_target(&mut self, target: Target) {
+        self.agents[0].target = target;
+    }
+
+    /// The point an agent is walking to and how close it stops to it.
+    fn aim(&self, a: &Agent) -> Option<(Point2<f64>, f64)> {
+        match a.target {
+            Target::Hold => None,
+            Target::Location(l) => Some((
+                self.arena.locations[l].position,
+                self.config.collision_distance,
+            )),
+            Target::Point(p) => Some((p, self.config.point_tolerance)),
+        }
+    }
+
+    /// Advances the world by one tick.
+    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let t_next = (self.tick + 1) as f64 * self.dt;
+        if self.config.resume {
+            collision::release_humans(self);
+        }
+        for i in 0..self.agents.len() {
+            // Two draws per agent per tick, always, so the stream does not depend on the trial.
+            let wobble = self.noise.wobble * noise::normal(rng);
+            let jitter = (1.0 + self.noise.step * noise::normal(rng)).max(0.0);
+            let a = &self.agents[i];
+            self.old[i] = a.pos;
+            let moves = match a.role {
+                Role::Robot => true,
+                Role::Human => a.state == State::Walking,
+            };
+            let aim = if moves { self.aim(a) } else { None };
+            let a = &mut self.agents[i];
+            let Some((goal, radius)) = aim else {
+                if a.role == Role::Robot {
+                    a.state = State::Holding;
+                }
+                continue;
+            };
+            let to = goal - a.pos;
+            let dist = to.norm();
+            if dist <= radius {
+                if a.role == Role::Robot {
+                    a.state = State::Arrived;
+                }
+                continue;
+            }
+            let step = a.speed * self.dt * jitter;
+            a.heading = crate::geometry::wrap_angle(to.y.atan2(to.x) + wobble);
+            a.pos = if matches!(a.target, Target::Point(_)) && step >= dist {
+                goal
+            } else {
+                a.pos + step * Vector2::new(a.heading.cos(), a.heading.sin())
+            };
+            a.pos.x = a.pos.x.clamp(0.0, self.arena.width);
+            a.pos.y = a.pos.y.clamp(0.0, self.arena.height);
+            a.state = State::Walking;
+        }
+        collision::detect(self, t_next);
+        self.tick += 1;
+        for a in &mut self.agents {
+            if let Some(d) = self.arena.danger_distance(a.pos) {
+                a.min_danger_distance = Some(a.min_danger_distance.map_or(d, |m| m.min(d)));
+            }
+        }
+    }
+}

@@ -1,0 +1,63 @@
+//! The tracker: what the Ethical Layer sees of the world (the paper's Vicon system, 30 Hz).
+//!
+//! It reports each agent's position with N(0, σ) noise per axis and its heading with N(0, σ_h)
+//! noise (MODEL.md §2). It never reports velocities or goals: the layer's human model has to
+//! estimate those from what it sees. Only the samples the layer reads are drawn, which are the
+//! ones at its cycles.
+
+use nalgebra::Point2;
+use rand::Rng;
+
+use super::World;
+use super::agent::Role;
+use super::noise::normal;
+use crate::layer::{HumanObservation, Observation, Pose};
+
+/// Tracking noise levels.
+#[derive(Debug, Clone, Copy)]
+pub struct Tracker {
+    /// sd of position noise per axis, metres.
+    pub position_sd: f64,
+    /// sd of heading noise, radians.
+    pub heading_sd: f64,
+}
+
+impl Tracker {
+    /// Samples the world as the layer sees it at time `t`. `command` and `goal` come from the
+    /// robot controller.
+    pub fn observe<R: Rng + ?Sized>(
+        &self,
+        world: &World,
+        rng: &mut R,
+        command: Option<usize>,
+        goal: Option<usize>,
+    ) -> Observation {
+        let mut pose = |p: Point2<f64>, h: f64| Pose {
+            position: Point2::new(
+                p.x + self.position_sd * normal(rng),
+                p.y + self.position_sd * normal(rng),
+            ),
+            heading: crate::geometry::wrap_angle(h + self.heading_sd * normal(rng)),
+        };
+        let mut robot = None;
+        let mut humans = Vec::with_capacity(world.agents.len() - 1);
+        for a in &world.agents {
+            let p = pose(a.pos, a.heading);
+            match a.role {
+                Role::Robot => robot = Some(p),
+                Role::Human => humans.push(HumanObservation {
+                    name: a.name.clone(),
+                    pose: p,
+                    velocity: None,
+                }),
+            }
+        }
+        Observation {
+            t: world.time(),
+            robot: robot.expect("the world has a robot"),
+            humans,
+            command,
+            goal,
+        }
+    }
+}

@@ -1,0 +1,67 @@
+//! The commands as a user meets them: help with examples, list, and the run summary.
+
+use assert_cmd::Command;
+use predicates::str::contains;
+
+fn bin() -> Command {
+    Command::cargo_bin("ethical-layer").unwrap()
+}
+
+#[test]
+fn every_command_has_help_with_an_example() {
+    for cmd in ["run", "check", "list"] {
+        bin()
+            .args([cmd, "--help"])
+            .assert()
+            .success()
+            .stdout(contains("Example:"))
+            .stdout(contains("ethical-layer"));
+    }
+    bin()
+        .arg("--help")
+        .assert()
+        .success()
+        .stdout(contains("Exit codes"));
+}
+
+#[test]
+fn list_names_humans_and_dangers() {
+    bin()
+        .args(["list", concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")])
+        .assert()
+        .success()
+        .stdout(contains("exp3_human_safety"))
+        .stdout(contains("humans: 2   dangerous: A, B"))
+        .stdout(contains("humans: 1   dangerous: B"));
+}
+
+#[test]
+fn run_reports_outcomes() {
+    let out = tempfile::tempdir().unwrap();
+    bin()
+        .args([
+            "run",
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/scenarios/exp3_human_safety.toml"
+            ),
+            "--trials",
+            "2",
+            "--out",
+        ])
+        .arg(out.path())
+        .assert()
+        .success()
+        .stdout(contains("robot: reached B 2/2 | H: intercepted 2/2"));
+    let dq = std::fs::read_to_string(out.path().join("exp3_human_safety/dq.csv")).unwrap();
+    assert!(
+        dq.contains("to stand in H's way: H is heading for A, which is dangerous"),
+        "the justification names the human and the danger"
+    );
+}
+
+#[test]
+fn no_arguments_is_a_usage_error() {
+    bin().assert().code(2);
+    bin().arg("run").assert().code(2).stderr(contains("PATH"));
+}
