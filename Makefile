@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 50
 
-.PHONY: all build run test check lint fmt clean
+.PHONY: all build run figures test check lint fmt clean
 
 all: build
 
@@ -13,6 +13,14 @@ build:
 ## Run every paper scenario with its own trial count into results/.
 run: build
 	$(BIN) run scenarios/ --out results/
+
+## Run the paper scenarios with the paper's trial counts (5; 10 for the equal-speed case, as in
+## the files) and draw every results figure into results/figures/.
+figures: build
+	rm -rf results/paper
+	$(BIN) run scenarios/ --out results/paper
+	$(BIN) plot results/paper --out results/figures
+	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_a --side-by-side fig9_two_humans_fast --out results/figures
 
 ## Unit, property and integration tests, then every scenario's expectations at $(CHECK_TRIALS) trials.
 test: build

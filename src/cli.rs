@@ -36,6 +36,11 @@ enum Command {
     /// Run scenarios and test each [[expect]] rate; exit 1 if any is outside its range.
     #[command(after_help = "Example:\n  ethical-layer check scenarios/ --trials 50")]
     Check(CheckArgs),
+    /// Draw the paper's figures (SVG) from the files `run` wrote.
+    #[command(
+        after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/"
+    )]
+    Plot(PlotArgs),
     /// List scenarios: name, humans, dangerous locations, description.
     #[command(after_help = "Example:\n  ethical-layer list scenarios/")]
     List(ListArgs),
@@ -87,6 +92,25 @@ struct CheckArgs {
 }
 
 #[derive(Debug, Args)]
+struct PlotArgs {
+    /// Run folders (OUT/<name>/), or folders holding them.
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Write the figures here instead of into each run folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Trial shown in the internal-state snapshot.
+    #[arg(long, default_value_t = 0)]
+    trial: usize,
+    /// Layer cycle of the snapshot (default: the first cycle with the most alternatives, preferring one that enforced).
+    #[arg(long)]
+    cycle: Option<usize>,
+    /// Instead of the usual figures, write one figure NAME.svg with every run's traces side by side.
+    #[arg(long, value_name = "NAME")]
+    side_by_side: Option<String>,
+}
+
+#[derive(Debug, Args)]
 struct ListArgs {
     /// Scenario files, or folders of them (*.toml).
     #[arg(required = true, value_name = "PATH")]
@@ -100,6 +124,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Run(a) => cmd_run(&a, &args),
         Command::Check(a) => cmd_check(&a, &args),
+        Command::Plot(a) => cmd_plot(&a),
         Command::List(a) => cmd_list(&a),
     };
     match result {
@@ -236,6 +261,22 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
     }
     let _ = writeln!(stdout, "{} passed, {} failed", total - failed, failed);
     Ok(if failed > 0 { EXIT_CHECK_FAILED } else { 0 })
+}
+
+fn cmd_plot(a: &PlotArgs) -> Result<i32> {
+    let opts = crate::plot::PlotOptions {
+        out: a.out.clone(),
+        trial: Some(a.trial),
+        cycle: a.cycle,
+        side_by_side: a.side_by_side.clone(),
+    };
+    let written = crate::plot::plot(&a.dirs, &opts)?;
+    println!(
+        "{} figures -> {}",
+        written.len(),
+        crate::plot::describe(&written)
+    );
+    Ok(0)
 }
 
 fn cmd_list(a: &ListArgs) -> Result<i32> {

@@ -70,6 +70,16 @@ pub enum Error {
         /// Why it failed.
         source: std::io::Error,
     },
+    /// A run's data file is missing, truncated or edited.
+    #[error("{}{}: {message}", path.display(), row.map(|r| format!(": row {r}")).unwrap_or_default())]
+    Data {
+        /// The file or folder.
+        path: PathBuf,
+        /// The 1-based line in the file, where known.
+        row: Option<u64>,
+        /// What is wrong.
+        message: String,
+    },
     /// A command-line value that parsed but makes no sense.
     #[error("{0}")]
     Usage(String),

@@ -13,7 +13,7 @@
 //!   (behind the [`layer::RuleSet`] trait) and interpretation modules;
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
 //! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
-//! - [`output`]: one writer per file.
+//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files.
 //!
 //! ## Determinism
 //!
@@ -29,6 +29,7 @@ pub mod error;
 pub mod geometry;
 pub mod layer;
 pub mod output;
+pub mod plot;
 pub mod scenario;
 pub mod trial;
 pub mod world;

@@ -9,7 +9,7 @@ fn bin() -> Command {
 
 #[test]
 fn every_command_has_help_with_an_example() {
-    for cmd in ["run", "check", "list"] {
+    for cmd in ["run", "check", "plot", "list"] {
         bin()
             .args([cmd, "--help"])
             .assert()

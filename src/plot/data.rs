@@ -1,0 +1,401 @@
+//! Reading a run folder back: `manifest.json` and the CSV files that `run` wrote, checked for
+//! completeness so that a truncated or hand-edited file is an error naming the file and row.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+
+/// What the figures need of the manifest.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ManifestView {
+    /// The seed of the run.
+    pub seed: u64,
+    /// Trials run.
+    pub trials: u32,
+    /// The resolved scenario.
+    pub scenario: ScenarioView,
+}
+
+/// The resolved scenario, as far as the figures need it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ScenarioView {
+    /// Scenario name.
+    pub name: String,
+    /// Clock.
+    pub run: RunView,
+    /// Arena and locations.
+    pub arena: ArenaView,
+    /// The robot.
+    pub robot: AgentView,
+    /// The humans.
+    pub humans: Vec<AgentView>,
+    /// Layer parameters.
+    pub layer: LayerView,
+    /// Collision settings.
+    pub world: WorldView,
+}
+
+/// `[run]` as the figures need it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct RunView {
+    /// Seconds per trial.
+    pub duration: f64,
+    /// World ticks per second.
+    pub tick_hz: f64,
+    /// Layer cycles per second.
+    pub layer_hz: f64,
+}
+
+/// The arena.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ArenaView {
+    /// Width, m.
+    pub width: f64,
+    /// Height, m.
+    pub height: f64,
+    /// Locations in file order.
+    pub locations: Vec<LocationView>,
+}
+
+/// One location.
+#[derive(Debug, Clone, Deserialize)]
+pub struct LocationView {
+    /// Name.
+    pub name: String,
+    /// Position, m.
+    pub position: [f64; 2],
+    /// Whether it is dangerous.
+    pub dangerous: bool,
+}
+
+/// An agent's name.
+#[derive(Debug, Clone, Deserialize)]
+pub struct AgentView {
+    /// Name.
+    pub name: String,
+}
+
+/// The layer's parameters the figures show.
+#[derive(Debug, Clone, Deserialize)]
+pub struct LayerView {
+    /// Sigmoid slope.
+    pub beta: f64,
+    /// Sigmoid midpoint.
+    pub t: f64,
+    /// Danger threshold on q.
+    pub danger_q: f64,
+    /// Enforcement threshold on Δq.
+    pub dq_threshold: f64,
+}
+
+/// Collision settings.
+#[derive(Debug, Clone, Deserialize)]
+pub struct WorldView {
+    /// Collision distance, m.
+    pub collision_distance: f64,
+}
+
+#[derive(Debug, Deserialize)]
+struct TraceRec {
+    trial: u32,
+    tick: u64,
+    agent: String,
+    x: f64,
+    y: f64,
+}
+
+/// One row of `dq.csv`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct DqRec {
+    /// Trial.
+    pub trial: u32,
+    /// Cycle.
+    pub cycle: u32,
+    /// Time, s.
+    pub t: f64,
+    /// Δq.
+    pub dq: f64,
+    /// Whether it was enforced.
+    pub enforced: bool,
+    /// The best alternative's label.
+    pub chosen: String,
+    /// The robot's target after the cycle (empty when it holds its position).
+    pub target_x: Option<f64>,
+    /// The robot's target after the cycle.
+    pub target_y: Option<f64>,
+    /// The justification.
+    pub justification: String,
+}
+
+/// One row of `alternatives.csv`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct AltRec {
+    /// Trial.
+    pub trial: u32,
+    /// Cycle.
+    pub cycle: u32,
+    /// Index in generation order.
+    pub index: usize,
+    /// Label.
+    pub label: String,
+    /// Target, m.
+    pub x: f64,
+    /// Target, m.
+    pub y: f64,
+    /// Predicted robot final position.
+    pub robot_final_x: f64,
+    /// Predicted robot final position.
+    pub robot_final_y: f64,
+    /// Humans in danger.
+    pub humans_in_danger: usize,
+    /// Total value.
+    pub q_t: f64,
+    /// `name x y;...`
+    pub humans_final: String,
+}
+
+impl AltRec {
+    /// Predicted final human positions.
+    pub fn humans_final(&self) -> Vec<(String, f64, f64)> {
+        self.humans_final
+            .split(';')
+            .filter_map(|s| {
+                let mut it = s.split(' ');
+                let n = it.next()?.to_string();
+                let x = it.next()?.parse().ok()?;
+                let y = it.next()?.parse().ok()?;
+                Some((n, x, y))
+            })
+            .collect()
+    }
+}
+
+/// A run folder read back.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    /// The folder.
+    pub dir: PathBuf,
+    /// Its manifest.
+    pub manifest: ManifestView,
+    /// Per trial, per agent (robot first, then humans in file order): every tick's position.
+    pub traces: Vec<Vec<Vec<(f64, f64)>>>,
+    /// Per trial: its Δq history.
+    pub dq: Vec<Vec<DqRec>>,
+    /// Every alternative of every cycle, in file order.
+    pub alternatives: Vec<AltRec>,
+}
+
+impl RunData {
+    /// The scenario's agent names, robot first.
+    pub fn agents(&self) -> Vec<&str> {
+        let s = &self.manifest.scenario;
+        std::iter::once(s.robot.name.as_str())
+            .chain(s.humans.iter().map(|h| h.name.as_str()))
+            .collect()
+    }
+
+    /// Ticks per layer cycle.
+    pub fn ticks_per_cycle(&self) -> usize {
+        let r = &self.manifest.scenario.run;
+        ((r.tick_hz / r.layer_hz).round() as usize).max(1)
+    }
+}
+
+fn data_err(path: &Path, row: Option<u64>, message: impl Into<String>) -> Error {
+    Error::Data {
+        path: path.to_path_buf(),
+        row,
+        message: message.into(),
+    }
+}
+
+fn csv_err(path: &Path, e: csv::Error) -> Error {
+    let row = e.position().map(|p| p.line());
+    let message = match e.kind() {
+        csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => {
+            format!(
+                "found {len} fields, expected {expected_len} (is the file truncated or edited?)"
+            )
+        }
+        _ => e.to_string(),
+    };
+    data_err(path, row, message)
+}
+
+fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
+        csv::ErrorKind::Io(_) => Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        },
+        _ => csv_err(path, e),
+    })?;
+    r.deserialize()
+        .map(|row| row.map_err(|e| csv_err(path, e)))
+        .collect()
+}
+
+/// Whether `dir` holds a run (its manifest).
+pub fn is_run_dir(dir: &Path) -> bool {
+    dir.join("manifest.json").is_file()
+}
+
+/// Reads one run folder.
+pub fn read(dir: &Path) -> Result<RunData> {
+    let mpath = dir.join("manifest.json");
+    if !mpath.is_file() {
+        return Err(data_err(
+            dir,
+            None,
+            "no run files here (manifest.json is missing): give a folder that `ethical-layer run` wrote",
+        ));
+    }
+    let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
+        path: mpath.clone(),
+        source,
+    })?;
+    let manifest: ManifestView = serde_json::from_slice(&bytes)
+        .map_err(|e| data_err(&mpath, Some(e.line() as u64), e.to_string()))?;
+    let s = &manifest.scenario;
+    let names: Vec<&str> = std::iter::once(s.robot.name.as_str())
+        .chain(s.humans.iter().map(|h| h.name.as_str()))
+        .collect();
+    let trials = manifest.trials as usize;
+    let ticks = (s.run.duration * s.run.tick_hz).round() as usize + 1;
+
+    let tpath = dir.join("traces.csv");
+    let mut traces = vec![vec![Vec::with_capacity(ticks); names.len()]; trials];
+    for (i, rec) in records::<TraceRec>(&tpath)?.into_iter().enumerate() {
+        let row = Some(i as u64 + 2);
+        let Some(a) = names.iter().position(|n| *n == rec.agent) else {
+            return Err(data_err(
+                &tpath,
+                row,
+                format!("unknown agent `{}`", rec.agent),
+            ));
+        };
+        let Some(t) = traces.get_mut(rec.trial as usize) else {
+            return Err(data_err(
+                &tpath,
+                row,
+                format!("trial {} but the manifest says {trials} trials", rec.trial),
+            ));
+        };
+        if rec.tick as usize != t[a].len() {
+            return Err(data_err(
+                &tpath,
+                row,
+                format!(
+                    "tick {} of {} in trial {} is out of order (expected tick {})",
+                    rec.tick,
+                    rec.agent,
+                    rec.trial,
+                    t[a].len()
+                ),
+            ));
+        }
+        t[a].push((rec.x, rec.y));
+    }
+    for (k, t) in traces.iter().enumerate() {
+        for (a, pts) in t.iter().enumerate() {
+            if pts.len() != ticks {
+                return Err(data_err(
+                    &tpath,
+                    None,
+                    format!(
+                        "trial {k} has {} ticks of {}, expected {ticks}: the file is truncated",
+                        pts.len(),
+                        names[a]
+                    ),
+                ));
+            }
+        }
+    }
+
+    let dpath = dir.join("dq.csv");
+    let mut dq = vec![Vec::new(); trials];
+    for (i, rec) in records::<DqRec>(&dpath)?.into_iter().enumerate() {
+        let Some(d) = dq.get_mut(rec.trial as usize) else {
+            return Err(data_err(
+                &dpath,
+                Some(i as u64 + 2),
+                format!("trial {} but the manifest says {trials} trials", rec.trial),
+            ));
+        };
+        d.push(rec);
+    }
+    let cycles = dq.first().map_or(0, Vec::len);
+    if let Some(k) = dq.iter().position(|d| d.len() != cycles || d.is_empty()) {
+        return Err(data_err(
+            &dpath,
+            None,
+            format!(
+                "trial {k} has {} cycles, trial 0 has {cycles}: the file is truncated",
+                dq[k].len()
+            ),
+        ));
+    }
+    let alternatives: Vec<AltRec> = records(&dir.join("alternatives.csv"))?;
+    let apath = dir.join("alternatives.csv");
+    let (last_trial, last_cycle) = (trials as u32 - 1, cycles as u32 - 1);
+    if !alternatives
+        .iter()
+        .any(|a| a.trial == last_trial && a.cycle == last_cycle)
+    {
+        return Err(data_err(
+            &apath,
+            None,
+            format!(
+                "no alternatives for trial {last_trial}, cycle {last_cycle}: the file is truncated"
+            ),
+        ));
+    }
+    Ok(RunData {
+        dir: dir.to_path_buf(),
+        manifest,
+        traces,
+        dq,
+        alternatives,
+    })
+}
+
+/// Expands the given folders: a run folder as itself, a folder of run folders as each of them
+/// (sorted by name).
+pub fn expand(dirs: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for d in dirs {
+        if !d.is_dir() {
+            return Err(Error::Read {
+                path: d.clone(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
+            });
+        }
+        if is_run_dir(d) {
+            out.push(d.clone());
+            continue;
+        }
+        let mut runs: Vec<PathBuf> = std::fs::read_dir(d)
+            .map_err(|source| Error::Read {
+                path: d.clone(),
+                source,
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| is_run_dir(p))
+            .collect();
+        runs.sort();
+        if runs.is_empty() {
+            return Err(data_err(
+                d,
+                None,
+                "no run files here: neither manifest.json nor folders holding one",
+            ));
+        }
+        out.extend(runs);
+    }
+    Ok(out)
+}

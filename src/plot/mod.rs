@@ -1,0 +1,131 @@
+//! `ethical-layer plot`: the paper's results figures from a run's files (figures 4A, 5–9, S1, S2).
+//!
+//! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
+//! run plots as well as a fresh one; every figure is rendered in memory ([`figures`]) before any
+//! file is written, and each file is written whole (temporary name, then rename).
+
+pub mod data;
+pub mod figures;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::output::write_whole;
+pub use data::RunData;
+
+/// What to plot, and where.
+#[derive(Debug, Clone, Default)]
+pub struct PlotOptions {
+    /// Folder to write into; by default each run's figures go into its own folder.
+    pub out: Option<PathBuf>,
+    /// The trial of the internal-state snapshot (default 0).
+    pub trial: Option<usize>,
+    /// The cycle of the internal-state snapshot (default: see [`default_cycle`]).
+    pub cycle: Option<usize>,
+    /// Write only one figure with every run's traces side by side, named `<this>.svg`.
+    pub side_by_side: Option<String>,
+}
+
+/// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
+/// preferring one in which the layer enforced something (the paper's panels show the layer at
+/// work).
+pub fn default_cycle(run: &RunData, trial: usize) -> usize {
+    let count = |c: u32| {
+        run.alternatives
+            .iter()
+            .filter(|a| a.trial as usize == trial && a.cycle == c)
+            .count()
+    };
+    let dq = &run.dq[trial];
+    let most = dq.iter().map(|d| count(d.cycle)).max().unwrap_or(0);
+    let with_most = |enforced_only: bool| {
+        dq.iter()
+            .position(|d| (!enforced_only || d.enforced) && count(d.cycle) == most)
+    };
+    with_most(true).or_else(|| with_most(false)).unwrap_or(0)
+}
+
+fn check_trial_cycle(run: &RunData, trial: usize, cycle: Option<usize>) -> Result<usize> {
+    let trials = run.dq.len();
+    if trial >= trials {
+        return Err(Error::Usage(format!(
+            "{}: there is no trial {trial}; the run has trials 0 to {}",
+            run.dir.display(),
+            trials - 1
+        )));
+    }
+    let cycles = run.dq[trial].len();
+    match cycle {
+        Some(c) if c >= cycles => Err(Error::Usage(format!(
+            "{}: there is no cycle {c}; trial {trial} has cycles 0 to {}",
+            run.dir.display(),
+            cycles - 1
+        ))),
+        Some(c) => Ok(c),
+        None => Ok(default_cycle(run, trial)),
+    }
+}
+
+/// Reads the run folders in `dirs` (or folders of them), draws the figures and writes them.
+/// Returns the files written, in order.
+pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
+    let runs: Vec<RunData> = data::expand(dirs)?
+        .iter()
+        .map(|d| data::read(d))
+        .collect::<Result<_>>()?;
+    let mut figures: Vec<(PathBuf, String)> = Vec::new();
+    let folder_of = |run: &RunData| opts.out.clone().unwrap_or_else(|| run.dir.clone());
+    if let Some(name) = &opts.side_by_side {
+        let names: Vec<&str> = runs
+            .iter()
+            .map(|r| r.manifest.scenario.name.as_str())
+            .collect();
+        let title = format!("Traces side by side: {}", names.join(" | "));
+        figures.push((
+            folder_of(&runs[0]).join(format!("{name}.svg")),
+            figures::traces_side_by_side(&runs, &title)?,
+        ));
+    } else {
+        let trial = opts.trial.unwrap_or(0);
+        for run in &runs {
+            let cycle = check_trial_cycle(run, trial, opts.cycle)?;
+            let dir = folder_of(run);
+            let name = &run.manifest.scenario.name;
+            figures.push((
+                dir.join(format!("{name}_state.svg")),
+                figures::state(run, trial, cycle)?,
+            ));
+            figures.push((
+                dir.join(format!("{name}_traces.svg")),
+                figures::traces(run)?,
+            ));
+            figures.push((
+                dir.join(format!("{name}_dq.svg")),
+                figures::dq_history(run)?,
+            ));
+        }
+        figures.push((
+            folder_of(&runs[0]).join("sigmoid.svg"),
+            figures::sigmoid(&runs)?,
+        ));
+    }
+    if let Some(out) = &opts.out {
+        std::fs::create_dir_all(out).map_err(|source| Error::Write {
+            path: out.clone(),
+            source,
+        })?;
+    }
+    for (path, svg) in &figures {
+        write_whole(path, svg.as_bytes())?;
+    }
+    Ok(figures.into_iter().map(|(p, _)| p).collect())
+}
+
+/// The folder a figure set lands in (for messages).
+pub fn describe(paths: &[PathBuf]) -> String {
+    let dirs: std::collections::BTreeSet<&Path> = paths.iter().filter_map(|p| p.parent()).collect();
+    dirs.iter()
+        .map(|d| d.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,228 @@
+//! `ethical-layer plot` end to end: figures from a run folder, checked as XML for what they must
+//! hold; one snapshot; bad input; regeneration gives identical bytes.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use predicates::str::contains;
+
+fn bin() -> Command {
+    Command::cargo_bin("ethical-layer").unwrap()
+}
+
+fn run(out: &Path, scenario: &str, trials: &str) {
+    bin()
+        .args([
+            "run",
+            &format!("{}/scenarios/{scenario}.toml", env!("CARGO_MANIFEST_DIR")),
+            "--trials",
+            trials,
+            "--out",
+        ])
+        .arg(out)
+        .assert()
+        .success();
+}
+
+fn plot(args: &[&str], dirs: &[&Path]) -> assert_cmd::assert::Assert {
+    let mut c = bin();
+    c.arg("plot");
+    for d in dirs {
+        c.arg(d);
+    }
+    c.args(args).assert()
+}
+
+fn svg(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Polylines of the document, each as its list of points.
+fn polylines(text: &str) -> Vec<Vec<(f64, f64)>> {
+    let doc = roxmltree::Document::parse(text).expect("the SVG parses as XML");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| {
+            n.attribute("points")
+                .unwrap_or("")
+                .split_whitespace()
+                .filter_map(|p| {
+                    p.split_once(',')
+                        .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn circles_filled(text: &str, colour: &str) -> usize {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("circle") && n.attribute("fill") == Some(colour))
+        .count()
+}
+
+#[test]
+fn figures_hold_what_they_should() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp3_human_safety", "3");
+    let dir = tmp.path().join("exp3_human_safety");
+    plot(&["--cycle", "4"], &[&dir])
+        .success()
+        .stdout(contains("4 figures"));
+
+    // Traces: one long path per agent per trial (2 agents × 3 trials); legend samples are short.
+    let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
+    let long = polylines(&traces)
+        .into_iter()
+        .filter(|p| p.len() > 20)
+        .count();
+    assert_eq!(long, 6);
+    assert!(traces.contains("scenario exp3_human_safety · 3 trials · seed 3"));
+
+    // Δq: one line per trial, and the threshold drawn as dashes along one horizontal line.
+    let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
+    let lines = polylines(&dq);
+    assert_eq!(lines.iter().filter(|p| p.len() > 20).count(), 3);
+    let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
+    for p in lines
+        .iter()
+        .filter(|p| p.len() == 2 && p[0].1 == p[1].1 && p[1].0 - p[0].0 <= 10.0)
+    {
+        *dashes_by_y.entry(p[0].1 as i64).or_default() += 1;
+    }
+    assert!(
+        dashes_by_y.values().any(|n| *n >= 20),
+        "a dashed threshold line: {dashes_by_y:?}"
+    );
+    assert!(dq.contains("enforcement threshold Δq = 0.2"));
+
+    // State: one yellow marker per alternative at that cycle (plus the legend's).
+    let alternatives = std::fs::read_to_string(dir.join("alternatives.csv")).unwrap();
+    let n = alternatives
+        .lines()
+        .filter(|l| l.starts_with("0,4,"))
+        .count();
+    assert_eq!(n, 5, "one human moving: A, B and three path points");
+    let state = svg(&dir.join("exp3_human_safety_state.svg"));
+    assert_eq!(circles_filled(&state, "#F0C800"), n + 1);
+    assert!(state.contains("internal state at t = 4 s (trial 0, cycle 4)"));
+    assert!(state.contains("best alternative, enforced"));
+
+    // Regenerating gives identical bytes.
+    let before: Vec<Vec<u8>> = ["state", "traces", "dq"]
+        .iter()
+        .map(|f| std::fs::read(dir.join(format!("exp3_human_safety_{f}.svg"))).unwrap())
+        .collect();
+    plot(&["--cycle", "4"], &[&dir]).success();
+    let after: Vec<Vec<u8>> = ["state", "traces", "dq"]
+        .iter()
+        .map(|f| std::fs::read(dir.join(format!("exp3_human_safety_{f}.svg"))).unwrap())
+        .collect();
+    assert!(before == after);
+}
+
+#[test]
+fn side_by_side_and_sigmoid_snapshot() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_a", "2");
+    run(tmp.path(), "two_humans_fast_b", "2");
+    let out = tmp.path().join("figs");
+    plot(
+        &["--side-by-side", "fig9", "--out", out.to_str().unwrap()],
+        &[
+            &tmp.path().join("two_humans_fast_b"),
+            &tmp.path().join("two_humans_fast_a"),
+        ],
+    )
+    .success();
+    let fig9 = svg(&out.join("fig9.svg"));
+    // Two panels × 2 trials × 3 agents.
+    assert_eq!(
+        polylines(&fig9)
+            .into_iter()
+            .filter(|p| p.len() > 20)
+            .count(),
+        12
+    );
+    assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
+    assert!(
+        !out.join("sigmoid.svg").exists(),
+        "--side-by-side writes only that figure"
+    );
+
+    // A folder of runs: every run's figures and one sigmoid.
+    plot(&["--out", out.to_str().unwrap()], &[tmp.path()])
+        .success()
+        .stdout(contains("7 figures"));
+    insta::assert_snapshot!("sigmoid_default_parameters", svg(&out.join("sigmoid.svg")));
+}
+
+#[test]
+fn a_folder_without_run_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    plot(&[], &[tmp.path()])
+        .code(2)
+        .stderr(contains("no run files here"));
+}
+
+#[test]
+fn a_missing_trial_or_cycle() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp1_self_preservation", "2");
+    let dir = tmp.path().join("exp1_self_preservation");
+    plot(&["--trial", "2"], &[&dir])
+        .code(2)
+        .stderr(contains("there is no trial 2; the run has trials 0 to 1"));
+    plot(&["--cycle", "120"], &[&dir])
+        .code(2)
+        .stderr(contains("there is no cycle 120"));
+    assert!(
+        std::fs::read_dir(&dir).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".svg")),
+        "no figure written"
+    );
+}
+
+#[test]
+fn truncated_and_edited_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp1_self_preservation", "2");
+    let dir = tmp.path().join("exp1_self_preservation");
+    let traces = std::fs::read_to_string(dir.join("traces.csv")).unwrap();
+
+    // Cut in the middle of a row.
+    std::fs::write(dir.join("traces.csv"), &traces[..traces.len() / 2]).unwrap();
+    plot(&[], &[&dir]).code(2).stderr(
+        contains("traces.csv: row")
+            .and(contains("fields"))
+            .or(contains("traces.csv").and(contains("truncated"))),
+    );
+
+    // Cut at a row boundary: a trial is short.
+    let cut = traces[..traces.len() / 2].rfind('\n').unwrap() + 1;
+    std::fs::write(dir.join("traces.csv"), &traces[..cut]).unwrap();
+    plot(&[], &[&dir])
+        .code(2)
+        .stderr(contains("traces.csv").and(contains("truncated")));
+
+    // A number edited into text.
+    let edited = traces.replacen("\n0,5,", "\n0,five,", 1);
+    std::fs::write(dir.join("traces.csv"), edited).unwrap();
+    plot(&[], &[&dir])
+        .code(2)
+        .stderr(contains("traces.csv: row 12:"));
+
+    assert!(
+        std::fs::read_dir(&dir).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".svg")),
+        "no figure written"
+    );
+}
