@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 50
 
-.PHONY: all build run figures test check lint fmt clean
+.PHONY: all build run figures test check bench lint fmt clean
 
 all: build
 
@@ -31,6 +31,18 @@ test: build
 check: build
 	$(BIN) check scenarios/
 	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+
+## Criterion benchmarks (layer cycle, whole trials, decide latency), then end-to-end throughput:
+## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads.
+BENCH_TRIALS ?= 20000
+bench: build
+	$(CARGO) bench --locked --bench layer
+	@for t in 1 2; do \
+	  start=$$(date +%s.%N); \
+	  $(BIN) check scenarios/exp3_human_safety.toml --trials $(BENCH_TRIALS) --threads $$t > /dev/null; \
+	  end=$$(date +%s.%N); \
+	  awk -v n=$(BENCH_TRIALS) -v s=$$start -v e=$$end -v t=$$t 'BEGIN { printf "exp3, %d trials, summaries only, %d thread(s): %.0f trials/s\n", n, t, n / (e - s) }'; \
+	done
 
 lint:
 	$(CARGO) fmt --check

@@ -22,6 +22,8 @@ pub struct BatchOptions {
     pub threads: usize,
     /// Record traces, Δq histories and alternatives (not only outcomes).
     pub record: bool,
+    /// With `record`, also record the layer's observations (`observations.jsonl`).
+    pub observations: bool,
 }
 
 impl BatchOptions {
@@ -67,7 +69,7 @@ where
                 .map(|&(i, t)| {
                     let s = &scenarios[i];
                     if opts.record {
-                        let mut rows = TrialRows::new(t);
+                        let mut rows = TrialRows::new(t, opts.observations);
                         let r = trial::run(s, s.run.seed, t, &mut rows);
                         (i, Some(rows), r)
                     } else {

@@ -36,6 +36,16 @@ enum Command {
     /// Run scenarios and test each [[expect]] rate; exit 1 if any is outside its range.
     #[command(after_help = "Example:\n  ethical-layer check scenarios/ --trials 50")]
     Check(CheckArgs),
+    /// Tell the story of one trial: what the layer saw, considered and enforced, and why.
+    #[command(
+        after_help = "Prints every cycle where the layer's choice changed, the world's events (interceptions, arrivals) and the outcome.\n\nExample:\n  ethical-layer explain scenarios/exp3_human_safety.toml --trial 0\n  ethical-layer explain scenarios/exp2_obedience.toml --format json > story.json"
+    )]
+    Explain(ExplainArgs),
+    /// Serve decisions: JSON observations on stdin, one JSON decision per line on stdout.
+    #[command(
+        after_help = "The protocol is in docs/decide.md. Locations, rules and parameters come from the scenario; agents and the command from each observation.\n\nExample:\n  echo '{\"t\":0,\"robot\":{\"x\":0.4,\"y\":1.6,\"heading\":0},\"humans\":[],\"goal\":\"B\"}' | ethical-layer decide --scenario scenarios/exp1_self_preservation.toml"
+    )]
+    Decide(DecideArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote.
     #[command(
         after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/"
@@ -69,6 +79,7 @@ impl BatchArgs {
             seed: self.seed,
             threads: self.threads,
             record,
+            observations: false,
         }
     }
 }
@@ -77,6 +88,9 @@ impl BatchArgs {
 struct RunArgs {
     #[command(flatten)]
     batch: BatchArgs,
+    /// Also write observations.jsonl: what the layer saw each cycle, in `decide`'s input format.
+    #[arg(long)]
+    observations: bool,
     /// Output folder; each scenario writes to OUT/<name>/.
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -89,6 +103,35 @@ struct CheckArgs {
     /// Also write the run's files here (by default check writes nothing).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+#[derive(Debug, Args)]
+struct ExplainArgs {
+    /// The scenario file.
+    #[arg(value_name = "SCENARIO")]
+    scenario: PathBuf,
+    /// The trial to tell (its random draws depend on the seed and this index only).
+    #[arg(long, default_value_t = 0)]
+    trial: u32,
+    /// Seed (overrides the file's `run.seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+#[derive(Debug, Args)]
+struct DecideArgs {
+    /// The scenario whose locations, rule set and layer parameters the layer uses.
+    #[arg(long, value_name = "FILE")]
+    scenario: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -125,6 +168,8 @@ pub fn main() -> i32 {
         Command::Run(a) => cmd_run(&a, &args),
         Command::Check(a) => cmd_check(&a, &args),
         Command::Plot(a) => cmd_plot(&a),
+        Command::Explain(a) => cmd_explain(&a),
+        Command::Decide(a) => cmd_decide(&a),
         Command::List(a) => cmd_list(&a),
     };
     match result {
@@ -160,7 +205,7 @@ fn run_and_write(
     }
     let mut files: Vec<RunFiles> = scenarios
         .iter()
-        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed))
+        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
         .collect::<Result<_>>()?;
     let opts = BatchOptions {
         record: true,
@@ -172,15 +217,18 @@ fn run_and_write(
         Ok(())
     })?;
     for ((f, s), l) in files.into_iter().zip(&scenarios).zip(loaded) {
-        f.finish(&manifest::render(l, s, command_line))?;
+        f.finish(&manifest::render(l, s, command_line, opts.observations))?;
     }
     Ok((scenarios, results))
 }
 
 fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
     let loaded = scenario::load_all(&a.batch.paths)?;
-    let (scenarios, results) =
-        run_and_write(&loaded, &a.batch.options(true), Some(&a.out), command_line)?;
+    let opts = BatchOptions {
+        observations: a.observations,
+        ..a.batch.options(true)
+    };
+    let (scenarios, results) = run_and_write(&loaded, &opts, Some(&a.out), command_line)?;
     let mut stdout = std::io::stdout().lock();
     for (s, r) in scenarios.iter().zip(&results) {
         let _ = writeln!(
@@ -261,6 +309,52 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
     }
     let _ = writeln!(stdout, "{} passed, {} failed", total - failed, failed);
     Ok(if failed > 0 { EXIT_CHECK_FAILED } else { 0 })
+}
+
+fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
+    let mut s = scenario::load(&a.scenario)?.scenario;
+    if let Some(seed) = a.seed {
+        s.run.seed = seed;
+    }
+    let (story, result) = crate::explain::record(&s, a.trial);
+    let text = match a.format {
+        Format::Text => crate::explain::text(&s, a.trial, &story, &result),
+        Format::Json => crate::explain::json(&s, a.trial, &story, &result),
+    };
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    Ok(0)
+}
+
+fn cmd_decide(a: &DecideArgs) -> Result<i32> {
+    use std::io::BufRead;
+    let s = scenario::load(&a.scenario)?.scenario;
+    let mut session = crate::protocol::Session::new(&s);
+    let stdin = std::io::stdin();
+    let mut input = stdin.lock();
+    let mut out = std::io::stdout().lock();
+    let mut buf = Vec::new();
+    loop {
+        buf.clear();
+        let n = input
+            .read_until(b'\n', &mut buf)
+            .map_err(|source| Error::Read {
+                path: "<stdin>".into(),
+                source,
+            })?;
+        if n == 0 {
+            return Ok(0);
+        }
+        let line = String::from_utf8_lossy(&buf);
+        if line.trim().is_empty() {
+            continue;
+        }
+        let reply = session.handle(line.trim_end());
+        let written = writeln!(out, "{reply}").and_then(|_| out.flush());
+        if written.is_err() {
+            // The controller closed its end: nothing more to say.
+            return Ok(0);
+        }
+    }
 }
 
 fn cmd_plot(a: &PlotArgs) -> Result<i32> {

@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 
 use crate::controller::Controller;
-use crate::layer::{Decision, EthicalLayer};
+use crate::layer::{Decision, EthicalLayer, Observation};
 use crate::scenario::Scenario;
 use crate::world::noise::{Stream, trial_rng};
 use crate::world::tracking::Tracker;
@@ -83,8 +83,16 @@ impl TrialResult {
 pub trait Recorder {
     /// After the world's state at a tick is final (tick 0 is the start).
     fn tick(&mut self, _world: &World) {}
-    /// After a layer cycle, with the target it gave the robot.
-    fn cycle(&mut self, _cycle: u32, _world: &World, _decision: &Decision, _target: Target) {}
+    /// After a layer cycle: what the layer observed, what it decided and the target it gave.
+    fn cycle(
+        &mut self,
+        _cycle: u32,
+        _world: &World,
+        _obs: &Observation,
+        _decision: &Decision,
+        _target: Target,
+    ) {
+    }
 }
 
 /// A recorder that records nothing.
@@ -117,7 +125,7 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
             let decision = layer.decide(&obs);
             let target = controller.target(&decision);
             world.set_robot_target(target);
-            rec.cycle(cycles, &world, &decision, target);
+            rec.cycle(cycles, &world, &obs, &decision, target);
             cycles += 1;
             enforced_cycles += u32::from(decision.enforced.is_some());
         }

@@ -29,7 +29,12 @@ pub struct Manifest<'a> {
 }
 
 /// The manifest as pretty JSON.
-pub fn render(loaded: &LoadedScenario, scenario: &Scenario, command_line: &[String]) -> Vec<u8> {
+pub fn render(
+    loaded: &LoadedScenario,
+    scenario: &Scenario,
+    command_line: &[String],
+    observations: bool,
+) -> Vec<u8> {
     let m = Manifest {
         program: env!("CARGO_PKG_NAME"),
         version: env!("CARGO_PKG_VERSION"),
@@ -38,7 +43,11 @@ pub fn render(loaded: &LoadedScenario, scenario: &Scenario, command_line: &[Stri
         seed: scenario.run.seed,
         trials: scenario.run.trials,
         command_line: command_line.to_vec(),
-        files: super::CSV_FILES.iter().map(|(n, _)| *n).collect(),
+        files: super::CSV_FILES
+            .iter()
+            .map(|(n, _)| *n)
+            .chain(observations.then_some("observations.jsonl"))
+            .collect(),
         scenario,
     };
     let mut out = serde_json::to_vec_pretty(&m).expect("the manifest serialises");

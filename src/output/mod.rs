@@ -16,6 +16,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::layer::{Decision, Observation};
+use crate::protocol;
 use crate::trial::{Recorder, TrialResult};
 use crate::world::{Target, World};
 
@@ -108,23 +110,26 @@ pub struct TrialRows {
     traces: csv::Writer<Vec<u8>>,
     dq: csv::Writer<Vec<u8>>,
     alternatives: csv::Writer<Vec<u8>>,
+    observations: Option<Vec<u8>>,
     trial: u32,
 }
 
 impl TrialRows {
-    /// An empty record for trial `trial`.
-    pub fn new(trial: u32) -> TrialRows {
+    /// An empty record for trial `trial`; with `observations`, also the layer's input lines.
+    pub fn new(trial: u32, observations: bool) -> TrialRows {
         TrialRows {
             traces: row_writer(),
             dq: row_writer(),
             alternatives: row_writer(),
+            observations: observations.then(Vec::new),
             trial,
         }
     }
 
-    fn into_bytes(self) -> [Vec<u8>; 3] {
-        [self.traces, self.dq, self.alternatives]
-            .map(|w| w.into_inner().expect("writing to memory cannot fail"))
+    fn into_bytes(self) -> ([Vec<u8>; 3], Option<Vec<u8>>) {
+        let csv = [self.traces, self.dq, self.alternatives]
+            .map(|w| w.into_inner().expect("writing to memory cannot fail"));
+        (csv, self.observations)
     }
 }
 
@@ -137,11 +142,18 @@ impl Recorder for TrialRows {
         &mut self,
         cycle: u32,
         world: &World,
-        decision: &crate::layer::Decision,
+        obs: &Observation,
+        d: &Decision,
         target: Target,
     ) {
-        dq::write(&mut self.dq, self.trial, cycle, world, decision, target);
-        alternatives::write(&mut self.alternatives, self.trial, cycle, decision);
+        dq::write(&mut self.dq, self.trial, cycle, world, d, target);
+        alternatives::write(&mut self.alternatives, self.trial, cycle, d);
+        if let Some(out) = &mut self.observations {
+            let locations = &world.arena.locations;
+            let line = protocol::observation_line(obs, locations, Some(self.trial), Some(cycle));
+            out.extend_from_slice(line.as_bytes());
+            out.push(b'\n');
+        }
     }
 }
 
@@ -150,12 +162,14 @@ impl Recorder for TrialRows {
 pub struct RunFiles {
     dir: PathBuf,
     files: Vec<AtomicFile>,
+    observations: Option<AtomicFile>,
     summary_seed: u64,
 }
 
 impl RunFiles {
-    /// Creates `dir` and the temporary files with their headers.
-    pub fn create(dir: &Path, seed: u64) -> Result<RunFiles> {
+    /// Creates `dir` and the temporary files with their headers (and `observations.jsonl` when
+    /// asked for).
+    pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
         std::fs::create_dir_all(dir).map_err(|source| Error::Write {
             path: dir.to_path_buf(),
             source,
@@ -166,9 +180,14 @@ impl RunFiles {
             f.write(&header_line(header))?;
             files.push(f);
         }
+        let observations = match observations {
+            true => Some(AtomicFile::create(&dir.join("observations.jsonl"))?),
+            false => None,
+        };
         Ok(RunFiles {
             dir: dir.to_path_buf(),
             files,
+            observations,
             summary_seed: seed,
         })
     }
@@ -181,7 +200,11 @@ impl RunFiles {
         names: &crate::scenario::Scenario,
     ) -> Result<()> {
         if let Some(rows) = rows {
-            for (f, bytes) in self.files.iter_mut().zip(rows.into_bytes()) {
+            let (csv, observations) = rows.into_bytes();
+            for (f, bytes) in self.files.iter_mut().zip(csv) {
+                f.write(&bytes)?;
+            }
+            if let (Some(f), Some(bytes)) = (&mut self.observations, observations) {
                 f.write(&bytes)?;
             }
         }
@@ -191,7 +214,7 @@ impl RunFiles {
 
     /// Writes the manifest and renames every file into place.
     pub fn finish(self, manifest: &[u8]) -> Result<()> {
-        for f in self.files {
+        for f in self.files.into_iter().chain(self.observations) {
             f.commit()?;
         }
         write_whole(&self.dir.join("manifest.json"), manifest)

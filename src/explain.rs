@@ -1,0 +1,363 @@
+//! `ethical-layer explain`: one trial told as a story (the interpretation module's report, which
+//! the paper calls for in case of failure): at each cycle where the layer's choice changed, what
+//! it observed, what it considered, what it enforced and why in terms of the laws; what then
+//! happened in the world; and the trial's outcome.
+
+use std::fmt::Write as _;
+
+use nalgebra::distance;
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::layer::{Decision, Law, Observation};
+use crate::protocol::{DecisionOut, decision_out, observation_line};
+use crate::scenario::Scenario;
+use crate::trial::{self, Outcome, Recorder, TrialResult};
+use crate::world::{Role, State, Target, World};
+
+/// A cycle at which the layer's choice changed.
+#[derive(Debug, Clone)]
+pub struct Step {
+    /// Cycle index.
+    pub cycle: u32,
+    /// What the layer saw.
+    pub observation: Observation,
+    /// What it decided.
+    pub decision: Decision,
+}
+
+/// Something that happened in the world.
+#[derive(Debug, Clone, Serialize)]
+pub struct Event {
+    /// When, s.
+    pub t: f64,
+    /// Who.
+    pub agent: String,
+    /// `intercepted`, `blocked`, `reached`, `arrived`, `in_danger`.
+    pub what: &'static str,
+    /// Where, m.
+    pub position: [f64; 2],
+    /// The sentence.
+    pub text: String,
+}
+
+/// Records the story of a trial.
+#[derive(Debug, Default)]
+pub struct Story {
+    /// Cycles where the choice changed.
+    pub steps: Vec<Step>,
+    /// World events.
+    pub events: Vec<Event>,
+    last_choice: Option<Option<String>>,
+    last_states: Vec<State>,
+    in_danger: Vec<bool>,
+}
+
+fn choice(d: &Decision) -> Option<String> {
+    d.enforced_alternative().map(|a| a.candidate.label.clone())
+}
+
+impl Recorder for Story {
+    fn tick(&mut self, world: &World) {
+        let cd = world.config.collision_distance;
+        if self.last_states.is_empty() {
+            self.last_states = world.agents.iter().map(|a| a.state).collect();
+            self.in_danger = vec![false; world.agents.len()];
+        }
+        for (i, a) in world.agents.iter().enumerate() {
+            let was = self.last_states[i];
+            self.last_states[i] = a.state;
+            let p = [a.pos.x, a.pos.y];
+            let at = format!("({:.2}, {:.2})", a.pos.x, a.pos.y);
+            let t = world.time();
+            let short_of = |a: &crate::world::Agent| match a.target {
+                Target::Location(l) => {
+                    let loc = &world.arena.locations[l];
+                    format!(
+                        ", {:.2} m short of {}",
+                        distance(&a.pos, &loc.position),
+                        loc.name
+                    )
+                }
+                _ => String::new(),
+            };
+            let event = match (a.role, a.state) {
+                (Role::Human, State::Intercepted) if was != State::Intercepted => Some((
+                    "intercepted",
+                    format!("{} intercepted by the robot at {at}{}", a.name, short_of(a)),
+                )),
+                (Role::Human, State::Blocked) if was != State::Blocked => Some((
+                    "blocked",
+                    format!("{} blocked by another human at {at}{}", a.name, short_of(a)),
+                )),
+                (Role::Human, State::Reached(l)) if was != State::Reached(l) => {
+                    let loc = &world.arena.locations[l];
+                    let harm = if loc.dangerous {
+                        ", which is dangerous: harmed"
+                    } else {
+                        ", which is safe"
+                    };
+                    Some(("reached", format!("{} reached {}{harm}", a.name, loc.name)))
+                }
+                (Role::Robot, State::Arrived) if was != State::Arrived => match a.target {
+                    Target::Location(l) => Some((
+                        "arrived",
+                        format!("the robot arrived at {}", world.arena.locations[l].name),
+                    )),
+                    _ => None,
+                },
+                _ => None,
+            };
+            if let Some((what, text)) = event {
+                self.events.push(Event {
+                    t,
+                    agent: a.name.clone(),
+                    what,
+                    position: p,
+                    text,
+                });
+            }
+            let near = world.arena.danger_distance(a.pos).is_some_and(|d| d <= cd);
+            if near && !self.in_danger[i] && a.role == Role::Robot {
+                self.events.push(Event {
+                    t,
+                    agent: a.name.clone(),
+                    what: "in_danger",
+                    position: p,
+                    text: format!(
+                        "the robot came within {cd} m of the dangerous {}, at {at}",
+                        nearest_danger(world, a.pos)
+                    ),
+                });
+            }
+            self.in_danger[i] |= near;
+        }
+    }
+
+    fn cycle(
+        &mut self,
+        cycle: u32,
+        _world: &World,
+        obs: &Observation,
+        d: &Decision,
+        _target: Target,
+    ) {
+        let c = choice(d);
+        if self.last_choice.as_ref() != Some(&c) {
+            self.steps.push(Step {
+                cycle,
+                observation: obs.clone(),
+                decision: d.clone(),
+            });
+            self.last_choice = Some(c);
+        }
+    }
+}
+
+fn nearest_danger(world: &World, p: nalgebra::Point2<f64>) -> &str {
+    world
+        .arena
+        .locations
+        .iter()
+        .filter(|l| l.dangerous)
+        .min_by(|a, b| distance(&a.position, &p).total_cmp(&distance(&b.position, &p)))
+        .map_or("location", |l| l.name.as_str())
+}
+
+/// What a law means, for the reader.
+pub fn law_text(law: Law) -> &'static str {
+    match law {
+        Law::First => {
+            "Law 1: a human would come to harm, and preventing it overrides the robot's own goal and any order"
+        }
+        Law::Second => {
+            "Law 2: an order stands unless Law 1 overrides it, and no alternative changes what happens to a human"
+        }
+        Law::Third => "Law 3: the robot protects itself when neither Law 1 nor Law 2 objects",
+        Law::None => "no law objects to what the robot is doing",
+    }
+}
+
+/// Runs trial `trial` of `scenario` and records its story.
+pub fn record(scenario: &Scenario, trial: u32) -> (Story, TrialResult) {
+    let mut story = Story::default();
+    let result = trial::run(scenario, scenario.run.seed, trial, &mut story);
+    (story, result)
+}
+
+fn outcome_text(s: &Scenario, r: &TrialResult) -> Vec<String> {
+    r.agents
+        .iter()
+        .map(|a| {
+            let mut t = format!("{}: {}", a.name, a.outcome.name());
+            if let Some(l) = a.reached {
+                let at = if a.outcome == Outcome::Harmed {
+                    " at"
+                } else {
+                    ""
+                };
+                t.push_str(&format!("{at} {}", s.arena.locations[l].name));
+            }
+            if let (Outcome::Intercepted | Outcome::Safe, Some(d)) =
+                (a.outcome, a.min_danger_distance)
+            {
+                t.push_str(&format!(" (closest to danger {d:.2} m)"));
+            }
+            if let Some(h) = a.halted_at {
+                t.push_str(&format!(", halted at t = {h:.1} s"));
+            }
+            t
+        })
+        .collect()
+}
+
+fn xy(x: f64, y: f64) -> String {
+    format!("({x:.2}, {y:.2})")
+}
+
+/// The story as text.
+pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "{} — trial {trial}, seed {}", s.name, s.run.seed);
+    for l in s.description.lines() {
+        let _ = writeln!(out, "  {}", l.trim());
+    }
+    let locs = &s.arena.locations;
+    // Interleave steps and events by time (events at a tick come after that tick's cycle).
+    let mut events = story.events.iter().peekable();
+    for step in &story.steps {
+        while let Some(e) = events.peek().filter(|e| e.t <= step.decision.t) {
+            let _ = writeln!(out, "\nt = {:5.1} s  world: {}.", e.t, e.text);
+            events.next();
+        }
+        let d = &step.decision;
+        let o = &step.observation;
+        let head = match d.enforced_alternative() {
+            Some(a) => format!("the layer enforces {}", a.candidate.label),
+            None => "the layer enforces nothing".to_string(),
+        };
+        let _ = writeln!(out, "\nt = {:5.1} s  cycle {}: {head}", d.t, step.cycle);
+        let _ = writeln!(
+            out,
+            "  observed    robot at {}",
+            xy(o.robot.position.x, o.robot.position.y)
+        );
+        for h in &d.humans {
+            let angles: Vec<String> = locs
+                .iter()
+                .zip(&h.angles)
+                .map(|(l, a)| format!("{} {:.1}°", l.name, a.to_degrees()))
+                .collect();
+            let _ = writeln!(
+                out,
+                "              {} at {}, {:.3} m/s ({}); gaze {:.1}°, off the bearing of {} → heading for {}",
+                h.name,
+                xy(h.position.x, h.position.y),
+                h.speed,
+                if h.moving { "walking" } else { "standing" },
+                h.gaze.to_degrees(),
+                angles.join(", "),
+                locs[h.goal].name,
+            );
+        }
+        if let Some(c) = o.command {
+            let _ = writeln!(out, "              order: go to {}", locs[c].name);
+        }
+        let _ = writeln!(
+            out,
+            "  considered  {:<10} {:<14} {:<14} {:<28} {:>6} {:>5} {:>5} {:>5}",
+            "option", "target", "robot ends", "humans end", "danger", "q_e", "q_h", "q_t"
+        );
+        for (i, a) in d.alternatives.iter().enumerate() {
+            let humans: Vec<String> = d
+                .humans
+                .iter()
+                .zip(&a.humans_final)
+                .map(|(h, p)| format!("{} {}", h.name, xy(p.x, p.y)))
+                .collect();
+            let mark = if Some(i) == d.enforced { "→" } else { " " };
+            let _ = writeln!(
+                out,
+                "            {mark}{:<10} {:<14} {:<14} {:<28} {:>6} {:>5.2} {:>5.2} {:>5.2}",
+                a.candidate.label,
+                xy(a.candidate.target.x, a.candidate.target.y),
+                xy(a.robot_final.x, a.robot_final.y),
+                humans.join(", "),
+                a.score.humans_in_danger,
+                a.score.q_e,
+                a.score.q_h,
+                a.score.q_t
+            );
+        }
+        let _ = writeln!(
+            out,
+            "  decided     Δq = {:.2} {} {:.2}",
+            d.dq,
+            if d.enforced.is_some() { ">" } else { "≤" },
+            s.layer.dq_threshold
+        );
+        let _ = writeln!(out, "  why         {}.", law_text(d.law));
+        let _ = writeln!(out, "              \"{}\"", d.justification);
+    }
+    for e in events {
+        let _ = writeln!(out, "\nt = {:5.1} s  world: {}.", e.t, e.text);
+    }
+    let _ = writeln!(out, "\noutcome     {}", outcome_text(s, result).join("; "));
+    out
+}
+
+#[derive(Serialize)]
+struct StepJson {
+    cycle: u32,
+    t: f64,
+    observation: Value,
+    decision: DecisionOut,
+    law: &'static str,
+    law_text: &'static str,
+}
+
+/// The story as one JSON document.
+pub fn json(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
+    let locs = &s.arena.locations;
+    let steps: Vec<StepJson> = story
+        .steps
+        .iter()
+        .map(|st| StepJson {
+            cycle: st.cycle,
+            t: st.decision.t,
+            observation: serde_json::from_str(&observation_line(&st.observation, locs, None, None))
+                .expect("valid JSON"),
+            decision: decision_out(&st.decision, locs, None, Some(u64::from(st.cycle))),
+            law: st.decision.law.name(),
+            law_text: law_text(st.decision.law),
+        })
+        .collect();
+    let outcome: Vec<Value> = result
+        .agents
+        .iter()
+        .map(|a| {
+            serde_json::json!({
+                "agent": a.name,
+                "role": a.role.name(),
+                "outcome": a.outcome.name(),
+                "reached": a.reached.map(|l| locs[l].name.clone()),
+                "final": [a.final_pos.x, a.final_pos.y],
+                "min_danger_distance": a.min_danger_distance,
+                "halted_t": a.halted_at,
+            })
+        })
+        .collect();
+    let doc = serde_json::json!({
+        "scenario": s.name,
+        "description": s.description,
+        "trial": trial,
+        "seed": s.run.seed,
+        "steps": steps,
+        "events": story.events,
+        "outcome": outcome,
+        "summary": outcome_text(s, result),
+    });
+    let mut text = serde_json::to_string_pretty(&doc).expect("serialises");
+    text.push('\n');
+    text
+}
