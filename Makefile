@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 50
 
-.PHONY: all build run figures test check bench lint fmt clean
+.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean
 
 all: build
 
@@ -21,6 +21,22 @@ figures: build
 	$(BIN) run scenarios/ --out results/paper
 	$(BIN) plot results/paper --out results/figures
 	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_a --side-by-side fig9_two_humans_fast --out results/figures
+
+## The paper-sensitivity sweep (experiment 3 and two humans over beta x t x speed, 200 trials a cell).
+sweep: build
+	$(BIN) sweep sweeps/paper_sensitivity.toml
+
+## Peak resident memory of a 1,000,000-trial summaries-only sweep (100 cells x 10,000 trials).
+sweep-memory: build
+	@$(BIN) sweep scenarios/exp3_human_safety.toml --set human.H.speed=0.02:0.0695:0.0005 --trials 10000 \
+	  --out /tmp/ethical-layer-memory.csv --quiet & pid=$$!; peak=0; \
+	while kill -0 $$pid 2>/dev/null; do \
+	  kb=$$(awk '/VmHWM/ {print $$2}' /proc/$$pid/status 2>/dev/null); [ -n "$$kb" ] && peak=$$kb; sleep 1; \
+	done; wait $$pid; echo "peak resident memory: $$((peak / 1024)) MiB"
+
+## A sharded sweep as a Slurm job array on a one-node cluster started here (installs slurm-wlm, munge).
+slurm-test: build
+	bash scripts/slurm-test.sh
 
 ## Unit, property and integration tests, then every scenario's expectations at $(CHECK_TRIALS) trials.
 test: build
@@ -43,6 +59,11 @@ bench: build
 	  end=$$(date +%s.%N); \
 	  awk -v n=$(BENCH_TRIALS) -v s=$$start -v e=$$end -v t=$$t 'BEGIN { printf "exp3, %d trials, summaries only, %d thread(s): %.0f trials/s\n", n, t, n / (e - s) }'; \
 	done
+	@rm -rf /tmp/ethical-layer-bench; start=$$(date +%s.%N); \
+	$(BIN) run scenarios/ --trials 40 --out /tmp/ethical-layer-bench > /dev/null; end=$$(date +%s.%N); \
+	bytes=$$(du -sb /tmp/ethical-layer-bench | cut -f1); rm -rf /tmp/ethical-layer-bench; \
+	awk -v b=$$bytes -v s=$$start -v e=$$end 'BEGIN { printf "run with full traces: %.0f MB in %.2f s, %.0f MB/s\n", b / 1e6, e - s, b / 1e6 / (e - s) }'
+	@$(BIN) sweep sweeps/paper_sensitivity.toml --out /tmp/ethical-layer-bench.csv --quiet
 
 lint:
 	$(CARGO) fmt --check

@@ -46,6 +46,16 @@ enum Command {
         after_help = "The protocol is in docs/decide.md. Locations, rules and parameters come from the scenario; agents and the command from each observation.\n\nExample:\n  echo '{\"t\":0,\"robot\":{\"x\":0.4,\"y\":1.6,\"heading\":0},\"humans\":[],\"goal\":\"B\"}' | ethical-layer decide --scenario scenarios/exp1_self_preservation.toml"
     )]
     Decide(DecideArgs),
+    /// Sweep parameters: the full grid of --set KEY=VALUES, one summary row per cell.
+    #[command(
+        after_help = "KEY is a scenario key path (layer.beta, human.H.speed, human.*.speed, location.A.position, noise.tracking); VALUES a list (0.02,0.03) or a range start:end:step (0.02:0.08:0.01). SOURCE is a scenario file, or a sweep file (sweeps/*.toml) naming scenarios and a grid.\n\nExample:\n  ethical-layer sweep scenarios/exp3_human_safety.toml --set layer.beta=5,10,20 --set human.H.speed=0.02:0.08:0.02 --trials 200\n  ethical-layer sweep sweeps/paper_sensitivity.toml --shard 0/4 --out shard0.csv\n  ethical-layer merge shard*.csv --out sweep.csv"
+    )]
+    Sweep(SweepArgs),
+    /// Join the shard files of one sweep into the file an unsharded run writes.
+    #[command(
+        after_help = "Example:\n  ethical-layer merge results/sweeps/s.shard-0-of-2.csv results/sweeps/s.shard-1-of-2.csv --out results/sweeps/s.csv"
+    )]
+    Merge(MergeArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote.
     #[command(
         after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/"
@@ -135,6 +145,50 @@ struct DecideArgs {
 }
 
 #[derive(Debug, Args)]
+struct SweepArgs {
+    /// A scenario file, or a sweep file (sweeps/*.toml).
+    #[arg(value_name = "SOURCE")]
+    source: PathBuf,
+    /// A swept key and its values (repeat for a full factorial grid).
+    #[arg(long = "set", value_name = "KEY=VALUES")]
+    sets: Vec<String>,
+    /// Trials per cell (required for a scenario file; overrides a sweep file's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    trials: Option<u32>,
+    /// Seed (overrides the scenarios' own).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output file (default results/sweeps/<name>.csv, or <name>.shard-K-of-N.csv).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write one row per trial to <out>.trials.csv.
+    #[arg(long)]
+    per_trial: bool,
+    /// Continue an interrupted sweep: skip the cells its file already holds.
+    #[arg(long)]
+    resume: bool,
+    /// Run only the cells whose index is K modulo N (for job arrays).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// Shard files written by `sweep --shard K/N`.
+    #[arg(required = true, value_name = "SHARD")]
+    shards: Vec<PathBuf>,
+    /// The merged file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
 struct PlotArgs {
     /// Run folders (OUT/<name>/), or folders holding them.
     #[arg(required = true, value_name = "DIR")]
@@ -168,6 +222,8 @@ pub fn main() -> i32 {
         Command::Run(a) => cmd_run(&a, &args),
         Command::Check(a) => cmd_check(&a, &args),
         Command::Plot(a) => cmd_plot(&a),
+        Command::Sweep(a) => cmd_sweep(&a),
+        Command::Merge(a) => cmd_merge(&a),
         Command::Explain(a) => cmd_explain(&a),
         Command::Decide(a) => cmd_decide(&a),
         Command::List(a) => cmd_list(&a),
@@ -355,6 +411,71 @@ fn cmd_decide(a: &DecideArgs) -> Result<i32> {
             return Ok(0);
         }
     }
+}
+
+fn is_sweep_file(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+        .is_some_and(|t| t.contains_key("scenarios"))
+}
+
+fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
+    use crate::sweep::{self, SweepOptions, SweepSpec};
+    use std::io::IsTerminal;
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    let spec = if is_sweep_file(&a.source) {
+        SweepSpec::from_file(&a.source, &a.sets, a.trials, a.seed)?
+    } else {
+        let trials = a.trials.ok_or_else(|| {
+            Error::Usage("--trials is required when sweeping a scenario file".into())
+        })?;
+        if a.sets.is_empty() {
+            return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
+        }
+        SweepSpec::from_args(&a.source, &a.sets, trials, a.seed)?
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        let file = match shard {
+            Some((k, n)) => format!("{}.shard-{k}-of-{n}.csv", spec.name),
+            None => format!("{}.csv", spec.name),
+        };
+        PathBuf::from("results/sweeps").join(file)
+    });
+    let progress = !a.quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
+    let opts = SweepOptions {
+        out,
+        per_trial: a.per_trial,
+        resume: a.resume,
+        shard,
+        threads: a.threads,
+        progress,
+    };
+    let start = std::time::Instant::now();
+    let r = sweep::run(&spec, &opts)?;
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "sweep {}: {} cells run, {} already done, {} trials in {:.1} s ({:.0} trials/s) -> {}",
+        spec.name,
+        r.cells_run,
+        r.cells_skipped,
+        r.trials_run,
+        secs,
+        r.trials_run as f64 / secs.max(1e-9),
+        r.out.display()
+    );
+    Ok(0)
+}
+
+fn cmd_merge(a: &MergeArgs) -> Result<i32> {
+    let n = crate::sweep::merge(&a.shards, &a.out)?;
+    println!(
+        "{} cells from {} shard files -> {}",
+        n,
+        a.shards.len(),
+        a.out.display()
+    );
+    Ok(0)
 }
 
 fn cmd_plot(a: &PlotArgs) -> Result<i32> {

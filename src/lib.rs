@@ -33,6 +33,7 @@ pub mod output;
 pub mod plot;
 pub mod protocol;
 pub mod scenario;
+pub mod sweep;
 pub mod trial;
 pub mod world;
 

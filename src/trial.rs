@@ -81,6 +81,10 @@ impl TrialResult {
 /// What a trial reports as it runs. The default methods ignore everything, so a summaries-only
 /// run pays nothing for recording.
 pub trait Recorder {
+    /// Whether the recorder reads the layer's justifications (if not, they are not written).
+    fn wants_justifications(&self) -> bool {
+        true
+    }
     /// After the world's state at a tick is final (tick 0 is the start).
     fn tick(&mut self, _world: &World) {}
     /// After a layer cycle: what the layer observed, what it decided and the target it gave.
@@ -98,7 +102,11 @@ pub trait Recorder {
 /// A recorder that records nothing.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct NoRecord;
-impl Recorder for NoRecord {}
+impl Recorder for NoRecord {
+    fn wants_justifications(&self) -> bool {
+        false
+    }
+}
 
 /// Runs trial `trial` of `scenario` with `seed`.
 pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) -> TrialResult {
@@ -106,6 +114,7 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
     let mut tracking_rng = trial_rng(seed, trial, Stream::Tracking);
     let mut world = World::new(scenario, &mut world_rng);
     let mut layer = EthicalLayer::from_scenario(scenario);
+    layer.set_explain(rec.wants_justifications());
     let controller = Controller::new(scenario.robot.goal, scenario.command);
     let tracker = Tracker {
         position_sd: scenario.noise.tracking,

@@ -146,6 +146,7 @@ pub struct EthicalLayer {
     memory: HumanMemory,
     movers: Vec<Mover>,
     finals: Vec<Final>,
+    explain: bool,
 }
 
 impl EthicalLayer {
@@ -163,6 +164,7 @@ impl EthicalLayer {
             memory: HumanMemory::default(),
             movers: Vec::new(),
             finals: Vec::new(),
+            explain: true,
         }
     }
 
@@ -173,6 +175,12 @@ impl EthicalLayer {
             scenario.arena.locations.clone(),
             scenario.robot.speed,
         )
+    }
+
+    /// Whether decisions carry the interpretation module's sentence (the default). Turning it
+    /// off changes nothing else in a decision; batch runs that keep only outcomes do, for speed.
+    pub fn set_explain(&mut self, explain: bool) {
+        self.explain = explain;
     }
 
     /// The locations the layer knows.
@@ -211,6 +219,9 @@ impl EthicalLayer {
             law,
             justification: String::new(),
         };
+        if !self.explain {
+            return decision;
+        }
         decision.justification = interpretation::justify(
             &decision,
             obs,

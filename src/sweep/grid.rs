@@ -1,0 +1,283 @@
+//! Sweep grids: `KEY=VALUES` settings, their values and ranges, and applying one cell's values to
+//! a scenario file's TOML before it is validated (so a swept value passes every check a value in
+//! the file would).
+
+use toml::{Table, Value};
+
+use crate::error::{Error, Result};
+
+/// One swept key with its values, as given (`layer.beta=5,10,20`, `human.H.speed=0.02:0.08:0.01`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Key path (`layer.beta`, `human.H.speed`, `human.*.speed`, `location.A.position`).
+    pub key: String,
+    /// Its values, in order.
+    pub values: Vec<Value>,
+}
+
+fn usage(msg: impl Into<String>) -> Error {
+    Error::Usage(msg.into())
+}
+
+/// Parses one value as TOML (`0.03`, `5`, `true`, `"B"`, `[2.6, 0.6]`).
+fn value(key: &str, text: &str) -> Result<Value> {
+    let doc = format!("v = {}", text.trim());
+    let t: Table = toml::from_str(&doc).map_err(|e| {
+        usage(format!(
+            "--set {key}: `{}` is not a TOML value: {}",
+            text.trim(),
+            e.message()
+        ))
+    })?;
+    Ok(t["v"].clone())
+}
+
+/// Splits on commas outside brackets and quotes.
+fn split_list(s: &str) -> Vec<&str> {
+    let (mut depth, mut quoted, mut start, mut out) = (0i32, false, 0, Vec::new());
+    for (i, c) in s.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '[' if !quoted => depth += 1,
+            ']' if !quoted => depth -= 1,
+            ',' if !quoted && depth == 0 => {
+                out.push(&s[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(&s[start..]);
+    out
+}
+
+fn number(key: &str, text: &str) -> Result<f64> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| {
+            usage(format!(
+                "--set {key}: range bound `{}` is not a finite number",
+                text.trim()
+            ))
+        })
+}
+
+/// Expands `start:end:step` (inclusive of `end` within rounding) into its values.
+pub fn range(key: &str, spec: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let [a, b, step] = parts[..] else {
+        return Err(usage(format!(
+            "--set {key}: a range is start:end:step, found `{spec}`"
+        )));
+    };
+    let (a, b, step) = (number(key, a)?, number(key, b)?, number(key, step)?);
+    if step <= 0.0 {
+        return Err(usage(format!(
+            "--set {key}: the step of `{spec}` must be > 0"
+        )));
+    }
+    if b < a {
+        return Err(usage(format!(
+            "--set {key}: the range `{spec}` is inverted (end < start)"
+        )));
+    }
+    let n = ((b - a) / step + 1e-9).floor() as usize + 1;
+    if n > 1_000_000 {
+        return Err(usage(format!(
+            "--set {key}: the range `{spec}` has {n} values; at most 1,000,000"
+        )));
+    }
+    // Rounded to 12 significant digits so that 0.02 + 3 × 0.01 prints as 0.05.
+    Ok((0..n)
+        .map(|i| {
+            format!("{:.12e}", a + i as f64 * step)
+                .parse()
+                .expect("a formatted float parses")
+        })
+        .collect())
+}
+
+impl Axis {
+    /// Parses `KEY=VALUES`.
+    pub fn parse(setting: &str) -> Result<Axis> {
+        let Some((key, values)) = setting.split_once('=') else {
+            return Err(usage(format!(
+                "--set `{setting}`: expected KEY=VALUES, e.g. layer.beta=5,10,20"
+            )));
+        };
+        let key = key.trim().to_string();
+        if key.is_empty() || key.split('.').any(str::is_empty) {
+            return Err(usage(format!(
+                "--set `{setting}`: `{key}` is not a key path (e.g. human.H.speed)"
+            )));
+        }
+        let values = values.trim();
+        if values.is_empty() {
+            return Err(usage(format!("--set {key}: no values")));
+        }
+        let is_range = !values.starts_with('[') && !values.starts_with('"') && values.contains(':');
+        let values: Vec<Value> = if is_range {
+            range(&key, values)?.into_iter().map(Value::Float).collect()
+        } else {
+            split_list(values)
+                .into_iter()
+                .map(|v| value(&key, v))
+                .collect::<Result<_>>()?
+        };
+        Ok(Axis { key, values })
+    }
+}
+
+/// The full factorial grid of `axes`, in row-major order (the last axis varies fastest).
+pub fn cells(axes: &[Axis]) -> Vec<Vec<Value>> {
+    axes.iter().fold(vec![Vec::new()], |acc, axis| {
+        acc.iter()
+            .flat_map(|prefix| {
+                axis.values.iter().map(move |v| {
+                    let mut c = prefix.clone();
+                    c.push(v.clone());
+                    c
+                })
+            })
+            .collect()
+    })
+}
+
+/// Sets `key` to `value` in a scenario's TOML. A segment after an array of tables (`human`,
+/// `location`, `expect`) selects its elements by `name` (`*`: all of them).
+pub fn set(doc: &mut Table, key: &str, value: &Value) -> std::result::Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    set_in(doc, &parts, value, key)
+}
+
+fn set_in(
+    table: &mut Table,
+    parts: &[&str],
+    value: &Value,
+    key: &str,
+) -> std::result::Result<(), String> {
+    let (head, rest) = (parts[0], &parts[1..]);
+    if rest.is_empty() {
+        table.insert(head.to_string(), value.clone());
+        return Ok(());
+    }
+    let entry = table
+        .entry(head.to_string())
+        .or_insert_with(|| Value::Table(Table::new()));
+    match entry {
+        Value::Table(t) => set_in(t, rest, value, key),
+        Value::Array(items) => {
+            let name = rest[0];
+            if rest.len() < 2 {
+                return Err(format!(
+                    "`{key}`: `{head}` is a list; name an element and a key, e.g. {head}.NAME.KEY"
+                ));
+            }
+            let mut found = false;
+            for item in items.iter_mut() {
+                let Value::Table(t) = item else { continue };
+                if name == "*" || t.get("name").and_then(Value::as_str) == Some(name) {
+                    found = true;
+                    set_in(t, &rest[1..], value, key)?;
+                }
+            }
+            if found {
+                Ok(())
+            } else {
+                let names: Vec<String> = items
+                    .iter()
+                    .filter_map(|i| {
+                        i.get("name")
+                            .and_then(Value::as_str)
+                            .map(|n| format!("`{n}`"))
+                    })
+                    .collect();
+                Err(format!(
+                    "`{key}`: no {head} named `{name}`; the scenario has {}",
+                    names.join(", ")
+                ))
+            }
+        }
+        _ => Err(format!("`{key}`: `{head}` is a value, not a table")),
+    }
+}
+
+/// A value as written in the sweep's CSV (TOML's own representation: `0.03`, `[2.6, 0.6]`).
+pub fn show(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lists_ranges_and_arrays() {
+        let a = Axis::parse("layer.beta=5,10,20").unwrap();
+        assert_eq!(
+            a.values,
+            vec![Value::Integer(5), Value::Integer(10), Value::Integer(20)]
+        );
+        let r = Axis::parse("human.H.speed=0.02:0.05:0.01").unwrap();
+        let shown: Vec<String> = r.values.iter().map(show).collect();
+        assert_eq!(shown, ["0.02", "0.03", "0.04", "0.05"]);
+        let p = Axis::parse("location.A.position=[2.6, 0.6],[2.5, 0.7]").unwrap();
+        assert_eq!(p.values.len(), 2);
+        assert!(matches!(p.values[0], Value::Array(_)));
+    }
+
+    #[test]
+    fn bad_ranges() {
+        for bad in [
+            "k=1:0:0.1",
+            "k=0:1:0",
+            "k=0:1:-1",
+            "k=0:1",
+            "k=a:1:0.1",
+            "k=",
+            "novalue",
+            "k.=1",
+        ] {
+            assert!(Axis::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_grid_is_the_full_factorial_with_the_last_axis_fastest() {
+        let a = Axis::parse("a=1,2").unwrap();
+        let b = Axis::parse("b=10,20,30").unwrap();
+        let g = cells(&[a, b]);
+        assert_eq!(g.len(), 6);
+        assert_eq!(g[0], vec![Value::Integer(1), Value::Integer(10)]);
+        assert_eq!(g[1], vec![Value::Integer(1), Value::Integer(20)]);
+        assert_eq!(g[5], vec![Value::Integer(2), Value::Integer(30)]);
+        assert_eq!(cells(&[]), vec![Vec::<Value>::new()]);
+    }
+
+    #[test]
+    fn setting_keys_in_tables_and_named_lists() {
+        let mut doc: Table = toml::from_str(
+            "[layer]\nbeta = 10.0\n[[human]]\nname = \"H1\"\n[[human]]\nname = \"H2\"\n",
+        )
+        .unwrap();
+        set(&mut doc, "layer.beta", &Value::Float(5.0)).unwrap();
+        set(&mut doc, "noise.tracking", &Value::Float(0.0)).unwrap();
+        set(&mut doc, "human.H2.speed", &Value::Float(0.07)).unwrap();
+        set(&mut doc, "human.*.goal", &Value::String("A".into())).unwrap();
+        assert_eq!(doc["layer"]["beta"].as_float(), Some(5.0));
+        assert_eq!(doc["noise"]["tracking"].as_float(), Some(0.0));
+        assert_eq!(doc["human"][1]["speed"].as_float(), Some(0.07));
+        assert!(doc["human"][0].get("speed").is_none());
+        assert_eq!(doc["human"][0]["goal"].as_str(), Some("A"));
+        let e = set(&mut doc, "human.H3.speed", &Value::Float(0.1)).unwrap_err();
+        assert!(
+            e.contains("no human named `H3`") && e.contains("`H1`, `H2`"),
+            "{e}"
+        );
+    }
+}
