@@ -9,7 +9,9 @@ fn bin() -> Command {
 
 #[test]
 fn every_command_has_help_with_an_example() {
-    for cmd in ["run", "check", "list", "plot", "explain", "decide", "sweep", "merge"] {
+    for cmd in [
+        "run", "check", "list", "plot", "explain", "decide", "sweep", "merge",
+    ] {
         bin()
             .args([cmd, "--help"])
             .assert()

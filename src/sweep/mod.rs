@@ -569,13 +569,14 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         let b = indicatif::ProgressBar::new(total_trials);
         b.set_style(
             indicatif::ProgressStyle::with_template(
-                "{bar:32} {pos}/{len} trials · {per_sec} · ETA {eta} · {msg}",
+                "{bar:32} {pos}/{len} trials · ETA {eta} · {msg}",
             )
             .expect("a valid template"),
         );
         b
     });
     let counter = AtomicU64::new(0);
+    let started = std::time::Instant::now();
     for (n_done, cell) in todo.iter().enumerate() {
         let s = &cell.scenario;
         let slots: Vec<usize> = s
@@ -654,8 +655,14 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             }
         }
         if let Some(b) = &bar {
-            b.set_position(counter.load(Ordering::Relaxed));
-            b.set_message(format!("cells {}/{}", n_done + 1, todo.len()));
+            let so_far = counter.load(Ordering::Relaxed);
+            b.set_position(so_far);
+            let rate = so_far as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            b.set_message(format!(
+                "{rate:.0} trials/s · cells {}/{}",
+                n_done + 1,
+                todo.len()
+            ));
         }
     }
     if let Some(b) = bar {
