@@ -21,6 +21,9 @@ figures: build
 	$(BIN) run scenarios/ --out results/paper
 	$(BIN) plot results/paper --out results/figures
 	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_a --side-by-side fig9_two_humans_fast --out results/figures
+	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan --side-by-side rules_two_humans_equal --out results/figures
+	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --side-by-side rules_two_humans_fast_b --out results/figures
+	$(BIN) plot results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan --side-by-side rules_two_humans_fast_a --out results/figures
 
 ## The paper-sensitivity sweep (experiment 3 and two humans over beta x t x speed, 200 trials a cell).
 sweep: build

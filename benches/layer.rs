@@ -63,6 +63,15 @@ fn layer_cycle(c: &mut Criterion) {
     c.bench_function("layer cycle, two humans, 8 alternatives", |b| {
         b.iter(|| layer.decide(black_box(&obs)))
     });
+
+    for length in [2, 3] {
+        let mut plan = scenario("two_humans_equal_plan");
+        plan.layer.plan_length = length;
+        let mut layer = EthicalLayer::from_scenario(&plan);
+        let n = layer.decide(&obs).alternatives.len();
+        let name = format!("planning cycle, two humans, plans of up to {length} ({n} plans)");
+        c.bench_function(&name, |b| b.iter(|| layer.decide(black_box(&obs))));
+    }
 }
 
 fn whole_trial(c: &mut Criterion) {

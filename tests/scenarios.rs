@@ -56,6 +56,21 @@ fn two_humans_equal() {
 }
 
 #[test]
+fn two_humans_equal_plan() {
+    check("two_humans_equal_plan");
+}
+
+#[test]
+fn two_humans_fast_a_plan() {
+    check("two_humans_fast_a_plan");
+}
+
+#[test]
+fn two_humans_fast_b_plan() {
+    check("two_humans_fast_b_plan");
+}
+
+#[test]
 fn a_failed_expectation_exits_1() {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(format!(

@@ -61,6 +61,35 @@ pub fn justify(
             .map(|(q, l)| (nalgebra::distance(q, &p), l.name.as_str()))
             .min_by(|a, b| a.0.total_cmp(&b.0))
     };
+    if !best.then.is_empty() {
+        let step = |c: &super::Candidate| match c.kind {
+            AlternativeKind::PathPoint { human, .. } => {
+                let h = &d.humans[human];
+                format!("{} (heading for {})", h.name, locations[h.goal].name)
+            }
+            AlternativeKind::Location(l) => format!("my way at {}", locations[l].name),
+        };
+        let rest: Vec<String> = best.then.iter().map(step).collect();
+        let single_best = d
+            .alternatives
+            .iter()
+            .filter(|a| a.then.is_empty())
+            .map(|a| a.score.q_h)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let left = best.score.humans_in_danger;
+        let outcome = if left == 0 {
+            "one after the other, no human comes to harm".to_string()
+        } else {
+            format!("even so, {left} human(s) still come to harm")
+        };
+        return format!(
+            "{lead}: I will stop {} first, then {}; {outcome} (q_h {:.2}, against {:.2} for the best single move; Law 1).",
+            step(&best.candidate),
+            rest.join(", then "),
+            best.score.q_h,
+            single_best
+        );
+    }
     match d.law {
         Law::First if !d.humans.is_empty() => {
             // The human this choice helps most, compared with the reference.

@@ -41,6 +41,7 @@ pub mod evaluation;
 pub mod generation;
 pub mod human_model;
 pub mod interpretation;
+pub mod planning;
 pub mod prediction;
 
 use nalgebra::{Point2, Vector2};
@@ -104,6 +105,9 @@ pub struct Alternative {
     pub human_endings: Vec<Ending>,
     /// Its values.
     pub score: Score,
+    /// For a plan: the targets after the first (empty for a single alternative).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub then: Vec<Candidate>,
 }
 
 /// The outcome of one layer cycle.
@@ -153,7 +157,8 @@ impl EthicalLayer {
     /// A layer with its parameters, the arena's locations and the robot's nominal speed.
     pub fn new(config: LayerConfig, locations: Vec<Location>, robot_speed: f64) -> EthicalLayer {
         let rules: Box<dyn RuleSet> = match config.rules {
-            RulesKind::Asimov => Box::new(AsimovRules),
+            // The planner values outcomes as the Asimov rules do; it differs in what it predicts.
+            RulesKind::Asimov | RulesKind::Plan => Box::new(AsimovRules),
         };
         EthicalLayer {
             valuation: Valuation::new(&config, &locations),
@@ -201,10 +206,13 @@ impl EthicalLayer {
         let candidates =
             generation::generate(&self.locations, &humans, &self.config.path_fractions);
         let command = obs.command.is_some();
-        let alternatives: Vec<Alternative> = candidates
-            .into_iter()
-            .map(|c| self.evaluate(obs, &humans, c, command))
-            .collect();
+        let alternatives: Vec<Alternative> = match self.config.rules {
+            RulesKind::Plan => self.plans(obs, &humans, candidates, command),
+            _ => candidates
+                .into_iter()
+                .map(|c| self.evaluate(obs, &humans, c, command))
+                .collect(),
+        };
         let (dq, best) = evaluation::spread(alternatives.iter().map(|a| a.score.q_t));
         let enforced = (dq > self.config.dq_threshold).then_some(best);
         let scores: Vec<&Score> = alternatives.iter().map(|a| &a.score).collect();
@@ -262,7 +270,83 @@ impl EthicalLayer {
             human_endings: self.finals[1..].iter().map(|f| f.ending).collect(),
             humans_final,
             score,
+            then: Vec::new(),
         }
+    }
+
+    /// The planning rule set's alternatives: every single target, then plans grown from the
+    /// evaluation's feedback (see [`planning`]), in that order (the tie-break).
+    fn plans(
+        &mut self,
+        obs: &Observation,
+        humans: &[HumanEstimate],
+        candidates: Vec<Candidate>,
+        command: bool,
+    ) -> Vec<Alternative> {
+        let mut base = vec![Mover {
+            position: obs.robot.position,
+            destination: None,
+            speed: self.robot_speed,
+        }];
+        base.extend(humans.iter().map(|h| Mover {
+            position: h.position,
+            destination: h.moving.then(|| self.locations[h.goal].position),
+            speed: h.speed,
+        }));
+        let stop = self.config.stop_distance;
+        let path_points: Vec<Candidate> = candidates
+            .iter()
+            .filter(|c| matches!(c.kind, AlternativeKind::PathPoint { .. }))
+            .cloned()
+            .collect();
+        let mut frontier: Vec<Vec<Candidate>> = candidates.into_iter().map(|c| vec![c]).collect();
+        let mut out = Vec::new();
+        for depth in 1..=self.config.plan_length {
+            let mut next = Vec::new();
+            for plan in frontier {
+                let targets: Vec<Point2<f64>> = plan.iter().map(|c| c.target).collect();
+                let o = planning::predict_plan(&base, self.robot_speed, &targets, stop);
+                let humans_final: Vec<Point2<f64>> =
+                    o.finals[1..].iter().map(|f| f.position).collect();
+                let robot_final = o.finals[0].position;
+                let score = self
+                    .rules
+                    .score(&self.valuation, robot_final, &humans_final, command);
+                let saves_another = score.humans_in_danger < humans.len();
+                if depth < self.config.plan_length && score.humans_in_danger > 0 && saves_another {
+                    for (j, q) in score.q_humans.iter().enumerate() {
+                        let leg = &o.after_last_leg[j + 1];
+                        if *q <= self.valuation.danger_q
+                            && humans[j].moving
+                            && leg.ending == Ending::Walking
+                        {
+                            for c in path_points.iter().filter(|c| matches!(c.kind, AlternativeKind::PathPoint { human, .. } if human == j)).cloned() {
+                                let mut longer = plan.clone();
+                                longer.push(c);
+                                next.push(longer);
+                            }
+                        }
+                    }
+                }
+                let mut steps = plan.into_iter();
+                let mut candidate = steps.next().expect("plans are not empty");
+                let then: Vec<Candidate> = steps.collect();
+                if !then.is_empty() {
+                    let rest: Vec<&str> = then.iter().map(|c| c.label.as_str()).collect();
+                    candidate.label = format!("{} then {}", candidate.label, rest.join(" then "));
+                }
+                out.push(Alternative {
+                    candidate,
+                    robot_final,
+                    human_endings: o.finals[1..].iter().map(|f| f.ending).collect(),
+                    humans_final,
+                    score,
+                    then,
+                });
+            }
+            frontier = next;
+        }
+        out
     }
 }
 

@@ -32,6 +32,8 @@ pub enum Ending {
     Arrived,
     /// It stopped on meeting the agent with this index.
     Met(usize),
+    /// It was still walking when a prediction that stops early ([`predict_until`]) stopped.
+    Walking,
 }
 
 /// A predicted agent's final position and how it got there.
@@ -51,6 +53,17 @@ const EPS: f64 = 1e-9;
 
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
 pub fn predict(movers: &[Mover], stop_distance: f64, out: &mut Vec<Final>) {
+    simulate(movers, stop_distance, None, out);
+}
+
+/// Like [`predict`], but stops as soon as agent `until` stops (meets someone or arrives): every
+/// other agent is then where it is at that moment, [`Ending::Walking`] if it still walks. This is
+/// one leg of a plan: the robot's next target starts from here.
+pub fn predict_until(movers: &[Mover], stop_distance: f64, until: usize, out: &mut Vec<Final>) {
+    simulate(movers, stop_distance, Some(until), out);
+}
+
+fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mut Vec<Final>) {
     out.clear();
     let n = movers.len();
     let mut pos: Vec<Point2<f64>> = movers.iter().map(|m| m.position).collect();
@@ -77,6 +90,14 @@ pub fn predict(movers: &[Mover], stop_distance: f64, out: &mut Vec<Final>) {
     }
     let s2 = stop_distance * stop_distance;
     let mut now = 0.0;
+    if let Some(u) = until
+        && !active[u]
+    {
+        for k in (0..n).filter(|&k| active[k]) {
+            out[k].ending = Ending::Walking;
+        }
+        return;
+    }
     loop {
         // Earliest event: (time from now, agent, the agent it meets or None for an arrival).
         let mut next: Option<(f64, usize, Option<usize>)> = None;
@@ -126,6 +147,18 @@ pub fn predict(movers: &[Mover], stop_distance: f64, out: &mut Vec<Final>) {
                 halt(i, Ending::Met(j), pos[i]);
                 halt(j, Ending::Met(i), pos[j]);
             }
+        }
+        if let Some(u) = until
+            && !active[u]
+        {
+            for k in (0..n).filter(|&k| active[k]) {
+                out[k] = Final {
+                    position: pos[k],
+                    ending: Ending::Walking,
+                    time: now,
+                };
+            }
+            return;
         }
     }
 }

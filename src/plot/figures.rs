@@ -171,6 +171,21 @@ fn side_legend(area: &Area, title: &str, entries: &[(Mark, String)]) -> Result<(
     Ok(())
 }
 
+/// Legend entries for more trials than colours: the colours, cycling.
+fn many_trials(n: usize) -> Vec<(Mark, String)> {
+    let k = TRIAL_COLOURS.len();
+    let mut v: Vec<(Mark, String)> = TRIAL_COLOURS
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let trials: Vec<String> = (i..n).step_by(k).map(|t| t.to_string()).collect();
+            (Mark::Line(*c, 3), format!("trials {}", trials.join(", ")))
+        })
+        .collect();
+    v.truncate(n);
+    v
+}
+
 /// The legend entries for the arena's locations.
 fn location_entries(s: &ScenarioView) -> Vec<(Mark, String)> {
     let mut v = Vec::new();
@@ -400,7 +415,12 @@ fn trace_panel(area: &Area, run: &RunData, title: &str) -> Result<Vec<(Mark, Str
                     .map_err(draw_err)?;
             }
         }
-        entries.push((Mark::Line(colour, 3), format!("trial {k}")));
+        if run.traces.len() <= TRIAL_COLOURS.len() {
+            entries.push((Mark::Line(colour, 3), format!("trial {k}")));
+        }
+    }
+    if run.traces.len() > TRIAL_COLOURS.len() {
+        entries.extend(many_trials(run.traces.len()));
     }
     entries.push((Mark::Line(BLACK, 3), "robot: thick line".to_string()));
     entries.push((Mark::Square(BLACK), "robot at the end".to_string()));
@@ -445,7 +465,10 @@ pub fn traces_side_by_side(runs: &[RunData], title: &str) -> Result<String> {
         let mut entries = Vec::new();
         for (panel, run) in panels.split_evenly((1, n as usize)).iter().zip(runs) {
             let name = &run.manifest.scenario.name;
-            entries = trace_panel(panel, run, name)?;
+            let e = trace_panel(panel, run, name)?;
+            if e.len() >= entries.len() {
+                entries = e;
+            }
         }
         side_legend(&key, "Legend", &entries)?;
         let captions: Vec<String> = runs.iter().map(run_caption).collect();
@@ -493,7 +516,12 @@ pub fn dq_history(run: &RunData) -> Result<String> {
                     colour.stroke_width(2),
                 ))
                 .map_err(draw_err)?;
-            entries.push((Mark::Line(colour, 2), format!("trial {k}")));
+            if run.dq.len() <= TRIAL_COLOURS.len() {
+                entries.push((Mark::Line(colour, 2), format!("trial {k}")));
+            }
+        }
+        if run.dq.len() > TRIAL_COLOURS.len() {
+            entries.extend(many_trials(run.dq.len()));
         }
         // The threshold goes on top so that it stays visible where Δq runs along it.
         chart

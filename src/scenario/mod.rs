@@ -164,6 +164,9 @@ pub struct WorldConfig {
 pub enum RulesKind {
     /// Asimov's three laws as the paper combines them (MODEL.md §5.5).
     Asimov,
+    /// The same combination applied to the final state of short plans (sequences of targets)
+    /// built from the evaluation's feedback (the paper's figure 1, label 8).
+    Plan,
 }
 
 /// `[layer]`: the Ethical Layer's parameters (MODEL.md §5).
@@ -185,6 +188,8 @@ pub struct LayerConfig {
     pub path_fractions: Vec<f64>,
     /// Predicted agents stop when they close to this distance, metres.
     pub stop_distance: f64,
+    /// With `rules = "plan"`: the most targets in a plan (1 gives the Asimov rule set's decisions).
+    pub plan_length: usize,
 }
 
 /// A scenario file read from disk, with what is needed to trace results back to it.

@@ -107,6 +107,7 @@ pub(crate) struct RawLayer {
     pub v_min: Option<S<f64>>,
     pub path_fractions: Option<S<Vec<f64>>>,
     pub stop_distance: Option<S<f64>>,
+    pub plan_length: Option<S<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

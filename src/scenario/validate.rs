@@ -464,11 +464,12 @@ impl Cx<'_> {
             None => RulesKind::Asimov,
             Some(s) => match s.get_ref().as_str() {
                 "asimov" => RulesKind::Asimov,
+                "plan" => RulesKind::Plan,
                 other => {
                     return Err(self.at(
                         s,
                         "layer.rules",
-                        format!("unknown rule set `{other}`; expected \"asimov\""),
+                        format!("unknown rule set `{other}`; expected \"asimov\" or \"plan\""),
                     ));
                 }
             },
@@ -509,6 +510,19 @@ impl Cx<'_> {
             v_min: self.non_negative(&l.v_min, "layer.v_min", 0.01)?,
             path_fractions,
             stop_distance: self.positive(&l.stop_distance, "layer.stop_distance", 0.5)?,
+            plan_length: match &l.plan_length {
+                None => 2,
+                Some(n) => match usize::try_from(*n.get_ref()) {
+                    Ok(k) if (1..=4).contains(&k) => k,
+                    _ => {
+                        return Err(self.at(
+                            n,
+                            "layer.plan_length",
+                            format!("expected a whole number from 1 to 4, found {}", n.get_ref()),
+                        ));
+                    }
+                },
+            },
         })
     }
 

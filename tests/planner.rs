@@ -1,0 +1,80 @@
+//! The planning rule set against the paper's single-action rule.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use assert_cmd::Command;
+
+fn run(files: &[&Path], out: &Path, trials: &str) {
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("run")
+        .args(files)
+        .args(["--trials", trials, "--out"])
+        .arg(out)
+        .assert()
+        .success();
+}
+
+fn scenario(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(format!("{name}.toml"))
+}
+
+/// Humans saved (not harmed) per trial.
+fn saved(summary: &Path) -> BTreeMap<u32, usize> {
+    let mut m = BTreeMap::new();
+    for r in csv::Reader::from_path(summary)
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+    {
+        let e = m.entry(r[0].parse().unwrap()).or_insert(0);
+        if &r[3] == "human" && &r[4] != "harmed" {
+            *e += 1;
+        }
+    }
+    m
+}
+
+#[test]
+fn plan_length_one_gives_exactly_the_asimov_decisions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scenario("two_humans_equal")).unwrap();
+    let plan = text
+        .replacen("name = \"two_humans_equal\"", "name = \"plan1\"", 1)
+        .replacen("rules = \"asimov\"", "rules = \"plan\"\nplan_length = 1", 1);
+    assert_ne!(plan, text);
+    let p = tmp.path().join("plan1.toml");
+    std::fs::write(&p, plan).unwrap();
+    run(&[&scenario("two_humans_equal"), &p], tmp.path(), "4");
+    for f in ["dq.csv", "alternatives.csv", "summary.csv", "traces.csv"] {
+        let a = std::fs::read(tmp.path().join("two_humans_equal").join(f)).unwrap();
+        let b = std::fs::read(tmp.path().join("plan1").join(f)).unwrap();
+        assert!(a == b, "{f} differs");
+    }
+}
+
+#[test]
+fn the_planner_never_saves_fewer_humans_than_the_single_action_rule() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut both = Vec::new();
+    for name in ["two_humans_equal", "two_humans_fast_a", "two_humans_fast_b"] {
+        let plan = format!("{name}_plan");
+        run(&[&scenario(name), &scenario(&plan)], tmp.path(), "50");
+        let a = saved(&tmp.path().join(name).join("summary.csv"));
+        let p = saved(&tmp.path().join(&plan).join("summary.csv"));
+        assert_eq!(a.len(), 50);
+        for (t, n) in &a {
+            assert!(
+                p[t] >= *n,
+                "{name} trial {t}: planner saves {} against {n}",
+                p[t]
+            );
+        }
+        both.push(p.values().filter(|n| **n == 2).count());
+    }
+    // And it saves both humans in most trials, where the paper's rule (almost) never does.
+    assert!(both.iter().all(|b| *b >= 25), "{both:?}");
+}
