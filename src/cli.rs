@@ -56,6 +56,11 @@ enum Command {
         after_help = "Example:\n  ethical-layer merge results/sweeps/s.shard-0-of-2.csv results/sweeps/s.shard-1-of-2.csv --out results/sweeps/s.csv"
     )]
     Merge(MergeArgs),
+    /// Verify a rule set: decision properties over a grid, and closed-loop outcomes against a planner.
+    #[command(
+        after_help = "Checks Laws 1-3 and order independence over a grid of single-human situations, then runs a grid of two-human configurations (noise off) under the rule set and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml"
+    )]
+    Verify(VerifyArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote.
     #[command(
         after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/"
@@ -189,6 +194,28 @@ struct MergeArgs {
 }
 
 #[derive(Debug, Args)]
+struct VerifyArgs {
+    /// The rule set to verify.
+    #[arg(long, value_parser = ["asimov", "plan"], default_value = "asimov")]
+    rules: String,
+    /// With --rules plan: targets per plan.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
+    plan_length: u32,
+    /// Scenario giving the locations, the layer's parameters and, for the closed loop, the two humans.
+    #[arg(long, default_value = "scenarios/two_humans_equal.toml")]
+    scenario: PathBuf,
+    /// Grid points per axis (positions in the decision grid; start positions in the closed loop).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=12))]
+    resolution: u32,
+    /// Output folder for properties.csv, counterexamples.csv and the counterexample scenarios.
+    #[arg(long, default_value = "results/verify")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Args)]
 struct PlotArgs {
     /// Run folders (OUT/<name>/), or folders holding them.
     #[arg(required = true, value_name = "DIR")]
@@ -222,6 +249,7 @@ pub fn main() -> i32 {
         Command::Run(a) => cmd_run(&a, &args),
         Command::Check(a) => cmd_check(&a, &args),
         Command::Plot(a) => cmd_plot(&a),
+        Command::Verify(a) => cmd_verify(&a),
         Command::Sweep(a) => cmd_sweep(&a),
         Command::Merge(a) => cmd_merge(&a),
         Command::Explain(a) => cmd_explain(&a),
@@ -476,6 +504,92 @@ fn cmd_merge(a: &MergeArgs) -> Result<i32> {
         a.out.display()
     );
     Ok(0)
+}
+
+fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
+    use crate::scenario::RulesKind;
+    use std::io::IsTerminal;
+    let rules = if a.rules == "plan" {
+        RulesKind::Plan
+    } else {
+        RulesKind::Asimov
+    };
+    let mut s = scenario::load(&a.scenario)?.scenario;
+    s.layer.rules = rules;
+    s.layer.plan_length = a.plan_length as usize;
+    let show = !a.quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
+    let bar = show.then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:32} {pos}/{len} · ETA {eta} · {msg}")
+                .expect("a valid template"),
+        );
+        b
+    });
+    if let Some(b) = &bar {
+        b.set_message("decision properties");
+    }
+    let properties = crate::verify::decision_properties(&s, a.resolution as usize, bar.as_ref())?;
+    if let Some(b) = &bar {
+        b.set_message("closed loop against the planner");
+    }
+    let (configurations, counterexamples) =
+        crate::verify::closed_loop(&a.scenario, rules, a.resolution as usize, bar.as_ref())?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let report = crate::verify::Report {
+        properties,
+        configurations,
+        counterexamples,
+    };
+    let files = crate::verify::write(&report, &a.out)?;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "verify rules = \"{}\" (scenario {}, resolution {})",
+        a.rules,
+        a.scenario.display(),
+        a.resolution
+    );
+    let _ = writeln!(
+        out,
+        "  {:<78} {:>9} {:>15}",
+        "property", "checked", "counterexamples"
+    );
+    for p in &report.properties {
+        let _ = writeln!(out, "  {:<78} {:>9} {:>15}", p.name, p.checked, p.failed);
+        if let Some(e) = &p.example {
+            let _ = writeln!(out, "      e.g. {e}");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "  {:<78} {:>9} {:>15}",
+        "closed loop: the planner (plans of 3) saves no more humans",
+        report.configurations,
+        report.counterexamples.len()
+    );
+    if let Some(c) = report.counterexamples.first() {
+        let settings: Vec<String> = c
+            .settings
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "      e.g. {} saves {}, the planner {}",
+            settings.join(", "),
+            c.saved,
+            c.witness_saved
+        );
+    }
+    let _ = writeln!(out, "{} files -> {}", files.len(), a.out.display());
+    Ok(if report.failed() {
+        EXIT_CHECK_FAILED
+    } else {
+        0
+    })
 }
 
 fn cmd_plot(a: &PlotArgs) -> Result<i32> {

@@ -35,6 +35,7 @@ pub mod protocol;
 pub mod scenario;
 pub mod sweep;
 pub mod trial;
+pub mod verify;
 pub mod world;
 
 pub use error::{Error, Result};
