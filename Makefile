@@ -24,6 +24,7 @@ figures: build
 	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan --side-by-side rules_two_humans_equal --out results/figures
 	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --side-by-side rules_two_humans_fast_b --out results/figures
 	$(BIN) plot results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan --side-by-side rules_two_humans_fast_a --out results/figures
+	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --saved-rates rules_saved_rates --out results/figures
 
 ## The paper-sensitivity sweep (experiment 3 and two humans over beta x t x speed, 200 trials a cell).
 sweep: build

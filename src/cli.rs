@@ -232,6 +232,9 @@ struct PlotArgs {
     /// Instead of the usual figures, write one figure NAME.svg with every run's traces side by side.
     #[arg(long, value_name = "NAME")]
     side_by_side: Option<String>,
+    /// Instead of the usual figures, write one figure NAME.svg of the rates of 0, 1, 2… humans saved per run (95 % intervals).
+    #[arg(long, value_name = "NAME", conflicts_with = "side_by_side")]
+    saved_rates: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -598,6 +601,7 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         trial: Some(a.trial),
         cycle: a.cycle,
         side_by_side: a.side_by_side.clone(),
+        saved_rates: a.saved_rates.clone(),
     };
     let written = crate::plot::plot(&a.dirs, &opts)?;
     println!(

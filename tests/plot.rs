@@ -226,3 +226,36 @@ fn truncated_and_edited_files() {
         "no figure written"
     );
 }
+
+#[test]
+fn saved_rates_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_a", "3");
+    run(tmp.path(), "two_humans_fast_a_plan", "3");
+    let out = tmp.path().join("figs");
+    plot(
+        &["--saved-rates", "rates", "--out", out.to_str().unwrap()],
+        &[
+            &tmp.path().join("two_humans_fast_a"),
+            &tmp.path().join("two_humans_fast_a_plan"),
+        ],
+    )
+    .success();
+    let text = svg(&out.join("rates.svg"));
+    let doc = roxmltree::Document::parse(&text).expect("XML");
+    let labels: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect();
+    // Two runs × three bars (0, 1, 2 humans saved), each labelled count/trials; the paper's rule
+    // saves one human in each of the 3 trials.
+    assert_eq!(
+        labels.iter().filter(|l| l.ends_with("/3")).count(),
+        6,
+        "{labels:?}"
+    );
+    assert!(labels.iter().any(|l| l == "3/3"));
+    assert!(text.contains("1: two_humans_fast_a (3 trials, seed 6)"));
+    assert!(text.contains("95 % Wilson interval"));
+}

@@ -98,6 +98,13 @@ pub struct WorldView {
 }
 
 #[derive(Debug, Deserialize)]
+struct SummaryRec {
+    trial: u32,
+    role: String,
+    outcome: String,
+}
+
+#[derive(Debug, Deserialize)]
 struct TraceRec {
     trial: u32,
     tick: u64,
@@ -185,6 +192,8 @@ pub struct RunData {
     pub dq: Vec<Vec<DqRec>>,
     /// Every alternative of every cycle, in file order.
     pub alternatives: Vec<AltRec>,
+    /// Per trial: how many humans were not harmed (from `summary.csv`).
+    pub humans_saved: Vec<usize>,
 }
 
 impl RunData {
@@ -355,12 +364,25 @@ pub fn read(dir: &Path) -> Result<RunData> {
             ),
         ));
     }
+    let spath = dir.join("summary.csv");
+    let mut humans_saved = vec![0; trials];
+    for (i, rec) in records::<SummaryRec>(&spath)?.into_iter().enumerate() {
+        let Some(n) = humans_saved.get_mut(rec.trial as usize) else {
+            return Err(data_err(
+                &spath,
+                Some(i as u64 + 2),
+                format!("trial {} but the manifest says {trials} trials", rec.trial),
+            ));
+        };
+        *n += usize::from(rec.role == "human" && rec.outcome != "harmed");
+    }
     Ok(RunData {
         dir: dir.to_path_buf(),
         manifest,
         traces,
         dq,
         alternatives,
+        humans_saved,
     })
 }
 

@@ -141,6 +141,7 @@ enum Mark {
     Square(RGBColor),
     Triangle(RGBColor),
     Dot(RGBColor),
+    Blank,
 }
 
 /// Draws a legend in its own panel beside the chart, so that it never hides data.
@@ -164,6 +165,7 @@ fn side_legend(area: &Area, title: &str, entries: &[(Mark, String)]) -> Result<(
             Mark::Square(c) => area.draw(&Rectangle::new([(14, y - 6), (26, y + 6)], c.filled())),
             Mark::Triangle(c) => area.draw(&TriangleMarker::new((20, y), 8, c.filled())),
             Mark::Dot(c) => area.draw(&Circle::new((20, y), 6, c.filled())),
+            Mark::Blank => Ok(()),
         }
         .map_err(draw_err)?;
         area.draw_text(text, &font, (40, y - 7)).map_err(draw_err)?;
@@ -615,6 +617,99 @@ pub fn sigmoid(runs: &[RunData]) -> Result<String> {
             ),
         };
         caption_line(&bottom, &[caption])?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+/// The fraction of trials in which 0, 1, 2, … humans were saved, per run, with 95 % Wilson
+/// intervals (to compare rule sets on the same scenarios).
+pub fn saved_rates(runs: &[RunData], title: &str) -> Result<String> {
+    let most = runs
+        .iter()
+        .map(|r| r.manifest.scenario.humans.len())
+        .max()
+        .unwrap_or(0);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (top, bottom) = root.split_vertically(445);
+        let (plot_area, key) = top.split_horizontally(620);
+        let groups = runs.len() as f64;
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(38)
+            .y_label_area_size(50)
+            .build_cartesian_2d(-0.5..groups - 0.5, 0.0..1.05)
+            .map_err(draw_err)?;
+        let groups_n = runs.len();
+        chart
+            .configure_mesh()
+            .x_labels(runs.len().max(1))
+            .x_desc("run (numbered in the legend)")
+            .x_label_formatter(&|x| {
+                let i = x.round();
+                let on_tick = (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < groups_n;
+                if on_tick {
+                    format!("{}", i as usize + 1)
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("fraction of trials")
+            .y_label_formatter(&|y| format!("{y:.1}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(draw_err)?;
+        let width = 0.8 / (most + 1) as f64;
+        let mut entries = Vec::new();
+        for k in 0..=most {
+            let colour = TRIAL_COLOURS[k % TRIAL_COLOURS.len()];
+            for (g, run) in runs.iter().enumerate() {
+                let n = run.humans_saved.len() as u64;
+                let c = run.humans_saved.iter().filter(|s| **s == k).count() as u64;
+                let rate = c as f64 / n.max(1) as f64;
+                let (lo, hi) = crate::sweep::stats::wilson(c, n);
+                let x0 = g as f64 - 0.4 + k as f64 * width;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0, 0.0), (x0 + width * 0.9, rate)],
+                        colour.filled(),
+                    )))
+                    .map_err(draw_err)?;
+                let xm = x0 + width * 0.45;
+                chart
+                    .draw_series(LineSeries::new([(xm, lo), (xm, hi)], BLACK.stroke_width(2)))
+                    .map_err(draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{c}/{n}"),
+                        (x0, rate + 0.03),
+                        ("sans-serif", 11).into_font(),
+                    )))
+                    .map_err(draw_err)?;
+            }
+            entries.push((Mark::Square(colour), format!("{k} human(s) saved")));
+        }
+        entries.push((Mark::Line(BLACK, 2), "95 % Wilson interval".to_string()));
+        entries.push((Mark::Blank, String::new()));
+        for (i, r) in runs.iter().enumerate() {
+            let m = &r.manifest;
+            entries.push((
+                Mark::Blank,
+                format!(
+                    "{}: {} ({} trials, seed {})",
+                    i + 1,
+                    m.scenario.name,
+                    m.trials,
+                    m.seed
+                ),
+            ));
+        }
+        side_legend(&key, "Legend", &entries)?;
+        caption_line(&bottom, &["bars: the fraction of trials with that many humans not harmed; labels: count / trials".to_string()])?;
         root.present().map_err(draw_err)?;
     }
     Ok(svg)

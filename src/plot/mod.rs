@@ -24,6 +24,8 @@ pub struct PlotOptions {
     pub cycle: Option<usize>,
     /// Write only one figure with every run's traces side by side, named `<this>.svg`.
     pub side_by_side: Option<String>,
+    /// Write only one figure of the rates of 0, 1, 2… humans saved per run, named `<this>.svg`.
+    pub saved_rates: Option<String>,
 }
 
 /// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
@@ -75,7 +77,13 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         .collect::<Result<_>>()?;
     let mut figures: Vec<(PathBuf, String)> = Vec::new();
     let folder_of = |run: &RunData| opts.out.clone().unwrap_or_else(|| run.dir.clone());
-    if let Some(name) = &opts.side_by_side {
+    if let Some(name) = &opts.saved_rates {
+        let title = "Humans saved per trial, by run".to_string();
+        figures.push((
+            folder_of(&runs[0]).join(format!("{name}.svg")),
+            figures::saved_rates(&runs, &title)?,
+        ));
+    } else if let Some(name) = &opts.side_by_side {
         let names: Vec<&str> = runs
             .iter()
             .map(|r| r.manifest.scenario.name.as_str())
