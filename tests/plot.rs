@@ -34,6 +34,18 @@ fn plot(args: &[&str], dirs: &[&Path]) -> assert_cmd::assert::Assert {
     c.args(args).assert()
 }
 
+/// Bad input leaves no SVG behind, not even a partial one.
+fn assert_no_figure(dir: &Path) {
+    let names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.contains(".svg")),
+        "no figure written: {names:?}"
+    );
+}
+
 fn svg(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -178,14 +190,7 @@ fn a_missing_trial_or_cycle() {
     plot(&["--cycle", "120"], &[&dir])
         .code(2)
         .stderr(contains("there is no cycle 120"));
-    assert!(
-        std::fs::read_dir(&dir).unwrap().all(|e| !e
-            .unwrap()
-            .file_name()
-            .to_string_lossy()
-            .ends_with(".svg")),
-        "no figure written"
-    );
+    assert_no_figure(&dir);
 }
 
 #[test]
@@ -217,14 +222,7 @@ fn truncated_and_edited_files() {
         .code(2)
         .stderr(contains("traces.csv: row 12:"));
 
-    assert!(
-        std::fs::read_dir(&dir).unwrap().all(|e| !e
-            .unwrap()
-            .file_name()
-            .to_string_lossy()
-            .ends_with(".svg")),
-        "no figure written"
-    );
+    assert_no_figure(&dir);
 }
 
 #[test]

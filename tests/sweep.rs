@@ -25,6 +25,16 @@ fn sweep(args: &[&str], out: &Path) -> assert_cmd::assert::Assert {
         .assert()
 }
 
+fn merge(shards: &[&Path], out: &Path) -> assert_cmd::assert::Assert {
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("merge")
+        .args(shards)
+        .arg("--out")
+        .arg(out)
+        .assert()
+}
+
 fn fields(line: &str) -> Vec<String> {
     line.split(',').map(str::to_string).collect()
 }
@@ -75,14 +85,8 @@ fn shards_merged_equal_an_unsharded_run_byte_for_byte() {
         shards.push(p);
     }
     let merged = tmp.path().join("merged.csv");
-    Command::cargo_bin("ethical-layer")
-        .unwrap()
-        .arg("merge")
-        .args(&shards)
-        .arg("--out")
-        .arg(&merged)
-        .assert()
-        .success();
+    let refs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
+    merge(&refs, &merged).success();
     assert_eq!(
         std::fs::read(&whole).unwrap(),
         std::fs::read(&merged).unwrap()
@@ -93,22 +97,10 @@ fn shards_merged_equal_an_unsharded_run_byte_for_byte() {
     );
 
     // A shard missing, or given twice, is refused.
-    Command::cargo_bin("ethical-layer")
-        .unwrap()
-        .arg("merge")
-        .args(&shards[..2])
-        .arg("--out")
-        .arg(tmp.path().join("m2.csv"))
-        .assert()
+    merge(&refs[..2], &tmp.path().join("m2.csv"))
         .code(2)
         .stderr(contains("cells missing"));
-    Command::cargo_bin("ethical-layer")
-        .unwrap()
-        .arg("merge")
-        .args([&shards[0], &shards[0]])
-        .arg("--out")
-        .arg(tmp.path().join("m3.csv"))
-        .assert()
+    merge(&[refs[0], refs[0]], &tmp.path().join("m3.csv"))
         .code(2)
         .stderr(contains("appears twice"));
 }
@@ -303,14 +295,7 @@ fn bad_input_is_refused_and_nothing_is_overwritten() {
     // Shards of different sweeps.
     let third = tmp.path().join("third.csv");
     sweep(&[EXP3, "--set", "layer.beta=7", "--trials", "3"], &third).success();
-    Command::cargo_bin("ethical-layer")
-        .unwrap()
-        .args(["merge"])
-        .arg(&other)
-        .arg(&third)
-        .arg("--out")
-        .arg(tmp.path().join("m.csv"))
-        .assert()
+    merge(&[&other, &third], &tmp.path().join("m.csv"))
         .code(2)
         .stderr(contains("different sweeps"));
 }
