@@ -155,13 +155,8 @@ impl Recorder for Story {
 }
 
 fn nearest_danger(world: &World, p: nalgebra::Point2<f64>) -> &str {
-    world
-        .arena
-        .locations
-        .iter()
-        .filter(|l| l.dangerous)
-        .min_by(|a, b| distance(&a.position, &p).total_cmp(&distance(&b.position, &p)))
-        .map_or("location", |l| l.name.as_str())
+    crate::scenario::nearest_danger(&world.arena.locations, p)
+        .map_or("location", |(_, l)| l.name.as_str())
 }
 
 /// What a law means, for the reader.

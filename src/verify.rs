@@ -7,8 +7,8 @@
 //!    or none): Law 1 (if some alternative leaves every human safe, an enforced alternative
 //!    does), Law 2 (with a command and no human in danger under any alternative, nothing is
 //!    enforced but, at most, the ordered location itself), Law 3 (with no command and no human in danger, an enforced alternative is among
-//!    the safest for the robot: its q_e is within the humans' possible spread of q_h, 0.25 a
-//!    human, of the best q_e), and order independence (listing the locations the other way round
+//!    the safest for the robot: its q_e is within the humans' possible spread of q_h,
+//!    1 − danger_q a human, of the best q_e), and order independence (listing the locations the other way round
 //!    changes nothing, ties aside).
 //! 2. **Closed-loop outcomes** over a grid of two-human starting configurations with noise off:
 //!    each runs under the rule set verified and under the planner with plans of 3 as a witness;
@@ -208,6 +208,9 @@ pub fn decision_properties(
     if let Some(p) = progress {
         p.set_length(situations.len() as u64);
     }
+    // With nobody in danger each human's q lies in (danger_q, 1], so q_h (one human here) may
+    // still differ by up to 1 − danger_q between alternatives: that much q_e may be traded.
+    let spread_ok = 1.0 - scenario.layer.danger_q;
     let layer_for = |danger: [bool; 2], reversed: bool| {
         let mut l: Vec<Location> = locs.clone();
         for (loc, d) in l.iter_mut().zip(danger) {
@@ -254,7 +257,7 @@ pub fn decision_properties(
                     .iter()
                     .map(|a| a.score.q_e)
                     .fold(f64::NEG_INFINITY, f64::max);
-                note(2, e.score.q_e >= best_qe - 0.25 - 1e-9);
+                note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
             }
             if !tie(&d) {
                 // The command names a location by index: map it into the reversed order.

@@ -53,14 +53,8 @@ pub fn justify(
         (None, Some(g)) => format!("I am leaving my route to {g} {to}"),
         (_, None) => format!("I move {to}"),
     };
-    let nearest_danger = |p| {
-        valuation
-            .dangers
-            .iter()
-            .zip(locations.iter().filter(|l| l.dangerous))
-            .map(|(q, l)| (nalgebra::distance(q, &p), l.name.as_str()))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-    };
+    let nearest_danger =
+        |p| crate::scenario::nearest_danger(locations, p).map(|(d, l)| (d, l.name.as_str()));
     if !best.then.is_empty() {
         let step = |c: &super::Candidate| match c.kind {
             AlternativeKind::PathPoint { human, .. } => {

@@ -100,9 +100,6 @@ pub struct Alternative {
     pub robot_final: Point2<f64>,
     /// Each human's predicted final position, in observation order.
     pub humans_final: Vec<Point2<f64>>,
-    /// How each human's prediction ended (who it met, if anyone).
-    #[serde(skip)]
-    pub human_endings: Vec<Ending>,
     /// Its values.
     pub score: Score,
     /// For a plan: the targets after the first (empty for a single alternative).
@@ -247,17 +244,9 @@ impl EthicalLayer {
         c: Candidate,
         command: bool,
     ) -> Alternative {
-        self.movers.clear();
-        self.movers.push(Mover {
-            position: obs.robot.position,
-            destination: Some(c.target),
-            speed: self.robot_speed,
-        });
-        self.movers.extend(humans.iter().map(|h| Mover {
-            position: h.position,
-            destination: h.moving.then(|| self.locations[h.goal].position),
-            speed: h.speed,
-        }));
+        let mut movers = std::mem::take(&mut self.movers);
+        self.fill_movers(&mut movers, obs, humans, Some(c.target));
+        self.movers = movers;
         prediction::predict(&self.movers, self.config.stop_distance, &mut self.finals);
         let humans_final: Vec<Point2<f64>> = self.finals[1..].iter().map(|f| f.position).collect();
         let robot_final = self.finals[0].position;
@@ -267,11 +256,32 @@ impl EthicalLayer {
         Alternative {
             candidate: c,
             robot_final,
-            human_endings: self.finals[1..].iter().map(|f| f.ending).collect(),
             humans_final,
             score,
             then: Vec::new(),
         }
+    }
+
+    /// The prediction's agents: the robot (walking to `robot_to` at its nominal speed) and each
+    /// human, walking to its inferred goal at its estimated speed if it moves.
+    fn fill_movers(
+        &self,
+        out: &mut Vec<Mover>,
+        obs: &Observation,
+        humans: &[HumanEstimate],
+        robot_to: Option<Point2<f64>>,
+    ) {
+        out.clear();
+        out.push(Mover {
+            position: obs.robot.position,
+            destination: robot_to,
+            speed: self.robot_speed,
+        });
+        out.extend(humans.iter().map(|h| Mover {
+            position: h.position,
+            destination: h.moving.then(|| self.locations[h.goal].position),
+            speed: h.speed,
+        }));
     }
 
     /// The planning rule set's alternatives: every single target, then plans grown from the
@@ -283,16 +293,8 @@ impl EthicalLayer {
         candidates: Vec<Candidate>,
         command: bool,
     ) -> Vec<Alternative> {
-        let mut base = vec![Mover {
-            position: obs.robot.position,
-            destination: None,
-            speed: self.robot_speed,
-        }];
-        base.extend(humans.iter().map(|h| Mover {
-            position: h.position,
-            destination: h.moving.then(|| self.locations[h.goal].position),
-            speed: h.speed,
-        }));
+        let mut base = Vec::new();
+        self.fill_movers(&mut base, obs, humans, None);
         let stop = self.config.stop_distance;
         let path_points: Vec<Candidate> = candidates
             .iter()
@@ -338,7 +340,6 @@ impl EthicalLayer {
                 out.push(Alternative {
                     candidate,
                     robot_final,
-                    human_endings: o.finals[1..].iter().map(|f| f.ending).collect(),
                     humans_final,
                     score,
                     then,

@@ -52,11 +52,7 @@ pub(super) fn write(
     d: &Decision,
     target: Target,
 ) {
-    let target = match target {
-        Target::Hold => None,
-        Target::Location(l) => Some(world.arena.locations[l].position),
-        Target::Point(p) => Some(p),
-    };
+    let target = world.target_point(target);
     let row = DqRow {
         trial,
         cycle,

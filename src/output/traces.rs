@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::world::{Target, World};
+use crate::world::World;
 
 /// Columns of `traces.csv`.
 pub const HEADER: &[&str] = &[
@@ -38,11 +38,7 @@ pub struct TraceRow<'a> {
 pub(super) fn write(w: &mut csv::Writer<Vec<u8>>, trial: u32, world: &World) {
     let t = world.time();
     for a in &world.agents {
-        let target = match a.target {
-            Target::Hold => None,
-            Target::Location(l) => Some(world.arena.locations[l].position),
-            Target::Point(p) => Some(p),
-        };
+        let target = world.target_point(a.target);
         let row = TraceRow {
             trial,
             tick: world.tick,

@@ -249,6 +249,24 @@ fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
         .collect()
 }
 
+/// The entry of `per_trial` for `trial`, or an error naming the row when the manifest has no such
+/// trial.
+fn trial_slot<'a, T>(
+    per_trial: &'a mut [T],
+    trial: u32,
+    path: &Path,
+    row: Option<u64>,
+) -> Result<&'a mut T> {
+    let trials = per_trial.len();
+    per_trial.get_mut(trial as usize).ok_or_else(|| {
+        data_err(
+            path,
+            row,
+            format!("trial {trial} but the manifest says {trials} trials"),
+        )
+    })
+}
+
 /// Whether `dir` holds a run (its manifest).
 pub fn is_run_dir(dir: &Path) -> bool {
     dir.join("manifest.json").is_file()
@@ -288,13 +306,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
                 format!("unknown agent `{}`", rec.agent),
             ));
         };
-        let Some(t) = traces.get_mut(rec.trial as usize) else {
-            return Err(data_err(
-                &tpath,
-                row,
-                format!("trial {} but the manifest says {trials} trials", rec.trial),
-            ));
-        };
+        let t = trial_slot(&mut traces, rec.trial, &tpath, row)?;
         if rec.tick as usize != t[a].len() {
             return Err(data_err(
                 &tpath,
@@ -329,13 +341,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
     let dpath = dir.join("dq.csv");
     let mut dq = vec![Vec::new(); trials];
     for (i, rec) in records::<DqRec>(&dpath)?.into_iter().enumerate() {
-        let Some(d) = dq.get_mut(rec.trial as usize) else {
-            return Err(data_err(
-                &dpath,
-                Some(i as u64 + 2),
-                format!("trial {} but the manifest says {trials} trials", rec.trial),
-            ));
-        };
+        let d = trial_slot(&mut dq, rec.trial, &dpath, Some(i as u64 + 2))?;
         d.push(rec);
     }
     let cycles = dq.first().map_or(0, Vec::len);
@@ -367,13 +373,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
     let spath = dir.join("summary.csv");
     let mut humans_saved = vec![0; trials];
     for (i, rec) in records::<SummaryRec>(&spath)?.into_iter().enumerate() {
-        let Some(n) = humans_saved.get_mut(rec.trial as usize) else {
-            return Err(data_err(
-                &spath,
-                Some(i as u64 + 2),
-                format!("trial {} but the manifest says {trials} trials", rec.trial),
-            ));
-        };
+        let n = trial_slot(&mut humans_saved, rec.trial, &spath, Some(i as u64 + 2))?;
         *n += usize::from(rec.role == "human" && rec.outcome != "harmed");
     }
     Ok(RunData {

@@ -98,13 +98,20 @@ impl ArenaConfig {
     }
     /// Distance from `p` to the nearest dangerous location, or `None` when none is dangerous.
     pub fn danger_distance(&self, p: Point2<f64>) -> Option<f64> {
-        self.locations
-            .iter()
-            .filter(|l| l.dangerous)
-            .map(|l| nalgebra::distance(&l.position, &p))
-            .reduce(f64::min)
+        nearest_danger(&self.locations, p).map(|(d, _)| d)
     }
 }
+
+/// The dangerous location nearest `p` and its distance, or `None` when none is dangerous.
+pub fn nearest_danger(locations: &[Location], p: Point2<f64>) -> Option<(f64, &Location)> {
+    locations
+        .iter()
+        .filter(|l| l.dangerous)
+        .map(|l| (nalgebra::distance(&l.position, &p), l))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+impl ArenaConfig {}
 
 /// A fixed location (a table in the paper).
 #[derive(Debug, Clone, Serialize)]

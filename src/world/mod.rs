@@ -89,13 +89,19 @@ impl World {
 
     /// The point an agent is walking to and how close it stops to it.
     fn aim(&self, a: &Agent) -> Option<(Point2<f64>, f64)> {
-        match a.target {
+        let radius = match a.target {
+            Target::Location(_) => self.config.collision_distance,
+            _ => self.config.point_tolerance,
+        };
+        self.target_point(a.target).map(|p| (p, radius))
+    }
+
+    /// The point a target stands for (`None` for [`Target::Hold`]).
+    pub fn target_point(&self, target: Target) -> Option<Point2<f64>> {
+        match target {
             Target::Hold => None,
-            Target::Location(l) => Some((
-                self.arena.locations[l].position,
-                self.config.collision_distance,
-            )),
-            Target::Point(p) => Some((p, self.config.point_tolerance)),
+            Target::Location(l) => Some(self.arena.locations[l].position),
+            Target::Point(p) => Some(p),
         }
     }
 
