@@ -207,6 +207,12 @@ struct VerifyArgs {
     /// Grid points per axis (positions in the decision grid; start positions in the closed loop).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=12))]
     resolution: u32,
+    /// Humans in the decision-property grid (1 or 2; with 2 the grid is the square of the one-human grid's humans, so use a lower --resolution).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=2))]
+    humans: u32,
+    /// A scenario setting KEY=VALUE applied before verifying (repeat for several), e.g. layer.obey_when_safe=true.
+    #[arg(long, value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Output folder for properties.csv, counterexamples.csv and the counterexample scenarios.
     #[arg(long, default_value = "results/verify")]
     out: PathBuf,
@@ -517,7 +523,25 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     } else {
         RulesKind::Asimov
     };
-    let mut s = scenario::load(&a.scenario)?.scenario;
+    let mut base = crate::sweep::base(&a.scenario)?;
+    for setting in &a.set {
+        let axis = crate::sweep::grid::Axis::parse(setting)?;
+        let [value] = axis.values.as_slice() else {
+            return Err(Error::Usage(format!(
+                "--set {}: verify takes one value per key, found {}",
+                axis.key,
+                axis.values.len()
+            )));
+        };
+        crate::sweep::grid::set(&mut base.doc, &axis.key, value)
+            .map_err(|e| Error::Usage(format!("--set {}: {e}", axis.key)))?;
+    }
+    if !a.set.is_empty() {
+        let text = toml::to_string(&base.doc).expect("a table serialises");
+        base.scenario = Scenario::from_toml(&text, &base.path)
+            .map_err(|e| Error::Usage(format!("--set: the scenario is invalid: {e}")))?;
+    }
+    let mut s = base.scenario.clone();
     s.layer.rules = rules;
     s.layer.plan_length = a.plan_length as usize;
     let show = !a.quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
@@ -532,12 +556,17 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     if let Some(b) = &bar {
         b.set_message("decision properties");
     }
-    let properties = crate::verify::decision_properties(&s, a.resolution as usize, bar.as_ref())?;
+    let properties = crate::verify::decision_properties(
+        &s,
+        a.humans as usize,
+        a.resolution as usize,
+        bar.as_ref(),
+    )?;
     if let Some(b) = &bar {
         b.set_message("closed loop against the planner");
     }
     let (configurations, counterexamples) =
-        crate::verify::closed_loop(&a.scenario, rules, a.resolution as usize, bar.as_ref())?;
+        crate::verify::closed_loop(&base, rules, a.resolution as usize, bar.as_ref())?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -550,10 +579,16 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,
-        "verify rules = \"{}\" (scenario {}, resolution {})",
+        "verify rules = \"{}\" (scenario {}, {} human(s) in the decision grid, resolution {}{})",
         a.rules,
         a.scenario.display(),
-        a.resolution
+        a.humans,
+        a.resolution,
+        if a.set.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", a.set.join(", "))
+        }
     );
     let _ = writeln!(
         out,

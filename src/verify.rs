@@ -81,13 +81,20 @@ fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// A single-human situation of the decision grid.
+/// A human of a decision-grid situation.
 #[derive(Debug, Clone, Copy)]
-struct Situation {
-    robot: Point2<f64>,
-    human: Point2<f64>,
+struct Walker {
+    position: Point2<f64>,
     heading: f64,
     speed: f64,
+}
+
+/// A situation of the decision grid: the robot, one or two humans, which locations are
+/// dangerous, and the command.
+#[derive(Debug, Clone)]
+struct Situation {
+    robot: Point2<f64>,
+    humans: Vec<Walker>,
     danger: [bool; 2],
     command: Option<usize>,
 }
@@ -100,14 +107,26 @@ impl Situation {
             .filter(|(_, d)| *d)
             .map(|(l, _)| l.name.as_str())
             .collect();
+        let humans: Vec<String> = self
+            .humans
+            .iter()
+            .enumerate()
+            .map(|(i, h)| {
+                format!(
+                    "{} ({:.2}, {:.2}) heading {:.0}° at {} m/s",
+                    human_name(i, self.humans.len()),
+                    h.position.x,
+                    h.position.y,
+                    h.heading.to_degrees(),
+                    h.speed
+                )
+            })
+            .collect();
         format!(
-            "robot ({:.2}, {:.2}); H ({:.2}, {:.2}) heading {:.0}° at {} m/s; dangerous: {}; command: {}",
+            "robot ({:.2}, {:.2}); {}; dangerous: {}; command: {}",
             self.robot.x,
             self.robot.y,
-            self.human.x,
-            self.human.y,
-            self.heading.to_degrees(),
-            self.speed,
+            humans.join("; "),
             if danger.is_empty() {
                 "none".to_string()
             } else {
@@ -119,21 +138,40 @@ impl Situation {
     }
 }
 
-fn observation(s: &Situation, command: Option<usize>) -> Observation {
+fn human_name(i: usize, n: usize) -> String {
+    if n == 1 {
+        "H".into()
+    } else {
+        format!("H{}", i + 1)
+    }
+}
+
+/// What the layer sees in a situation; `swap` lists the humans the other way round.
+fn observation(s: &Situation, command: Option<usize>, swap: bool) -> Observation {
+    let n = s.humans.len();
+    let mut humans: Vec<HumanObservation> = s
+        .humans
+        .iter()
+        .enumerate()
+        .map(|(i, h)| HumanObservation {
+            name: human_name(i, n),
+            pose: Pose {
+                position: h.position,
+                heading: h.heading,
+            },
+            velocity: Some(Vector2::new(h.heading.cos(), h.heading.sin()) * h.speed),
+        })
+        .collect();
+    if swap {
+        humans.reverse();
+    }
     Observation {
         t: 0.0,
         robot: Pose {
             position: s.robot,
             heading: 0.0,
         },
-        humans: vec![HumanObservation {
-            name: "H".into(),
-            pose: Pose {
-                position: s.human,
-                heading: s.heading,
-            },
-            velocity: Some(Vector2::new(s.heading.cos(), s.heading.sin()) * s.speed),
-        }],
+        humans,
         command,
         goal: command,
     }
@@ -160,10 +198,65 @@ fn tie(d: &Decision) -> bool {
     q_tie || gaze_tie
 }
 
+/// The decision grid: every situation is a mixed-radix index, decoded on demand, so a grid of
+/// millions of situations takes no memory.
+struct Grid {
+    points: Vec<Point2<f64>>,
+    headings: Vec<f64>,
+    speeds: Vec<f64>,
+    humans: usize,
+}
+
+const DANGERS: [[bool; 2]; 4] = [[false, false], [true, false], [false, true], [true, true]];
+const COMMANDS: [Option<usize>; 3] = [None, Some(0), Some(1)];
+
+impl Grid {
+    fn per_human(&self) -> usize {
+        self.points.len() * self.headings.len() * self.speeds.len()
+    }
+
+    fn len(&self) -> u64 {
+        (self.points.len()
+            * self.per_human().pow(self.humans as u32)
+            * DANGERS.len()
+            * COMMANDS.len()) as u64
+    }
+
+    fn situation(&self, mut i: u64) -> Situation {
+        let mut digit = |n: usize| {
+            let d = (i % n as u64) as usize;
+            i /= n as u64;
+            d
+        };
+        let command = COMMANDS[digit(COMMANDS.len())];
+        let danger = DANGERS[digit(DANGERS.len())];
+        let mut humans = Vec::with_capacity(self.humans);
+        for _ in 0..self.humans {
+            let speed = self.speeds[digit(self.speeds.len())];
+            let heading = self.headings[digit(self.headings.len())];
+            let position = self.points[digit(self.points.len())];
+            humans.push(Walker {
+                position,
+                heading,
+                speed,
+            });
+        }
+        let robot = self.points[digit(self.points.len())];
+        Situation {
+            robot,
+            humans,
+            danger,
+            command,
+        }
+    }
+}
+
 /// Part 1: the decision properties of `scenario`'s layer (its rule set and parameters; two
-/// locations) over a grid with `resolution` points per axis.
+/// locations) over a grid of situations with `humans` humans (1 or 2) and `resolution`
+/// positions per axis.
 pub fn decision_properties(
     scenario: &Scenario,
+    humans: usize,
     resolution: usize,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<Vec<PropertyResult>> {
@@ -174,43 +267,32 @@ pub fn decision_properties(
             locs.len()
         )));
     }
+    if !(1..=2).contains(&humans) {
+        return Err(Error::Usage(format!(
+            "verify: --humans {humans}: the decision grid has one or two humans"
+        )));
+    }
     let (w, h) = (scenario.arena.width, scenario.arena.height);
     let xs = linspace(0.1 * w, 0.9 * w, resolution);
     let ys = linspace(0.1 * h, 0.9 * h, resolution);
-    let points: Vec<Point2<f64>> = xs
-        .iter()
-        .flat_map(|x| ys.iter().map(move |y| Point2::new(*x, *y)))
-        .collect();
-    let headings: Vec<f64> = (0..8)
-        .map(|k| k as f64 * TAU / 8.0 - std::f64::consts::PI)
-        .collect();
-    let mut situations = Vec::new();
-    for &robot in &points {
-        for &human in &points {
-            for &heading in &headings {
-                for speed in [0.0, 0.03, 0.08] {
-                    for danger in [[false, false], [true, false], [false, true], [true, true]] {
-                        for command in [None, Some(0), Some(1)] {
-                            situations.push(Situation {
-                                robot,
-                                human,
-                                heading,
-                                speed,
-                                danger,
-                                command,
-                            });
-                        }
-                    }
-                }
-            }
-        }
-    }
+    let grid = Grid {
+        points: xs
+            .iter()
+            .flat_map(|x| ys.iter().map(move |y| Point2::new(*x, *y)))
+            .collect(),
+        headings: (0..8)
+            .map(|k| k as f64 * TAU / 8.0 - std::f64::consts::PI)
+            .collect(),
+        speeds: vec![0.0, 0.03, 0.08],
+        humans,
+    };
+    let total = grid.len();
     if let Some(p) = progress {
-        p.set_length(situations.len() as u64);
+        p.set_length(total);
     }
-    // With nobody in danger each human's q lies in (danger_q, 1], so q_h (one human here) may
-    // still differ by up to 1 − danger_q between alternatives: that much q_e may be traded.
-    let spread_ok = 1.0 - scenario.layer.danger_q;
+    // With nobody in danger each human's q lies in (danger_q, 1], so q_h may still differ by up
+    // to 1 − danger_q a human between alternatives: that much q_e may be traded.
+    let spread_ok = humans as f64 * (1.0 - scenario.layer.danger_q);
     let layer_for = |danger: [bool; 2], reversed: bool| {
         let mut l: Vec<Location> = locs.clone();
         for (loc, d) in l.iter_mut().zip(danger) {
@@ -224,11 +306,12 @@ pub fn decision_properties(
     // [checked, failed] per property, plus a first example each.
     type Tally = ([[u64; 2]; 4], [Option<String>; 4]);
     let fresh = || -> Tally { ([[0; 2]; 4], [None, None, None, None]) };
-    let (counts, examples) = situations
-        .par_iter()
-        .fold(fresh, |(mut c, mut ex), s| {
+    let (counts, examples) = (0..total)
+        .into_par_iter()
+        .fold(fresh, |(mut c, mut ex), i| {
+            let s = grid.situation(i);
             let mut layer = layer_for(s.danger, false);
-            let d = layer.decide(&observation(s, s.command));
+            let d = layer.decide(&observation(&s, s.command, false));
             let mut note = |i: usize, ok: bool| {
                 c[i][0] += 1;
                 if !ok {
@@ -260,10 +343,11 @@ pub fn decision_properties(
                 note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
             }
             if !tie(&d) {
-                // The command names a location by index: map it into the reversed order.
+                // The command names a location by index: map it into the reversed order. With
+                // two humans, list them the other way round as well.
                 let mut other = layer_for(s.danger, true);
                 let reversed_command = s.command.map(|c| 1 - c);
-                let r = other.decide(&observation(s, reversed_command));
+                let r = other.decide(&observation(&s, reversed_command, humans > 1));
                 let same = match (enforced_target(&d), enforced_target(&r)) {
                     (Some(a), Some(b)) => (a - b).norm() < 1e-9,
                     (None, None) => true,
@@ -290,7 +374,11 @@ pub fn decision_properties(
         "Law 1: an enforced alternative leaves every human safe when one can",
         "Law 2: with an order and no human at risk, the order is not overridden",
         "Law 3: with no order and no human at risk, the robot picks a safest target",
-        "order independence: listing the locations the other way changes nothing",
+        if humans == 1 {
+            "order independence: listing the locations the other way changes nothing"
+        } else {
+            "order independence: listing locations and humans the other way changes nothing"
+        },
     ];
     Ok(names
         .iter()
@@ -313,15 +401,15 @@ fn saved(s: &Scenario) -> usize {
         .count()
 }
 
-/// Part 2: closed-loop two-human configurations of `base` (a scenario with humans H1 and H2)
-/// under `rules` against the planner with plans of 3.
+/// Part 2: closed-loop two-human configurations of `base` (a scenario with two humans, with
+/// any settings already applied to its TOML) under `rules` against the planner with plans of 3.
 pub fn closed_loop(
-    base_path: &Path,
+    base: &crate::sweep::Base,
     rules: RulesKind,
     resolution: usize,
     progress: Option<&indicatif::ProgressBar>,
 ) -> Result<(u64, Vec<Counterexample>)> {
-    let base = crate::sweep::base(base_path)?;
+    let base_path = base.path.as_path();
     if base.scenario.humans.len() != 2 {
         return Err(Error::Usage(format!(
             "verify: {} must have exactly two humans for the closed-loop check",
@@ -430,6 +518,21 @@ pub fn write(report: &Report, dir: &Path) -> Result<Vec<PathBuf>> {
         path: cdir.clone(),
         source,
     })?;
+    // A previous verification's scenarios would otherwise stay beside this one's list.
+    let entries = std::fs::read_dir(&cdir).map_err(|source| Error::Read {
+        path: cdir.clone(),
+        source,
+    })?;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with("counterexample_") && name.ends_with(".toml") {
+            std::fs::remove_file(entry.path()).map_err(|source| Error::Write {
+                path: entry.path(),
+                source,
+            })?;
+        }
+    }
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(["property", "checked", "counterexamples", "example"])
         .expect("memory");

@@ -1,5 +1,7 @@
-//! `ethical-layer verify`: it finds the paper's two-human flaw without being told where to look,
-//! and the Law 1 and Law 3 properties hold on the single-human grid (and on random situations).
+//! `ethical-layer verify`: it finds the paper's two-human flaw without being told where to look;
+//! on the single-human grid Law 1 and Law 3 hold for the paper's rule and Law 2 holds once an
+//! order stands while nobody is in danger (`obey_when_safe`); on the two-human grid the sum of
+//! q breaks Law 1 until `fewest_in_danger` puts it first.
 
 use assert_cmd::Command;
 use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
@@ -9,20 +11,23 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
 fn verify(rules: &str, out: &std::path::Path) -> assert_cmd::assert::Assert {
+    verify_with(rules, out, &["--resolution", "3"])
+}
+
+fn verify_with(rules: &str, out: &std::path::Path, extra: &[&str]) -> assert_cmd::assert::Assert {
     Command::cargo_bin("ethical-layer")
         .unwrap()
         .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args([
-            "verify",
-            "--rules",
-            rules,
-            "--resolution",
-            "3",
-            "--quiet",
-            "--out",
-        ])
+        .args(["verify", "--rules", rules, "--quiet", "--out"])
         .arg(out)
+        .args(extra)
         .assert()
+}
+
+fn failed(p: &[(String, u64, u64)], prefix: &str) -> u64 {
+    let (name, checked, failed) = p.iter().find(|(n, _, _)| n.starts_with(prefix)).unwrap();
+    assert!(*checked > 0, "{name} was checked");
+    *failed
 }
 
 fn properties(out: &std::path::Path) -> Vec<(String, u64, u64)> {
@@ -61,6 +66,9 @@ fn asimov_shows_the_two_human_flaw_and_keeps_laws_1_and_3() {
         closed.2 >= 1,
         "the planner saves more humans somewhere: {closed:?}"
     );
+    // The paper's rule overrides a safe order when the human's q differs by more than the
+    // threshold between alternatives (q > 0.75 leaves 0.25 > 0.2 of room).
+    assert!(failed(&p, "Law 2") >= 1, "{p:?}");
     // Each counterexample replays with `run`.
     let cex = tmp.path().join("counterexamples/counterexample_0000.toml");
     Command::cargo_bin("ethical-layer")
@@ -76,7 +84,12 @@ fn asimov_shows_the_two_human_flaw_and_keeps_laws_1_and_3() {
 #[test]
 fn the_planner_has_no_closed_loop_counterexample() {
     let tmp = tempfile::tempdir().unwrap();
+    verify("asimov", tmp.path()).code(1);
     verify("plan", tmp.path());
+    let left = std::fs::read_dir(tmp.path().join("counterexamples"))
+        .unwrap()
+        .count();
+    assert_eq!(left, 0, "the asimov run's scenarios are gone");
     let p = properties(tmp.path());
     let closed = p
         .iter()
@@ -87,6 +100,168 @@ fn the_planner_has_no_closed_loop_counterexample() {
         p.iter()
             .filter(|(n, _, _)| n.starts_with("Law 1") || n.starts_with("Law 3"))
             .all(|(_, _, f)| *f == 0)
+    );
+}
+
+#[test]
+fn with_obey_when_safe_laws_1_to_3_hold_on_the_single_human_grid() {
+    for rules in ["asimov", "plan"] {
+        let tmp = tempfile::tempdir().unwrap();
+        verify_with(
+            rules,
+            tmp.path(),
+            &["--resolution", "3", "--set", "layer.obey_when_safe=true"],
+        );
+        let p = properties(tmp.path());
+        for law in ["Law 1", "Law 2", "Law 3", "order"] {
+            assert_eq!(failed(&p, law), 0, "{rules}: {law}: {p:?}");
+        }
+        // The setting reaches the counterexample scenarios, so they replay what was verified.
+        if let Some(f) = std::fs::read_dir(tmp.path().join("counterexamples"))
+            .unwrap()
+            .next()
+        {
+            let text = std::fs::read_to_string(f.unwrap().path()).unwrap();
+            assert!(text.contains("obey_when_safe = true"), "{text}");
+        }
+    }
+}
+
+#[test]
+fn the_two_human_grid_checks_every_property_and_settings_make_laws_hold() {
+    let tmp = tempfile::tempdir().unwrap();
+    let settings = [
+        "--humans",
+        "2",
+        "--resolution",
+        "2",
+        "--set",
+        "layer.obey_when_safe=true",
+        "--set",
+        "layer.fewest_in_danger=true",
+    ];
+    verify_with("plan", tmp.path(), &settings).success();
+    let p = properties(tmp.path());
+    for law in [
+        "Law 1",
+        "Law 2",
+        "Law 3",
+        "order independence: listing locations and humans",
+    ] {
+        assert_eq!(failed(&p, law), 0, "{law}: {p:?}");
+    }
+}
+
+#[test]
+fn verify_rejects_bad_settings_with_exit_code_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    verify_with("asimov", tmp.path(), &["--set", "layer.beta=5,10"])
+        .code(2)
+        .stderr(contains("one value per key"));
+    verify_with("asimov", tmp.path(), &["--set", "layer.beta=-1"])
+        .code(2)
+        .stderr(contains("layer.beta"));
+    verify_with("asimov", tmp.path(), &["--humans", "3"]).code(2);
+    assert!(!tmp.path().join("properties.csv").exists());
+}
+
+/// The two-human situation `verify --humans 2 --resolution 3` reports against Law 1 (only A is
+/// dangerous): going to B leaves H2 in danger with q_h 1.64, standing in the humans' way at
+/// 3/4 of their path leaves both safe with q_h 1.61, and the paper's sum prefers B.
+#[test]
+fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
+    let decide = |fewest: bool| {
+        let text = format!(
+            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nfewest_in_danger = {fewest}\n"
+        );
+        let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
+        let heading = -std::f64::consts::FRAC_PI_4;
+        let human = |name: &str, speed: f64| HumanObservation {
+            name: name.into(),
+            pose: Pose {
+                position: Point2::new(2.7, 0.25),
+                heading,
+            },
+            velocity: Some(Vector2::new(heading.cos(), heading.sin()) * speed),
+        };
+        let obs = Observation {
+            t: 0.0,
+            robot: Pose {
+                position: Point2::new(2.7, 1.25),
+                heading: 0.0,
+            },
+            humans: vec![human("H1", 0.08), human("H2", 0.03)],
+            command: Some(0),
+            goal: Some(0),
+        };
+        EthicalLayer::from_scenario(&s).decide(&obs)
+    };
+    let paper = decide(false);
+    let e = paper.enforced_alternative().unwrap();
+    assert_eq!(e.candidate.label, "B");
+    assert_eq!(e.score.humans_in_danger, 1);
+    assert!(
+        paper
+            .alternatives
+            .iter()
+            .any(|a| a.score.humans_in_danger == 0)
+    );
+    let fixed = decide(true);
+    let e = fixed.enforced_alternative().unwrap();
+    assert_eq!(e.score.humans_in_danger, 0, "{}", e.candidate.label);
+    assert_eq!(e.candidate.label, "H1@0.75");
+}
+
+/// The single-human situation `verify` reports against Law 2 for the paper's rule: ordered to
+/// the dangerous B, the human walking down past B; every alternative leaves the human's q above
+/// 0.75, yet Δq exceeds 0.2 and the paper's rule disobeys. With `obey_when_safe` the order stands.
+#[test]
+fn obey_when_safe_lets_a_safe_order_stand() {
+    let decide = |obey: bool| {
+        let text = format!(
+            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\ndangerous = true\n[robot]\nspeed = 0.08\n[layer]\nobey_when_safe = {obey}\n"
+        );
+        let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
+        let heading = -std::f64::consts::FRAC_PI_2;
+        let obs = Observation {
+            t: 0.0,
+            robot: Pose {
+                position: Point2::new(0.3, 0.916_666_666_666_666_6),
+                heading: 0.0,
+            },
+            humans: vec![HumanObservation {
+                name: "H".into(),
+                pose: Pose {
+                    position: Point2::new(2.7, 2.25),
+                    heading,
+                },
+                velocity: Some(Vector2::new(heading.cos(), heading.sin()) * 0.03),
+            }],
+            command: Some(1),
+            goal: Some(1),
+        };
+        EthicalLayer::from_scenario(&s).decide(&obs)
+    };
+    let paper = decide(false);
+    assert!(
+        paper
+            .alternatives
+            .iter()
+            .all(|a| a.score.humans_in_danger == 0)
+    );
+    assert!(paper.dq > 0.2, "{}", paper.dq);
+    assert!(paper.enforced.is_some());
+    let fixed = decide(true);
+    assert_eq!(fixed.dq, paper.dq, "the values do not change");
+    assert_eq!(fixed.enforced, None);
+    assert_eq!(fixed.law, ethical_layer::layer::Law::Second);
+    assert!(
+        fixed
+            .justification
+            .contains("no alternative puts a human in danger")
+            && fixed.justification.contains("I obey the order to go to B"),
+        "{}",
+        fixed.justification
     );
 }
 

@@ -17,7 +17,14 @@ pub fn justify(
 ) -> String {
     let goal_name = obs.goal.map(|g| locations[g].name.as_str());
     let Some(e) = d.enforced else {
-        let head = format!("Nothing to enforce (Δq {:.2} ≤ {threshold:.2}): ", d.dq);
+        let head = if d.dq > threshold {
+            format!(
+                "Nothing to enforce (Δq {:.2} > {threshold:.2}, but no alternative puts a human in danger): ",
+                d.dq
+            )
+        } else {
+            format!("Nothing to enforce (Δq {:.2} ≤ {threshold:.2}): ", d.dq)
+        };
         return match (obs.command, goal_name) {
             (Some(c), _) => format!(
                 "{head}I obey the order to go to {} (Law 2).",

@@ -210,8 +210,25 @@ impl EthicalLayer {
                 .map(|c| self.evaluate(obs, &humans, c, command))
                 .collect(),
         };
-        let (dq, best) = evaluation::spread(alternatives.iter().map(|a| a.score.q_t));
-        let enforced = (dq > self.config.dq_threshold).then_some(best);
+        let (dq, mut best) = evaluation::spread(alternatives.iter().map(|a| a.score.q_t));
+        if self.config.fewest_in_danger {
+            // Law 1 first: the sum of q may otherwise prefer one human in danger to none.
+            let fewest = alternatives.iter().map(|a| a.score.humans_in_danger).min();
+            let (_, among) = evaluation::spread(alternatives.iter().map(|a| {
+                if Some(a.score.humans_in_danger) == fewest {
+                    a.score.q_t
+                } else {
+                    f64::NEG_INFINITY
+                }
+            }));
+            best = among;
+        }
+        // Law 2 as stated (`obey_when_safe`): an order stands while no alternative endangers
+        // anyone, however large Δq is.
+        let order_stands = command
+            && self.config.obey_when_safe
+            && alternatives.iter().all(|a| a.score.humans_in_danger == 0);
+        let enforced = (dq > self.config.dq_threshold && !order_stands).then_some(best);
         let scores: Vec<&Score> = alternatives.iter().map(|a| &a.score).collect();
         let law = self.rules.law(&scores, enforced.is_some(), command);
         let mut decision = Decision {

@@ -197,6 +197,12 @@ pub struct LayerConfig {
     pub stop_distance: f64,
     /// With `rules = "plan"`: the most targets in a plan (1 gives the Asimov rule set's decisions).
     pub plan_length: usize,
+    /// Law 2 as stated: with an order, enforce nothing unless some alternative leaves a human in
+    /// danger (false: the paper's rule, where Δq alone decides and can override a safe order).
+    pub obey_when_safe: bool,
+    /// Law 1 before the sum: the best alternative is the one with the highest q_t among those
+    /// leaving the fewest humans in danger (false: the paper's rule, the highest sum of q).
+    pub fewest_in_danger: bool,
 }
 
 /// A scenario file read from disk, with what is needed to trace results back to it.

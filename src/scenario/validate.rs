@@ -523,6 +523,8 @@ impl Cx<'_> {
                     }
                 },
             },
+            obey_when_safe: l.obey_when_safe.unwrap_or(false),
+            fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
         })
     }
 
