@@ -26,9 +26,11 @@ figures: build
 	$(BIN) plot results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan --side-by-side rules_two_humans_fast_a --out results/figures
 	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --saved-rates rules_saved_rates --out results/figures
 
-## The paper-sensitivity sweep (experiment 3 and two humans over beta x t x speed, 200 trials a cell).
+## The sweeps: paper sensitivity (experiment 3 and two humans over beta x t x speed) and the
+## planner's reach (both saved against H2's speed), 200 trials a cell.
 sweep: build
 	$(BIN) sweep sweeps/paper_sensitivity.toml
+	$(BIN) sweep sweeps/planner_reach.toml
 
 ## Peak resident memory of a 1,000,000-trial summaries-only sweep (100 cells x 10,000 trials).
 sweep-memory: build
