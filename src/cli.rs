@@ -61,9 +61,9 @@ enum Command {
         after_help = "Checks Laws 1-3 and order independence over a grid of single-human situations, then runs a grid of two-human configurations (noise off) under the rule set and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml"
     )]
     Verify(VerifyArgs),
-    /// Draw the paper's figures (SVG) from the files `run` wrote.
+    /// Draw the paper's figures (SVG) from the files `run` wrote, or a sweep's rates.
     #[command(
-        after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/"
+        after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg. Given a sweep's CSV instead, writes <sweep>_<outcome>.svg: the outcome's rate against --x, a line per value of the other swept keys.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/\n  ethical-layer plot results/sweeps/planner_reach.csv --x human.H2.speed --y humans_harmed.0"
     )]
     Plot(PlotArgs),
     /// List scenarios: name, humans, dangerous locations, description.
@@ -223,7 +223,7 @@ struct VerifyArgs {
 
 #[derive(Debug, Args)]
 struct PlotArgs {
-    /// Run folders (OUT/<name>/), or folders holding them.
+    /// Run folders (OUT/<name>/), or folders holding them; or sweep files (CSV).
     #[arg(required = true, value_name = "DIR")]
     dirs: Vec<PathBuf>,
     /// Write the figures here instead of into each run folder.
@@ -241,6 +241,15 @@ struct PlotArgs {
     /// Instead of the usual figures, write one figure NAME.svg of the rates of 0, 1, 2… humans saved per run (95 % intervals).
     #[arg(long, value_name = "NAME", conflicts_with = "side_by_side")]
     saved_rates: Option<String>,
+    /// For a sweep file (the CSV `sweep` writes): the swept key on the x axis.
+    #[arg(long, value_name = "KEY")]
+    x: Option<String>,
+    /// For a sweep file: the outcome whose rate is plotted, e.g. humans_harmed.0 or H1.harmed [default: humans_harmed.0].
+    #[arg(long, value_name = "OUTCOME")]
+    y: Option<String>,
+    /// For a sweep file: the keys that tell the lines apart, comma-separated (default: every other key that varies).
+    #[arg(long, value_name = "KEYS", value_delimiter = ',')]
+    by: Option<Vec<String>>,
 }
 
 #[derive(Debug, Args)]
@@ -637,6 +646,9 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         cycle: a.cycle,
         side_by_side: a.side_by_side.clone(),
         saved_rates: a.saved_rates.clone(),
+        x: a.x.clone(),
+        y: a.y.clone(),
+        by: a.by.clone(),
     };
     let written = crate::plot::plot(&a.dirs, &opts)?;
     println!(

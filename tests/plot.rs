@@ -257,3 +257,94 @@ fn saved_rates_figure() {
     assert!(text.contains("1: two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
 }
+
+#[test]
+fn sweep_figure_plots_each_series_against_the_swept_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("reach.csv");
+    bin()
+        .args([
+            "sweep",
+            &format!(
+                "{}/scenarios/two_humans_fast_b_plan.toml",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+            "--set",
+            "layer.rules=\"asimov\",\"plan\"",
+            "--set",
+            "human.H2.speed=0.06,0.1",
+            "--set",
+            "noise.speed=0",
+            "--trials",
+            "4",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&csv)
+        .assert()
+        .success();
+    let out = tmp.path().join("figs");
+    plot(
+        &["--x", "human.H2.speed", "--out", out.to_str().unwrap()],
+        &[&csv],
+    )
+    .success();
+    let text = svg(&out.join("reach_humans_harmed_0.svg"));
+    // One line per rule set, two points each; the rows' rates decide where they go.
+    let lines: Vec<Vec<(f64, f64)>> = polylines(&text)
+        .into_iter()
+        .filter(|l| l.len() == 2)
+        .collect();
+    assert!(lines.len() >= 2, "{lines:?}");
+    assert!(text.contains("layer.rules = asimov") && text.contains("layer.rules = plan"));
+    assert!(text.contains("noise.speed = 0"), "the fixed key is named");
+    let rows: Vec<csv::StringRecord> = csv::Reader::from_path(&csv)
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    // Without speed noise the planner saves both at 0.06 m/s and not at 0.1 m/s; the paper's
+    // rule never does: one line falls (SVG y grows downwards), one stays flat at 0.
+    let rate = |rules: &str, speed: &str| -> f64 {
+        let h: Vec<String> = csv::Reader::from_path(&csv)
+            .unwrap()
+            .headers()
+            .unwrap()
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let at = |name: &str| h.iter().position(|c| c == name).unwrap();
+        let row = rows
+            .iter()
+            .find(|r| &r[at("layer.rules")] == rules && &r[at("human.H2.speed")] == speed)
+            .unwrap();
+        row[at("humans_harmed.0.rate")].parse().unwrap()
+    };
+    assert_eq!((rate("plan", "0.06"), rate("plan", "0.1")), (1.0, 0.0));
+    assert_eq!((rate("asimov", "0.06"), rate("asimov", "0.1")), (0.0, 0.0));
+    assert!(lines.iter().any(|l| l[0].1 < l[1].1 - 100.0), "{lines:?}");
+    assert!(lines.iter().any(|l| l[0].1 == l[1].1), "{lines:?}");
+    // Bad input: no --x, a key that was not swept, an outcome that does not exist, and a
+    // series that mixes cells.
+    let bad = tmp.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    let b = bad.to_str().unwrap();
+    plot(&["--out", b], &[&csv]).code(2).stderr(contains("--x"));
+    plot(&["--x", "layer.beta", "--out", b], &[&csv])
+        .code(2)
+        .stderr(contains("not a swept key"));
+    plot(
+        &["--x", "human.H2.speed", "--y", "H3.harmed", "--out", b],
+        &[&csv],
+    )
+    .code(2)
+    .stderr(contains("no outcome `H3.harmed`").and(contains("H2.harmed")));
+    plot(
+        &["--x", "human.H2.speed", "--by", "noise.speed", "--out", b],
+        &[&csv],
+    )
+    .code(2)
+    .stderr(contains("--by layer.rules"));
+    assert_no_figure(&bad);
+}

@@ -714,3 +714,125 @@ pub fn saved_rates(runs: &[RunData], title: &str) -> Result<String> {
     }
     Ok(svg)
 }
+
+/// A sweep's outcome rate against one swept key, a line per series, with 95 % Wilson intervals.
+/// Series are offset a little sideways so that identical ones stay visible.
+pub fn sweep_rates(f: &super::sweep::SweepFigure) -> Result<String> {
+    let xs: Vec<f64> = f
+        .series
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|p| p.x))
+        .collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    let mut sorted = xs.clone();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup();
+    let step = sorted
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let step = if step.is_finite() { step } else { span };
+    let pad = 0.5 * step;
+    let n = f.series.len();
+    let dodge = |i: usize| (i as f64 - (n as f64 - 1.0) / 2.0) * 0.12 * step / n.max(1) as f64;
+    // Earlier series are drawn wider, so a later one lying on top leaves them visible.
+    let width = |i: usize| 2 + 2 * (n - 1 - i) as u32;
+    let digits = if step > 0.0 && step.is_finite() {
+        (-step.log10()).ceil().max(0.0) as usize
+    } else {
+        2
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (top, bottom) = root.split_vertically(448);
+        let (plot_area, key) = top.split_horizontally(620);
+        let title = format!("{}: {}", f.name, super::sweep::describe_outcome(&f.y));
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, ("sans-serif", 17))
+            .margin(12)
+            .x_label_area_size(38)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo - pad..hi + pad, 0.0..1.05)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(f.x.as_str())
+            .x_labels(sorted.len().clamp(2, 12))
+            .x_label_formatter(&|x| format!("{x:.digits$}"))
+            .y_desc("fraction of trials")
+            .y_label_formatter(&|y| format!("{y:.1}"))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(draw_err)?;
+        let mut entries = Vec::new();
+        for (i, (name, points)) in f.series.iter().enumerate() {
+            let colour = TRIAL_COLOURS[i % TRIAL_COLOURS.len()];
+            let d = dodge(i);
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().map(|p| (p.x + d, p.rate)),
+                    colour.stroke_width(width(i)),
+                ))
+                .map_err(draw_err)?;
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|p| Circle::new((p.x + d, p.rate), 2 + width(i), colour.filled())),
+                )
+                .map_err(draw_err)?;
+            for p in points {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(p.x + d, p.lo), (p.x + d, p.hi)],
+                        colour.stroke_width(1),
+                    ))
+                    .map_err(draw_err)?;
+            }
+            entries.push((Mark::Line(colour, width(i)), name.clone()));
+        }
+        entries.push((
+            Mark::Blank,
+            "vertical bars: 95 % Wilson intervals".to_string(),
+        ));
+        if !f.fixed.is_empty() {
+            entries.push((Mark::Blank, String::new()));
+            entries.push((Mark::Blank, "the same in every cell:".to_string()));
+            entries.extend(
+                f.fixed
+                    .iter()
+                    .map(|(k, v)| (Mark::Blank, format!("{k} = {v}"))),
+            );
+        }
+        side_legend(&key, "Legend", &entries)?;
+        let trials: Vec<u64> = f
+            .series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|p| p.trials))
+            .collect();
+        let (tmin, tmax) = (
+            trials.iter().copied().min().unwrap_or(0),
+            trials.iter().copied().max().unwrap_or(0),
+        );
+        let per_cell = if tmin == tmax {
+            format!("{tmin} trials a cell")
+        } else {
+            format!("{tmin}–{tmax} trials a cell")
+        };
+        caption_line(
+            &bottom,
+            &[format!(
+                "{per_cell}; earlier series drawn wider and all offset slightly sideways, so that identical ones stay visible"
+            )],
+        )?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}

@@ -6,6 +6,7 @@
 
 pub mod data;
 pub mod figures;
+pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
@@ -26,6 +27,12 @@ pub struct PlotOptions {
     pub side_by_side: Option<String>,
     /// Write only one figure of the rates of 0, 1, 2… humans saved per run, named `<this>.svg`.
     pub saved_rates: Option<String>,
+    /// For sweep files: the swept key on the x axis.
+    pub x: Option<String>,
+    /// For sweep files: the outcome plotted (default `humans_harmed.0`).
+    pub y: Option<String>,
+    /// For sweep files: the keys that tell the series apart (default: every other key that varies).
+    pub by: Option<Vec<String>>,
 }
 
 /// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
@@ -71,6 +78,15 @@ fn check_trial_cycle(run: &RunData, trial: usize, cycle: Option<usize>) -> Resul
 /// Reads the run folders in `dirs` (or folders of them), draws the figures and writes them.
 /// Returns the files written, in order.
 pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
+    let is_csv = |p: &PathBuf| p.is_file() && p.extension().is_some_and(|e| e == "csv");
+    if dirs.iter().any(is_csv) {
+        return plot_sweeps(dirs, opts);
+    }
+    if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() {
+        return Err(Error::Usage(
+            "--x, --y and --by are for sweep files (the CSV `sweep` writes)".into(),
+        ));
+    }
     let runs: Vec<RunData> = data::expand(dirs)?
         .iter()
         .map(|d| data::read(d))
@@ -117,9 +133,41 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             figures::sigmoid(&runs)?,
         ));
     }
-    if let Some(out) = &opts.out {
+    write_figures(opts.out.as_deref(), figures)
+}
+
+/// One figure per sweep file: the rate of `opts.y` against `opts.x`.
+fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
+    if let Some(d) = files.iter().find(|p| !p.is_file()) {
+        return Err(Error::Usage(format!(
+            "{}: give either sweep files (CSV) or run folders, not both",
+            d.display()
+        )));
+    }
+    let Some(x) = &opts.x else {
+        return Err(Error::Usage(
+            "a sweep file needs --x KEY: the swept key for the x axis".into(),
+        ));
+    };
+    let y = opts.y.as_deref().unwrap_or("humans_harmed.0");
+    let mut figures = Vec::new();
+    for f in files {
+        let fig = sweep::read(f, x, y, opts.by.as_deref())?;
+        let dir = opts.out.clone().unwrap_or_else(|| {
+            f.parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+        });
+        let path = dir.join(format!("{}_{}.svg", fig.name, y.replace('.', "_")));
+        figures.push((path, figures::sweep_rates(&fig)?));
+    }
+    write_figures(opts.out.as_deref(), figures)
+}
+
+/// Writes figures rendered in memory, each whole; returns their paths in order.
+fn write_figures(out: Option<&Path>, figures: Vec<(PathBuf, String)>) -> Result<Vec<PathBuf>> {
+    if let Some(out) = out {
         std::fs::create_dir_all(out).map_err(|source| Error::Write {
-            path: out.clone(),
+            path: out.to_path_buf(),
             source,
         })?;
     }

@@ -1,0 +1,222 @@
+//! Sweep figures: one outcome's rate against one swept key, a line per combination of the other
+//! swept keys, with the 95 % Wilson intervals the sweep wrote.
+//!
+//! The CSV is the one `sweep` (or `merge`) wrote: the swept keys are the columns between
+//! `scenario` and `trials`, and every outcome `O` has the columns `O`, `O.rate`, `O.lo`, `O.hi`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// One point of a series: the swept value, the count, the trials and the rate's interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// The swept key's value.
+    pub x: f64,
+    /// Trials with the outcome.
+    pub count: u64,
+    /// Trials in the cell.
+    pub trials: u64,
+    /// count / trials.
+    pub rate: f64,
+    /// Lower end of the 95 % Wilson interval.
+    pub lo: f64,
+    /// Upper end of the 95 % Wilson interval.
+    pub hi: f64,
+}
+
+/// What a sweep figure shows.
+#[derive(Debug, Clone)]
+pub struct SweepFigure {
+    /// The sweep's name (from the file name).
+    pub name: String,
+    /// The swept key on the x axis.
+    pub x: String,
+    /// The outcome column (e.g. `humans_harmed.0`).
+    pub y: String,
+    /// Series: the values of the `by` keys, and the points in order of x.
+    pub series: Vec<(String, Vec<Point>)>,
+    /// Keys held fixed in this figure, with their single value.
+    pub fixed: Vec<(String, String)>,
+}
+
+fn bad(path: &Path, message: impl Into<String>) -> Error {
+    Error::Data {
+        path: path.to_path_buf(),
+        row: None,
+        message: message.into(),
+    }
+}
+
+/// Reads a sweep CSV and groups the rates of outcome `y` against swept key `x`. `by` names the
+/// keys that tell the series apart; by default every other swept key (and the scenario) that
+/// takes more than one value.
+pub fn read(path: &Path, x: &str, y: &str, by: Option<&[String]>) -> Result<SweepFigure> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(path, e.to_string()))?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(path, e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (Some(scenario), Some(trials)) = (col("scenario"), col("trials")) else {
+        return Err(bad(
+            path,
+            "not a sweep file: expected the columns `scenario` and `trials`",
+        ));
+    };
+    let swept: Vec<String> = header[scenario + 1..trials].to_vec();
+    let Some(xi) = col(x) else {
+        return Err(bad(
+            path,
+            format!(
+                "`{x}` is not a swept key of this sweep; it sweeps {}",
+                list(&swept)
+            ),
+        ));
+    };
+    if !swept.iter().any(|s| s == x) {
+        return Err(bad(
+            path,
+            format!("`{x}` is not a swept key; it sweeps {}", list(&swept)),
+        ));
+    }
+    let outcomes: Vec<String> = header
+        .iter()
+        .filter_map(|h| h.strip_suffix(".rate").map(str::to_string))
+        .collect();
+    let cols = [
+        y.to_string(),
+        format!("{y}.rate"),
+        format!("{y}.lo"),
+        format!("{y}.hi"),
+    ];
+    let ys: Vec<usize> = cols.iter().filter_map(|c| col(c)).collect();
+    if ys.len() != 4 {
+        return Err(bad(
+            path,
+            format!("no outcome `{y}` in this sweep; it has {}", list(&outcomes)),
+        ));
+    }
+    let rows: Vec<csv::StringRecord> = reader
+        .records()
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| bad(path, e.to_string()))?;
+    if rows.is_empty() {
+        return Err(bad(path, "the sweep has no rows"));
+    }
+    // Keys that vary, besides x: the scenario and the other swept keys.
+    let mut keys: Vec<(String, usize)> = vec![("scenario".to_string(), scenario)];
+    keys.extend(
+        swept
+            .iter()
+            .filter(|s| *s != x)
+            .map(|s| (s.clone(), col(s).expect("a header column"))),
+    );
+    let varies = |i: usize| rows.iter().any(|r| r[i] != rows[0][i]);
+    let by: Vec<(String, usize)> = match by {
+        None => keys.iter().filter(|(_, i)| varies(*i)).cloned().collect(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                keys.iter().find(|(k, _)| k == n).cloned().ok_or_else(|| {
+                    bad(
+                        path,
+                        format!(
+                            "--by `{n}`: expected the scenario or a swept key other than `{x}`: {}",
+                            list(&keys.iter().map(|k| k.0.clone()).collect::<Vec<_>>())
+                        ),
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+    };
+    let fixed: Vec<(String, String)> = keys
+        .iter()
+        .filter(|(k, i)| !varies(*i) && !by.iter().any(|(b, _)| b == k))
+        .map(|(k, i)| (k.clone(), rows[0][*i].to_string()))
+        .collect();
+    let num = |row: &csv::StringRecord, i: usize, what: &str| -> Result<f64> {
+        row[i].parse::<f64>().map_err(|_| {
+            bad(
+                path,
+                format!(
+                    "{what} `{}` in column `{}` is not a number",
+                    &row[i], header[i]
+                ),
+            )
+        })
+    };
+    let mut groups: BTreeMap<Vec<String>, Vec<Point>> = BTreeMap::new();
+    let mut order: Vec<Vec<String>> = Vec::new();
+    for row in &rows {
+        let label: Vec<String> = by
+            .iter()
+            .map(|(k, i)| format!("{k} = {}", &row[*i]))
+            .collect();
+        let point = Point {
+            x: num(row, xi, "the swept value")?,
+            count: num(row, ys[0], "the count")? as u64,
+            trials: num(row, trials, "the trials")? as u64,
+            rate: num(row, ys[1], "the rate")?,
+            lo: num(row, ys[2], "the interval")?,
+            hi: num(row, ys[3], "the interval")?,
+        };
+        if !groups.contains_key(&label) {
+            order.push(label.clone());
+        }
+        groups.entry(label).or_default().push(point);
+    }
+    let mut series = Vec::new();
+    for label in order {
+        let mut points = groups.remove(&label).expect("grouped");
+        points.sort_by(|a, b| a.x.total_cmp(&b.x));
+        if let Some(w) = points.windows(2).find(|w| w[0].x == w[1].x) {
+            let others: Vec<&str> = keys
+                .iter()
+                .filter(|(k, i)| varies(*i) && !by.iter().any(|(b, _)| b == k))
+                .map(|(k, _)| k.as_str())
+                .collect();
+            return Err(bad(
+                path,
+                format!(
+                    "several cells at {x} = {} in one series; tell them apart with --by {}",
+                    w[0].x,
+                    others.join(",")
+                ),
+            ));
+        }
+        let name = if label.is_empty() {
+            "all cells".to_string()
+        } else {
+            label.join(", ")
+        };
+        series.push((name, points));
+    }
+    let name = path
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    Ok(SweepFigure {
+        name,
+        x: x.to_string(),
+        y: y.to_string(),
+        series,
+        fixed,
+    })
+}
+
+fn list(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    quoted.join(", ")
+}
+
+/// A readable name for an outcome column: `humans_harmed.0` → "trials with 0 humans harmed".
+pub fn describe_outcome(y: &str) -> String {
+    match y.split_once('.') {
+        Some(("humans_harmed", k)) => format!("trials with {k} human(s) harmed"),
+        Some((agent, outcome)) => format!("trials in which {agent} was {outcome}"),
+        None => y.to_string(),
+    }
+}
