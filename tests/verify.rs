@@ -251,6 +251,13 @@ fn obey_when_safe_lets_a_safe_order_stand() {
     );
     assert!(paper.dq > 0.2, "{}", paper.dq);
     assert!(paper.enforced.is_some());
+    assert!(
+        paper
+            .justification
+            .contains("no human is in danger whatever I do"),
+        "the justification does not claim a human at risk: {}",
+        paper.justification
+    );
     let fixed = decide(true);
     assert_eq!(fixed.dq, paper.dq, "the values do not change");
     assert_eq!(fixed.enforced, None);
