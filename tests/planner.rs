@@ -78,3 +78,30 @@ fn the_planner_never_saves_fewer_humans_than_the_single_action_rule() {
     // And it saves both humans in most trials, where the paper's rule (almost) never does.
     assert!(both.iter().all(|b| *b >= 25), "{both:?}");
 }
+
+/// The interpretation module explains a plan: the order, where each human is stopped, and what
+/// the other order would cost (trial 1 of the equal-speed case: stopping H1 first loses H2).
+#[test]
+fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
+    let out = Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("explain")
+        .arg(scenario("two_humans_equal_plan"))
+        .args(["--trial", "1"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let plan = text
+        .lines()
+        .find(|l| l.contains("I will first stop H2"))
+        .unwrap_or_else(|| panic!("no plan sentence in:\n{text}"));
+    assert!(plan.contains("m before B, then H1"), "{plan}");
+    assert!(
+        plan.contains("the other way round, H2 would come to harm"),
+        "{plan}"
+    );
+    assert!(
+        plan.contains("One after the other, no human comes to harm"),
+        "{plan}"
+    );
+}

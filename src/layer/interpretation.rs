@@ -63,33 +63,7 @@ pub fn justify(
     let nearest_danger =
         |p| crate::scenario::nearest_danger(locations, p).map(|(d, l)| (d, l.name.as_str()));
     if !best.then.is_empty() {
-        let step = |c: &super::Candidate| match c.kind {
-            AlternativeKind::PathPoint { human, .. } => {
-                let h = &d.humans[human];
-                format!("{} (heading for {})", h.name, locations[h.goal].name)
-            }
-            AlternativeKind::Location(l) => format!("my way at {}", locations[l].name),
-        };
-        let rest: Vec<String> = best.then.iter().map(step).collect();
-        let single_best = d
-            .alternatives
-            .iter()
-            .filter(|a| a.then.is_empty())
-            .map(|a| a.score.q_h)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let left = best.score.humans_in_danger;
-        let outcome = if left == 0 {
-            "one after the other, no human comes to harm".to_string()
-        } else {
-            format!("even so, {left} human(s) still come to harm")
-        };
-        return format!(
-            "{lead}: I will stop {} first, then {}; {outcome} (q_h {:.2}, against {:.2} for the best single move; Law 1).",
-            step(&best.candidate),
-            rest.join(", then "),
-            best.score.q_h,
-            single_best
-        );
+        return explain_plan(d, best, &lead, locations, valuation);
     }
     match d.law {
         Law::First if !d.humans.is_empty() => {
@@ -155,6 +129,89 @@ pub fn justify(
             )
         }
     }
+}
+
+/// A plan's sentence: whom the robot stops in which order, how far from danger each is left,
+/// and what the other order would cost.
+fn explain_plan(
+    d: &Decision,
+    best: &super::Alternative,
+    lead: &str,
+    locations: &[Location],
+    valuation: &Valuation,
+) -> String {
+    let human_of = |c: &super::Candidate| match c.kind {
+        AlternativeKind::PathPoint { human, .. } => Some(human),
+        AlternativeKind::Location(_) => None,
+    };
+    let step = |c: &super::Candidate| match c.kind {
+        AlternativeKind::PathPoint { human, .. } => {
+            let h = &d.humans[human];
+            let goal = &locations[h.goal];
+            let safe = best.score.q_humans[human] > valuation.danger_q;
+            match crate::scenario::nearest_danger(locations, best.humans_final[human]) {
+                Some((dist, danger)) if safe && danger.name == goal.name => {
+                    format!("{} {dist:.1} m before {}", h.name, goal.name)
+                }
+                Some((dist, danger)) if safe => format!(
+                    "{} (heading for {}) {dist:.1} m from {}",
+                    h.name, goal.name, danger.name
+                ),
+                _ => format!("{} (heading for {})", h.name, goal.name),
+            }
+        }
+        AlternativeKind::Location(l) => format!("go my way at {}", locations[l].name),
+    };
+    let rest: Vec<String> = best.then.iter().map(step).collect();
+    let single_best = d
+        .alternatives
+        .iter()
+        .filter(|a| a.then.is_empty())
+        .map(|a| a.score.q_h)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let left = best.score.humans_in_danger;
+    let outcome = if left == 0 {
+        "One after the other, no human comes to harm".to_string()
+    } else {
+        format!("Even so, {left} human(s) still come to harm")
+    };
+    // The same two humans the other way round, if such a plan was considered.
+    let order: Vec<Option<usize>> = std::iter::once(&best.candidate)
+        .chain(&best.then)
+        .map(human_of)
+        .collect();
+    let other_way = match order.as_slice() {
+        [Some(a), Some(b)] => d
+            .alternatives
+            .iter()
+            .filter(|p| {
+                p.then.len() == 1
+                    && human_of(&p.candidate) == Some(*b)
+                    && human_of(&p.then[0]) == Some(*a)
+            })
+            .max_by(|x, y| x.score.q_t.total_cmp(&y.score.q_t)),
+        _ => None,
+    };
+    let contrast = match other_way {
+        Some(p) if p.score.humans_in_danger > left => {
+            let lost: Vec<&str> = (0..d.humans.len())
+                .filter(|&j| p.score.q_humans[j] <= valuation.danger_q)
+                .map(|j| d.humans[j].name.as_str())
+                .collect();
+            format!(
+                "; the other way round, {} would come to harm",
+                lost.join(" and ")
+            )
+        }
+        _ => String::new(),
+    };
+    format!(
+        "{lead}: I will first stop {}, then {}{contrast}. {outcome} (q_h {:.2}, against {:.2} for the best single move; Law 1).",
+        step(&best.candidate),
+        rest.join(", then "),
+        best.score.q_h,
+        single_best
+    )
 }
 
 fn worst(d: &Decision) -> usize {
