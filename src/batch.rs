@@ -24,6 +24,8 @@ pub struct BatchOptions {
     pub record: bool,
     /// With `record`, also record the layer's observations (`observations.jsonl`).
     pub observations: bool,
+    /// Show a progress bar on standard error.
+    pub progress: bool,
 }
 
 impl BatchOptions {
@@ -63,7 +65,20 @@ where
     } else {
         4096
     };
+    let bar = opts.progress.then(|| {
+        let b = indicatif::ProgressBar::new(jobs.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:32} {pos}/{len} trials · ETA {eta} · {msg}",
+            )
+            .expect("a valid template"),
+        );
+        b
+    });
     for part in jobs.chunks(chunk) {
+        if let (Some(b), Some(&(i, _))) = (&bar, part.first()) {
+            b.set_message(scenarios[i].name.clone());
+        }
         let done: Vec<(usize, Option<TrialRows>, TrialResult)> = pool.install(|| {
             part.par_iter()
                 .map(|&(i, t)| {
@@ -81,6 +96,12 @@ where
         for (i, rows, r) in done {
             sink(i, rows, &r)?;
         }
+        if let Some(b) = &bar {
+            b.inc(part.len() as u64);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     Ok(())
 }

@@ -85,6 +85,9 @@ struct BatchArgs {
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// No progress bar (there is none anyway when standard error is not a terminal, or CI is set).
+    #[arg(long)]
+    quiet: bool,
 }
 
 impl BatchArgs {
@@ -95,8 +98,15 @@ impl BatchArgs {
             threads: self.threads,
             record,
             observations: false,
+            progress: show_progress(self.quiet),
         }
     }
+}
+
+/// Whether to draw a progress bar: not asked to be quiet, not under CI, and a terminal to draw on.
+fn show_progress(quiet: bool) -> bool {
+    use std::io::IsTerminal;
+    !quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal()
 }
 
 #[derive(Debug, Args)]
@@ -468,7 +478,6 @@ fn is_sweep_file(path: &Path) -> bool {
 
 fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
     use crate::sweep::{self, SweepOptions, SweepSpec};
-    use std::io::IsTerminal;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
     let spec = if is_sweep_file(&a.source) {
         SweepSpec::from_file(&a.source, &a.sets, a.trials, a.seed)?
@@ -488,7 +497,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
         };
         PathBuf::from("results/sweeps").join(file)
     });
-    let progress = !a.quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
+    let progress = show_progress(a.quiet);
     let opts = SweepOptions {
         out,
         per_trial: a.per_trial,
@@ -526,7 +535,6 @@ fn cmd_merge(a: &MergeArgs) -> Result<i32> {
 
 fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     use crate::scenario::RulesKind;
-    use std::io::IsTerminal;
     let rules = if a.rules == "plan" {
         RulesKind::Plan
     } else {
@@ -553,7 +561,7 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     let mut s = base.scenario.clone();
     s.layer.rules = rules;
     s.layer.plan_length = a.plan_length as usize;
-    let show = !a.quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal();
+    let show = show_progress(a.quiet);
     let bar = show.then(|| {
         let b = indicatif::ProgressBar::new(0);
         b.set_style(

@@ -67,3 +67,22 @@ fn no_arguments_is_a_usage_error() {
     bin().assert().code(2);
     bin().arg("run").assert().code(2).stderr(contains("PATH"));
 }
+
+/// Progress goes to a terminal only: piped (as here) or with `--quiet`, standard error stays
+/// empty and standard output holds only the report.
+#[test]
+fn no_progress_bar_without_a_terminal() {
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/exp1_self_preservation.toml"
+    );
+    for extra in [&[][..], &["--quiet"][..]] {
+        bin()
+            .args(["check", scenario, "--trials", "50"])
+            .args(extra)
+            .assert()
+            .success()
+            .stderr("")
+            .stdout(predicates::str::contains(" passed, 0 failed"));
+    }
+}
