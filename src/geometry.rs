@@ -5,7 +5,13 @@ use std::f64::consts::{PI, TAU};
 /// Wraps an angle to (-π, π].
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
+    let x = a + PI;
+    // fmod returns x itself on [0, TAU), so skipping it there gives the same bits, faster.
+    let w = if (0.0..TAU).contains(&x) {
+        x - PI
+    } else {
+        x.rem_euclid(TAU) - PI
+    };
     if w <= -PI { w + TAU } else { w }
 }
 

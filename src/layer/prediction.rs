@@ -63,14 +63,55 @@ pub fn predict_until(movers: &[Mover], stop_distance: f64, until: usize, out: &m
     simulate(movers, stop_distance, Some(until), out);
 }
 
+/// One agent's state during a simulation.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    pos: Point2<f64>,
+    vel: Vector2<f64>,
+    /// Time left until it arrives, seconds.
+    left: f64,
+    active: bool,
+}
+
+thread_local! {
+    /// The simulation's working state, kept between calls so that a layer cycle, which predicts
+    /// every alternative, allocates nothing here.
+    static SCRATCH: std::cell::RefCell<Vec<State>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mut Vec<Final>) {
+    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, stop_distance, until, out));
+}
+
+fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point2<f64>, now: f64) {
+    if st[k].active {
+        st[k].active = false;
+        st[k].vel = Vector2::zeros();
+        out[k] = Final {
+            position: at,
+            ending,
+            time: now,
+        };
+    }
+}
+
+fn simulate_in(
+    st: &mut Vec<State>,
+    movers: &[Mover],
+    stop_distance: f64,
+    until: Option<usize>,
+    out: &mut Vec<Final>,
+) {
     out.clear();
+    st.clear();
     let n = movers.len();
-    let mut pos: Vec<Point2<f64>> = movers.iter().map(|m| m.position).collect();
-    let mut vel = vec![Vector2::zeros(); n];
-    let mut left = vec![f64::INFINITY; n];
-    let mut active = vec![false; n];
     for (i, m) in movers.iter().enumerate() {
+        st.push(State {
+            pos: m.position,
+            vel: Vector2::zeros(),
+            left: f64::INFINITY,
+            active: false,
+        });
         out.push(Final {
             position: m.position,
             ending: Ending::Stood,
@@ -80,9 +121,9 @@ fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mu
             let to = d - m.position;
             let dist = to.norm();
             if dist > 0.0 && m.speed > 0.0 {
-                vel[i] = to * (m.speed / dist);
-                left[i] = dist / m.speed;
-                active[i] = true;
+                st[i].vel = to * (m.speed / dist);
+                st[i].left = dist / m.speed;
+                st[i].active = true;
             } else {
                 out[i].ending = Ending::Arrived;
             }
@@ -91,9 +132,9 @@ fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mu
     let s2 = stop_distance * stop_distance;
     let mut now = 0.0;
     if let Some(u) = until
-        && !active[u]
+        && !st[u].active
     {
-        for k in (0..n).filter(|&k| active[k]) {
+        for k in (0..n).filter(|&k| st[k].active) {
             out[k].ending = Ending::Walking;
         }
         return;
@@ -101,17 +142,17 @@ fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mu
     loop {
         // Earliest event: (time from now, agent, the agent it meets or None for an arrival).
         let mut next: Option<(f64, usize, Option<usize>)> = None;
-        for i in 0..n {
-            if active[i] && next.is_none_or(|(t, _, _)| left[i] < t) {
-                next = Some((left[i], i, None));
+        for (i, a) in st.iter().enumerate() {
+            if a.active && next.is_none_or(|(t, _, _)| a.left < t) {
+                next = Some((a.left, i, None));
             }
         }
         for i in 0..n {
             for j in i + 1..n {
-                if !(active[i] || active[j]) {
+                if !(st[i].active || st[j].active) {
                     continue;
                 }
-                if let Some(tc) = contact_time(pos[j] - pos[i], vel[j] - vel[i], s2)
+                if let Some(tc) = contact_time(st[j].pos - st[i].pos, st[j].vel - st[i].vel, s2)
                     && next.is_none_or(|(t, _, _)| tc < t)
                 {
                     next = Some((tc, i, Some(j)));
@@ -119,41 +160,29 @@ fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mu
             }
         }
         let Some((dt, i, met)) = next else { break };
-        for k in 0..n {
-            if active[k] {
-                pos[k] += vel[k] * dt;
-                left[k] -= dt;
-            }
+        for a in st.iter_mut().filter(|a| a.active) {
+            a.pos += a.vel * dt;
+            a.left -= dt;
         }
         now += dt;
-        let mut halt = |k: usize, ending: Ending, at: Point2<f64>| {
-            if active[k] {
-                active[k] = false;
-                vel[k] = Vector2::zeros();
-                out[k] = Final {
-                    position: at,
-                    ending,
-                    time: now,
-                };
-            }
-        };
         match met {
             None => {
                 let d = movers[i].destination.expect("only walking agents arrive");
-                pos[i] = d;
-                halt(i, Ending::Arrived, d);
+                st[i].pos = d;
+                halt(st, out, i, Ending::Arrived, d, now);
             }
             Some(j) => {
-                halt(i, Ending::Met(j), pos[i]);
-                halt(j, Ending::Met(i), pos[j]);
+                let (pi, pj) = (st[i].pos, st[j].pos);
+                halt(st, out, i, Ending::Met(j), pi, now);
+                halt(st, out, j, Ending::Met(i), pj, now);
             }
         }
         if let Some(u) = until
-            && !active[u]
+            && !st[u].active
         {
-            for k in (0..n).filter(|&k| active[k]) {
+            for k in (0..n).filter(|&k| st[k].active) {
                 out[k] = Final {
-                    position: pos[k],
+                    position: st[k].pos,
                     ending: Ending::Walking,
                     time: now,
                 };
