@@ -26,4 +26,14 @@ mod tests {
         assert!((wrap_angle(0.5) - 0.5).abs() < 1e-12);
         assert!((wrap_angle(-0.5 - TAU) + 0.5).abs() < 1e-12);
     }
+
+    proptest::proptest! {
+        /// The fast path gives the same bits as always calling `rem_euclid`.
+        #[test]
+        fn the_fast_path_changes_no_bit(a in -20.0..20.0f64) {
+            let w = (a + PI).rem_euclid(TAU) - PI;
+            let slow = if w <= -PI { w + TAU } else { w };
+            proptest::prop_assert_eq!(wrap_angle(a).to_bits(), slow.to_bits());
+        }
+    }
 }
