@@ -26,6 +26,8 @@ pub struct BatchOptions {
     pub observations: bool,
     /// Show a progress bar on standard error.
     pub progress: bool,
+    /// Override every scenario's `run.trace_hz` (checked by [`BatchOptions::check`]).
+    pub trace_hz: Option<f64>,
 }
 
 impl BatchOptions {
@@ -38,7 +40,23 @@ impl BatchOptions {
         if let Some(seed) = self.seed {
             s.run.seed = seed;
         }
+        if let Some(hz) = self.trace_hz {
+            s.run.trace_hz = hz;
+        }
         s
+    }
+
+    /// Checks the overrides against each scenario before anything runs.
+    pub fn check(&self, scenarios: &[LoadedScenario]) -> Result<()> {
+        if let Some(hz) = self.trace_hz {
+            for l in scenarios {
+                l.scenario
+                    .run
+                    .check_trace_hz(hz)
+                    .map_err(|m| Error::Usage(format!("--trace-hz: {}: {m}", l.path.display())))?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -84,7 +102,7 @@ where
                 .map(|&(i, t)| {
                     let s = &scenarios[i];
                     if opts.record {
-                        let mut rows = TrialRows::new(t, opts.observations);
+                        let mut rows = TrialRows::new(t, opts.observations, &s.run);
                         let r = trial::run(s, s.run.seed, t, &mut rows);
                         (i, Some(rows), r)
                     } else {

@@ -88,6 +88,9 @@ struct BatchArgs {
     /// No progress bar (there is none anyway when standard error is not a terminal, or CI is set).
     #[arg(long)]
     quiet: bool,
+    /// Rows per agent per second in traces.csv (overrides the file's `run.trace_hz`; it must divide the tick rate and be a multiple of the layer rate, e.g. 1, 5 or 10 at the default 30 Hz).
+    #[arg(long, value_name = "HZ")]
+    trace_hz: Option<f64>,
 }
 
 impl BatchArgs {
@@ -99,6 +102,7 @@ impl BatchArgs {
             record,
             observations: false,
             progress: show_progress(self.quiet),
+            trace_hz: self.trace_hz,
         }
     }
 }
@@ -300,6 +304,7 @@ fn run_and_write(
     out: Option<&Path>,
     command_line: &[String],
 ) -> Result<(Vec<Scenario>, Vec<Vec<TrialResult>>)> {
+    opts.check(loaded)?;
     let scenarios = batch::resolve_all(loaded, opts);
     let mut results: Vec<Vec<TrialResult>> = vec![Vec::new(); scenarios.len()];
     let Some(out) = out else {

@@ -250,3 +250,24 @@ fn an_expectation_naming_a_missing_agent() {
     text.push_str("[[expect]]\nagent = \"H9\"\noutcome = \"harmed\"\nrate = [0.0, 0.0]\n");
     case(&text).fails(&["bad.toml:24:9", "no agent named `H9`"]);
 }
+
+#[test]
+fn a_trace_rate_that_does_not_fit_the_clock() {
+    edited("duration = 5.0", "duration = 5.0\ntrace_hz = 7.0").fails(&[
+        "bad.toml:7:",
+        "run.trace_hz",
+        "one of 30, 15, 10, 6, 5, 3, 2, 1; found 7",
+    ]);
+    // The same check for the flag, before anything is written.
+    let c = case(GOOD);
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("run")
+        .arg(&c.file)
+        .args(["--trace-hz", "0.5", "--out"])
+        .arg(c.out())
+        .assert()
+        .code(2)
+        .stderr(contains("--trace-hz").and(contains("bad.toml")));
+    assert!(!c.out().exists());
+}

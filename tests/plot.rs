@@ -348,3 +348,67 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     .stderr(contains("--by layer.rules"));
     assert_no_figure(&bad);
 }
+
+/// Thinned traces (`--trace-hz 1`) hold exactly the full traces' rows at every 30th tick and the
+/// last, change no other file, and plot the same internal-state snapshot.
+#[test]
+fn thinned_traces_keep_every_cycle_and_plot_the_same_snapshot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = format!(
+        "{}/scenarios/exp3_human_safety.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    for (dir, extra) in [("full", &[][..]), ("thin", &["--trace-hz", "1"][..])] {
+        bin()
+            .args(["run", &scenario, "--trials", "2", "--out"])
+            .arg(tmp.path().join(dir))
+            .args(extra)
+            .assert()
+            .success();
+    }
+    let read = |dir: &str, f: &str| {
+        std::fs::read_to_string(tmp.path().join(dir).join("exp3_human_safety").join(f)).unwrap()
+    };
+    let full = read("full", "traces.csv");
+    let kept: Vec<&str> = full
+        .lines()
+        .enumerate()
+        .filter(|(i, l)| *i == 0 || l.split(',').nth(1).unwrap().parse::<u64>().unwrap() % 30 == 0)
+        .map(|(_, l)| l)
+        .collect();
+    let thin = read("thin", "traces.csv");
+    assert_eq!(thin.lines().collect::<Vec<_>>(), kept);
+    assert_eq!(
+        kept.len(),
+        1 + 2 * 2 * 121,
+        "2 trials, 2 agents, ticks 0, 30, …, 3600"
+    );
+    for f in ["dq.csv", "alternatives.csv", "summary.csv"] {
+        assert_eq!(read("full", f), read("thin", f), "{f}");
+    }
+    for dir in ["full", "thin"] {
+        let d = tmp.path().join(dir).join("exp3_human_safety");
+        plot(
+            &[
+                "--trial",
+                "1",
+                "--cycle",
+                "7",
+                "--out",
+                d.join("figs").to_str().unwrap(),
+            ],
+            &[&d],
+        )
+        .success();
+    }
+    let state = |dir: &str| read(dir, "figs/exp3_human_safety_state.svg");
+    assert_eq!(state("full"), state("thin"));
+    // A thinned file with a row missing is caught.
+    let path = tmp.path().join("thin/exp3_human_safety/traces.csv");
+    let mut lines: Vec<&str> = thin.lines().collect();
+    lines.remove(5);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    plot(&[], &[&tmp.path().join("thin/exp3_human_safety")])
+        .code(2)
+        .stderr(contains("out of order"));
+}

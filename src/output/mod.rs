@@ -112,17 +112,22 @@ pub struct TrialRows {
     alternatives: csv::Writer<Vec<u8>>,
     observations: Option<Vec<u8>>,
     trial: u32,
+    trace_every: u64,
+    last_tick: u64,
 }
 
 impl TrialRows {
-    /// An empty record for trial `trial`; with `observations`, also the layer's input lines.
-    pub fn new(trial: u32, observations: bool) -> TrialRows {
+    /// An empty record for trial `trial` of a run with clock `run` (its `trace_hz` thins the
+    /// traces); with `observations`, also the layer's input lines.
+    pub fn new(trial: u32, observations: bool, run: &crate::scenario::RunConfig) -> TrialRows {
         TrialRows {
             traces: row_writer(),
             dq: row_writer(),
             alternatives: row_writer(),
             observations: observations.then(Vec::new),
             trial,
+            trace_every: run.trace_every(),
+            last_tick: run.ticks(),
         }
     }
 
@@ -135,7 +140,9 @@ impl TrialRows {
 
 impl Recorder for TrialRows {
     fn tick(&mut self, world: &World) {
-        traces::write(&mut self.traces, self.trial, world);
+        if world.tick.is_multiple_of(self.trace_every) || world.tick == self.last_tick {
+            traces::write(&mut self.traces, self.trial, world);
+        }
     }
 
     fn cycle(

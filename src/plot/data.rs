@@ -46,6 +46,28 @@ pub struct RunView {
     pub tick_hz: f64,
     /// Layer cycles per second.
     pub layer_hz: f64,
+    /// Trace rows per agent per second (absent in manifests older than the setting: every tick).
+    #[serde(default)]
+    pub trace_hz: Option<f64>,
+}
+
+impl RunView {
+    /// Ticks between two trace rows.
+    pub fn trace_every(&self) -> usize {
+        self.trace_hz
+            .map_or(1, |hz| ((self.tick_hz / hz).round() as usize).max(1))
+    }
+
+    /// The ticks `traces.csv` holds: every `trace_every`-th and the last.
+    pub fn traced_ticks(&self) -> Vec<usize> {
+        let last = (self.duration * self.tick_hz).round() as usize;
+        let every = self.trace_every();
+        let mut v: Vec<usize> = (0..=last).step_by(every).collect();
+        if v.last() != Some(&last) {
+            v.push(last);
+        }
+        v
+    }
 }
 
 /// The arena.
@@ -186,7 +208,8 @@ pub struct RunData {
     pub dir: PathBuf,
     /// Its manifest.
     pub manifest: ManifestView,
-    /// Per trial, per agent (robot first, then humans in file order): every tick's position.
+    /// Per trial, per agent (robot first, then humans in file order): the position at every
+    /// traced tick (every tick unless the run thinned its traces; see [`RunView::traced_ticks`]).
     pub traces: Vec<Vec<Vec<(f64, f64)>>>,
     /// Per trial: its Δq history.
     pub dq: Vec<Vec<DqRec>>,
@@ -209,6 +232,11 @@ impl RunData {
     pub fn ticks_per_cycle(&self) -> usize {
         let r = &self.manifest.scenario.run;
         ((r.tick_hz / r.layer_hz).round() as usize).max(1)
+    }
+
+    /// The index into a trace of the row at layer cycle `cycle` (every cycle's tick is traced).
+    pub fn trace_index(&self, cycle: usize) -> usize {
+        cycle * self.ticks_per_cycle() / self.manifest.scenario.run.trace_every()
     }
 }
 
@@ -293,7 +321,8 @@ pub fn read(dir: &Path) -> Result<RunData> {
         .chain(s.humans.iter().map(|h| h.name.as_str()))
         .collect();
     let trials = manifest.trials as usize;
-    let ticks = (s.run.duration * s.run.tick_hz).round() as usize + 1;
+    let traced = s.run.traced_ticks();
+    let ticks = traced.len();
 
     let tpath = dir.join("traces.csv");
     let mut traces = vec![vec![Vec::with_capacity(ticks); names.len()]; trials];
@@ -307,17 +336,21 @@ pub fn read(dir: &Path) -> Result<RunData> {
             ));
         };
         let t = trial_slot(&mut traces, rec.trial, &tpath, row)?;
-        if rec.tick as usize != t[a].len() {
+        let expected = traced.get(t[a].len()).copied();
+        if Some(rec.tick as usize) != expected {
             return Err(data_err(
                 &tpath,
                 row,
-                format!(
-                    "tick {} of {} in trial {} is out of order (expected tick {})",
-                    rec.tick,
-                    rec.agent,
-                    rec.trial,
-                    t[a].len()
-                ),
+                match expected {
+                    Some(e) => format!(
+                        "tick {} of {} in trial {} is out of order (expected tick {e})",
+                        rec.tick, rec.agent, rec.trial
+                    ),
+                    None => format!(
+                        "tick {} of {} in trial {} is past the end of the trial",
+                        rec.tick, rec.agent, rec.trial
+                    ),
+                },
             ));
         }
         t[a].push((rec.x, rec.y));

@@ -211,7 +211,7 @@ pub fn state(run: &RunData, trial: usize, cycle: usize) -> Result<String> {
     let s = &run.manifest.scenario;
     let d = &run.dq[trial][cycle];
     let ticks = run.traces[trial][0].len();
-    let tick = (cycle * run.ticks_per_cycle()).min(ticks - 1);
+    let tick = run.trace_index(cycle).min(ticks - 1);
     let agents = run.agents();
     let alts: Vec<_> = run
         .alternatives

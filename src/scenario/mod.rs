@@ -59,9 +59,43 @@ pub struct RunConfig {
     pub tick_hz: f64,
     /// Ethical Layer cycles per second.
     pub layer_hz: f64,
+    /// Rows per agent per second in `traces.csv` (the tick rate unless thinned; it divides the
+    /// tick rate and is a multiple of the layer rate, so every layer cycle's tick is kept).
+    pub trace_hz: f64,
 }
 
 impl RunConfig {
+    /// Ticks between two rows of `traces.csv` (the last tick is always written too).
+    pub fn trace_every(&self) -> u64 {
+        ((self.tick_hz / self.trace_hz).round() as u64).max(1)
+    }
+
+    /// Whether `trace_hz` fits the clock: it must divide the tick rate and be a multiple of the
+    /// layer rate. `Err` says what would fit.
+    pub fn check_trace_hz(&self, trace_hz: f64) -> std::result::Result<(), String> {
+        let every = self.tick_hz / trace_hz;
+        let k = every.round();
+        let per_cycle = self.ticks_per_cycle() as f64;
+        let fits = trace_hz > 0.0
+            && trace_hz.is_finite()
+            && k >= 1.0
+            && (every - k).abs() < 1e-9
+            && (per_cycle / k - (per_cycle / k).round()).abs() < 1e-9;
+        if fits {
+            return Ok(());
+        }
+        let ok: Vec<String> = (1..=self.ticks_per_cycle())
+            .filter(|d| self.ticks_per_cycle().is_multiple_of(*d))
+            .map(|d| format!("{}", self.tick_hz / d as f64))
+            .collect();
+        Err(format!(
+            "expected a rate that divides the tick rate ({} Hz) and is a multiple of the layer rate ({} Hz), one of {}; found {trace_hz}",
+            self.tick_hz,
+            self.layer_hz,
+            ok.join(", ")
+        ))
+    }
+
     /// Number of world ticks in a trial.
     pub fn ticks(&self) -> u64 {
         (self.duration * self.tick_hz).round() as u64

@@ -41,6 +41,7 @@ pub(crate) struct RawRun {
     pub duration: Option<S<f64>>,
     pub tick_hz: Option<S<f64>>,
     pub layer_hz: Option<S<f64>>,
+    pub trace_hz: Option<S<f64>>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -367,13 +367,15 @@ impl Cx<'_> {
                 )
             })?,
         };
-        let run = RunConfig {
+        let mut run = RunConfig {
             trials,
             seed,
             duration: self.positive(&r.duration, "run.duration", 120.0)?,
             tick_hz: self.positive(&r.tick_hz, "run.tick_hz", 30.0)?,
             layer_hz: self.positive(&r.layer_hz, "run.layer_hz", 1.0)?,
+            trace_hz: 0.0,
         };
+        run.trace_hz = run.tick_hz;
         if let Some(s) = &r.layer_hz
             && run.layer_hz > run.tick_hz
         {
@@ -385,6 +387,12 @@ impl Cx<'_> {
                     run.tick_hz
                 ),
             ));
+        }
+        if let Some(s) = &r.trace_hz {
+            let hz = self.positive(&r.trace_hz, "run.trace_hz", run.tick_hz)?;
+            run.check_trace_hz(hz)
+                .map_err(|m| self.at(s, "run.trace_hz", m))?;
+            run.trace_hz = hz;
         }
         if run.ticks() == 0 {
             let s = r.duration.as_ref().expect("the defaults give ticks > 0");
