@@ -58,7 +58,7 @@ enum Command {
     Merge(MergeArgs),
     /// Verify a rule set: decision properties over a grid, and closed-loop outcomes against a planner.
     #[command(
-        after_help = "Checks Laws 1-3 and order independence over a grid of single-human situations, then runs a grid of two-human configurations (noise off) under the rule set and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml"
+        after_help = "Checks Laws 1-3 and order independence over a grid of situations with one human (or two, --humans 2), then runs a grid of two-human configurations (noise off) under the rule set and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml\n  ethical-layer verify --rules plan --humans 2 --resolution 3 --set layer.obey_when_safe=true --set layer.fewest_in_danger=true"
     )]
     Verify(VerifyArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote, or a sweep's rates.
