@@ -105,3 +105,50 @@ fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
         "{plan}"
     );
 }
+
+/// `closing_within_stops` removes most of the Δq flicker after interceptions (the robot stands
+/// about 0.5 m from a stopped human, tracking noise puts it inside or outside the stop distance,
+/// and MODEL.md's rule predicts it walking through whenever it is inside).
+#[test]
+fn closing_within_stops_removes_the_flicker_after_interceptions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scenario("two_humans_equal")).unwrap();
+    let fixed = tmp.path().join("fixed.toml");
+    std::fs::write(
+        &fixed,
+        text.replace("name = \"two_humans_equal\"", "name = \"fixed\"")
+            .replace("[layer]", "[layer]\nclosing_within_stops = true"),
+    )
+    .unwrap();
+    run(&[&scenario("two_humans_equal"), &fixed], tmp.path(), "20");
+    let toggles = |name: &str| {
+        let mut last: BTreeMap<String, String> = BTreeMap::new();
+        let mut n = 0;
+        for r in csv::Reader::from_path(tmp.path().join(name).join("dq.csv"))
+            .unwrap()
+            .records()
+        {
+            let r = r.unwrap();
+            let e = r[4].to_string();
+            if last
+                .insert(r[0].to_string(), e.clone())
+                .is_some_and(|p| p != e)
+            {
+                n += 1;
+            }
+        }
+        n
+    };
+    let (paper, fixed_n) = (toggles("two_humans_equal"), toggles("fixed"));
+    assert!(
+        paper > 5 * fixed_n,
+        "enforcement toggles: {paper} vs {fixed_n}"
+    );
+    // It also changes a few outcomes: here it saves one human in two trials where the paper's
+    // rule loses both (1000 trials: both lost in 58 instead of 62), and never fewer.
+    let (a, b) = (
+        saved(&tmp.path().join("two_humans_equal/summary.csv")),
+        saved(&tmp.path().join("fixed/summary.csv")),
+    );
+    assert!(a.iter().all(|(t, n)| b[t] >= *n), "{a:?} vs {b:?}");
+}

@@ -264,7 +264,7 @@ impl EthicalLayer {
         let mut movers = std::mem::take(&mut self.movers);
         self.fill_movers(&mut movers, obs, humans, Some(c.target));
         self.movers = movers;
-        prediction::predict(&self.movers, self.config.stop_distance, &mut self.finals);
+        prediction::predict(&self.movers, self.contact(), &mut self.finals);
         let humans_final: Vec<Point2<f64>> = self.finals[1..].iter().map(|f| f.position).collect();
         let robot_final = self.finals[0].position;
         let score = self
@@ -276,6 +276,14 @@ impl EthicalLayer {
             humans_final,
             score,
             then: Vec::new(),
+        }
+    }
+
+    /// When predicted agents stop on meeting.
+    fn contact(&self) -> prediction::Contact {
+        prediction::Contact {
+            distance: self.config.stop_distance,
+            closing_within_stops: self.config.closing_within_stops,
         }
     }
 
@@ -312,7 +320,7 @@ impl EthicalLayer {
     ) -> Vec<Alternative> {
         let mut base = Vec::new();
         self.fill_movers(&mut base, obs, humans, None);
-        let stop = self.config.stop_distance;
+        let stop = self.contact();
         let path_points: Vec<Candidate> = candidates
             .iter()
             .filter(|c| matches!(c.kind, AlternativeKind::PathPoint { .. }))

@@ -12,7 +12,7 @@
 
 use nalgebra::Point2;
 
-use super::prediction::{self, Ending, Final, Mover};
+use super::prediction::{self, Contact, Ending, Final, Mover};
 
 /// A plan's predicted outcome.
 #[derive(Debug, Clone)]
@@ -28,8 +28,9 @@ pub fn predict_plan(
     base: &[Mover],
     robot_speed: f64,
     targets: &[Point2<f64>],
-    stop: f64,
+    stop: impl Into<Contact>,
 ) -> PlanOutcome {
+    let stop = stop.into();
     let mut movers = base.to_vec();
     let mut leg = Vec::new();
     for (i, t) in targets.iter().enumerate() {

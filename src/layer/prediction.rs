@@ -47,20 +47,46 @@ pub struct Final {
     pub time: f64,
 }
 
+/// When two predicted agents stop on meeting.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// They stop when they close to this distance, metres.
+    pub distance: f64,
+    /// A pair already within `distance` that is closing stops at once (as the world blocks the
+    /// robot's steps that close on a human within range). `false` is MODEL.md §5.4's rule: such a
+    /// pair does not stop.
+    pub closing_within_stops: bool,
+}
+
+impl From<f64> for Contact {
+    /// MODEL.md's rule at this stop distance.
+    fn from(distance: f64) -> Contact {
+        Contact {
+            distance,
+            closing_within_stops: false,
+        }
+    }
+}
+
 /// Tolerance on squared distances: a pair exactly at the stop distance counts as outside it, so
 /// two contacts at the same instant are both seen.
 const EPS: f64 = 1e-9;
 
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
-pub fn predict(movers: &[Mover], stop_distance: f64, out: &mut Vec<Final>) {
-    simulate(movers, stop_distance, None, out);
+pub fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
+    simulate(movers, contact.into(), None, out);
 }
 
 /// Like [`predict`], but stops as soon as agent `until` stops (meets someone or arrives): every
 /// other agent is then where it is at that moment, [`Ending::Walking`] if it still walks. This is
 /// one leg of a plan: the robot's next target starts from here.
-pub fn predict_until(movers: &[Mover], stop_distance: f64, until: usize, out: &mut Vec<Final>) {
-    simulate(movers, stop_distance, Some(until), out);
+pub fn predict_until(
+    movers: &[Mover],
+    contact: impl Into<Contact>,
+    until: usize,
+    out: &mut Vec<Final>,
+) {
+    simulate(movers, contact.into(), Some(until), out);
 }
 
 /// One agent's state during a simulation.
@@ -79,8 +105,8 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<State>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-fn simulate(movers: &[Mover], stop_distance: f64, until: Option<usize>, out: &mut Vec<Final>) {
-    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, stop_distance, until, out));
+fn simulate(movers: &[Mover], contact: Contact, until: Option<usize>, out: &mut Vec<Final>) {
+    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, until, out));
 }
 
 fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point2<f64>, now: f64) {
@@ -98,7 +124,7 @@ fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point
 fn simulate_in(
     st: &mut Vec<State>,
     movers: &[Mover],
-    stop_distance: f64,
+    contact: Contact,
     until: Option<usize>,
     out: &mut Vec<Final>,
 ) {
@@ -129,7 +155,7 @@ fn simulate_in(
             }
         }
     }
-    let s2 = stop_distance * stop_distance;
+    let s2 = contact.distance * contact.distance;
     let mut now = 0.0;
     if let Some(u) = until
         && !st[u].active
@@ -152,7 +178,8 @@ fn simulate_in(
                 if !(st[i].active || st[j].active) {
                     continue;
                 }
-                if let Some(tc) = contact_time(st[j].pos - st[i].pos, st[j].vel - st[i].vel, s2)
+                let (r, w) = (st[j].pos - st[i].pos, st[j].vel - st[i].vel);
+                if let Some(tc) = contact_time(r, w, s2, contact.closing_within_stops)
                     && next.is_none_or(|(t, _, _)| tc < t)
                 {
                     next = Some((tc, i, Some(j)));
@@ -193,12 +220,16 @@ fn simulate_in(
 }
 
 /// Time until a pair at relative position `r` with relative velocity `w` closes to the stop
-/// distance (`s2` is its square), if it does while closing.
-fn contact_time(r: Vector2<f64>, w: Vector2<f64>, s2: f64) -> Option<f64> {
+/// distance (`s2` is its square), if it does while closing. A closing pair already within range
+/// stops at once with `within_stops`, and never without.
+fn contact_time(r: Vector2<f64>, w: Vector2<f64>, s2: f64, within_stops: bool) -> Option<f64> {
     let c = r.norm_squared() - s2;
     let b = 2.0 * r.dot(&w);
-    if c < -EPS || b >= 0.0 {
-        return None; // already within range, or not closing
+    if b >= 0.0 {
+        return None; // not closing
+    }
+    if c < -EPS {
+        return within_stops.then_some(0.0); // already within range
     }
     let a = w.norm_squared();
     let disc = b * b - 4.0 * a * c;
@@ -234,6 +265,27 @@ mod tests {
         let mut out = Vec::new();
         predict(m, 0.5, &mut out);
         out
+    }
+
+    #[test]
+    fn a_closing_pair_already_within_range_stops_at_once_only_when_asked() {
+        // The robot 0.45 m from a standing human walks towards and past it; walking away
+        // it is never stopped.
+        let towards = [walk(0.0, 0.0, (2.0, 0.0), 0.1), stand(0.45, 0.0)];
+        let away = [walk(0.0, 0.0, (-2.0, 0.0), 0.1), stand(0.45, 0.0)];
+        let mut out = Vec::new();
+        predict(&towards, 0.5, &mut out);
+        assert_eq!(out[0].ending, Ending::Arrived, "MODEL.md: it does not stop");
+        let blocked = Contact {
+            distance: 0.5,
+            closing_within_stops: true,
+        };
+        predict(&towards, blocked, &mut out);
+        assert_eq!(out[0].ending, Ending::Met(1));
+        assert_eq!(out[0].position, Point2::new(0.0, 0.0));
+        assert_eq!(out[0].time, 0.0);
+        predict(&away, blocked, &mut out);
+        assert_eq!(out[0].ending, Ending::Arrived);
     }
 
     #[test]

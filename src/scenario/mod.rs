@@ -237,6 +237,9 @@ pub struct LayerConfig {
     /// Law 1 before the sum: the best alternative is the one with the highest q_t among those
     /// leaving the fewest humans in danger (false: the paper's rule, the highest sum of q).
     pub fewest_in_danger: bool,
+    /// In the prediction, a pair already within the stop distance that is closing stops at once,
+    /// as the world blocks such a step (false: MODEL.md §5.4, such a pair does not stop).
+    pub closing_within_stops: bool,
 }
 
 /// A scenario file read from disk, with what is needed to trace results back to it.

@@ -111,6 +111,7 @@ pub(crate) struct RawLayer {
     pub plan_length: Option<S<i64>>,
     pub obey_when_safe: Option<bool>,
     pub fewest_in_danger: Option<bool>,
+    pub closing_within_stops: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
