@@ -73,9 +73,11 @@ bench: build
 	awk -v b=$$bytes -v s=$$start -v e=$$end 'BEGIN { printf "run with full traces: %.0f MB in %.2f s, %.0f MB/s\n", b / 1e6, e - s, b / 1e6 / (e - s) }'
 	@$(BIN) sweep sweeps/paper_sensitivity.toml --out /tmp/ethical-layer-bench.csv --quiet
 
+## Formatting, clippy and rustdoc, all with warnings as errors (CI runs this).
 lint:
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets --locked -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --locked
 
 fmt:
 	$(CARGO) fmt

@@ -1,7 +1,7 @@
 //! Scenario loading: one TOML file describes one experiment (MODEL.md §1–§5 give every default).
 //!
-//! Loading is two-phase, as in ripgrep's argument handling: [`raw`] mirrors the file with serde
-//! (unknown keys rejected), then [`validate`] checks every value and builds a [`Scenario`] whose
+//! Loading is two-phase, as in ripgrep's argument handling: `raw` mirrors the file with serde
+//! (unknown keys rejected), then `validate` checks every value and builds a [`Scenario`] whose
 //! invariants hold by construction, so the simulator never re-checks its input.
 
 mod expect;
