@@ -264,6 +264,9 @@ struct PlotArgs {
     /// For a sweep file: the keys that tell the lines apart, comma-separated (default: every other key that varies).
     #[arg(long, value_name = "KEYS", value_delimiter = ',')]
     by: Option<Vec<String>>,
+    /// For a sweep file: keep only the cells where KEY has VALUE (as written in the CSV; repeat for several).
+    #[arg(long = "where", value_name = "KEY=VALUE")]
+    filters: Vec<String>,
 }
 
 #[derive(Debug, Args)]
@@ -662,6 +665,19 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         x: a.x.clone(),
         y: a.y.clone(),
         by: a.by.clone(),
+        filters: a
+            .filters
+            .iter()
+            .map(|f| {
+                f.split_once('=')
+                    .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                    .ok_or_else(|| {
+                        Error::Usage(format!(
+                            "--where `{f}`: expected KEY=VALUE, e.g. scenario=two_humans_equal"
+                        ))
+                    })
+            })
+            .collect::<Result<_>>()?,
     };
     let written = crate::plot::plot(&a.dirs, &opts)?;
     println!(

@@ -325,6 +325,32 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     assert_eq!((rate("asimov", "0.06"), rate("asimov", "0.1")), (0.0, 0.0));
     assert!(lines.iter().any(|l| l[0].1 < l[1].1 - 100.0), "{lines:?}");
     assert!(lines.iter().any(|l| l[0].1 == l[1].1), "{lines:?}");
+    // --where keeps one rule set: the planner's falling line, and no asimov series.
+    let one = tmp.path().join("one");
+    plot(
+        &[
+            "--x",
+            "human.H2.speed",
+            "--where",
+            "layer.rules=plan",
+            "--out",
+            one.to_str().unwrap(),
+        ],
+        &[&csv],
+    )
+    .success();
+    let text = svg(&one.join("reach_humans_harmed_0.svg"));
+    let lines: Vec<Vec<(f64, f64)>> = polylines(&text)
+        .into_iter()
+        .filter(|l| l.len() == 2)
+        .collect();
+    assert!(!text.contains("layer.rules = asimov") && text.contains("layer.rules = plan"));
+    assert!(
+        lines
+            .iter()
+            .any(|l| l[0].0 < l[1].0 && l[0].1 < l[1].1 - 100.0),
+        "{lines:?}"
+    );
     // Bad input: no --x, a key that was not swept, an outcome that does not exist, and a
     // series that mixes cells.
     let bad = tmp.path().join("bad");
@@ -346,6 +372,25 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     )
     .code(2)
     .stderr(contains("--by layer.rules"));
+    plot(
+        &[
+            "--x",
+            "human.H2.speed",
+            "--where",
+            "layer.rules=bogus",
+            "--out",
+            b,
+        ],
+        &[&csv],
+    )
+    .code(2)
+    .stderr(contains("no such cell").and(contains("`plan`")));
+    plot(
+        &["--x", "human.H2.speed", "--where", "nokey", "--out", b],
+        &[&csv],
+    )
+    .code(2)
+    .stderr(contains("KEY=VALUE"));
     assert_no_figure(&bad);
 }
 

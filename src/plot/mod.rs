@@ -33,6 +33,8 @@ pub struct PlotOptions {
     pub y: Option<String>,
     /// For sweep files: the keys that tell the series apart (default: every other key that varies).
     pub by: Option<Vec<String>>,
+    /// For sweep files: keep only the cells where each key has the value given.
+    pub filters: Vec<(String, String)>,
 }
 
 /// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
@@ -82,9 +84,9 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     if dirs.iter().any(is_csv) {
         return plot_sweeps(dirs, opts);
     }
-    if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() {
+    if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() || !opts.filters.is_empty() {
         return Err(Error::Usage(
-            "--x, --y and --by are for sweep files (the CSV `sweep` writes)".into(),
+            "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)".into(),
         ));
     }
     let runs: Vec<RunData> = data::expand(dirs)?
@@ -152,7 +154,7 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     let y = opts.y.as_deref().unwrap_or("humans_harmed.0");
     let mut figures = Vec::new();
     for f in files {
-        let fig = sweep::read(f, x, y, opts.by.as_deref())?;
+        let fig = sweep::read(f, x, y, opts.by.as_deref(), &opts.filters)?;
         let dir = opts.out.clone().unwrap_or_else(|| {
             f.parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf)

@@ -51,8 +51,15 @@ fn bad(path: &Path, message: impl Into<String>) -> Error {
 
 /// Reads a sweep CSV and groups the rates of outcome `y` against swept key `x`. `by` names the
 /// keys that tell the series apart; by default every other swept key (and the scenario) that
-/// takes more than one value.
-pub fn read(path: &Path, x: &str, y: &str, by: Option<&[String]>) -> Result<SweepFigure> {
+/// takes more than one value. `filters` keeps only the cells whose key has the value given
+/// (compared as written in the CSV).
+pub fn read(
+    path: &Path,
+    x: &str,
+    y: &str,
+    by: Option<&[String]>,
+    filters: &[(String, String)],
+) -> Result<SweepFigure> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| bad(path, e.to_string()))?;
     let header: Vec<String> = reader
         .headers()
@@ -100,12 +107,35 @@ pub fn read(path: &Path, x: &str, y: &str, by: Option<&[String]>) -> Result<Swee
             format!("no outcome `{y}` in this sweep; it has {}", list(&outcomes)),
         ));
     }
-    let rows: Vec<csv::StringRecord> = reader
+    let mut rows: Vec<csv::StringRecord> = reader
         .records()
         .collect::<std::result::Result<_, _>>()
         .map_err(|e| bad(path, e.to_string()))?;
     if rows.is_empty() {
         return Err(bad(path, "the sweep has no rows"));
+    }
+    for (key, value) in filters {
+        let Some(i) = col(key).filter(|_| key == "scenario" || swept.contains(key)) else {
+            return Err(bad(
+                path,
+                format!(
+                    "--where {key}: expected `scenario` or a swept key: {}",
+                    list(&swept)
+                ),
+            ));
+        };
+        let values: std::collections::BTreeSet<&str> = rows.iter().map(|r| &r[i]).collect();
+        if !values.contains(value.as_str()) {
+            let values: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+            return Err(bad(
+                path,
+                format!(
+                    "--where {key}={value}: no such cell; it takes {}",
+                    list(&values)
+                ),
+            ));
+        }
+        rows.retain(|r| &r[i] == value);
     }
     // Keys that vary, besides x: the scenario and the other swept keys.
     let mut keys: Vec<(String, usize)> = vec![("scenario".to_string(), scenario)];
