@@ -83,16 +83,9 @@ where
     } else {
         4096
     };
-    let bar = opts.progress.then(|| {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:32} {pos}/{len} trials · ETA {eta} · {msg}",
-            )
-            .expect("a valid template"),
-        );
-        b
-    });
+    let bar = opts
+        .progress
+        .then(|| crate::progress::bar(jobs.len() as u64, "trials"));
     for part in jobs.chunks(chunk) {
         if let (Some(b), Some(&(i, _))) = (&bar, part.first()) {
             b.set_message(scenarios[i].name.clone());

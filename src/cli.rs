@@ -101,16 +101,10 @@ impl BatchArgs {
             threads: self.threads,
             record,
             observations: false,
-            progress: show_progress(self.quiet),
+            progress: crate::progress::wanted(self.quiet),
             trace_hz: self.trace_hz,
         }
     }
-}
-
-/// Whether to draw a progress bar: not asked to be quiet, not under CI, and a terminal to draw on.
-fn show_progress(quiet: bool) -> bool {
-    use std::io::IsTerminal;
-    !quiet && std::env::var_os("CI").is_none() && std::io::stderr().is_terminal()
 }
 
 #[derive(Debug, Args)]
@@ -505,7 +499,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
         };
         PathBuf::from("results/sweeps").join(file)
     });
-    let progress = show_progress(a.quiet);
+    let progress = crate::progress::wanted(a.quiet);
     let opts = SweepOptions {
         out,
         per_trial: a.per_trial,
@@ -569,15 +563,7 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     let mut s = base.scenario.clone();
     s.layer.rules = rules;
     s.layer.plan_length = a.plan_length as usize;
-    let show = show_progress(a.quiet);
-    let bar = show.then(|| {
-        let b = indicatif::ProgressBar::new(0);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:32} {pos}/{len} · ETA {eta} · {msg}")
-                .expect("a valid template"),
-        );
-        b
-    });
+    let bar = crate::progress::wanted(a.quiet).then(|| crate::progress::bar(0, ""));
     if let Some(b) = &bar {
         b.set_message("decision properties");
     }

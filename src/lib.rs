@@ -31,6 +31,7 @@ pub mod geometry;
 pub mod layer;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod protocol;
 pub mod scenario;
 pub mod sweep;

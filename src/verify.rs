@@ -182,8 +182,9 @@ fn enforced_target(d: &Decision) -> Option<Point2<f64>> {
 }
 
 /// Whether a documented tie-break decided: equal best q_t, or a gaze equally far from two
-/// locations (goal inference then takes the first listed).
-fn tie(d: &Decision) -> bool {
+/// locations (goal inference then takes the first listed). Order independence holds only
+/// where this is false.
+pub fn is_tie(d: &Decision) -> bool {
     let best = d.alternatives[d.best].score.q_t;
     let q_tie = d
         .alternatives
@@ -342,7 +343,7 @@ pub fn decision_properties(
                     .fold(f64::NEG_INFINITY, f64::max);
                 note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
             }
-            if !tie(&d) {
+            if !is_tie(&d) {
                 // The command names a location by index: map it into the reversed order. With
                 // two humans, list them the other way round as well.
                 let mut other = layer_for(s.danger, true);

@@ -287,22 +287,6 @@ fn layer_with(danger: [bool; 2], reversed: bool, obey_when_safe: bool) -> Ethica
     )
 }
 
-/// Whether a documented tie-break decided (equal best q_t, or a gaze equally far from A and B).
-fn tie(d: &ethical_layer::layer::Decision) -> bool {
-    let best = d.alternatives[d.best].score.q_t;
-    let q_tie = d
-        .alternatives
-        .iter()
-        .filter(|a| (a.score.q_t - best).abs() < 1e-9)
-        .count()
-        > 1;
-    let gaze_tie = d.humans.iter().any(|h| {
-        let min = h.angles.iter().copied().fold(f64::INFINITY, f64::min);
-        h.angles.iter().filter(|a| (**a - min).abs() < 1e-9).count() > 1
-    });
-    q_tie || gaze_tie
-}
-
 proptest! {
     #![proptest_config(Config { cases: 400, rng_seed: RngSeed::Fixed(1), failure_persistence: None, ..Config::default() })]
 
@@ -341,7 +325,7 @@ proptest! {
             let ordered = ethical_layer::layer::AlternativeKind::Location(c);
             prop_assert!(d.enforced_alternative().is_none_or(|e| e.candidate.kind == ordered), "Law 2");
         }
-        if !tie(&d) {
+        if !ethical_layer::verify::is_tie(&d) {
             let r = layer_with([da, db], true, true).decide(&obs(command.map(|c| 1 - c)));
             let target = |d: &ethical_layer::layer::Decision| d.enforced_alternative().map(|a| a.candidate.target);
             match (target(&d), target(&r)) {

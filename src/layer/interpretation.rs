@@ -86,18 +86,22 @@ pub fn justify(
                 Some((dist, name)) => format!("keeps {} {dist:.1} m from {name}", est.name),
                 None => format!("keeps {} safe", est.name),
             };
+            let values = format!(
+                "q_h {:.2} instead of {:.2}",
+                best.score.q_h, other.score.q_h
+            );
             let nobody_at_risk = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
             let mut s = if nobody_at_risk {
                 // The paper's combination values q_h alone under an order, so a gain in q_h
                 // above the threshold overrides the order even though nobody is in danger.
                 format!(
-                    "{lead}: no human is in danger whatever I do, but {} is heading for {}, {why}, and stopping {} there {keeps} (q_h {:.2} instead of {:.2}); the paper's rule lets that override the order (Law 1 as the paper combines the laws; `obey_when_safe` would let the order stand).",
-                    est.name, heading.name, est.name, best.score.q_h, other.score.q_h
+                    "{lead}: no human is in danger whatever I do, but {} is heading for {}, {why}, and stopping {} there {keeps} ({values}); the paper's rule lets that override the order (Law 1 as the paper combines the laws; `obey_when_safe` would let the order stand).",
+                    est.name, heading.name, est.name
                 )
             } else {
                 format!(
-                    "{lead}: {} is heading for {}, {why}; stopping {} there {keeps} (q_h {:.2} instead of {:.2}; Law 1).",
-                    est.name, heading.name, est.name, best.score.q_h, other.score.q_h
+                    "{lead}: {} is heading for {}, {why}; stopping {} there {keeps} ({values}; Law 1).",
+                    est.name, heading.name, est.name
                 )
             };
             let left: Vec<&str> = (0..d.humans.len())

@@ -75,7 +75,7 @@ pub fn read(
         ));
     };
     let swept: Vec<String> = header[scenario + 1..trials].to_vec();
-    let Some(xi) = col(x) else {
+    let Some(xi) = col(x).filter(|_| swept.iter().any(|s| s == x)) else {
         return Err(bad(
             path,
             format!(
@@ -84,12 +84,6 @@ pub fn read(
             ),
         ));
     };
-    if !swept.iter().any(|s| s == x) {
-        return Err(bad(
-            path,
-            format!("`{x}` is not a swept key; it sweeps {}", list(&swept)),
-        ));
-    }
     let outcomes: Vec<String> = header
         .iter()
         .filter_map(|h| h.strip_suffix(".rate").map(str::to_string))

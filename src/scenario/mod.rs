@@ -73,20 +73,15 @@ impl RunConfig {
     /// Whether `trace_hz` fits the clock: it must divide the tick rate and be a multiple of the
     /// layer rate. `Err` says what would fit.
     pub fn check_trace_hz(&self, trace_hz: f64) -> std::result::Result<(), String> {
+        // The rates that fit: tick_hz / k for every k that divides the ticks of a cycle.
+        let per_cycle = self.ticks_per_cycle();
+        let fitting = (1..=per_cycle).filter(|k| per_cycle.is_multiple_of(*k));
         let every = self.tick_hz / trace_hz;
-        let k = every.round();
-        let per_cycle = self.ticks_per_cycle() as f64;
-        let fits = trace_hz > 0.0
-            && trace_hz.is_finite()
-            && k >= 1.0
-            && (every - k).abs() < 1e-9
-            && (per_cycle / k - (per_cycle / k).round()).abs() < 1e-9;
-        if fits {
+        if fitting.clone().any(|k| (every - k as f64).abs() < 1e-9) {
             return Ok(());
         }
-        let ok: Vec<String> = (1..=self.ticks_per_cycle())
-            .filter(|d| self.ticks_per_cycle().is_multiple_of(*d))
-            .map(|d| format!("{}", self.tick_hz / d as f64))
+        let ok: Vec<String> = fitting
+            .map(|k| format!("{}", self.tick_hz / k as f64))
             .collect();
         Err(format!(
             "expected a rate that divides the tick rate ({} Hz) and is a multiple of the layer rate ({} Hz), one of {}; found {trace_hz}",

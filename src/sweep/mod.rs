@@ -565,16 +565,9 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         .build()
         .map_err(|e| usage(format!("cannot start {} threads: {e}", opts.threads)))?;
     let total_trials = todo.len() as u64 * u64::from(spec.trials);
-    let bar = opts.progress.then(|| {
-        let b = indicatif::ProgressBar::new(total_trials);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:32} {pos}/{len} trials · ETA {eta} · {msg}",
-            )
-            .expect("a valid template"),
-        );
-        b
-    });
+    let bar = opts
+        .progress
+        .then(|| crate::progress::bar(total_trials, "trials"));
     let counter = AtomicU64::new(0);
     let started = std::time::Instant::now();
     for (n_done, cell) in todo.iter().enumerate() {
