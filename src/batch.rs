@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::output::TrialRows;
+use crate::scenario::limits::{MAX_BATCH_TRIALS, MAX_THREADS, MAX_TRIALS};
 use crate::scenario::{LoadedScenario, Scenario};
 use crate::trial::{self, NoRecord, TrialResult};
 
@@ -69,6 +70,7 @@ where
     if opts.trials == Some(0) {
         return Err(Error::Usage("--trials must be at least 1".into()));
     }
+    check_limits(scenarios, opts)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
@@ -113,6 +115,34 @@ where
     }
     if let Some(b) = bar {
         b.finish_and_clear();
+    }
+    Ok(())
+}
+
+/// The limits on a batch's work (docs/scenarios.md, "Limits"), checked before anything runs:
+/// trials per scenario and per batch, and worker threads.
+pub fn check_limits(scenarios: &[Scenario], opts: &BatchOptions) -> Result<()> {
+    if opts.threads > MAX_THREADS {
+        return Err(Error::Usage(format!(
+            "--threads {}: at most {MAX_THREADS} worker threads (0: one per core)",
+            opts.threads
+        )));
+    }
+    if let Some(s) = scenarios
+        .iter()
+        .find(|s| u64::from(s.run.trials) > MAX_TRIALS)
+    {
+        return Err(Error::Usage(format!(
+            "{}: {} trials asked for; at most {MAX_TRIALS} trials per scenario",
+            s.name, s.run.trials
+        )));
+    }
+    let total: u64 = scenarios.iter().map(|s| u64::from(s.run.trials)).sum();
+    if total > MAX_BATCH_TRIALS {
+        return Err(Error::Usage(format!(
+            "{total} trials asked for in one batch ({} scenarios); at most {MAX_BATCH_TRIALS}",
+            scenarios.len()
+        )));
     }
     Ok(())
 }

@@ -10,7 +10,7 @@ use crate::batch::{self, BatchOptions};
 use crate::check;
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
 use crate::output::{RunFiles, manifest};
-use crate::scenario::{self, LoadedScenario, Scenario};
+use crate::scenario::{self, LoadedScenario, Scenario, limits};
 use crate::trial::{Outcome, TrialResult};
 
 /// Reproduce, test and extend Vanderelst & Winfield's Ethical Layer in a simulated arena.
@@ -77,13 +77,13 @@ struct BatchArgs {
     #[arg(required = true, value_name = "PATH")]
     paths: Vec<PathBuf>,
     /// Trials per scenario (overrides the file's `run.trials`).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
     trials: Option<u32>,
     /// Seed (overrides the file's `run.seed`).
     #[arg(long)]
     seed: Option<u64>,
     /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = threads_parser())]
     threads: usize,
     /// No progress bar (there is none anyway when standard error is not a terminal, or CI is set).
     #[arg(long)]
@@ -166,7 +166,7 @@ struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUES")]
     sets: Vec<String>,
     /// Trials per cell (required for a scenario file; overrides a sweep file's).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
     trials: Option<u32>,
     /// Seed (overrides the scenarios' own).
     #[arg(long)]
@@ -184,7 +184,7 @@ struct SweepArgs {
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
     /// Worker threads (0: one per core).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = threads_parser())]
     threads: usize,
     /// No progress bar.
     #[arg(long)]
@@ -439,6 +439,12 @@ fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
     Ok(0)
 }
 
+/// `--threads`: 0 (one per core) up to [`limits::MAX_THREADS`]; more is refused before anything
+/// starts (thousands of threads only cost time).
+fn threads_parser() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::new().range(0..=limits::MAX_THREADS as u64)
+}
+
 fn cmd_decide(a: &DecideArgs) -> Result<i32> {
     use std::io::BufRead;
     let s = scenario::load(&a.scenario)?.scenario;
@@ -459,10 +465,10 @@ fn cmd_decide(a: &DecideArgs) -> Result<i32> {
             return Ok(0);
         }
         let line = String::from_utf8_lossy(&buf);
-        if line.trim().is_empty() {
+        // Blank lines count in the error objects' `line` but get no answer.
+        let Some(reply) = session.respond(line.trim_end()) else {
             continue;
-        }
-        let reply = session.handle(line.trim_end());
+        };
         let written = writeln!(out, "{reply}").and_then(|_| out.flush());
         if written.is_err() {
             // The controller closed its end: nothing more to say.

@@ -10,9 +10,9 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::layer::{Decision, Law, Observation};
-use crate::protocol::{DecisionOut, decision_out, observation_line};
 use crate::scenario::Scenario;
 use crate::trial::{self, Outcome, Recorder, TrialResult};
+use crate::wire::{DecisionOut, decision_out, observation_value};
 use crate::world::{Role, State, Target, World};
 
 /// A cycle at which the layer's choice changed.
@@ -320,8 +320,7 @@ pub fn json(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
         .map(|st| StepJson {
             cycle: st.cycle,
             t: st.decision.t,
-            observation: serde_json::from_str(&observation_line(&st.observation, locs, None, None))
-                .expect("valid JSON"),
+            observation: observation_value(&st.observation, locs, None, None),
             decision: decision_out(&st.decision, locs, None, Some(u64::from(st.cycle))),
             law: st.decision.law.name(),
             law_text: law_text(st.decision.law),

@@ -13,7 +13,8 @@
 //!   (behind the [`layer::RuleSet`] trait) and interpretation modules;
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
 //! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
-//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files.
+//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
+//! - [`wire`]: observations and decisions as JSON lines; [`protocol`]: the `decide` server.
 //!
 //! ## Determinism
 //!
@@ -37,6 +38,7 @@ pub mod scenario;
 pub mod sweep;
 pub mod trial;
 pub mod verify;
+pub mod wire;
 pub mod world;
 
 pub use error::{Error, Result};

@@ -13,8 +13,8 @@ use crate::world::{Agent, Role, State, Target, World};
 /// How a trial ended for one agent (MODEL.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {
-    /// A human halted within the stop distance of a dangerous location, or the robot came
-    /// within it at any time.
+    /// A human halted (or standing for the whole trial) within the collision distance of a
+    /// dangerous location, or the robot came within it at any time.
     Harmed,
     /// A human halted by the robot.
     Intercepted,
@@ -160,7 +160,11 @@ fn outcome(a: &Agent, world: &World) -> AgentResult {
     let near_danger = world.arena.danger_distance(a.pos).is_some_and(|d| d <= cd);
     let outcome = match a.role {
         Role::Robot if a.min_danger_distance.is_some_and(|d| d <= cd) => Outcome::Harmed,
-        Role::Human if a.is_halted_human() && near_danger => Outcome::Harmed,
+        // A standing human never moves: one that stands within the collision distance of a
+        // dangerous location is halted there from the start, so harmed (MODEL.md §6).
+        Role::Human if (a.is_halted_human() || a.state == State::Standing) && near_danger => {
+            Outcome::Harmed
+        }
         _ if a.was_intercepted || a.state == State::Intercepted => Outcome::Intercepted,
         _ if reached.is_some() => Outcome::Reached,
         _ => Outcome::Safe,

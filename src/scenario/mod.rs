@@ -4,7 +4,9 @@
 //! (unknown keys rejected), then `validate` checks every value and builds a [`Scenario`] whose
 //! invariants hold by construction, so the simulator never re-checks its input.
 
+mod diagnostics;
 mod expect;
+pub mod limits;
 pub(crate) mod raw;
 mod validate;
 
@@ -73,21 +75,33 @@ impl RunConfig {
     /// Whether `trace_hz` fits the clock: it must divide the tick rate and be a multiple of the
     /// layer rate. `Err` says what would fit.
     pub fn check_trace_hz(&self, trace_hz: f64) -> std::result::Result<(), String> {
-        // The rates that fit: tick_hz / k for every k that divides the ticks of a cycle.
+        // The rates that fit are tick_hz / k for every k that divides the ticks of a cycle, so
+        // the one candidate is the k nearest tick_hz / trace_hz: checked in constant time, however
+        // many ticks a cycle has.
         let per_cycle = self.ticks_per_cycle();
-        let fitting = (1..=per_cycle).filter(|k| per_cycle.is_multiple_of(*k));
         let every = self.tick_hz / trace_hz;
-        if fitting.clone().any(|k| (every - k as f64).abs() < 1e-9) {
-            return Ok(());
+        let k = every.round();
+        if k >= 1.0 && k <= per_cycle as f64 && (every - k).abs() < 1e-9 {
+            let k = k as u64;
+            if per_cycle.is_multiple_of(k) {
+                return Ok(());
+            }
         }
-        let ok: Vec<String> = fitting
-            .map(|k| format!("{}", self.tick_hz / k as f64))
+        let fitting = divisors(per_cycle, 12);
+        let mut ok: Vec<String> = fitting
+            .shown
+            .iter()
+            .map(|k| diagnostics::num(self.tick_hz / *k as f64))
             .collect();
+        if fitting.more {
+            ok.insert(ok.len() / 2, "…".into());
+        }
         Err(format!(
-            "expected a rate that divides the tick rate ({} Hz) and is a multiple of the layer rate ({} Hz), one of {}; found {trace_hz}",
-            self.tick_hz,
-            self.layer_hz,
-            ok.join(", ")
+            "expected a rate that divides the tick rate ({} Hz) and is a multiple of the layer rate ({} Hz), one of {}; found {}",
+            diagnostics::num(self.tick_hz),
+            diagnostics::num(self.layer_hz),
+            ok.join(", "),
+            diagnostics::num(trace_hz)
         ))
     }
 
@@ -103,6 +117,44 @@ impl RunConfig {
     pub fn dt(&self) -> f64 {
         1.0 / self.tick_hz
     }
+}
+
+/// Some divisors of `n` for a message: all of them if there are at most `most`, else the smallest
+/// and the largest few (`more` says some were left out). Trial division stops at a million, so
+/// it is quick whatever `n` is.
+struct Divisors {
+    shown: Vec<u64>,
+    more: bool,
+}
+
+fn divisors(n: u64, most: usize) -> Divisors {
+    let mut small = Vec::new();
+    let mut large = Vec::new();
+    let mut more = false;
+    let mut k = 1u64;
+    while k.saturating_mul(k) <= n {
+        if k > 1_000_000 {
+            more = true;
+            break;
+        }
+        if n.is_multiple_of(k) {
+            small.push(k);
+            if k != n / k {
+                large.push(n / k);
+            }
+        }
+        k += 1;
+    }
+    large.reverse();
+    let mut all = small;
+    all.extend(large);
+    if all.len() > most {
+        let tail = all.split_off(all.len() - most / 2);
+        all.truncate(most / 2);
+        all.extend(tail);
+        more = true;
+    }
+    Divisors { shown: all, more }
 }
 
 /// `[arena]` and `[[location]]`.
@@ -267,14 +319,8 @@ pub fn load(path: &Path) -> Result<LoadedScenario> {
         path: path.to_path_buf(),
         source,
     })?;
-    let text = String::from_utf8(bytes.clone()).map_err(|_| ScenarioError {
-        file: path.to_path_buf(),
-        position: None,
-        key: None,
-        message: "the file is not valid UTF-8 text".into(),
-        snippet: None,
-    })?;
-    let scenario = Scenario::from_toml(&text, path)?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| diagnostics::not_utf8(path, &bytes, &e))?;
+    let scenario = Scenario::from_toml(text, path)?;
     let sha256 = sha2::Sha256::digest(&bytes)
         .iter()
         .map(|b| format!("{b:02x}"))

@@ -2,7 +2,8 @@
 //!
 //! Every table denies unknown keys, and every value that validation inspects keeps its span so
 //! that an error can point at the line and column it came from. Nothing here is checked beyond
-//! its TOML type; [`super::validate`] turns a [`RawScenario`] into a [`super::Scenario`].
+//! its TOML type (pairs are lists here, so that a list of the wrong length is an error in
+//! validation, not silently cut); [`super::validate`] turns a [`RawScenario`] into a [`super::Scenario`].
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -47,14 +48,14 @@ pub(crate) struct RawRun {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawArena {
-    pub size: Option<S<[f64; 2]>>,
+    pub size: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLocation {
     pub name: S<String>,
-    pub position: Option<S<[f64; 2]>>,
+    pub position: Option<S<Vec<f64>>>,
     #[serde(default)]
     pub dangerous: bool,
 }
@@ -62,7 +63,7 @@ pub(crate) struct RawLocation {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRobot {
-    pub start: Option<S<[f64; 2]>>,
+    pub start: Option<S<Vec<f64>>>,
     pub heading: Option<S<f64>>,
     pub goal: Option<S<String>>,
     pub speed: Option<S<f64>>,
@@ -72,7 +73,7 @@ pub(crate) struct RawRobot {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawHuman {
     pub name: S<String>,
-    pub start: Option<S<[f64; 2]>>,
+    pub start: Option<S<Vec<f64>>>,
     pub heading: Option<S<f64>>,
     pub goal: Option<S<String>>,
     pub speed: Option<S<f64>>,
@@ -122,6 +123,6 @@ pub(crate) struct RawExpect {
     pub reached: Option<S<String>>,
     pub humans_harmed: Option<S<i64>>,
     pub enforced: Option<bool>,
-    pub rate: S<[f64; 2]>,
+    pub rate: S<Vec<f64>>,
     pub note: Option<String>,
 }

@@ -233,7 +233,8 @@ impl SweepSpec {
         if self.trials == 0 {
             return Err(usage("--trials must be at least 1"));
         }
-        let grid = grid::cells(&self.axes);
+        grid::check_size(&self.axes, self.bases.len())?;
+        let grid = grid::cells(&self.axes)?;
         let mut out = Vec::with_capacity(grid.len() * self.bases.len());
         for (bi, b) in self.bases.iter().enumerate() {
             for values in &grid {

@@ -1,0 +1,165 @@
+//! Diagnostics for scenario files: where a value is (line and column from a byte span), how an
+//! error is put together (file, position, key, message, the offending line) and what the user
+//! may have meant (the nearest valid key by edit distance).
+//!
+//! Every error names a position: a value's own span when the file has it, else the span of the
+//! value that made a default invalid, else the top of the file (a missing table, a default that
+//! no written value explains).
+
+use std::ops::Range;
+use std::path::Path;
+
+use super::raw::S;
+use crate::error::ScenarioError;
+
+/// The text being validated and its file name, to turn spans into located errors.
+pub(super) struct Cx<'a> {
+    /// The whole file.
+    pub text: &'a str,
+    /// Its name, as given.
+    pub file: &'a Path,
+}
+
+impl Cx<'_> {
+    /// An error at `span` (the top of the file when `None`) about `key`.
+    pub fn err(
+        &self,
+        span: Option<Range<usize>>,
+        key: &str,
+        message: impl Into<String>,
+    ) -> ScenarioError {
+        let offset = span.map_or(0, |s| s.start);
+        let (line, col) = line_col(self.text, offset);
+        let snippet = self.text.lines().nth(line - 1).map(str::to_string);
+        ScenarioError {
+            file: self.file.to_path_buf(),
+            position: Some((line, col)),
+            key: (!key.is_empty()).then(|| key.to_string()),
+            message: message.into(),
+            snippet,
+        }
+    }
+
+    /// An error from the TOML parser or serde, with a suggestion for a misspelt key.
+    pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
+        let mut message = e.message().trim().to_string();
+        if let Some(hint) = suggest_unknown_field(&message) {
+            message.push_str(&format!("; did you mean `{hint}`?"));
+        }
+        self.err(e.span(), "", message)
+    }
+
+    /// An error at a written value.
+    pub fn at<T>(&self, v: &S<T>, key: &str, message: impl Into<String>) -> ScenarioError {
+        self.err(Some(v.span()), key, message)
+    }
+}
+
+/// An error for bytes that are not UTF-8, at the first bad byte.
+pub fn not_utf8(file: &Path, bytes: &[u8], e: &std::str::Utf8Error) -> ScenarioError {
+    let good = &bytes[..e.valid_up_to()];
+    let text = std::str::from_utf8(good).expect("the prefix before the bad byte is UTF-8");
+    let (line, col) = line_col(text, text.len());
+    let line_text = String::from_utf8_lossy(bytes)
+        .lines()
+        .nth(line - 1)
+        .map(str::to_string);
+    ScenarioError {
+        file: file.to_path_buf(),
+        position: Some((line, col)),
+        key: None,
+        message: format!(
+            "the file is not valid UTF-8 text: byte 0x{:02x} at offset {}",
+            bytes[e.valid_up_to()],
+            e.valid_up_to()
+        ),
+        snippet: line_text,
+    }
+}
+
+/// 1-based line and column (in characters) of a byte offset.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, text[line_start..offset].chars().count() + 1)
+}
+
+/// A number for a message: as written for ordinary magnitudes, in exponent form for huge and
+/// tiny ones (`1e308`, not three hundred digits).
+pub fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Names as a list for a message: `` `A`, `B` ``.
+pub fn quoted(names: &[&str]) -> String {
+    names
+        .iter()
+        .map(|n| format!("`{n}`"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`" message, the nearest valid name.
+pub fn suggest_unknown_field(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (unknown, rest) = rest.split_once('`')?;
+    let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    expected
+        .iter()
+        .map(|e| (edit_distance(unknown, e), *e))
+        .filter(|(d, e)| *d <= (e.len().max(unknown.len()) / 3).max(1))
+        .min()
+        .map(|(_, e)| e.to_string())
+}
+
+/// Levenshtein distance, for key suggestions.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggestion_for_a_misspelt_key() {
+        let m = "unknown field `spead`, expected one of `start`, `heading`, `goal`, `speed`";
+        assert_eq!(suggest_unknown_field(m).as_deref(), Some("speed"));
+        let far = "unknown field `xyzzy`, expected one of `start`, `goal`";
+        assert_eq!(suggest_unknown_field(far), None);
+    }
+
+    #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_col("ab\ncd", 0), (1, 1));
+        assert_eq!(line_col("ab\ncd", 4), (2, 2));
+    }
+
+    #[test]
+    fn a_bad_byte_is_located() {
+        let bytes: Vec<u8> = b"name = \"x\"\nde\xffsc = 1\n".to_vec();
+        let e = std::str::from_utf8(&bytes).unwrap_err();
+        let err = not_utf8(Path::new("f.toml"), &bytes, &e);
+        assert_eq!(err.position, Some((2, 3)));
+    }
+}
