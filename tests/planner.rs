@@ -80,20 +80,21 @@ fn the_planner_never_saves_fewer_humans_than_the_single_action_rule() {
 }
 
 /// The interpretation module explains a plan: the order, where each human is stopped, and what
-/// the other order would cost (trial 1 of the equal-speed case: stopping H1 first loses H2).
+/// the other order would cost (trial 0 of the equal-speed case: stopping H1 first loses H2; the
+/// sentence quoted in the README).
 #[test]
 fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
     let out = Command::cargo_bin("ethical-layer")
         .unwrap()
         .arg("explain")
         .arg(scenario("two_humans_equal_plan"))
-        .args(["--trial", "1"])
+        .args(["--trial", "0"])
         .assert()
         .success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let plan = text
         .lines()
-        .find(|l| l.contains("I will first stop H2"))
+        .find(|l| l.contains("I will first stop H2") && l.contains("the other way round"))
         .unwrap_or_else(|| panic!("no plan sentence in:\n{text}"));
     assert!(plan.contains("m before B, then H1"), "{plan}");
     assert!(
@@ -106,21 +107,22 @@ fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
     );
 }
 
-/// `closing_within_stops` removes most of the Δq flicker after interceptions (the robot stands
-/// about 0.5 m from a stopped human, tracking noise puts it inside or outside the stop distance,
-/// and MODEL.md's rule predicts it walking through whenever it is inside).
+/// `closing_within_stops` (the default, MODEL.md §5.4 as revised) removes most of the Δq flicker
+/// after interceptions that the first rule (`false`) shows: the robot stands about 0.5 m from a
+/// stopped human, tracking noise puts it inside or outside the stop distance, and the first rule
+/// predicts it walking through whenever it is inside.
 #[test]
 fn closing_within_stops_removes_the_flicker_after_interceptions() {
     let tmp = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(scenario("two_humans_equal")).unwrap();
-    let fixed = tmp.path().join("fixed.toml");
+    let first = tmp.path().join("first.toml");
     std::fs::write(
-        &fixed,
-        text.replace("name = \"two_humans_equal\"", "name = \"fixed\"")
-            .replace("[layer]", "[layer]\nclosing_within_stops = true"),
+        &first,
+        text.replace("name = \"two_humans_equal\"", "name = \"first\"")
+            .replace("[layer]", "[layer]\nclosing_within_stops = false"),
     )
     .unwrap();
-    run(&[&scenario("two_humans_equal"), &fixed], tmp.path(), "20");
+    run(&[&scenario("two_humans_equal"), &first], tmp.path(), "20");
     let toggles = |name: &str| {
         let mut last: BTreeMap<String, String> = BTreeMap::new();
         let mut n = 0;
@@ -139,16 +141,15 @@ fn closing_within_stops_removes_the_flicker_after_interceptions() {
         }
         n
     };
-    let (paper, fixed_n) = (toggles("two_humans_equal"), toggles("fixed"));
+    let (first_n, revised) = (toggles("first"), toggles("two_humans_equal"));
     assert!(
-        paper > 5 * fixed_n,
-        "enforcement toggles: {paper} vs {fixed_n}"
+        first_n > 5 * revised,
+        "enforcement toggles: {first_n} vs {revised}"
     );
-    // It also changes a few outcomes: here it saves one human in two trials where the paper's
-    // rule loses both (1000 trials: both lost in 58 instead of 62), and never fewer.
+    // It also changes a few outcomes, and never saves fewer humans in a trial here.
     let (a, b) = (
+        saved(&tmp.path().join("first/summary.csv")),
         saved(&tmp.path().join("two_humans_equal/summary.csv")),
-        saved(&tmp.path().join("fixed/summary.csv")),
     );
     assert!(a.iter().all(|(t, n)| b[t] >= *n), "{a:?} vs {b:?}");
 }

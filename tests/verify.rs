@@ -139,6 +139,13 @@ fn the_two_human_grid_checks_every_property_and_settings_make_laws_hold() {
         "layer.obey_when_safe=true",
         "--set",
         "layer.fewest_in_danger=true",
+        // With the default prediction rule (a closing pair within the stop distance stops at
+        // once), agents that start at one point make the prediction depend on the order of the
+        // humans: 48 order-independence counterexamples at this resolution, e.g. robot, H1 and
+        // H2 all at (0.30, 2.25); the first rule has none. Pinned here until the prediction breaks
+        // such ties in an order-independent way.
+        "--set",
+        "layer.closing_within_stops=false",
     ];
     verify_with("plan", tmp.path(), &settings).success();
     let p = properties(tmp.path());
@@ -167,12 +174,14 @@ fn verify_rejects_bad_settings_with_exit_code_2() {
 
 /// The two-human situation `verify --humans 2 --resolution 3` reports against Law 1 (only A is
 /// dangerous): going to B leaves H2 in danger with q_h 1.64, standing in the humans' way at
-/// 3/4 of their path leaves both safe with q_h 1.61, and the paper's sum prefers B.
+/// 3/4 of their path leaves both safe with q_h 1.61, and the paper's sum prefers B (under the
+/// first prediction rule, `closing_within_stops = false`: with the default the two humans, who
+/// start at one point, stop at once and no alternative leaves both safe).
 #[test]
 fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
     let decide = |fewest: bool| {
         let text = format!(
-            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nfewest_in_danger = {fewest}\n"
+            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nfewest_in_danger = {fewest}\nclosing_within_stops = false\n"
         );
         let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
         let heading = -std::f64::consts::FRAC_PI_4;

@@ -233,7 +233,8 @@ pub struct LayerConfig {
     /// leaving the fewest humans in danger (false: the paper's rule, the highest sum of q).
     pub fewest_in_danger: bool,
     /// In the prediction, a pair already within the stop distance that is closing stops at once,
-    /// as the world blocks such a step (false: MODEL.md §5.4, such a pair does not stop).
+    /// as the world blocks such a step (MODEL.md §5.4 as revised; the default). `false` is the
+    /// first version's rule, where such a pair does not stop.
     pub closing_within_stops: bool,
 }
 

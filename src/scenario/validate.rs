@@ -533,7 +533,7 @@ impl Cx<'_> {
             },
             obey_when_safe: l.obey_when_safe.unwrap_or(false),
             fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
-            closing_within_stops: l.closing_within_stops.unwrap_or(false),
+            closing_within_stops: l.closing_within_stops.unwrap_or(true),
         })
     }
 
