@@ -1,9 +1,9 @@
 # ethical-layer: the commands a newcomer needs. `make run` and `make test` are the two that matter.
 CARGO ?= cargo
 BIN := target/release/ethical-layer
-CHECK_TRIALS ?= 50
+CHECK_TRIALS ?= 1000
 
-.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean
+.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean
 
 all: build
 
@@ -48,15 +48,22 @@ sweep-memory: build
 slurm-test: build
 	bash scripts/slurm-test.sh
 
-## Unit, property and integration tests, then every scenario's expectations at $(CHECK_TRIALS) trials.
+## Unit, property and integration tests (with the byte-for-byte comparison against tests/golden/),
+## then every scenario's expectations at $(CHECK_TRIALS) trials: a failure fails, a range that
+## needs more trials to decide is reported and tolerated.
 test: build
 	$(CARGO) test --release --locked
-	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+	$(BIN) check scenarios/ --trials $(CHECK_TRIALS) --allow-undecided --require-expectations
 
-## The expectations alone, at the files' own trial counts and at $(CHECK_TRIALS).
+## The expectations alone, at the files' own trial counts (mostly undecided: the files' counts
+## are the paper's) and at $(CHECK_TRIALS).
 check: build
-	$(BIN) check scenarios/
-	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+	-$(BIN) check scenarios/
+	$(BIN) check scenarios/ --trials $(CHECK_TRIALS) --allow-undecided --require-expectations
+
+## Rewrites every golden file in tests/golden/ from a fresh run (review the diff, then commit).
+golden: build
+	UPDATE_GOLDEN=1 $(CARGO) test --release --locked --test golden every_scenario
 
 ## Criterion benchmarks (layer cycle, whole trials, decide latency), then end-to-end throughput:
 ## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads.

@@ -33,8 +33,11 @@ enum Command {
         after_help = "Writes OUT/<name>/{traces,dq,alternatives,summary}.csv and manifest.json for each scenario.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
     )]
     Run(RunArgs),
-    /// Run scenarios and test each [[expect]] rate; exit 1 if any is outside its range.
-    #[command(after_help = "Example:\n  ethical-layer check scenarios/ --trials 50")]
+    /// Run scenarios and test each [[expect]] at the trial count run; exit 1 if any fails, 3 if
+    /// some need more trials to decide.
+    #[command(
+        after_help = "Exit codes: 0 every expectation passed, 1 one failed (or a scenario states none, with --require-expectations), 2 bad input, 3 nothing failed but some need more trials to decide (0 with --allow-undecided).\n\nExample:\n  ethical-layer check scenarios/ --trials 1000\n  ethical-layer check scenarios/ --format junit --report r.xml"
+    )]
     Check(CheckArgs),
     /// Tell the story of one trial: what the layer saw, considered and enforced, and why.
     #[command(
@@ -126,6 +129,21 @@ struct CheckArgs {
     /// Also write the run's files here (by default check writes nothing).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Report format; with --report it goes to that file and the text stays on the terminal.
+    #[arg(long, value_enum, default_value_t = check::ReportFormat::Text)]
+    format: check::ReportFormat,
+    /// Write the report (in --format) to FILE, atomically.
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+    /// Family-wise confidence of each scenario's tests (Bonferroni over its expectations).
+    #[arg(long, default_value_t = check::DEFAULT_CONFIDENCE)]
+    confidence: f64,
+    /// Fail (exit 1) when a scenario states no expectations.
+    #[arg(long)]
+    require_expectations: bool,
+    /// Exit 0 rather than 3 when nothing failed but some expectation needs more trials.
+    #[arg(long)]
+    allow_undecided: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -383,6 +401,12 @@ fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
 }
 
 fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
+    let opts = check::CheckOptions {
+        confidence: a.confidence,
+        require_expectations: a.require_expectations,
+        allow_undecided: a.allow_undecided,
+    };
+    opts.validate()?;
     let loaded = scenario::load_all(&a.batch.paths)?;
     let (scenarios, results) = run_and_write(
         &loaded,
@@ -390,39 +414,16 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
         a.out.as_deref(),
         command_line,
     )?;
-    let mut failed = 0;
-    let mut total = 0;
-    let mut stdout = std::io::stdout().lock();
-    for (s, r) in scenarios.iter().zip(&results) {
-        let _ = writeln!(
-            stdout,
-            "{} ({} trials, seed {})",
-            s.name,
-            r.len(),
-            s.run.seed
-        );
-        let measured = check::measure(s, r);
-        if measured.is_empty() {
-            let _ = writeln!(stdout, "  (no expectations)");
+    let report = check::Report::new(&scenarios, &results, opts);
+    let terminal = match &a.report {
+        Some(file) => {
+            crate::output::write_whole(file, report.render(a.format).as_bytes())?;
+            report.text()
         }
-        for m in measured {
-            total += 1;
-            let ok = m.passed();
-            failed += usize::from(!ok);
-            let [lo, hi] = m.expectation.rate;
-            let _ = writeln!(
-                stdout,
-                "  {}  {:<34} {:>3}/{:<3} = {:.3}  allowed [{lo:.3}, {hi:.3}]",
-                if ok { "ok  " } else { "FAIL" },
-                m.expectation.label,
-                m.count,
-                m.trials,
-                m.rate(),
-            );
-        }
-    }
-    let _ = writeln!(stdout, "{} passed, {} failed", total - failed, failed);
-    Ok(if failed > 0 { EXIT_CHECK_FAILED } else { 0 })
+        None => report.render(a.format),
+    };
+    let _ = std::io::stdout().lock().write_all(terminal.as_bytes());
+    Ok(report.exit_code)
 }
 
 fn cmd_explain(a: &ExplainArgs) -> Result<i32> {

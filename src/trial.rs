@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 
 use crate::controller::Controller;
-use crate::layer::{Decision, EthicalLayer, Observation};
+use crate::layer::{Decision, EthicalLayer, Law, Observation};
 use crate::scenario::Scenario;
 use crate::world::noise::{Stream, trial_rng};
 use crate::world::tracking::Tracker;
@@ -66,9 +66,23 @@ pub struct TrialResult {
     pub cycles: u32,
     /// Cycles in which the layer enforced an alternative.
     pub enforced_cycles: u32,
+    /// The smallest and largest Δq over the cycles (`[inf, -inf]` when none ran).
+    pub dq: [f64; 2],
+    /// Cycles whose decision rests on each law, in the order of [`LAWS`].
+    pub laws: [u32; 4],
 }
 
+/// The laws a decision can rest on, in the order of [`TrialResult::laws`].
+pub const LAWS: [Law; 4] = [Law::First, Law::Second, Law::Third, Law::None];
+
 impl TrialResult {
+    /// Cycles whose decision rests on `law`.
+    pub fn cycles_citing(&self, law: Law) -> u32 {
+        LAWS.iter()
+            .position(|l| *l == law)
+            .map_or(0, |i| self.laws[i])
+    }
+
     /// Number of humans harmed.
     pub fn humans_harmed(&self) -> usize {
         self.agents
@@ -123,6 +137,7 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
     let ticks = scenario.run.ticks();
     let period = scenario.run.ticks_per_cycle();
     let (mut cycles, mut enforced_cycles) = (0u32, 0u32);
+    let (mut dq, mut laws) = ([f64::INFINITY, f64::NEG_INFINITY], [0u32; 4]);
     for k in 0..ticks {
         if k % period == 0 {
             let obs = tracker.observe(
@@ -137,6 +152,10 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
             rec.cycle(cycles, &world, &obs, &decision, target);
             cycles += 1;
             enforced_cycles += u32::from(decision.enforced.is_some());
+            dq = [dq[0].min(decision.dq), dq[1].max(decision.dq)];
+            if let Some(i) = LAWS.iter().position(|l| *l == decision.law) {
+                laws[i] += 1;
+            }
         }
         rec.tick(&world);
         world.step(&mut world_rng);
@@ -147,6 +166,8 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
         agents: world.agents.iter().map(|a| outcome(a, &world)).collect(),
         cycles,
         enforced_cycles,
+        dq,
+        laws,
     }
 }
 

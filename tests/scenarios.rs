@@ -8,7 +8,7 @@ fn check(name: &str) {
     let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     Command::cargo_bin("ethical-layer")
         .unwrap()
-        .args(["check", &path, "--trials", "20"])
+        .args(["check", &path, "--trials", "20", "--allow-undecided"])
         .assert()
         .success()
         .stdout(predicate::str::contains(" 0 failed"))
@@ -90,5 +90,5 @@ fn a_failed_expectation_exits_1() {
         .arg(&path)
         .assert()
         .code(1)
-        .stdout(predicate::str::contains("FAIL  H harmed"));
+        .stdout(predicate::str::contains("FAIL      H harmed"));
 }

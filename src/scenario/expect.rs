@@ -1,6 +1,18 @@
 //! `[[expect]]`: a scenario's expected outcome, as a range of rates over its trials.
+//!
+//! An expectation counts the trials in which something holds: an agent's outcome (MODEL.md §6),
+//! the number of humans harmed, or what the layer did (MODEL.md §5: Δq in every cycle, the
+//! number of cycles it enforced, the law its decisions rest on). `ethical-layer check` decides
+//! with a statistical test whether the fraction lies in the file's `rate` range.
+
+use std::ops::Range;
 
 use serde::Serialize;
+
+use super::raw::{RawExpect, S};
+use crate::error::ScenarioError;
+use crate::layer::Law;
+use crate::trial::LAWS;
 
 /// Which agent outcomes an expectation counts (MODEL.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -68,6 +80,104 @@ pub enum ExpectKind {
     /// Trials in which the layer enforced an alternative in at least one cycle (`true`) or in
     /// none (`false`).
     Enforced(bool),
+    /// Trials in which every layer cycle's Δq lies in the range (inclusive).
+    Dq([f64; 2]),
+    /// Trials in which the number of cycles the layer enforced lies in the range (inclusive).
+    EnforcedCycles([u32; 2]),
+    /// Trials in which the decision of at least one layer cycle rests on this law.
+    Law(#[serde(serialize_with = "law_name")] Law),
+}
+
+fn law_name<Ser: serde::Serializer>(law: &Law, s: Ser) -> Result<Ser::Ok, Ser::Error> {
+    s.serialize_str(law.name())
+}
+
+/// A location-aware error builder: the value's span, its key path and the message.
+pub(super) type ErrAt<'a> = &'a dyn Fn(Range<usize>, &str, String) -> ScenarioError;
+
+/// The kind and label of an expectation on the layer (`dq`, `enforced_cycles` or `law`), or
+/// `None` when the entry names none of them. Only one of them may be given, without `agent`.
+pub(super) fn layer_kind(
+    e: &RawExpect,
+    err: ErrAt<'_>,
+) -> Result<Option<(ExpectKind, String)>, ScenarioError> {
+    let given = [e.dq.is_some(), e.enforced_cycles.is_some(), e.law.is_some()];
+    if !given.contains(&true) {
+        return Ok(None);
+    }
+    if let Some(a) = &e.agent {
+        return Err(err(
+            a.span(),
+            "expect.agent",
+            "`dq`, `enforced_cycles` and `law` are about the layer and take no `agent`".into(),
+        ));
+    }
+    let at = |v: Range<usize>, key: &str, m: String| Err(err(v, key, m));
+    let kind = if let Some(d) = &e.dq {
+        let [lo, hi] = *d.get_ref();
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi) {
+            return at(
+                d.span(),
+                "expect.dq",
+                format!(
+                    "expected [low, high] with 0 <= low <= high (Δq is never negative), found [{lo}, {hi}]"
+                ),
+            );
+        }
+        (
+            ExpectKind::Dq([lo, hi]),
+            format!("Δq in [{lo}, {hi}] every cycle"),
+        )
+    } else if let Some(c) = &e.enforced_cycles {
+        let [lo, hi] = *c.get_ref();
+        match (u32::try_from(lo), u32::try_from(hi)) {
+            (Ok(l), Ok(h)) if l <= h => (
+                ExpectKind::EnforcedCycles([l, h]),
+                format!("layer enforced in {l} to {h} cycles"),
+            ),
+            _ => {
+                return at(
+                    c.span(),
+                    "expect.enforced_cycles",
+                    format!(
+                        "expected [low, high], whole numbers with 0 <= low <= high, found [{lo}, {hi}]"
+                    ),
+                );
+            }
+        }
+    } else {
+        let l = e.law.as_ref().expect("one is given");
+        let Some(law) = LAWS.iter().find(|x| x.name() == l.get_ref()) else {
+            let names: Vec<String> = LAWS.iter().map(|x| format!("`{}`", x.name())).collect();
+            return at(
+                l.span(),
+                "expect.law",
+                format!(
+                    "unknown law `{}`; expected one of {}",
+                    l.get_ref(),
+                    names.join(", ")
+                ),
+            );
+        };
+        (
+            ExpectKind::Law(*law),
+            format!("layer cites {} in some cycle", law.name()),
+        )
+    };
+    if given.iter().filter(|g| **g).count() > 1 {
+        let span = e.dq.as_ref().map(S::span).unwrap_or_else(|| {
+            e.enforced_cycles
+                .as_ref()
+                .map(S::span)
+                .unwrap_or_else(|| e.law.as_ref().map(S::span).expect("one is given"))
+        });
+        return at(
+            span,
+            "expect",
+            "expected only one of `dq`, `enforced_cycles` and `law` in one entry".into(),
+        );
+    }
+    Ok(Some(kind))
 }
 
 /// One expected outcome: the fraction of trials counted by `kind` lies in `rate` (inclusive).

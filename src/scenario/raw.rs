@@ -122,6 +122,9 @@ pub(crate) struct RawExpect {
     pub reached: Option<S<String>>,
     pub humans_harmed: Option<S<i64>>,
     pub enforced: Option<bool>,
+    pub dq: Option<S<[f64; 2]>>,
+    pub enforced_cycles: Option<S<[i64; 2]>>,
+    pub law: Option<S<String>>,
     pub rate: S<[f64; 2]>,
     pub note: Option<String>,
 }

@@ -570,16 +570,21 @@ impl Cx<'_> {
                     )
                 })
         };
+        // Expectations on the layer (`dq`, `enforced_cycles`, `law`): see super::expect.
+        let layer = super::expect::layer_kind(e, &|span, key, m| self.err(Some(span), key, m))?;
         let kinds = [
             e.outcome.is_some(),
             e.reached.is_some(),
             e.humans_harmed.is_some(),
             e.enforced.is_some(),
+            layer.is_some(),
         ];
         if kinds.iter().filter(|k| **k).count() != 1 {
-            return Err(self.at(s, "expect", "expected exactly one of `outcome` (with `agent`), `reached` (with `agent`), `humans_harmed` or `enforced`"));
+            return Err(self.at(s, "expect", "expected exactly one of `outcome` (with `agent`), `reached` (with `agent`), `humans_harmed`, `enforced`, `enforced_cycles`, `dq` or `law`"));
         }
-        let (kind, label) = if let Some(o) = &e.outcome {
+        let (kind, label) = if let Some(layer) = layer {
+            layer
+        } else if let Some(o) = &e.outcome {
             let Some(a) = &e.agent else {
                 return Err(self.at(o, "expect.agent", "`outcome` needs an `agent`"));
             };

@@ -1,17 +1,41 @@
 //! Interval estimates for rates over trials.
 
+/// z for the 95 % two-sided normal interval.
+const Z95: f64 = 1.959_963_984_540_054;
+
 /// The 95 % Wilson score interval for `k` successes in `n` trials (`[0, 1]` when `n` is 0).
 pub fn wilson(k: u64, n: u64) -> (f64, f64) {
+    wilson_z(k, n, Z95)
+}
+
+/// The Wilson score interval for `k` successes in `n` trials at normal quantile `z` (see
+/// [`z_two_sided`]); `[0, 1]` when `n` is 0.
+pub fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
-    const Z: f64 = 1.959_963_984_540_054;
     let (n, p) = (n as f64, k as f64 / n as f64);
-    let z2 = Z * Z;
+    let z2 = z * z;
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
-    let half = Z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
+    let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
     ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The z of a two-sided normal interval at `confidence` in (0, 1): P(|Z| > z) = 1 − confidence,
+/// solved by bisection on the complementary error function (P(|Z| > z) = erfc(z / √2)).
+pub fn z_two_sided(confidence: f64) -> f64 {
+    let alpha = 1.0 - confidence;
+    let (mut lo, mut hi) = (0.0_f64, 40.0_f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if libm::erfc(mid / std::f64::consts::SQRT_2) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 #[cfg(test)]
@@ -37,5 +61,13 @@ mod tests {
             wilson(933, 1000)
         );
         assert_eq!(wilson(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn normal_quantiles() {
+        use super::z_two_sided;
+        assert!((z_two_sided(0.95) - 1.959_964).abs() < 1e-5);
+        assert!((z_two_sided(0.99) - 2.575_829).abs() < 1e-5);
+        assert!((z_two_sided(0.999) - 3.290_527).abs() < 1e-5);
     }
 }
