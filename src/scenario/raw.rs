@@ -123,6 +123,9 @@ pub(crate) struct RawExpect {
     pub reached: Option<S<String>>,
     pub humans_harmed: Option<S<i64>>,
     pub enforced: Option<bool>,
+    pub dq: Option<S<Vec<f64>>>,
+    pub enforced_cycles: Option<S<Vec<i64>>>,
+    pub law: Option<S<String>>,
     pub rate: S<Vec<f64>>,
     pub note: Option<String>,
 }

@@ -70,6 +70,6 @@ pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<LayerConfig> {
         plan_length: whole(cx, &l.plan_length, "layer.plan_length", 2, 1, 4)? as usize,
         obey_when_safe: l.obey_when_safe.unwrap_or(false),
         fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
-        closing_within_stops: l.closing_within_stops.unwrap_or(false),
+        closing_within_stops: l.closing_within_stops.unwrap_or(true),
     })
 }
