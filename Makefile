@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 50
 
-.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean
+.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot
 
 all: build
 
@@ -52,6 +52,26 @@ slurm-test: build
 test: build
 	$(CARGO) test --release --locked
 	$(BIN) check scenarios/ --trials $(CHECK_TRIALS)
+
+## In headless Chromium: replays of experiment 3 and two-human runs, opened at given moments
+## (#trial=K&t=S), show the time, cycle, enforced alternative, justification, law and agent
+## positions that dq.csv and traces.csv hold (the `ignore`d tests of tests/replay.rs).
+CHROMIUM ?= $(shell command -v chromium || command -v chromium-browser || command -v google-chrome)
+CHROMIUM_FLAGS := --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+  --disable-background-networking --disable-component-update --disable-sync --hide-scrollbars \
+  --host-resolver-rules='MAP * ~NOTFOUND'
+test-browser: build
+	@test -n "$(CHROMIUM)" || { echo "test-browser needs Chromium (Debian: apt-get install chromium)"; exit 2; }
+	CHROMIUM=$(CHROMIUM) $(CARGO) test --release --locked --test replay -- --ignored --test-threads=1
+
+## The README's replay screenshot, docs/replay.png: the H2-fast two-human case, trial 0 at 3 s.
+replay-screenshot: build
+	@test -n "$(CHROMIUM)" || { echo "replay-screenshot needs Chromium (Debian: apt-get install chromium)"; exit 2; }
+	rm -rf /tmp/ethical-layer-replay && $(BIN) run scenarios/two_humans_fast_b.toml --out /tmp/ethical-layer-replay --quiet
+	$(BIN) replay /tmp/ethical-layer-replay/two_humans_fast_b --out /tmp/ethical-layer-replay/replay.html
+	profile=$$(mktemp -d) && $(CHROMIUM) $(CHROMIUM_FLAGS) --user-data-dir=$$profile --window-size=1440,900 \
+	  --virtual-time-budget=5000 --screenshot=$(CURDIR)/docs/replay.png \
+	  'file:///tmp/ethical-layer-replay/replay.html#trial=0&t=3' 2>/dev/null; rm -rf $$profile
 
 ## The expectations alone, at the files' own trial counts and at $(CHECK_TRIALS).
 check: build

@@ -69,6 +69,11 @@ enum Command {
     /// List scenarios: name, humans, dangerous locations, description.
     #[command(after_help = "Example:\n  ethical-layer list scenarios/")]
     List(ListArgs),
+    /// Write one self-contained HTML page that plays back the trials of a run folder in a browser.
+    #[command(
+        after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html"
+    )]
+    Replay(ReplayArgs),
 }
 
 #[derive(Debug, Args)]
@@ -264,6 +269,19 @@ struct PlotArgs {
 }
 
 #[derive(Debug, Args)]
+struct ReplayArgs {
+    /// A run folder (OUT/<name>/, as `run` wrote it).
+    #[arg(value_name = "RUN_DIR")]
+    dir: PathBuf,
+    /// The trial the page opens at.
+    #[arg(long, default_value_t = 0)]
+    trial: usize,
+    /// The HTML file to write [default: RUN_DIR/replay.html].
+    #[arg(long, value_name = "FILE.html")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
 struct ListArgs {
     /// Scenario files, or folders of them (*.toml).
     #[arg(required = true, value_name = "PATH")]
@@ -284,6 +302,7 @@ pub fn main() -> i32 {
         Command::Explain(a) => cmd_explain(&a),
         Command::Decide(a) => cmd_decide(&a),
         Command::List(a) => cmd_list(&a),
+        Command::Replay(a) => cmd_replay(&a),
     };
     match result {
         Ok(code) => code,
@@ -670,6 +689,21 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         "{} figures -> {}",
         written.len(),
         crate::plot::describe(&written)
+    );
+    Ok(0)
+}
+
+fn cmd_replay(a: &ReplayArgs) -> Result<i32> {
+    let opts = crate::replay::ReplayOptions {
+        trial: a.trial,
+        out: a.out.clone(),
+    };
+    let w = crate::replay::replay(&a.dir, &opts)?;
+    println!(
+        "{} trials, {:.0} kB -> {}",
+        w.trials,
+        w.bytes as f64 / 1e3,
+        w.path.display()
     );
     Ok(0)
 }

@@ -13,7 +13,8 @@
 //!   (behind the [`layer::RuleSet`] trait) and interpretation modules;
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
 //! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
-//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files.
+//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
+//!   [`replay`]: a run played back in a browser, as one self-contained HTML page.
 //!
 //! ## Determinism
 //!
@@ -33,6 +34,7 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod protocol;
+pub mod replay;
 pub mod scenario;
 pub mod sweep;
 pub mod trial;

@@ -264,7 +264,9 @@ fn csv_err(path: &Path, e: csv::Error) -> Error {
     data_err(path, row, message)
 }
 
-fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
+/// Every row of the CSV file at `path` as a `T` (matched to the header by name; extra columns are
+/// ignored), or an error naming the file and row.
+pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
     let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
         csv::ErrorKind::Io(_) => Error::Read {
             path: path.to_path_buf(),
