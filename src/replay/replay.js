@@ -272,7 +272,6 @@
     el('text', { x: 14, y: TY(D.ymax / 2), 'text-anchor': 'middle', 'font-size': 14, fill: '#1d2330', transform: 'rotate(-90 14 ' + TY(D.ymax / 2) + ')' }, dqSvg).textContent = 'Δq';
     // The threshold: above it the layer enforces its best alternative.
     el('line', { x1: D.l, x2: D.w - D.r, y1: TY(META.dq_threshold), y2: TY(META.dq_threshold), stroke: DANGER, 'stroke-width': 1.5, 'stroke-dasharray': '7 5' }, dqSvg);
-    el('text', { x: D.w - D.r - 4, y: TY(META.dq_threshold) - 5, 'text-anchor': 'end', 'font-size': 12, fill: DANGER, stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, dqSvg).textContent = 'threshold ' + META.dq_threshold + ': enforced above';
     // The law each cycle rests on, as a strip under the curve.
     const strip = el('g', {}, dqSvg);
     const sy = D.h - D.b + 8;
@@ -295,6 +294,7 @@
     for (const c of d.cycles) {
       el('circle', { cx: TX(c.t), cy: TY(c.dq), r: 3.2, fill: c.e ? '#1d2330' : '#fff', stroke: '#1d2330', 'stroke-width': 1.3 }, dots);
     }
+    el('text', { x: D.w - D.r - 4, y: TY(META.dq_threshold) - 5, 'text-anchor': 'end', 'font-size': 12, fill: DANGER, stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, dqSvg).textContent = 'threshold ' + META.dq_threshold + ': enforced above';
     dqCursor = el('line', { y1: D.t - 2, y2: D.h - D.b + 17, stroke: ROBOT, 'stroke-width': 2 }, dqSvg);
     dqCursorLabel = el('text', { y: D.t - 6, 'font-size': 12, 'font-weight': 650, fill: ROBOT }, dqSvg);
   }
