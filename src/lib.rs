@@ -14,6 +14,7 @@
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
 //! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
 //! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
+//!   [`replay`]: a run played back in a browser, as one self-contained HTML page;
 //! - [`wire`]: observations and decisions as JSON lines; [`protocol`]: the `decide` server.
 //!
 //! ## Determinism
@@ -34,6 +35,7 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod protocol;
+pub mod replay;
 pub mod scenario;
 pub mod sweep;
 pub mod trial;
