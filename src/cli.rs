@@ -308,15 +308,8 @@ fn run_and_write(
         let results = batch::results(&scenarios, opts)?;
         return Ok((scenarios, results));
     };
-    if out.exists() && !out.is_dir() {
-        return Err(Error::Write {
-            path: out.to_path_buf(),
-            source: std::io::Error::new(
-                std::io::ErrorKind::AlreadyExists,
-                "exists and is not a folder",
-            ),
-        });
-    }
+    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
+    crate::output::check_run_folders(out, scenarios.iter().map(|s| s.name.as_str()), &inputs)?;
     let mut files: Vec<RunFiles> = scenarios
         .iter()
         .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
@@ -507,6 +500,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
         shard,
         threads: a.threads,
         progress,
+        sources: vec![a.source.clone()],
     };
     let start = std::time::Instant::now();
     let r = sweep::run(&spec, &opts)?;
@@ -542,6 +536,8 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     } else {
         RulesKind::Asimov
     };
+    let inputs = crate::output::Inputs::of([a.scenario.as_path()]);
+    crate::verify::check_out(&a.out, &inputs)?;
     let mut base = crate::sweep::base(&a.scenario)?;
     for setting in &a.set {
         let axis = crate::sweep::grid::Axis::parse(setting)?;
@@ -586,7 +582,7 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
         configurations,
         counterexamples,
     };
-    let files = crate::verify::write(&report, &a.out)?;
+    let files = crate::verify::write(&report, &a.out, &inputs)?;
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,

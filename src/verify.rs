@@ -512,8 +512,30 @@ pub fn closed_loop(
     Ok((configs.len() as u64, out))
 }
 
-/// Writes `properties.csv`, `counterexamples.csv` and one scenario file per counterexample.
-pub fn write(report: &Report, dir: &Path) -> Result<Vec<PathBuf>> {
+/// What `properties.csv`, `counterexamples.csv` and the counterexample scenarios start with.
+const KINDS: [(&str, &[u8]); 2] = [
+    ("properties.csv", b"property,"),
+    ("counterexamples.csv", b"scenario_file,"),
+];
+const SCENARIO_KIND: &[u8] = b"# verify:";
+
+/// Checks, before anything runs, that [`write`] may write into `dir`: none of the files it
+/// writes or replaces (earlier counterexample scenarios included) is an input, or of another kind.
+pub fn check_out(dir: &Path, inputs: &crate::output::Inputs) -> Result<()> {
+    use crate::output::atomic::check_out_file;
+    for (name, kind) in KINDS {
+        inputs.check_file(&dir.join(name))?;
+        check_out_file(&dir.join(name), kind)?;
+    }
+    let cdir = dir.join("counterexamples");
+    inputs.check_folder(&cdir)?;
+    Ok(())
+}
+
+/// Writes `properties.csv`, `counterexamples.csv` and one scenario file per counterexample
+/// (each whole; none onto one of `inputs`).
+pub fn write(report: &Report, dir: &Path, inputs: &crate::output::Inputs) -> Result<Vec<PathBuf>> {
+    check_out(dir, inputs)?;
     let cdir = dir.join("counterexamples");
     std::fs::create_dir_all(&cdir).map_err(|source| Error::Write {
         path: cdir.clone(),
@@ -554,7 +576,7 @@ pub fn write(report: &Report, dir: &Path) -> Result<Vec<PathBuf>> {
     ])
     .expect("memory");
     let props = dir.join("properties.csv");
-    crate::output::write_whole(&props, &w.into_inner().expect("memory"))?;
+    crate::output::write_whole(&props, &w.into_inner().expect("memory"), KINDS[0].1, inputs)?;
     let mut c = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<String> = vec![
         "scenario_file".into(),
@@ -568,7 +590,7 @@ pub fn write(report: &Report, dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files = vec![props];
     for (i, cex) in report.counterexamples.iter().enumerate() {
         let path = cdir.join(format!("counterexample_{i:04}.toml"));
-        crate::output::write_whole(&path, cex.scenario_toml.as_bytes())?;
+        crate::output::write_whole(&path, cex.scenario_toml.as_bytes(), SCENARIO_KIND, inputs)?;
         let mut row = vec![
             path.display().to_string(),
             cex.saved.to_string(),
@@ -579,7 +601,7 @@ pub fn write(report: &Report, dir: &Path) -> Result<Vec<PathBuf>> {
         files.push(path);
     }
     let cpath = dir.join("counterexamples.csv");
-    crate::output::write_whole(&cpath, &c.into_inner().expect("memory"))?;
+    crate::output::write_whole(&cpath, &c.into_inner().expect("memory"), KINDS[1].1, inputs)?;
     files.push(cpath);
     Ok(files)
 }

@@ -2,10 +2,11 @@
 //!
 //! Rows are formatted per trial on the worker that ran it (into a byte buffer, with the `csv`
 //! crate, so quoting and float formatting are the crate's: shortest round-trip decimal), then
-//! appended in trial order. Every file is written under a temporary name and renamed when whole,
-//! so an interrupted run never leaves a half-written file under a real name.
+//! appended in trial order. A run folder is built beside its destination and swapped in whole
+//! ([`atomic`]), so an interrupted run never leaves a half-written or mixed folder.
 
 pub mod alternatives;
+pub mod atomic;
 pub mod dq;
 pub mod manifest;
 pub mod summary;
@@ -20,6 +21,7 @@ use crate::layer::{Decision, Observation};
 use crate::protocol;
 use crate::trial::{Recorder, TrialResult};
 use crate::world::{Target, World};
+pub use atomic::{FolderSwap, Inputs, OutFile, check_out_folder, write_whole};
 
 /// The CSV files of a run, with their headers.
 pub const CSV_FILES: [(&str, &[&str]); 4] = [
@@ -29,67 +31,70 @@ pub const CSV_FILES: [(&str, &[&str]); 4] = [
     ("summary.csv", summary::HEADER),
 ];
 
-/// A file written under a temporary name in its final folder and renamed into place by
-/// [`AtomicFile::commit`]; dropped uncommitted, it removes itself.
+/// A file of a run folder, written into the folder's fresh sibling (see [`FolderSwap`]).
 #[derive(Debug)]
-pub struct AtomicFile {
-    tmp: PathBuf,
+struct RunFile {
     path: PathBuf,
-    out: Option<BufWriter<File>>,
+    out: BufWriter<File>,
 }
 
-impl AtomicFile {
-    /// Creates `path`'s temporary file.
-    pub fn create(path: &Path) -> Result<AtomicFile> {
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-        let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-        let f = File::create(&tmp).map_err(|source| Error::Write {
-            path: tmp.clone(),
+impl RunFile {
+    fn create(path: PathBuf) -> Result<RunFile> {
+        let f = File::create_new(&path).map_err(|source| Error::Write {
+            path: path.clone(),
             source,
         })?;
-        Ok(AtomicFile {
-            tmp,
-            path: path.to_path_buf(),
-            out: Some(BufWriter::with_capacity(1 << 20, f)),
+        Ok(RunFile {
+            path,
+            out: BufWriter::with_capacity(1 << 20, f),
         })
     }
 
-    /// Appends bytes.
-    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
-        let out = self.out.as_mut().expect("not yet committed");
-        out.write_all(bytes).map_err(|source| Error::Write {
-            path: self.tmp.clone(),
+    fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        self.out.write_all(bytes).map_err(|source| Error::Write {
+            path: self.path.clone(),
             source,
         })
     }
 
-    /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<()> {
-        let out = self.out.take().expect("committed once");
+    fn finish(self) -> Result<()> {
         let err = |source| Error::Write {
             path: self.path.clone(),
             source,
         };
-        let f = out.into_inner().map_err(|e| err(e.into_error()))?;
-        f.sync_all().map_err(err)?;
-        std::fs::rename(&self.tmp, &self.path).map_err(err)?;
-        Ok(())
+        let f = self.out.into_inner().map_err(|e| err(e.into_error()))?;
+        f.sync_all().map_err(err)
     }
 }
 
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.out.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
+/// Whether `name` is a file this tool writes into a run folder (so the folder may be replaced).
+pub fn is_run_file(name: &str) -> bool {
+    CSV_FILES.iter().any(|(n, _)| *n == name)
+        || name == "manifest.json"
+        || name == "observations.jsonl"
+        || name.ends_with(".svg")
 }
 
-/// Writes `bytes` to `path` whole (temporary file, then rename).
-pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut f = AtomicFile::create(path)?;
-    f.write(bytes)?;
-    f.commit()
+/// Checks, before anything runs, that each scenario's folder `out/<name>/` may be replaced: not
+/// an input, nor holding one, and nothing in it that this tool did not write.
+pub fn check_run_folders<'a>(
+    out: &Path,
+    names: impl IntoIterator<Item = &'a str>,
+    inputs: &Inputs,
+) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        return Err(Error::Write {
+            path: out.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "exists and is not a folder",
+            ),
+        });
+    }
+    for name in names {
+        check_out_folder(&out.join(name), inputs, is_run_file)?;
+    }
+    Ok(())
 }
 
 fn header_line(header: &[&str]) -> Vec<u8> {
@@ -164,35 +169,33 @@ impl Recorder for TrialRows {
     }
 }
 
-/// The files of one scenario's run, open under temporary names until [`RunFiles::finish`].
+/// The files of one scenario's run, written into a fresh sibling of `OUT/<name>/` that
+/// [`RunFiles::finish`] swaps in whole (the destination is locked meanwhile).
 #[derive(Debug)]
 pub struct RunFiles {
-    dir: PathBuf,
-    files: Vec<AtomicFile>,
-    observations: Option<AtomicFile>,
+    swap: FolderSwap,
+    files: Vec<RunFile>,
+    observations: Option<RunFile>,
     summary_seed: u64,
 }
 
 impl RunFiles {
-    /// Creates `dir` and the temporary files with their headers (and `observations.jsonl` when
-    /// asked for).
+    /// Locks `dir`, creates its fresh sibling and the files with their headers (and
+    /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
     pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        let swap = FolderSwap::begin(dir)?;
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
-            let mut f = AtomicFile::create(&dir.join(name))?;
+            let mut f = RunFile::create(swap.path().join(name))?;
             f.write(&header_line(header))?;
             files.push(f);
         }
         let observations = match observations {
-            true => Some(AtomicFile::create(&dir.join("observations.jsonl"))?),
+            true => Some(RunFile::create(swap.path().join("observations.jsonl"))?),
             false => None,
         };
         Ok(RunFiles {
-            dir: dir.to_path_buf(),
+            swap,
             files,
             observations,
             summary_seed: seed,
@@ -219,11 +222,14 @@ impl RunFiles {
         self.files[3].write(&summary)
     }
 
-    /// Writes the manifest and renames every file into place.
+    /// Writes the manifest and swaps the folder in whole.
     pub fn finish(self, manifest: &[u8]) -> Result<()> {
         for f in self.files.into_iter().chain(self.observations) {
-            f.commit()?;
+            f.finish()?;
         }
-        write_whole(&self.dir.join("manifest.json"), manifest)
+        let mut m = RunFile::create(self.swap.path().join("manifest.json"))?;
+        m.write(manifest)?;
+        m.finish()?;
+        self.swap.commit()
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
 //! run plots as well as a fresh one; every figure is rendered in memory ([`figures`]) before any
-//! file is written, and each file is written whole (temporary name, then rename).
+//! file is written, and each file is written whole (temporary name, then rename), never onto a
+//! file it reads nor over a file that is not a figure.
 
 pub mod data;
 pub mod figures;
@@ -11,7 +12,10 @@ pub mod sweep;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::output::write_whole;
+use crate::output::{Inputs, write_whole};
+
+/// What every figure file starts with (an existing file that does not is not replaced).
+const SVG_KIND: &[u8] = b"<svg";
 pub use data::RunData;
 
 /// What to plot, and where.
@@ -89,7 +93,15 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)".into(),
         ));
     }
-    let runs: Vec<RunData> = data::expand(dirs)?
+    let run_dirs = data::expand(dirs)?;
+    let mut inputs = Inputs::new();
+    for d in &run_dirs {
+        inputs.add(&d.join("manifest.json"));
+        for (name, _) in crate::output::CSV_FILES {
+            inputs.add(&d.join(name));
+        }
+    }
+    let runs: Vec<RunData> = run_dirs
         .iter()
         .map(|d| data::read(d))
         .collect::<Result<_>>()?;
@@ -135,7 +147,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             figures::sigmoid(&runs)?,
         ));
     }
-    write_figures(opts.out.as_deref(), figures)
+    write_figures(opts.out.as_deref(), figures, &inputs)
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.
@@ -162,11 +174,24 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         let path = dir.join(format!("{}_{}.svg", fig.name, y.replace('.', "_")));
         figures.push((path, figures::sweep_rates(&fig)?));
     }
-    write_figures(opts.out.as_deref(), figures)
+    write_figures(
+        opts.out.as_deref(),
+        figures,
+        &Inputs::of(files.iter().map(PathBuf::as_path)),
+    )
 }
 
 /// Writes figures rendered in memory, each whole; returns their paths in order.
-fn write_figures(out: Option<&Path>, figures: Vec<(PathBuf, String)>) -> Result<Vec<PathBuf>> {
+fn write_figures(
+    out: Option<&Path>,
+    figures: Vec<(PathBuf, String)>,
+    inputs: &Inputs,
+) -> Result<Vec<PathBuf>> {
+    // Every destination is checked before the first is written.
+    for (path, _) in &figures {
+        inputs.check_file(path)?;
+        crate::output::atomic::check_out_file(path, SVG_KIND)?;
+    }
     if let Some(out) = out {
         std::fs::create_dir_all(out).map_err(|source| Error::Write {
             path: out.to_path_buf(),
@@ -174,7 +199,7 @@ fn write_figures(out: Option<&Path>, figures: Vec<(PathBuf, String)>) -> Result<
         })?;
     }
     for (path, svg) in &figures {
-        write_whole(path, svg.as_bytes())?;
+        write_whole(path, svg.as_bytes(), SVG_KIND, inputs)?;
     }
     Ok(figures.into_iter().map(|(p, _)| p).collect())
 }

@@ -14,7 +14,7 @@
 pub mod grid;
 pub mod stats;
 
-use std::io::{BufRead, Write};
+use std::io::{BufRead, Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -24,6 +24,8 @@ use sha2::Digest;
 use toml::{Table, Value};
 
 use crate::error::{Error, Result};
+use crate::output::atomic::{self, Lock};
+use crate::output::{Inputs, OutFile};
 use crate::scenario::Scenario;
 use crate::trial::{self, NoRecord, Outcome, TrialResult};
 pub use grid::Axis;
@@ -86,6 +88,8 @@ pub struct SweepOptions {
     pub threads: usize,
     /// Show a progress bar on standard error.
     pub progress: bool,
+    /// Files read besides the scenarios (the sweep file), which the sweep must not write onto.
+    pub sources: Vec<PathBuf>,
 }
 
 /// `[sweep file]`: `sweeps/*.toml`.
@@ -408,13 +412,10 @@ fn csv_line(fields: &[String]) -> Vec<u8> {
     w.into_inner().expect("writing to memory cannot fail")
 }
 
-/// The rows already in a partial (or finished) sweep file: checks that it is this sweep's and
-/// returns the cells done, cutting off a last row that was not written whole.
-fn resume_from(path: &Path, header: &[u8], id: &str) -> Result<Vec<usize>> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+/// The rows already in a partial (or finished) sweep file's `bytes`: checks that it is this
+/// sweep's and returns the cells done and the length of its whole rows (a last row that was not
+/// written whole is cut off).
+fn resume_from(path: &Path, bytes: &[u8], header: &[u8], id: &str) -> Result<(Vec<usize>, usize)> {
     let whole = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
     if !bytes.starts_with(header) {
         return Err(usage(format!(
@@ -448,20 +449,145 @@ fn resume_from(path: &Path, header: &[u8], id: &str) -> Result<Vec<usize>> {
             ))
         })?);
     }
-    if whole < bytes.len() {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(|source| Error::Write {
-                path: path.to_path_buf(),
+    Ok((done, whole))
+}
+
+/// What every file a sweep writes starts with (so an existing file of another kind is not
+/// replaced).
+const SWEEP_KIND: &[u8] = b"sweep_id,";
+
+/// Where a sweep's rows go: a stream written as it goes, or `OUT.partial` renamed to `OUT` at
+/// the end, under `OUT`'s lock.
+enum RowSink {
+    Stream(OutFile),
+    Partial {
+        file: std::fs::File,
+        path: PathBuf,
+        _lock: Lock,
+    },
+}
+
+fn io_write(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+impl RowSink {
+    /// Opens the sink for `out` before any work: refuses an input, a folder, a file of another
+    /// kind or a locked destination; with `resume`, returns the cells already done.
+    fn open(
+        out: &Path,
+        header: &[u8],
+        id: &str,
+        resume: bool,
+        inputs: &Inputs,
+    ) -> Result<(RowSink, Vec<usize>)> {
+        let partial = partial_path(out);
+        inputs.check_file(out)?;
+        inputs.check_file(&partial)?;
+        if atomic::check_out_file(out, SWEEP_KIND)? == atomic::Existing::Stream {
+            if resume {
+                return Err(usage(format!(
+                    "--resume: {} is a device, FIFO or socket, not a file a sweep can continue",
+                    out.display()
+                )));
+            }
+            let mut f = OutFile::create(out, SWEEP_KIND, inputs, false)?;
+            f.write(header)?;
+            return Ok((RowSink::Stream(f), Vec::new()));
+        }
+        let lock = Lock::take(out)?;
+        let not_ours = |p: &Path, e: std::io::Error| {
+            usage(format!(
+                "--resume: {}: cannot open it as a regular file without following links ({e}); nothing was changed",
+                p.display()
+            ))
+        };
+        // The file to continue: OUT.partial, or a finished OUT (moved back to OUT.partial).
+        let from = if !resume {
+            None
+        } else if std::fs::symlink_metadata(&partial).is_ok() {
+            Some(partial.clone())
+        } else if std::fs::symlink_metadata(out).is_ok() {
+            Some(out.to_path_buf())
+        } else {
+            None
+        };
+        if let Some(from) = from {
+            let mut f = atomic::open_nofollow(&from).map_err(|e| not_ours(&from, e))?;
+            let mut bytes = Vec::new();
+            f.read_to_end(&mut bytes).map_err(|source| Error::Read {
+                path: from.clone(),
                 source,
             })?;
-        f.set_len(whole as u64).map_err(|source| Error::Write {
-            path: path.to_path_buf(),
-            source,
-        })?;
+            if bytes.len() < header.len() && header.starts_with(&bytes) {
+                eprintln!(
+                    "--resume: {} is empty or holds only part of its header (killed before its first row); starting from scratch",
+                    from.display()
+                );
+            } else {
+                let (done, whole) = resume_from(&from, &bytes, header, id)?;
+                if from != partial {
+                    std::fs::rename(&from, &partial).map_err(io_write(&partial))?;
+                }
+                f.set_len(whole as u64)
+                    .and_then(|_| f.seek(std::io::SeekFrom::End(0)).map(|_| ()))
+                    .map_err(io_write(&partial))?;
+                let sink = RowSink::Partial {
+                    file: f,
+                    path: partial,
+                    _lock: lock,
+                };
+                return Ok((sink, done));
+            }
+        }
+        atomic::check_out_file(&partial, SWEEP_KIND)?;
+        let mut tmp = atomic::temp_file(out)?;
+        tmp.write_all(header).map_err(io_write(&partial))?;
+        // The rename replaces whatever is at OUT.partial (a link itself, never its target).
+        let file = tmp
+            .persist(&partial)
+            .map_err(|e| io_write(&partial)(e.error))?;
+        let sink = RowSink::Partial {
+            file,
+            path: partial,
+            _lock: lock,
+        };
+        Ok((sink, Vec::new()))
     }
-    Ok(done)
+
+    fn write_row(&mut self, row: &[u8]) -> Result<()> {
+        match self {
+            RowSink::Stream(f) => f.write(row),
+            RowSink::Partial { file, path, .. } => file.write_all(row).map_err(io_write(path)),
+        }
+    }
+
+    /// Flushes, and renames `OUT.partial` to `out` if it is still the file written.
+    fn finish(self, out: &Path) -> Result<()> {
+        match self {
+            RowSink::Stream(f) => f.commit(),
+            RowSink::Partial { file, path, _lock } => {
+                file.sync_all().map_err(io_write(&path))?;
+                #[cfg(unix)]
+                {
+                    use std::os::unix::fs::MetadataExt;
+                    let ours = file.metadata().map_err(io_write(&path))?;
+                    let now = std::fs::symlink_metadata(&path).map_err(io_write(&path))?;
+                    if (ours.dev(), ours.ino()) != (now.dev(), now.ino()) {
+                        return Err(usage(format!(
+                            "{}: replaced by something else while the sweep ran; not renaming it to {}",
+                            path.display(),
+                            out.display()
+                        )));
+                    }
+                }
+                std::fs::rename(&path, out).map_err(io_write(out))
+            }
+        }
+    }
 }
 
 fn partial_path(out: &Path) -> PathBuf {
@@ -494,63 +620,35 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         .iter()
         .filter(|c| opts.shard.is_none_or(|(k, n)| c.index % n == k))
         .collect();
-    let partial = partial_path(&opts.out);
-    if let Some(dir) = opts.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+    if opts.resume && opts.per_trial {
+        return Err(usage("--resume cannot be combined with --per-trial"));
     }
-    let mut done: Vec<usize> = Vec::new();
-    if opts.resume {
-        if opts.per_trial {
-            return Err(usage("--resume cannot be combined with --per-trial"));
-        }
-        if partial.exists() {
-            done = resume_from(&partial, &header, &id)?;
-        } else if opts.out.exists() {
-            done = resume_from(&opts.out, &header, &id)?;
-            if mine.iter().all(|c| done.contains(&c.index)) {
-                return Ok(SweepReport {
-                    cells_run: 0,
-                    cells_skipped: done.len(),
-                    trials_run: 0,
-                    out: opts.out.clone(),
-                });
-            }
-            std::fs::rename(&opts.out, &partial).map_err(|source| Error::Write {
-                path: partial.clone(),
-                source,
-            })?;
-        }
+    let mut inputs = Inputs::of(spec.bases.iter().map(|b| b.path.as_path()));
+    for p in &opts.sources {
+        inputs.add(p);
+    }
+    let trials_path = opts.out.with_extension("trials.csv");
+    if opts.per_trial {
+        inputs.check_file(&trials_path)?;
+        atomic::check_out_file(&trials_path, SWEEP_KIND)?;
+    }
+    let (mut file, done) = RowSink::open(&opts.out, &header, &id, opts.resume, &inputs)?;
+    if opts.resume && mine.iter().all(|c| done.contains(&c.index)) {
+        file.finish(&opts.out)?;
+        return Ok(SweepReport {
+            cells_run: 0,
+            cells_skipped: done.len(),
+            trials_run: 0,
+            out: opts.out.clone(),
+        });
     }
     let todo: Vec<&Cell> = mine
         .iter()
         .copied()
         .filter(|c| !done.contains(&c.index))
         .collect();
-    let mut file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .truncate(false)
-        .open(&partial)
-        .map_err(|source| Error::Write {
-            path: partial.clone(),
-            source,
-        })?;
-    if done.is_empty() {
-        file.set_len(0).map_err(|source| Error::Write {
-            path: partial.clone(),
-            source,
-        })?;
-        file.write_all(&header).map_err(|source| Error::Write {
-            path: partial.clone(),
-            source,
-        })?;
-    }
     let mut trials_file = if opts.per_trial {
-        let p = opts.out.with_extension("trials.csv");
-        let mut f = crate::output::AtomicFile::create(&p)?;
+        let mut f = OutFile::create(&trials_path, SWEEP_KIND, &inputs, true)?;
         let mut h: Vec<String> = ["sweep_id", "cell", "scenario"].map(String::from).to_vec();
         h.extend(spec.axes.iter().map(|a| a.key.clone()));
         h.push("trial".into());
@@ -624,11 +722,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             );
         }
         // One write per row, so an interrupted sweep leaves only whole rows.
-        file.write_all(&csv_line(&row))
-            .map_err(|source| Error::Write {
-                path: partial.clone(),
-                source,
-            })?;
+        file.write_row(&csv_line(&row))?;
         if let (Some(f), Some(results)) = (&mut trials_file, per_trial) {
             for r in &results {
                 let mut line: Vec<String> =
@@ -661,18 +755,10 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    file.sync_all().map_err(|source| Error::Write {
-        path: partial.clone(),
-        source,
-    })?;
-    drop(file);
     if let Some(f) = trials_file {
         f.commit()?;
     }
-    std::fs::rename(&partial, &opts.out).map_err(|source| Error::Write {
-        path: opts.out.clone(),
-        source,
-    })?;
+    file.finish(&opts.out)?;
     Ok(SweepReport {
         cells_run: todo.len(),
         cells_skipped: done.len(),
@@ -684,6 +770,9 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
 /// Joins shard files into one sweep file, identical to what an unsharded run writes. Refuses
 /// files from different sweeps, duplicate cells and missing cells.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<usize> {
+    let inputs = Inputs::of(shards.iter().map(PathBuf::as_path));
+    // Opened before reading the shards: an input, a folder or a locked file fails at once.
+    let mut file = OutFile::create(out, SWEEP_KIND, &inputs, true)?;
     let mut header: Option<String> = None;
     let mut id: Option<String> = None;
     let mut total: Option<usize> = None;
@@ -775,12 +864,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<usize> {
         text.push_str(r);
         text.push('\n');
     }
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
-    crate::output::write_whole(out, text.as_bytes())?;
+    file.write(text.as_bytes())?;
+    file.commit()?;
     Ok(rows.len())
 }
