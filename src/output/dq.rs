@@ -27,16 +27,20 @@ pub struct DqRow<'a> {
     /// Layer cycle index.
     pub cycle: u32,
     /// Time, seconds.
+    #[serde(serialize_with = "super::ser_float")]
     pub t: f64,
     /// max q_t − min q_t over the alternatives.
+    #[serde(serialize_with = "super::ser_float")]
     pub dq: f64,
     /// Whether the layer enforced the best alternative.
     pub enforced: bool,
     /// Label of the best alternative (enforced only when `enforced`).
     pub chosen: &'a str,
     /// The robot's target after the cycle; empty when it holds its position.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub target_x: Option<f64>,
     /// The robot's target after the cycle; empty when it holds its position.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub target_y: Option<f64>,
     /// The interpretation module's sentence.
     pub justification: &'a str,
@@ -51,7 +55,7 @@ pub(super) fn write(
     world: &World,
     d: &Decision,
     target: Target,
-) {
+) -> Result<(), csv::Error> {
     let target = world.target_point(target);
     let row = DqRow {
         trial,
@@ -65,5 +69,5 @@ pub(super) fn write(
         justification: &d.justification,
         law: d.law.name(),
     };
-    w.serialize(row).expect("writing to memory cannot fail");
+    w.serialize(row)
 }

@@ -1,8 +1,8 @@
 //! The output writers: one module per file a run writes in `OUT/<scenario>/`.
 //!
 //! Rows are formatted per trial on the worker that ran it (into a byte buffer, with the `csv`
-//! crate, so quoting and float formatting are the crate's: shortest round-trip decimal), then
-//! appended in trial order. A run folder is built beside its destination and swapped in whole
+//! crate for quoting; every float through [`float`], the one float format of every CSV this
+//! tool writes), then appended in trial order. A run folder is built beside its destination and swapped in whole
 //! ([`atomic`]), so an interrupted run never leaves a half-written or mixed folder.
 
 pub mod alternatives;
@@ -97,6 +97,42 @@ pub fn check_run_folders<'a>(
     Ok(())
 }
 
+/// The one float format of every CSV this tool writes: Rust's `{}` for `f64`, the shortest
+/// decimal that reads back to the same number, never in exponent form (9.191707804001581e-6 is
+/// written `0.000009191707804001581`, 1.0 is written `1`). `None` for NaN and infinities, which
+/// are never written.
+pub fn float(x: f64) -> Option<String> {
+    x.is_finite().then(|| format!("{x}"))
+}
+
+/// Serialises a float field with [`float`], failing on a non-finite number.
+pub fn ser_float<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    match float(*x) {
+        Some(v) => s.serialize_str(&v),
+        None => Err(serde::ser::Error::custom(format!(
+            "refusing to write the non-finite number {x}"
+        ))),
+    }
+}
+
+/// [`ser_float`] for an optional field (empty when `None`).
+pub fn ser_opt_float<S: serde::Serializer>(
+    x: &Option<f64>,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    match x {
+        Some(x) => ser_float(x, s),
+        None => s.serialize_none(),
+    }
+}
+
+/// The error for a row that held a non-finite number: nothing of the run is written.
+fn non_finite(file: &str, trial: u32, e: impl std::fmt::Display) -> Error {
+    Error::Usage(format!(
+        "{file}, trial {trial}: {e}; nothing was written (a scenario value outside the ranges in docs/scenarios.md?)"
+    ))
+}
+
 fn header_line(header: &[&str]) -> Vec<u8> {
     let mut s = header.join(",");
     s.push('\n');
@@ -119,6 +155,9 @@ pub struct TrialRows {
     trial: u32,
     trace_every: u64,
     last_tick: u64,
+    /// The first row that could not be written (a non-finite number), reported by
+    /// [`RunFiles::append`].
+    bad: Option<Error>,
 }
 
 impl TrialRows {
@@ -133,6 +172,13 @@ impl TrialRows {
             trial,
             trace_every: run.trace_every(),
             last_tick: run.ticks(),
+            bad: None,
+        }
+    }
+
+    fn fail(&mut self, file: &str, r: std::result::Result<(), csv::Error>) {
+        if let (Err(e), None) = (r, &self.bad) {
+            self.bad = Some(non_finite(file, self.trial, e));
         }
     }
 
@@ -146,7 +192,8 @@ impl TrialRows {
 impl Recorder for TrialRows {
     fn tick(&mut self, world: &World) {
         if world.tick.is_multiple_of(self.trace_every) || world.tick == self.last_tick {
-            traces::write(&mut self.traces, self.trial, world);
+            let r = traces::write(&mut self.traces, self.trial, world);
+            self.fail("traces.csv", r);
         }
     }
 
@@ -158,8 +205,10 @@ impl Recorder for TrialRows {
         d: &Decision,
         target: Target,
     ) {
-        dq::write(&mut self.dq, self.trial, cycle, world, d, target);
-        alternatives::write(&mut self.alternatives, self.trial, cycle, d);
+        let r = dq::write(&mut self.dq, self.trial, cycle, world, d, target);
+        self.fail("dq.csv", r);
+        let r = alternatives::write(&mut self.alternatives, self.trial, cycle, d);
+        self.fail("alternatives.csv", r);
         if let Some(out) = &mut self.observations {
             let locations = &world.arena.locations;
             let line = protocol::observation_line(obs, locations, Some(self.trial), Some(cycle));
@@ -209,7 +258,10 @@ impl RunFiles {
         result: &TrialResult,
         names: &crate::scenario::Scenario,
     ) -> Result<()> {
-        if let Some(rows) = rows {
+        if let Some(mut rows) = rows {
+            if let Some(e) = rows.bad.take() {
+                return Err(e);
+            }
             let (csv, observations) = rows.into_bytes();
             for (f, bytes) in self.files.iter_mut().zip(csv) {
                 f.write(&bytes)?;
@@ -218,7 +270,8 @@ impl RunFiles {
                 f.write(&bytes)?;
             }
         }
-        let summary = summary::rows(result, self.summary_seed, names);
+        let summary = summary::rows(result, self.summary_seed, names)
+            .map_err(|e| non_finite("summary.csv", result.trial, e))?;
         self.files[3].write(&summary)
     }
 
@@ -231,5 +284,29 @@ impl RunFiles {
         m.write(manifest)?;
         m.finish()?;
         self.swap.commit()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::float;
+
+    #[test]
+    fn one_float_format_without_exponent_and_no_non_finite() {
+        assert_eq!(
+            float(9.191707804001581e-6).unwrap(),
+            "0.000009191707804001581"
+        );
+        assert_eq!(
+            float(0.000024932226989626827).unwrap(),
+            "0.000024932226989626827"
+        );
+        assert_eq!(float(1.0).unwrap(), "1");
+        assert_eq!(float(-0.25).unwrap(), "-0.25");
+        let x = 0.1 + 0.2;
+        assert_eq!(float(x).unwrap().parse::<f64>().unwrap(), x);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(float(bad), None);
+        }
     }
 }

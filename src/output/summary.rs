@@ -35,17 +35,21 @@ pub struct SummaryRow<'a> {
     /// The location the agent ended halted at, or empty.
     pub reached: Option<&'a str>,
     /// Final position, metres.
+    #[serde(serialize_with = "super::ser_float")]
     pub final_x: f64,
     /// Final position, metres.
+    #[serde(serialize_with = "super::ser_float")]
     pub final_y: f64,
     /// Closest approach to a dangerous location, metres; empty when none is dangerous.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub min_danger_distance: Option<f64>,
     /// When a human was first halted, seconds; empty if never.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub halted_t: Option<f64>,
 }
 
 /// The summary rows of one trial, formatted.
-pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Vec<u8> {
+pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Result<Vec<u8>, csv::Error> {
     let mut w = super::row_writer();
     for a in &r.agents {
         let row = SummaryRow {
@@ -60,7 +64,7 @@ pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Vec<u8> {
             min_danger_distance: a.min_danger_distance,
             halted_t: a.halted_at,
         };
-        w.serialize(row).expect("writing to memory cannot fail");
+        w.serialize(row)?;
     }
-    w.into_inner().expect("writing to memory cannot fail")
+    Ok(w.into_inner().expect("writing to memory cannot fail"))
 }

@@ -17,25 +17,35 @@ pub struct TraceRow<'a> {
     /// Tick index.
     pub tick: u64,
     /// Time, seconds.
+    #[serde(serialize_with = "super::ser_float")]
     pub t: f64,
     /// Agent name.
     pub agent: &'a str,
     /// True position, metres.
+    #[serde(serialize_with = "super::ser_float")]
     pub x: f64,
     /// True position, metres.
+    #[serde(serialize_with = "super::ser_float")]
     pub y: f64,
     /// True heading, degrees.
+    #[serde(serialize_with = "super::ser_float")]
     pub heading: f64,
     /// The agent's target point; empty when it has none.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub target_x: Option<f64>,
     /// The agent's target point; empty when it has none.
+    #[serde(serialize_with = "super::ser_opt_float")]
     pub target_y: Option<f64>,
     /// What the agent is doing (`walking`, `standing`, `holding`, `arrived`, `blocked`,
     /// `intercepted`, `reached`).
     pub state: &'static str,
 }
 
-pub(super) fn write(w: &mut csv::Writer<Vec<u8>>, trial: u32, world: &World) {
+pub(super) fn write(
+    w: &mut csv::Writer<Vec<u8>>,
+    trial: u32,
+    world: &World,
+) -> Result<(), csv::Error> {
     let t = world.time();
     for a in &world.agents {
         let target = world.target_point(a.target);
@@ -51,6 +61,7 @@ pub(super) fn write(w: &mut csv::Writer<Vec<u8>>, trial: u32, world: &World) {
             target_y: target.map(|p| p.y),
             state: a.state.name(),
         };
-        w.serialize(row).expect("writing to memory cannot fail");
+        w.serialize(row)?;
     }
+    Ok(())
 }

@@ -390,17 +390,23 @@ impl Tally {
     }
 }
 
-fn stat_fields(out: &mut Vec<String>, k: Option<u64>, n: u64) {
+fn stat_fields(out: &mut Vec<String>, k: Option<u64>, n: u64) -> Result<()> {
     match k {
         None => out.extend(std::iter::repeat_n(String::new(), 4)),
         Some(k) => {
             let (lo, hi) = stats::wilson(k, n);
             out.push(k.to_string());
-            out.push(format!("{}", k as f64 / n as f64));
-            out.push(format!("{lo:.6}"));
-            out.push(format!("{hi:.6}"));
+            // The one float format of every CSV (crate::output::float); never NaN or inf.
+            for x in [k as f64 / n as f64, lo, hi] {
+                out.push(crate::output::float(x).ok_or_else(|| {
+                    usage(format!(
+                        "refusing to write the non-finite rate {x} ({k} of {n}); nothing was written"
+                    ))
+                })?);
+            }
         }
     }
+    Ok(())
 }
 
 fn csv_line(fields: &[String]) -> Vec<u8> {
@@ -711,7 +717,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         for (slot, a) in agents.iter().enumerate() {
             let present = names.contains(&a.as_str());
             for o in 0..OUTCOMES.len() {
-                stat_fields(&mut row, present.then(|| tally.agents[slot][o]), n);
+                stat_fields(&mut row, present.then(|| tally.agents[slot][o]), n)?;
             }
         }
         for k in 0..=spec.max_humans() {
@@ -719,7 +725,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
                 &mut row,
                 (k <= s.humans.len()).then(|| tally.humans_harmed[k]),
                 n,
-            );
+            )?;
         }
         // One write per row, so an interrupted sweep leaves only whole rows.
         file.write_row(&csv_line(&row))?;

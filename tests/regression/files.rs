@@ -648,3 +648,65 @@ fn sweep_killed_or_run_twice_at_once_leaves_a_whole_file() {
     }
     assert!(refs.contains(&std::fs::read(&out).unwrap()));
 }
+
+/// Every field of a CSV file that reads as a number is finite and in the one format (Rust's `{}`
+/// for f64: shortest round trip, no exponent, no `.0`).
+#[track_caller]
+fn assert_one_float_format(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    for (i, rec) in r.records().enumerate() {
+        for field in rec.unwrap().iter().flat_map(|f| f.split([' ', ';'])) {
+            if let Ok(x) = field.parse::<f64>() {
+                assert!(x.is_finite(), "{}: row {}: {field}", path.display(), i + 2);
+                assert_eq!(format!("{x}"), field, "{}: row {}", path.display(), i + 2);
+            }
+        }
+    }
+}
+
+#[test]
+fn csv_floats_have_one_format_without_exponents() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Experiment 4's alternative has Δq values around 1e-6, once written 7.456854765774956e-6.
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/exp4_alt_obey_when_safe.toml"
+    );
+    let o = exec(&["run", scenario, "--trials", "2", "--out", s(tmp.path())]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tmp.path().join("exp4_alt_obey_when_safe");
+    for f in RUN_FILES.iter().filter(|f| f.ends_with(".csv")) {
+        assert_one_float_format(&dir.join(f));
+    }
+    let dq = std::fs::read_to_string(dir.join("dq.csv")).unwrap();
+    assert!(dq.contains(",0.00000"), "small Δq written out in full");
+    // Sweep rates and intervals: once `1` beside `0.000000`.
+    let out = tmp.path().join("s.csv");
+    assert!(exec(&sweep_args(s(&out), &[])).status.success());
+    assert_one_float_format(&out);
+}
+
+#[test]
+fn non_finite_numbers_are_refused_not_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Tracking noise this large once gave NaN positions in alternatives.csv.
+    let text = std::fs::read_to_string(EXP3)
+        .unwrap()
+        .replace("tracking = 0.001", "tracking = 1e308");
+    let scenario = tmp.path().join("huge_noise.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = tmp.path().join("out");
+    let o = exec(&["run", s(&scenario), "--trials", "1", "--out", s(&out)]);
+    // Refused as bad input (by the scenario's ranges or by the writer), and nothing written.
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!out.join(NAME).exists());
+    let written: Vec<String> = std::fs::read_dir(&out)
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    assert!(written.iter().all(|n| n.ends_with(".lock")), "{written:?}");
+}
