@@ -519,7 +519,7 @@ const KINDS: [(&str, &[u8]); 2] = [
 ];
 const SCENARIO_KIND: &[u8] = b"# verify:";
 
-/// Checks, before anything runs, that [`write`] may write into `dir`: none of the files it
+/// Checks, before anything runs, that [`write()`] may write into `dir`: none of the files it
 /// writes or replaces (earlier counterexample scenarios included) is an input, or of another kind.
 pub fn check_out(dir: &Path, inputs: &crate::output::Inputs) -> Result<()> {
     use crate::output::atomic::check_out_file;
