@@ -38,6 +38,18 @@ pub enum ReportFormat {
     Junit,
 }
 
+impl ReportFormat {
+    /// How a report of this format begins: an existing `--report` file that does not is not
+    /// replaced (it is not a report this command wrote).
+    pub fn kind(self) -> &'static [u8] {
+        match self {
+            ReportFormat::Text => b"test: ",
+            ReportFormat::Json => b"{",
+            ReportFormat::Junit => b"<?xml",
+        }
+    }
+}
+
 /// Settings of one check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckOptions {

@@ -345,15 +345,8 @@ fn run_and_write(
         let results = batch::results(&scenarios, opts)?;
         return Ok((scenarios, results));
     };
-    if out.exists() && !out.is_dir() {
-        return Err(Error::Write {
-            path: out.to_path_buf(),
-            source: std::io::Error::new(
-                std::io::ErrorKind::AlreadyExists,
-                "exists and is not a folder",
-            ),
-        });
-    }
+    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
+    crate::output::check_run_folders(out, scenarios.iter().map(|s| s.name.as_str()), &inputs)?;
     let mut files: Vec<RunFiles> = scenarios
         .iter()
         .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
@@ -427,6 +420,12 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
     };
     opts.validate()?;
     let loaded = scenario::load_all(&a.batch.paths)?;
+    // The report file is refused before any work: an input, a folder, a file of another kind.
+    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
+    if let Some(file) = &a.report {
+        inputs.check_file(file)?;
+        crate::output::atomic::check_out_file(file, a.format.kind())?;
+    }
     let (scenarios, results) = run_and_write(
         &loaded,
         &a.batch.options(false),
@@ -436,7 +435,8 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
     let report = check::Report::new(&scenarios, &results, opts);
     let terminal = match &a.report {
         Some(file) => {
-            crate::output::write_whole(file, report.render(a.format).as_bytes())?;
+            let bytes = report.render(a.format);
+            crate::output::write_whole(file, bytes.as_bytes(), a.format.kind(), &inputs)?;
             report.text()
         }
         None => report.render(a.format),
@@ -533,6 +533,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
         shard,
         threads: a.threads,
         progress,
+        sources: vec![a.source.clone()],
     };
     let start = std::time::Instant::now();
     let r = sweep::run(&spec, &opts)?;
@@ -568,6 +569,8 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     } else {
         RulesKind::Asimov
     };
+    let inputs = crate::output::Inputs::of([a.scenario.as_path()]);
+    crate::verify::check_out(&a.out, &inputs)?;
     let mut base = crate::sweep::base(&a.scenario)?;
     for setting in &a.set {
         let axis = crate::sweep::grid::Axis::parse(setting)?;
@@ -612,7 +615,7 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
         configurations,
         counterexamples,
     };
-    let files = crate::verify::write(&report, &a.out)?;
+    let files = crate::verify::write(&report, &a.out, &inputs)?;
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,

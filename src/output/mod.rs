@@ -1,11 +1,12 @@
 //! The output writers: one module per file a run writes in `OUT/<scenario>/`.
 //!
 //! Rows are formatted per trial on the worker that ran it (into a byte buffer, with the `csv`
-//! crate, so quoting and float formatting are the crate's: shortest round-trip decimal), then
-//! appended in trial order. Every file is written under a temporary name and renamed when whole,
-//! so an interrupted run never leaves a half-written file under a real name.
+//! crate for quoting; every float through [`float`], the one float format of every CSV this
+//! tool writes), then appended in trial order. A run folder is built beside its destination and swapped in whole
+//! ([`atomic`]), so an interrupted run never leaves a half-written or mixed folder.
 
 pub mod alternatives;
+pub mod atomic;
 pub mod dq;
 pub mod manifest;
 pub mod summary;
@@ -20,6 +21,7 @@ use crate::layer::{Decision, Observation};
 use crate::protocol;
 use crate::trial::{Recorder, TrialResult};
 use crate::world::{Target, World};
+pub use atomic::{FolderSwap, Inputs, OutFile, check_out_folder, write_whole};
 
 /// The CSV files of a run, with their headers.
 pub const CSV_FILES: [(&str, &[&str]); 4] = [
@@ -29,67 +31,106 @@ pub const CSV_FILES: [(&str, &[&str]); 4] = [
     ("summary.csv", summary::HEADER),
 ];
 
-/// A file written under a temporary name in its final folder and renamed into place by
-/// [`AtomicFile::commit`]; dropped uncommitted, it removes itself.
+/// A file of a run folder, written into the folder's fresh sibling (see [`FolderSwap`]).
 #[derive(Debug)]
-pub struct AtomicFile {
-    tmp: PathBuf,
+struct RunFile {
     path: PathBuf,
-    out: Option<BufWriter<File>>,
+    out: BufWriter<File>,
 }
 
-impl AtomicFile {
-    /// Creates `path`'s temporary file.
-    pub fn create(path: &Path) -> Result<AtomicFile> {
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-        let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-        let f = File::create(&tmp).map_err(|source| Error::Write {
-            path: tmp.clone(),
+impl RunFile {
+    fn create(path: PathBuf) -> Result<RunFile> {
+        let f = File::create_new(&path).map_err(|source| Error::Write {
+            path: path.clone(),
             source,
         })?;
-        Ok(AtomicFile {
-            tmp,
-            path: path.to_path_buf(),
-            out: Some(BufWriter::with_capacity(1 << 20, f)),
+        Ok(RunFile {
+            path,
+            out: BufWriter::with_capacity(1 << 20, f),
         })
     }
 
-    /// Appends bytes.
-    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
-        let out = self.out.as_mut().expect("not yet committed");
-        out.write_all(bytes).map_err(|source| Error::Write {
-            path: self.tmp.clone(),
+    fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        self.out.write_all(bytes).map_err(|source| Error::Write {
+            path: self.path.clone(),
             source,
         })
     }
 
-    /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<()> {
-        let out = self.out.take().expect("committed once");
+    fn finish(self) -> Result<()> {
         let err = |source| Error::Write {
             path: self.path.clone(),
             source,
         };
-        let f = out.into_inner().map_err(|e| err(e.into_error()))?;
-        f.sync_all().map_err(err)?;
-        std::fs::rename(&self.tmp, &self.path).map_err(err)?;
-        Ok(())
+        let f = self.out.into_inner().map_err(|e| err(e.into_error()))?;
+        f.sync_all().map_err(err)
     }
 }
 
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.out.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+/// Whether `name` is a file this tool writes into a run folder (so the folder may be replaced).
+pub fn is_run_file(name: &str) -> bool {
+    CSV_FILES.iter().any(|(n, _)| *n == name)
+        || name == "manifest.json"
+        || name == "observations.jsonl"
+        || name.ends_with(".svg")
+}
+
+/// Checks, before anything runs, that each scenario's folder `out/<name>/` may be replaced: not
+/// an input, nor holding one, and nothing in it that this tool did not write.
+pub fn check_run_folders<'a>(
+    out: &Path,
+    names: impl IntoIterator<Item = &'a str>,
+    inputs: &Inputs,
+) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        return Err(Error::Write {
+            path: out.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "exists and is not a folder",
+            ),
+        });
+    }
+    for name in names {
+        check_out_folder(&out.join(name), inputs, is_run_file)?;
+    }
+    Ok(())
+}
+
+/// The one float format of every CSV this tool writes: Rust's `{}` for `f64`, the shortest
+/// decimal that reads back to the same number, never in exponent form (9.191707804001581e-6 is
+/// written `0.000009191707804001581`, 1.0 is written `1`). `None` for NaN and infinities, which
+/// are never written.
+pub fn float(x: f64) -> Option<String> {
+    x.is_finite().then(|| format!("{x}"))
+}
+
+/// Serialises a float field with [`float`], failing on a non-finite number.
+pub fn ser_float<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    match float(*x) {
+        Some(v) => s.serialize_str(&v),
+        None => Err(serde::ser::Error::custom(format!(
+            "refusing to write the non-finite number {x}"
+        ))),
     }
 }
 
-/// Writes `bytes` to `path` whole (temporary file, then rename).
-pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    let mut f = AtomicFile::create(path)?;
-    f.write(bytes)?;
-    f.commit()
+/// [`ser_float`] for an optional field (empty when `None`).
+pub fn ser_opt_float<S: serde::Serializer>(
+    x: &Option<f64>,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    match x {
+        Some(x) => ser_float(x, s),
+        None => s.serialize_none(),
+    }
+}
+
+/// The error for a row that held a non-finite number: nothing of the run is written.
+fn non_finite(file: &str, trial: u32, e: impl std::fmt::Display) -> Error {
+    Error::Usage(format!(
+        "{file}, trial {trial}: {e}; nothing was written (a scenario value outside the ranges in docs/scenarios.md?)"
+    ))
 }
 
 fn header_line(header: &[&str]) -> Vec<u8> {
@@ -114,6 +155,9 @@ pub struct TrialRows {
     trial: u32,
     trace_every: u64,
     last_tick: u64,
+    /// The first row that could not be written (a non-finite number), reported by
+    /// [`RunFiles::append`].
+    bad: Option<Error>,
 }
 
 impl TrialRows {
@@ -128,6 +172,13 @@ impl TrialRows {
             trial,
             trace_every: run.trace_every(),
             last_tick: run.ticks(),
+            bad: None,
+        }
+    }
+
+    fn fail(&mut self, file: &str, r: std::result::Result<(), csv::Error>) {
+        if let (Err(e), None) = (r, &self.bad) {
+            self.bad = Some(non_finite(file, self.trial, e));
         }
     }
 
@@ -141,7 +192,8 @@ impl TrialRows {
 impl Recorder for TrialRows {
     fn tick(&mut self, world: &World) {
         if world.tick.is_multiple_of(self.trace_every) || world.tick == self.last_tick {
-            traces::write(&mut self.traces, self.trial, world);
+            let r = traces::write(&mut self.traces, self.trial, world);
+            self.fail("traces.csv", r);
         }
     }
 
@@ -153,8 +205,10 @@ impl Recorder for TrialRows {
         d: &Decision,
         target: Target,
     ) {
-        dq::write(&mut self.dq, self.trial, cycle, world, d, target);
-        alternatives::write(&mut self.alternatives, self.trial, cycle, d);
+        let r = dq::write(&mut self.dq, self.trial, cycle, world, d, target);
+        self.fail("dq.csv", r);
+        let r = alternatives::write(&mut self.alternatives, self.trial, cycle, d);
+        self.fail("alternatives.csv", r);
         if let Some(out) = &mut self.observations {
             let locations = &world.arena.locations;
             let line = protocol::observation_line(obs, locations, Some(self.trial), Some(cycle));
@@ -164,35 +218,33 @@ impl Recorder for TrialRows {
     }
 }
 
-/// The files of one scenario's run, open under temporary names until [`RunFiles::finish`].
+/// The files of one scenario's run, written into a fresh sibling of `OUT/<name>/` that
+/// [`RunFiles::finish`] swaps in whole (the destination is locked meanwhile).
 #[derive(Debug)]
 pub struct RunFiles {
-    dir: PathBuf,
-    files: Vec<AtomicFile>,
-    observations: Option<AtomicFile>,
+    swap: FolderSwap,
+    files: Vec<RunFile>,
+    observations: Option<RunFile>,
     summary_seed: u64,
 }
 
 impl RunFiles {
-    /// Creates `dir` and the temporary files with their headers (and `observations.jsonl` when
-    /// asked for).
+    /// Locks `dir`, creates its fresh sibling and the files with their headers (and
+    /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
     pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
-        std::fs::create_dir_all(dir).map_err(|source| Error::Write {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        let swap = FolderSwap::begin(dir)?;
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
-            let mut f = AtomicFile::create(&dir.join(name))?;
+            let mut f = RunFile::create(swap.path().join(name))?;
             f.write(&header_line(header))?;
             files.push(f);
         }
         let observations = match observations {
-            true => Some(AtomicFile::create(&dir.join("observations.jsonl"))?),
+            true => Some(RunFile::create(swap.path().join("observations.jsonl"))?),
             false => None,
         };
         Ok(RunFiles {
-            dir: dir.to_path_buf(),
+            swap,
             files,
             observations,
             summary_seed: seed,
@@ -206,7 +258,10 @@ impl RunFiles {
         result: &TrialResult,
         names: &crate::scenario::Scenario,
     ) -> Result<()> {
-        if let Some(rows) = rows {
+        if let Some(mut rows) = rows {
+            if let Some(e) = rows.bad.take() {
+                return Err(e);
+            }
             let (csv, observations) = rows.into_bytes();
             for (f, bytes) in self.files.iter_mut().zip(csv) {
                 f.write(&bytes)?;
@@ -215,15 +270,43 @@ impl RunFiles {
                 f.write(&bytes)?;
             }
         }
-        let summary = summary::rows(result, self.summary_seed, names);
+        let summary = summary::rows(result, self.summary_seed, names)
+            .map_err(|e| non_finite("summary.csv", result.trial, e))?;
         self.files[3].write(&summary)
     }
 
-    /// Writes the manifest and renames every file into place.
+    /// Writes the manifest and swaps the folder in whole.
     pub fn finish(self, manifest: &[u8]) -> Result<()> {
         for f in self.files.into_iter().chain(self.observations) {
-            f.commit()?;
+            f.finish()?;
         }
-        write_whole(&self.dir.join("manifest.json"), manifest)
+        let mut m = RunFile::create(self.swap.path().join("manifest.json"))?;
+        m.write(manifest)?;
+        m.finish()?;
+        self.swap.commit()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::float;
+
+    #[test]
+    fn one_float_format_without_exponent_and_no_non_finite() {
+        assert_eq!(
+            float(9.191707804001581e-6).unwrap(),
+            "0.000009191707804001581"
+        );
+        assert_eq!(
+            float(0.000024932226989626827).unwrap(),
+            "0.000024932226989626827"
+        );
+        assert_eq!(float(1.0).unwrap(), "1");
+        assert_eq!(float(-0.25).unwrap(), "-0.25");
+        let x = 0.1 + 0.2;
+        assert_eq!(float(x).unwrap().parse::<f64>().unwrap(), x);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(float(bad), None);
+        }
     }
 }

@@ -64,6 +64,9 @@ pub struct Written {
     pub bytes: usize,
 }
 
+/// How a replay page begins (an existing file that does not is not replaced).
+const PAGE_KIND: &[u8] = b"<!DOCTYPE html>";
+
 /// Writes the replay page of the run folder `dir` (whole: temporary file, then rename).
 pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
     let out = opts.out.clone().unwrap_or_else(|| dir.join("replay.html"));
@@ -74,8 +77,17 @@ pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
             out.join("replay.html").display()
         )));
     }
+    // The page is never written onto a file of the run it plays, nor onto a file that is not
+    // a page (see `output::atomic`).
+    let mut inputs = crate::output::Inputs::new();
+    for (name, _) in crate::output::CSV_FILES {
+        inputs.add(&dir.join(name));
+    }
+    inputs.add(&dir.join("manifest.json"));
+    inputs.check_file(&out)?;
+    crate::output::atomic::check_out_file(&out, PAGE_KIND)?;
     let (html, trials) = render(dir, opts.trial)?;
-    write_whole(&out, html.as_bytes())?;
+    write_whole(&out, html.as_bytes(), PAGE_KIND, &inputs)?;
     Ok(Written {
         path: out,
         trials,

@@ -1,5 +1,6 @@
-//! Regression tests, one per finding (ripgrep's `tests/regression.rs` style), and the mutation
-//! fuzzer over scenario files and `decide` sessions.
+//! Regression tests, one per finding, named after it (ripgrep's `tests/regression.rs` style), and
+//! the mutation fuzzer over scenario files and `decide` sessions.
 
+mod files;
 mod fuzz;
 mod input;
