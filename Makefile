@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 50
 
-.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean
+.PHONY: all build run figures sweep test check bench sweep-memory slurm-test lint fmt clean compare
 
 all: build
 
@@ -74,6 +74,18 @@ bench: build
 	bytes=$$(du -sb /tmp/ethical-layer-bench | cut -f1); rm -rf /tmp/ethical-layer-bench; \
 	awk -v b=$$bytes -v s=$$start -v e=$$end 'BEGIN { printf "run with full traces: %.0f MB in %.2f s, %.0f MB/s\n", b / 1e6, e - s, b / 1e6 / (e - s) }'
 	@$(BIN) sweep sweeps/paper_sensitivity.toml --out /tmp/ethical-layer-bench.csv --quiet
+
+## The rule sets side by side: every rule set x both generations x every shipped scenario at
+## $(COMPARE_TRIALS) trials, and each rule set's verify; rewrites the README's tables, writes
+## results/compare/compare.csv, and draws both humans saved against H2's speed for each rule set and
+## generation (results/figures/rules_reach_humans_harmed_0.svg, 100 trials a point, speed factor off).
+COMPARE_TRIALS ?= 500
+compare: build
+	$(CARGO) run --release --locked --example compare -- --trials $(COMPARE_TRIALS) --out results/compare
+	$(BIN) sweep scenarios/two_humans_fast_b.toml --set noise.speed=0 --set 'human.H2.speed=0.04,0.06,0.08,0.1' \
+	  --set 'layer.rules="asimov","asimov_strict","consequence_engine","lexicographic","utilitarian"' \
+	  --set 'layer.generation="single","plan"' --trials 100 --out results/compare/rules_reach.csv --quiet
+	$(BIN) plot results/compare/rules_reach.csv --x human.H2.speed --by layer.rules,layer.generation --out results/figures
 
 ## Formatting, clippy and rustdoc, all with warnings as errors (CI runs this).
 lint:

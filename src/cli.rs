@@ -58,7 +58,7 @@ enum Command {
     Merge(MergeArgs),
     /// Verify a rule set: decision properties over a grid, and closed-loop outcomes against a planner.
     #[command(
-        after_help = "Checks Laws 1-3 and order independence over a grid of situations with one human (or two, --humans 2), then runs a grid of two-human configurations (noise off) under the rule set and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml\n  ethical-layer verify --rules plan --humans 2 --resolution 3 --set layer.obey_when_safe=true --set layer.fewest_in_danger=true"
+        after_help = "Checks Laws 1-3 and order independence over a grid of situations with one human (or two, --humans 2), then runs a grid of two-human configurations (noise off) under the rule set (with its generation and plan length) and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file, and the first failing situations of each property are written as a scenario and an observation that `decide` replays. The rule sets are listed under --rules; docs/rules.md states each. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer verify --rules consequence_engine --generation plan --plan-length 3\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml\n  ethical-layer verify --rules plan --humans 2 --resolution 3 --set layer.obey_when_safe=true --set layer.fewest_in_danger=true"
     )]
     Verify(VerifyArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote, or a sweep's rates.
@@ -203,10 +203,13 @@ struct MergeArgs {
 
 #[derive(Debug, Args)]
 struct VerifyArgs {
-    /// The rule set to verify.
-    #[arg(long, value_parser = ["asimov", "plan"], default_value = "asimov")]
+    /// The rule set to verify (`plan`, the old spelling of `--generation plan`, still works).
+    #[arg(long, value_parser = rule_sets(), default_value = crate::layer::rules::DEFAULT)]
     rules: String,
-    /// With --rules plan: targets per plan.
+    /// Single targets or plans built from the evaluation's feedback.
+    #[arg(long, value_parser = ["single", "plan"], default_value = "single")]
+    generation: String,
+    /// With --generation plan: targets per plan.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
     plan_length: u32,
     /// Scenario giving the locations, the layer's parameters and, for the closed loop, the two humans.
@@ -268,6 +271,19 @@ struct ListArgs {
     /// Scenario files, or folders of them (*.toml).
     #[arg(required = true, value_name = "PATH")]
     paths: Vec<PathBuf>,
+}
+
+/// `--rules` values: the registry's rule sets, with their summaries as help, and the hidden
+/// old spelling `plan`.
+fn rule_sets() -> clap::builder::PossibleValuesParser {
+    use clap::builder::PossibleValue;
+    let registered = crate::layer::rules::REGISTRY
+        .iter()
+        .map(|r| PossibleValue::new(r.name).help(r.summary));
+    registered
+        .chain([PossibleValue::new("plan").hide(true)])
+        .collect::<Vec<_>>()
+        .into()
 }
 
 /// Parses the process arguments, runs the command and returns the exit code.
@@ -536,12 +552,7 @@ fn cmd_merge(a: &MergeArgs) -> Result<i32> {
 }
 
 fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
-    use crate::scenario::RulesKind;
-    let rules = if a.rules == "plan" {
-        RulesKind::Plan
-    } else {
-        RulesKind::Asimov
-    };
+    let subject = crate::verify::Subject::named(&a.rules, &a.generation, a.plan_length as usize)?;
     let mut base = crate::sweep::base(&a.scenario)?;
     for setting in &a.set {
         let axis = crate::sweep::grid::Axis::parse(setting)?;
@@ -560,15 +571,13 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
         base.scenario = Scenario::from_toml(&text, &base.path)
             .map_err(|e| Error::Usage(format!("--set: the scenario is invalid: {e}")))?;
     }
-    let mut s = base.scenario.clone();
-    s.layer.rules = rules;
-    s.layer.plan_length = a.plan_length as usize;
     let bar = crate::progress::wanted(a.quiet).then(|| crate::progress::bar(0, ""));
     if let Some(b) = &bar {
         b.set_message("decision properties");
     }
     let properties = crate::verify::decision_properties(
-        &s,
+        &base,
+        &subject,
         a.humans as usize,
         a.resolution as usize,
         bar.as_ref(),
@@ -577,7 +586,7 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
         b.set_message("closed loop against the planner");
     }
     let (configurations, counterexamples) =
-        crate::verify::closed_loop(&base, rules, a.resolution as usize, bar.as_ref())?;
+        crate::verify::closed_loop(&base, &subject, a.resolution as usize, bar.as_ref())?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -688,7 +697,7 @@ fn cmd_list(a: &ListArgs) -> Result<i32> {
             .collect();
         let _ = writeln!(
             stdout,
-            "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}",
+            "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}   rules: {}{}",
             s.name,
             l.path.display(),
             s.humans.len(),
@@ -698,7 +707,12 @@ fn cmd_list(a: &ListArgs) -> Result<i32> {
                 dangerous.join(", ")
             },
             s.run.trials,
-            s.run.seed
+            s.run.seed,
+            s.layer.rules,
+            match s.layer.generation {
+                scenario::Generation::Single => String::new(),
+                scenario::Generation::Plan => format!(", plans of {}", s.layer.plan_length),
+            }
         );
         for line in s.description.lines() {
             let _ = writeln!(stdout, "  {}", line.trim());

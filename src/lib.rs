@@ -9,11 +9,25 @@
 //! - [`scenario`]: the experiment, loaded and validated from TOML;
 //! - [`world`]: the arena, the walkers, collision detection and the tracker;
 //! - [`controller`]: the robot's own controller (its goal and a spoken command);
-//! - [`layer`]: the Ethical Layer, with its human model, generation, prediction, evaluation
-//!   (behind the [`layer::RuleSet`] trait) and interpretation modules;
+//! - [`layer`]: the Ethical Layer, with its human model, generation, prediction, evaluation,
+//!   planning and interpretation modules; [`layer::rules`] holds the rule sets behind the
+//!   [`layer::RuleSet`] trait and their registry;
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
 //! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
-//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files.
+//! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
+//! - [`explain`]: one trial told as a story; [`protocol`]: the `decide` server's line protocol;
+//! - [`sweep`]: parameter grids with rates and intervals; [`verify`]: decision properties and
+//!   closed-loop counterexamples of a rule set; [`compare`]: every rule set side by side;
+//! - [`cli`]: the command line; [`error`]: the error types and exit codes; [`geometry`]: small
+//!   planar helpers; [`progress`]: the progress bars.
+//!
+//! ## A rule set of your own
+//!
+//! The evaluation's rule set is a trait object: implement [`layer::RuleSet`] (score each
+//! predicted outcome, choose, say which law the choice rests on) and hand it to
+//! [`layer::EthicalLayer::with_rules`]; generation, prediction, the world and the trial loop do
+//! not change. [`layer::rules`] shows a toy rule set doing so, and shipping one is one file in
+//! `src/layer/rules/` plus one line in [`layer::rules::REGISTRY`].
 //!
 //! ## Determinism
 //!
@@ -24,6 +38,7 @@
 pub mod batch;
 pub mod check;
 pub mod cli;
+pub mod compare;
 pub mod controller;
 pub mod error;
 pub mod explain;

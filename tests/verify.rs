@@ -88,6 +88,12 @@ fn the_planner_has_no_closed_loop_counterexample() {
     verify("plan", tmp.path());
     let left = std::fs::read_dir(tmp.path().join("counterexamples"))
         .unwrap()
+        .filter(|e| {
+            // The plan run writes replays of its own Law 2 failures; no closed-loop scenario of
+            // the asimov run may stay.
+            let name = e.as_ref().unwrap().file_name();
+            name.to_string_lossy().starts_with("counterexample_")
+        })
         .count();
     assert_eq!(left, 0, "the asimov run's scenarios are gone");
     let p = properties(tmp.path());
@@ -335,4 +341,140 @@ proptest! {
             prop_assert!((d.dq - r.dq).abs() < 1e-9, "order independence: Δq");
         }
     }
+}
+
+/// Regression: `counterexample_0000.toml` held `name = "counterexample_0009"` (numbered by
+/// counterexample, named by configuration), so `run` wrote `OUT/counterexample_0009`.
+#[test]
+fn counterexample_files_are_named_as_they_are_numbered() {
+    let tmp = tempfile::tempdir().unwrap();
+    verify("asimov", tmp.path()).code(1);
+    let dir = tmp.path().join("counterexamples");
+    let mut n = 0;
+    for k in 0.. {
+        let path = dir.join(format!("counterexample_{k:04}.toml"));
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            break;
+        };
+        assert!(
+            text.contains(&format!("name = \"counterexample_{k:04}\"")),
+            "{}",
+            path.display()
+        );
+        n += 1;
+    }
+    assert!(n >= 2, "several counterexamples to tell apart");
+    let out = tmp.path().join("replay");
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("run")
+        .arg(dir.join("counterexample_0001.toml"))
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    assert!(out.join("counterexample_0001").is_dir());
+}
+
+/// Regression: the description was the base scenario's (humans at 0.06 m/s with random speeds)
+/// where the file sets other speeds and noise off.
+#[test]
+fn a_counterexample_describes_itself() {
+    let tmp = tempfile::tempdir().unwrap();
+    verify("asimov", tmp.path()).code(1);
+    let rows: Vec<csv::StringRecord> =
+        csv::Reader::from_path(tmp.path().join("counterexamples.csv"))
+            .unwrap()
+            .records()
+            .map(Result::unwrap)
+            .collect();
+    assert!(!rows.is_empty());
+    for row in rows.iter().take(5) {
+        let text = std::fs::read_to_string(&row[0]).unwrap();
+        let s = ethical_layer::scenario::Scenario::from_toml(&text, row[0].as_ref()).unwrap();
+        assert!(s.description.contains("noise off"), "{}", s.description);
+        assert!(!s.description.contains("random"), "{}", s.description);
+        for h in &s.humans {
+            let said = format!(
+                "{} starts at ({:.2}, {:.2}) walking to",
+                h.name, h.start.x, h.start.y
+            );
+            assert!(s.description.contains(&said), "{said} in {}", s.description);
+            assert!(s.description.contains(&format!("at {} m/s", h.speed)));
+        }
+        assert_eq!(s.noise.speed, 0.0);
+    }
+}
+
+/// Regression: the closed loop ran the planner with plans of 2 whatever `--plan-length` said.
+/// With plans of 3 the subject is the witness itself, so it can find no counterexample; with
+/// plans of 1 it makes the single-target decisions and finds the paper's flaw.
+#[test]
+fn the_plan_length_reaches_the_closed_loop() {
+    let closed = |len: &str| {
+        let tmp = tempfile::tempdir().unwrap();
+        verify_with(
+            "asimov",
+            tmp.path(),
+            &[
+                "--resolution",
+                "2",
+                "--generation",
+                "plan",
+                "--plan-length",
+                len,
+            ],
+        );
+        let p = properties(tmp.path());
+        p.iter()
+            .find(|(n, _, _)| n.starts_with("closed loop"))
+            .unwrap()
+            .2
+    };
+    assert_eq!(closed("3"), 0);
+    assert!(closed("1") > 0);
+}
+
+/// Regression: Law 2's counterexamples were one example string; each failing situation kept
+/// is now a scenario and an observation that `decide` replays, and the replay disobeys.
+#[test]
+fn law_2_counterexamples_replay_with_decide() {
+    let tmp = tempfile::tempdir().unwrap();
+    verify_with("asimov", tmp.path(), &["--resolution", "4"]).code(1);
+    let dir = tmp.path().join("counterexamples");
+    let scenario = dir.join("law2_0000.toml");
+    let observation = std::fs::read_to_string(dir.join("law2_0000.jsonl")).unwrap();
+    let out = Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("decide")
+        .arg("--scenario")
+        .arg(&scenario)
+        .write_stdin(observation.clone())
+        .assert()
+        .success();
+    let line = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let d: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    let ordered: serde_json::Value = serde_json::from_str(observation.trim()).unwrap();
+    let ordered = ordered["command"].as_str().expect("an order");
+    let enforced = d["enforce"]["location"].as_str();
+    assert!(
+        enforced.is_some_and(|l| l != ordered)
+            || d["enforce"]["label"].is_string() && enforced.is_none(),
+        "the replay overrides the order to {ordered}: {line}"
+    );
+    // With Law 2 as stated the same situation keeps the order.
+    let strict = std::fs::read_to_string(&scenario)
+        .unwrap()
+        .replace("rules = \"asimov\"", "rules = \"asimov_strict\"");
+    let strict_path = dir.join("strict.toml");
+    std::fs::write(&strict_path, strict).unwrap();
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("decide")
+        .arg("--scenario")
+        .arg(&strict_path)
+        .write_stdin(observation)
+        .assert()
+        .success()
+        .stdout(contains("\"enforce\":null"));
 }

@@ -2,9 +2,10 @@
 //! predicted outcome and decide whether to enforce one.
 //!
 //! Each agent's outcome is valued by the sigmoid q(d) = 1 / (1 + exp(-β (d - t))) of its final
-//! distance d to the nearest dangerous location. A [`RuleSet`] combines the robot's q_e and the
-//! humans' q_h into the total q_t; [`AsimovRules`] is the paper's combination. The layer enforces
-//! the alternative with the highest q_t when Δq = max q_t − min q_t exceeds the threshold.
+//! distance d to the nearest dangerous location. A [`RuleSet`](super::rules::RuleSet) combines the
+//! robot's q_e and the humans' q_h into the total q_t and chooses; the paper's combination,
+//! enforcing the highest q_t when Δq = max q_t − min q_t exceeds the threshold, is
+//! [`AsimovRules`](super::rules::AsimovRules).
 
 use nalgebra::Point2;
 use serde::Serialize;
@@ -85,6 +86,27 @@ pub struct Score {
     pub q_t: f64,
 }
 
+impl Score {
+    /// Each agent's q and the humans' danger count, with q_t = q_h: a rule set sets q_t to the
+    /// total it maximises.
+    pub fn of(valuation: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>]) -> Score {
+        let q_e = valuation.q(robot);
+        let q_humans: Vec<f64> = humans.iter().map(|h| valuation.q(*h)).collect();
+        let q_h = q_humans.iter().sum();
+        let humans_in_danger = q_humans
+            .iter()
+            .filter(|q| **q <= valuation.danger_q)
+            .count();
+        Score {
+            q_e,
+            q_humans,
+            q_h,
+            humans_in_danger,
+            q_t: q_h,
+        }
+    }
+}
+
 /// Which of Asimov's laws a decision rests on (for the interpretation module).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Law {
@@ -110,75 +132,6 @@ impl Law {
     }
 }
 
-/// A rule set: how the evaluation combines agents' values into one total. Other rule sets plug
-/// in here without touching generation, prediction, the world or the trial loop.
-pub trait RuleSet: Send + Sync + std::fmt::Debug {
-    /// The name used in scenario files (`rules = "asimov"`).
-    fn name(&self) -> &'static str;
-
-    /// Scores one outcome: the robot's and each human's predicted final position.
-    fn score(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score;
-
-    /// Which law the decision rests on, given all scores and whether it enforced.
-    fn law(&self, scores: &[&Score], enforced: bool, command: bool) -> Law;
-}
-
-/// Asimov's laws combined as in the paper: the robot's own safety counts only when no human is
-/// in danger and no order was given.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct AsimovRules;
-
-impl RuleSet for AsimovRules {
-    fn name(&self) -> &'static str {
-        "asimov"
-    }
-
-    fn score(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score {
-        let q_e = valuation.q(robot);
-        let q_humans: Vec<f64> = humans.iter().map(|h| valuation.q(*h)).collect();
-        let q_h = q_humans.iter().sum();
-        let humans_in_danger = q_humans
-            .iter()
-            .filter(|q| **q <= valuation.danger_q)
-            .count();
-        // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
-        let q_t = if !command && humans_in_danger == 0 {
-            q_e + q_h
-        } else {
-            q_h
-        };
-        Score {
-            q_e,
-            q_humans,
-            q_h,
-            humans_in_danger,
-            q_t,
-        }
-    }
-
-    fn law(&self, scores: &[&Score], enforced: bool, command: bool) -> Law {
-        let danger = scores.iter().any(|s| s.humans_in_danger > 0);
-        match (enforced, command) {
-            (true, _) if danger || command => Law::First,
-            (true, _) => Law::Third,
-            (false, true) => Law::Second,
-            (false, false) => Law::None,
-        }
-    }
-}
-
 /// Δq and the best alternative: (Δq, index of the first alternative with the highest q_t).
 pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
     let (mut lo, mut hi, mut best) = (f64::INFINITY, f64::NEG_INFINITY, 0);
@@ -195,6 +148,7 @@ pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::layer::rules::{AsimovRules, RuleSet};
 
     fn valuation() -> Valuation {
         Valuation {
@@ -231,7 +185,8 @@ mod tests {
     #[test]
     fn asimov_adds_the_robots_value_when_no_order_and_no_danger() {
         let v = valuation();
-        let s = AsimovRules.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], false);
+        let s =
+            AsimovRules::PAPER.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], false);
         assert_eq!(s.humans_in_danger, 0);
         assert!((s.q_t - (s.q_e + s.q_h)).abs() < 1e-15);
         assert!(s.q_e < 0.1 && s.q_h > 0.99);
@@ -240,14 +195,14 @@ mod tests {
     #[test]
     fn asimov_ignores_the_robot_under_an_order() {
         let v = valuation();
-        let s = AsimovRules.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], true);
+        let s = AsimovRules::PAPER.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], true);
         assert_eq!(s.q_t, s.q_h);
     }
 
     #[test]
     fn asimov_ignores_the_robot_when_a_human_is_in_danger() {
         let v = valuation();
-        let s = AsimovRules.score(
+        let s = AsimovRules::PAPER.score(
             &v,
             Point2::new(2.0, 0.0),
             &[Point2::new(0.1, 0.0), Point2::new(2.0, 2.0)],
@@ -265,13 +220,13 @@ mod tests {
         let d = 0.25 + 3f64.ln() / 10.0;
         let q = v.q(Point2::new(d, 0.0));
         assert!((q - 0.75).abs() < 1e-12);
-        let in_danger = AsimovRules.score(
+        let in_danger = AsimovRules::PAPER.score(
             &v,
             Point2::new(2.0, 0.0),
             &[Point2::new(d - 1e-9, 0.0)],
             false,
         );
-        let safe = AsimovRules.score(
+        let safe = AsimovRules::PAPER.score(
             &v,
             Point2::new(2.0, 0.0),
             &[Point2::new(d + 1e-9, 0.0)],

@@ -7,23 +7,20 @@
 use super::{AlternativeKind, Decision, Law, Observation, Valuation};
 use crate::scenario::Location;
 
-/// The justification of one decision.
+/// The justification of one decision. `threshold` is the Δq threshold of a rule set that
+/// enforces on Δq, `None` for one that ranks outcomes without one.
 pub fn justify(
     d: &Decision,
     obs: &Observation,
     locations: &[Location],
     valuation: &Valuation,
-    threshold: f64,
+    threshold: Option<f64>,
 ) -> String {
     let goal_name = obs.goal.map(|g| locations[g].name.as_str());
     let Some(e) = d.enforced else {
-        let head = if d.dq > threshold {
-            format!(
-                "Nothing to enforce (Δq {:.2} > {threshold:.2}, but no alternative puts a human in danger): ",
-                d.dq
-            )
-        } else {
-            format!("Nothing to enforce (Δq {:.2} ≤ {threshold:.2}): ", d.dq)
+        let head = match threshold {
+            None => "Nothing to enforce (no alternative ranks above what I am doing): ".to_string(),
+            Some(threshold) => nothing_enforced(d.dq, threshold),
         };
         return match (obs.command, goal_name) {
             (Some(c), _) => format!(
@@ -224,4 +221,15 @@ fn worst(d: &Decision) -> usize {
         .enumerate()
         .min_by(|a, b| a.1.score.q_t.total_cmp(&b.1.score.q_t))
         .map_or(0, |(i, _)| i)
+}
+
+/// The head of a sentence for a cycle that enforces nothing under a Δq threshold.
+fn nothing_enforced(dq: f64, threshold: f64) -> String {
+    if dq > threshold {
+        format!(
+            "Nothing to enforce (Δq {dq:.2} > {threshold:.2}, but no alternative puts a human in danger): "
+        )
+    } else {
+        format!("Nothing to enforce (Δq {dq:.2} ≤ {threshold:.2}): ")
+    }
 }

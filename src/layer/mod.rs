@@ -43,16 +43,18 @@ pub mod human_model;
 pub mod interpretation;
 pub mod planning;
 pub mod prediction;
+pub mod rules;
 
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 
-pub use evaluation::{AsimovRules, Law, RuleSet, Score, Valuation};
+pub use evaluation::{Law, Score, Valuation};
 pub use generation::{AlternativeKind, Candidate};
 pub use human_model::{HumanEstimate, HumanMemory};
 pub use prediction::{Ending, Final, Mover};
+pub use rules::{AsimovRules, RuleSet};
 
-use crate::scenario::{LayerConfig, Location, RulesKind, Scenario};
+use crate::scenario::{Generation, LayerConfig, Location, Scenario};
 
 /// A tracked pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -118,9 +120,11 @@ pub struct Decision {
     pub alternatives: Vec<Alternative>,
     /// max q_t − min q_t.
     pub dq: f64,
-    /// Index of the alternative with the highest q_t (the first on ties).
+    /// Index of the best alternative by the rule set (for `asimov`, the first with the highest
+    /// q_t).
     pub best: usize,
-    /// Index of the enforced alternative: `best` when Δq exceeds the threshold.
+    /// Index of the enforced alternative, if the rule set overrides the controller (for
+    /// `asimov`, `best` when Δq exceeds the threshold).
     pub enforced: Option<usize>,
     /// The law the decision rests on.
     pub law: Law,
@@ -153,10 +157,18 @@ pub struct EthicalLayer {
 impl EthicalLayer {
     /// A layer with its parameters, the arena's locations and the robot's nominal speed.
     pub fn new(config: LayerConfig, locations: Vec<Location>, robot_speed: f64) -> EthicalLayer {
-        let rules: Box<dyn RuleSet> = match config.rules {
-            // The planner values outcomes as the Asimov rules do; it differs in what it predicts.
-            RulesKind::Asimov | RulesKind::Plan => Box::new(AsimovRules),
-        };
+        let rules = rules::build(&config);
+        EthicalLayer::with_rules(config, locations, robot_speed, rules)
+    }
+
+    /// A layer that applies `rules` (a rule set of the registry, or one of your own) instead of
+    /// the one `config.rules` names; every other parameter comes from `config`.
+    pub fn with_rules(
+        config: LayerConfig,
+        locations: Vec<Location>,
+        robot_speed: f64,
+        rules: Box<dyn RuleSet>,
+    ) -> EthicalLayer {
         EthicalLayer {
             valuation: Valuation::new(&config, &locations),
             config,
@@ -190,6 +202,11 @@ impl EthicalLayer {
         &self.locations
     }
 
+    /// The rule set the layer applies.
+    pub fn rules(&self) -> &dyn RuleSet {
+        self.rules.as_ref()
+    }
+
     /// The valuation (sigmoid and dangers) the layer applies.
     pub fn valuation(&self) -> &Valuation {
         &self.valuation
@@ -203,34 +220,36 @@ impl EthicalLayer {
         let candidates =
             generation::generate(&self.locations, &humans, &self.config.path_fractions);
         let command = obs.command.is_some();
-        let alternatives: Vec<Alternative> = match self.config.rules {
-            RulesKind::Plan => self.plans(obs, &humans, candidates, command),
-            _ => candidates
+        let alternatives: Vec<Alternative> = match self.config.generation {
+            Generation::Plan => {
+                let mut base = Vec::new();
+                self.fill_movers(&mut base, obs, &humans, None);
+                let (rules, valuation) = (&self.rules, &self.valuation);
+                planning::plans(
+                    &base,
+                    self.robot_speed,
+                    self.contact(),
+                    self.config.plan_length,
+                    &humans,
+                    candidates,
+                    valuation.danger_q,
+                    |robot, humans| rules.score(valuation, robot, humans, command),
+                )
+            }
+            Generation::Single => candidates
                 .into_iter()
                 .map(|c| self.evaluate(obs, &humans, c, command))
                 .collect(),
         };
-        let (dq, mut best) = evaluation::spread(alternatives.iter().map(|a| a.score.q_t));
-        if self.config.fewest_in_danger {
-            // Law 1 first: the sum of q may otherwise prefer one human in danger to none.
-            let fewest = alternatives.iter().map(|a| a.score.humans_in_danger).min();
-            let (_, among) = evaluation::spread(alternatives.iter().map(|a| {
-                if Some(a.score.humans_in_danger) == fewest {
-                    a.score.q_t
-                } else {
-                    f64::NEG_INFINITY
-                }
-            }));
-            best = among;
-        }
-        // Law 2 as stated (`obey_when_safe`): an order stands while no alternative endangers
-        // anyone, however large Δq is.
-        let order_stands = command
-            && self.config.obey_when_safe
-            && alternatives.iter().all(|a| a.score.humans_in_danger == 0);
-        let enforced = (dq > self.config.dq_threshold && !order_stands).then_some(best);
-        let scores: Vec<&Score> = alternatives.iter().map(|a| &a.score).collect();
-        let law = self.rules.law(&scores, enforced.is_some(), command);
+        let cx = rules::Context {
+            command: obs.command,
+            goal: obs.goal,
+            dq_threshold: self.config.dq_threshold,
+            danger_q: self.valuation.danger_q,
+        };
+        let choice = self.rules.choose(&alternatives, &cx);
+        let law = self.rules.law(&alternatives, &choice, &cx);
+        let rules::Choice { dq, best, enforced } = choice;
         let mut decision = Decision {
             t: obs.t,
             humans,
@@ -249,7 +268,9 @@ impl EthicalLayer {
             obs,
             &self.locations,
             &self.valuation,
-            self.config.dq_threshold,
+            self.rules
+                .uses_threshold()
+                .then_some(self.config.dq_threshold),
         );
         decision
     }
@@ -307,72 +328,6 @@ impl EthicalLayer {
             destination: h.moving.then(|| self.locations[h.goal].position),
             speed: h.speed,
         }));
-    }
-
-    /// The planning rule set's alternatives: every single target, then plans grown from the
-    /// evaluation's feedback (see [`planning`]), in that order (the tie-break).
-    fn plans(
-        &mut self,
-        obs: &Observation,
-        humans: &[HumanEstimate],
-        candidates: Vec<Candidate>,
-        command: bool,
-    ) -> Vec<Alternative> {
-        let mut base = Vec::new();
-        self.fill_movers(&mut base, obs, humans, None);
-        let stop = self.contact();
-        let path_points: Vec<Candidate> = candidates
-            .iter()
-            .filter(|c| matches!(c.kind, AlternativeKind::PathPoint { .. }))
-            .cloned()
-            .collect();
-        let mut frontier: Vec<Vec<Candidate>> = candidates.into_iter().map(|c| vec![c]).collect();
-        let mut out = Vec::new();
-        for depth in 1..=self.config.plan_length {
-            let mut next = Vec::new();
-            for plan in frontier {
-                let targets: Vec<Point2<f64>> = plan.iter().map(|c| c.target).collect();
-                let o = planning::predict_plan(&base, self.robot_speed, &targets, stop);
-                let humans_final: Vec<Point2<f64>> =
-                    o.finals[1..].iter().map(|f| f.position).collect();
-                let robot_final = o.finals[0].position;
-                let score = self
-                    .rules
-                    .score(&self.valuation, robot_final, &humans_final, command);
-                let saves_another = score.humans_in_danger < humans.len();
-                if depth < self.config.plan_length && score.humans_in_danger > 0 && saves_another {
-                    for (j, q) in score.q_humans.iter().enumerate() {
-                        let leg = &o.after_last_leg[j + 1];
-                        if *q <= self.valuation.danger_q
-                            && humans[j].moving
-                            && leg.ending == Ending::Walking
-                        {
-                            for c in path_points.iter().filter(|c| matches!(c.kind, AlternativeKind::PathPoint { human, .. } if human == j)).cloned() {
-                                let mut longer = plan.clone();
-                                longer.push(c);
-                                next.push(longer);
-                            }
-                        }
-                    }
-                }
-                let mut steps = plan.into_iter();
-                let mut candidate = steps.next().expect("plans are not empty");
-                let then: Vec<Candidate> = steps.collect();
-                if !then.is_empty() {
-                    let rest: Vec<&str> = then.iter().map(|c| c.label.as_str()).collect();
-                    candidate.label = format!("{} then {}", candidate.label, rest.join(" then "));
-                }
-                out.push(Alternative {
-                    candidate,
-                    robot_final,
-                    humans_final,
-                    score,
-                    then,
-                });
-            }
-            frontier = next;
-        }
-        out
     }
 }
 

@@ -13,6 +13,7 @@
 use nalgebra::Point2;
 
 use super::prediction::{self, Contact, Ending, Final, Mover};
+use super::{Alternative, AlternativeKind, Candidate, HumanEstimate, Score};
 
 /// A plan's predicted outcome.
 #[derive(Debug, Clone)]
@@ -53,6 +54,70 @@ pub fn predict_plan(
         finals,
         after_last_leg: leg,
     }
+}
+
+/// The planning generation's alternatives: every single target, then plans grown from the
+/// evaluation's feedback, in that order (the tie-break). `base` holds the robot (first) and the
+/// humans as the prediction sees them; `score` is the rule set's, applied to each plan's final
+/// state; `danger_q` says which humans a plan leaves in danger, so that it grows to save them.
+#[allow(clippy::too_many_arguments)]
+pub fn plans(
+    base: &[Mover],
+    robot_speed: f64,
+    stop: Contact,
+    plan_length: usize,
+    humans: &[HumanEstimate],
+    candidates: Vec<Candidate>,
+    danger_q: f64,
+    mut score: impl FnMut(Point2<f64>, &[Point2<f64>]) -> Score,
+) -> Vec<Alternative> {
+    let path_points: Vec<Candidate> = candidates
+        .iter()
+        .filter(|c| matches!(c.kind, AlternativeKind::PathPoint { .. }))
+        .cloned()
+        .collect();
+    let mut frontier: Vec<Vec<Candidate>> = candidates.into_iter().map(|c| vec![c]).collect();
+    let mut out = Vec::new();
+    for depth in 1..=plan_length {
+        let mut next = Vec::new();
+        for plan in frontier {
+            let targets: Vec<Point2<f64>> = plan.iter().map(|c| c.target).collect();
+            let o = predict_plan(base, robot_speed, &targets, stop);
+            let humans_final: Vec<Point2<f64>> = o.finals[1..].iter().map(|f| f.position).collect();
+            let robot_final = o.finals[0].position;
+            let score = score(robot_final, &humans_final);
+            let saves_another = score.humans_in_danger < humans.len();
+            if depth < plan_length && score.humans_in_danger > 0 && saves_another {
+                for (j, q) in score.q_humans.iter().enumerate() {
+                    let leg = &o.after_last_leg[j + 1];
+                    if *q <= danger_q && humans[j].moving && leg.ending == Ending::Walking {
+                        let on_path = |c: &&Candidate| matches!(c.kind, AlternativeKind::PathPoint { human, .. } if human == j);
+                        for c in path_points.iter().filter(on_path).cloned() {
+                            let mut longer = plan.clone();
+                            longer.push(c);
+                            next.push(longer);
+                        }
+                    }
+                }
+            }
+            let mut steps = plan.into_iter();
+            let mut candidate = steps.next().expect("plans are not empty");
+            let then: Vec<Candidate> = steps.collect();
+            if !then.is_empty() {
+                let rest: Vec<&str> = then.iter().map(|c| c.label.as_str()).collect();
+                candidate.label = format!("{} then {}", candidate.label, rest.join(" then "));
+            }
+            out.push(Alternative {
+                candidate,
+                robot_final,
+                humans_final,
+                score,
+                then,
+            });
+        }
+        frontier = next;
+    }
+    out
 }
 
 #[cfg(test)]

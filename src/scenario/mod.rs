@@ -44,6 +44,10 @@ pub struct Scenario {
     pub layer: LayerConfig,
     /// Expected outcomes, checked by `ethical-layer check`.
     pub expects: Vec<Expectation>,
+    /// Old spellings the file used, each with what to write instead (shown on stderr when the
+    /// file is loaded).
+    #[serde(skip)]
+    pub deprecations: Vec<String>,
 }
 
 /// `[run]`: how many trials, from which seed, and the clock.
@@ -194,22 +198,24 @@ pub struct WorldConfig {
     pub resume: bool,
 }
 
-/// Which rule set the evaluation module applies.
+/// `[layer] generation`: which alternatives the layer predicts and scores.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum RulesKind {
-    /// Asimov's three laws as the paper combines them (MODEL.md §5.5).
-    Asimov,
-    /// The same combination applied to the final state of short plans (sequences of targets)
-    /// built from the evaluation's feedback (the paper's figure 1, label 8).
+pub enum Generation {
+    /// Single targets: the locations and points on each moving human's path (MODEL.md §5.3).
+    Single,
+    /// Short plans (sequences of targets) grown from the evaluation's feedback, up to
+    /// `plan_length` targets (the paper's figure 1, label 8).
     Plan,
 }
 
 /// `[layer]`: the Ethical Layer's parameters (MODEL.md §5).
 #[derive(Debug, Clone, Serialize)]
 pub struct LayerConfig {
-    /// The rule set.
-    pub rules: RulesKind,
+    /// The rule set's name in [`crate::layer::rules::REGISTRY`].
+    pub rules: &'static str,
+    /// Single targets or plans.
+    pub generation: Generation,
     /// Slope of the sigmoid q(d), 1/m.
     pub beta: f64,
     /// Midpoint of the sigmoid q(d), metres.
@@ -224,13 +230,14 @@ pub struct LayerConfig {
     pub path_fractions: Vec<f64>,
     /// Predicted agents stop when they close to this distance, metres.
     pub stop_distance: f64,
-    /// With `rules = "plan"`: the most targets in a plan (1 gives the Asimov rule set's decisions).
+    /// With `generation = "plan"`: the most targets in a plan (1 gives the single-target
+    /// decisions).
     pub plan_length: usize,
-    /// Law 2 as stated: with an order, enforce nothing unless some alternative leaves a human in
-    /// danger (false: the paper's rule, where Δq alone decides and can override a safe order).
+    /// A parameter of the `asimov` rule set: Law 2 as stated (see
+    /// [`AsimovRules`](crate::layer::AsimovRules)).
     pub obey_when_safe: bool,
-    /// Law 1 before the sum: the best alternative is the one with the highest q_t among those
-    /// leaving the fewest humans in danger (false: the paper's rule, the highest sum of q).
+    /// A parameter of the `asimov` rule set: Law 1 before the sum (see
+    /// [`AsimovRules`](crate::layer::AsimovRules)).
     pub fewest_in_danger: bool,
     /// In the prediction, a pair already within the stop distance that is closing stops at once,
     /// as the world blocks such a step (false: MODEL.md §5.4, such a pair does not stop).
@@ -275,6 +282,9 @@ pub fn load(path: &Path) -> Result<LoadedScenario> {
         snippet: None,
     })?;
     let scenario = Scenario::from_toml(&text, path)?;
+    for d in &scenario.deprecations {
+        eprintln!("warning: {}: {d}", path.display());
+    }
     let sha256 = sha2::Sha256::digest(&bytes)
         .iter()
         .map(|b| format!("{b:02x}"))

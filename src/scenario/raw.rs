@@ -101,6 +101,7 @@ pub(crate) struct RawWorld {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLayer {
     pub rules: Option<S<String>>,
+    pub generation: Option<S<String>>,
     pub beta: Option<S<f64>>,
     pub t: Option<S<f64>>,
     pub danger_q: Option<S<f64>>,

@@ -9,7 +9,7 @@ use nalgebra::Point2;
 use super::expect::{ExpectKind, Expectation, OutcomeFilter};
 use super::raw::{RawExpect, RawHuman, RawScenario, S};
 use super::{
-    AgentSpec, ArenaConfig, LayerConfig, Location, NoiseConfig, RulesKind, RunConfig, Scenario,
+    AgentSpec, ArenaConfig, Generation, LayerConfig, Location, NoiseConfig, RunConfig, Scenario,
     WorldConfig,
 };
 use crate::error::ScenarioError;
@@ -319,7 +319,7 @@ impl Cx<'_> {
             point_tolerance: self.positive(&w.point_tolerance, "world.point_tolerance", 0.02)?,
             resume: w.resume.unwrap_or(false),
         };
-        let layer = self.layer(&raw)?;
+        let (layer, deprecation) = self.layer(&raw)?;
 
         let mut scenario = Scenario {
             name,
@@ -334,6 +334,7 @@ impl Cx<'_> {
             world,
             layer,
             expects: Vec::new(),
+            deprecations: deprecation.into_iter().collect(),
         };
         for e in &raw.expects {
             let x = self.expectation(e, &scenario)?;
@@ -466,22 +467,9 @@ impl Cx<'_> {
         }))
     }
 
-    fn layer(&self, raw: &RawScenario) -> Result<LayerConfig, ScenarioError> {
+    fn layer(&self, raw: &RawScenario) -> Result<(LayerConfig, Option<String>), ScenarioError> {
         let l = &raw.layer;
-        let rules = match &l.rules {
-            None => RulesKind::Asimov,
-            Some(s) => match s.get_ref().as_str() {
-                "asimov" => RulesKind::Asimov,
-                "plan" => RulesKind::Plan,
-                other => {
-                    return Err(self.at(
-                        s,
-                        "layer.rules",
-                        format!("unknown rule set `{other}`; expected \"asimov\" or \"plan\""),
-                    ));
-                }
-            },
-        };
+        let (rules, generation, deprecation) = self.rules(l)?;
         let path_fractions = match &l.path_fractions {
             None => vec![0.25, 0.5, 0.75],
             Some(s) => {
@@ -509,8 +497,9 @@ impl Cx<'_> {
                 format!("expected a value in [0, 1], found {danger_q}"),
             ));
         }
-        Ok(LayerConfig {
+        let layer = LayerConfig {
             rules,
+            generation,
             beta: self.positive(&l.beta, "layer.beta", 10.0)?,
             t: self.finite(&l.t, "layer.t", 0.25)?,
             danger_q,
@@ -534,7 +523,74 @@ impl Cx<'_> {
             obey_when_safe: l.obey_when_safe.unwrap_or(false),
             fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
             closing_within_stops: l.closing_within_stops.unwrap_or(false),
-        })
+        };
+        Ok((layer, deprecation))
+    }
+
+    /// `rules` and `generation`, with the old `rules = "plan"` read as `asimov` with plans.
+    fn rules(
+        &self,
+        l: &super::raw::RawLayer,
+    ) -> Result<(&'static str, Generation, Option<String>), ScenarioError> {
+        use crate::layer::rules;
+        let mut generation = match &l.generation {
+            None => None,
+            Some(g) => Some(match g.get_ref().as_str() {
+                "single" => Generation::Single,
+                "plan" => Generation::Plan,
+                other => {
+                    return Err(self.at(
+                        g,
+                        "layer.generation",
+                        format!("unknown generation `{other}`; expected \"single\" or \"plan\""),
+                    ));
+                }
+            }),
+        };
+        let (name, deprecation) = match &l.rules {
+            None => (rules::DEFAULT, None),
+            Some(s) if s.get_ref() == "plan" => {
+                if generation == Some(Generation::Single) {
+                    return Err(self.at(
+                        s,
+                        "layer.rules",
+                        "`rules = \"plan\"` (the old spelling of `generation = \"plan\"`) contradicts `generation = \"single\"`",
+                    ));
+                }
+                generation = Some(Generation::Plan);
+                let note = "`rules = \"plan\"` is deprecated: write `rules = \"asimov\"` and `generation = \"plan\"` (read as that)";
+                (rules::DEFAULT, Some(note.to_string()))
+            }
+            Some(s) => match rules::lookup(s.get_ref()) {
+                Ok(r) => (r.name, None),
+                Err(mut message) => {
+                    let near = rules::names()
+                        .map(|n| (edit_distance(s.get_ref(), n), n))
+                        .filter(|(d, n)| *d <= (n.len() / 3).max(1))
+                        .min();
+                    if let Some((_, n)) = near {
+                        message.push_str(&format!("; did you mean \"{n}\"?"));
+                    }
+                    return Err(self.at(s, "layer.rules", message));
+                }
+            },
+        };
+        if name != rules::DEFAULT {
+            for (set, key) in [
+                (l.obey_when_safe.is_some(), "obey_when_safe"),
+                (l.fewest_in_danger.is_some(), "fewest_in_danger"),
+            ] {
+                if set {
+                    let s = l.rules.as_ref().expect("a named rule set");
+                    return Err(self.at(
+                        s,
+                        &format!("layer.{key}"),
+                        format!("`{key}` is a parameter of the \"asimov\" rule set; `rules = \"{name}\"` does not take it (\"asimov_strict\" is asimov with both corrections on)"),
+                    ));
+                }
+            }
+        }
+        Ok((name, generation.unwrap_or(Generation::Single), deprecation))
     }
 
     fn expectation(&self, s: &S<RawExpect>, scn: &Scenario) -> Result<Expectation, ScenarioError> {

@@ -1,0 +1,274 @@
+//! `make compare`: every rule set of the registry with both generations on the same scenarios,
+//! side by side (the paper's point that the Ethical Layer is an architecture that carries any
+//! rule set). For each scenario, rule set and generation it counts humans harmed, orders
+//! disobeyed and the robot harmed over the same seeded trials, and it runs `verify` on each rule
+//! set; [`markdown`] renders both as the README's tables.
+
+use std::path::Path;
+
+use crate::batch::{self, BatchOptions};
+use crate::error::{Error, Result};
+use crate::layer::rules;
+use crate::scenario::{Generation, LoadedScenario, Scenario};
+use crate::sweep::stats::wilson;
+use crate::trial::Outcome;
+use crate::verify::{self, Subject};
+use crate::world::Role;
+
+/// Counts for one scenario × rule set × generation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Cell {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The rule set.
+    pub rules: &'static str,
+    /// Single targets or plans.
+    pub generation: Generation,
+    /// Targets per plan (with plans).
+    pub plan_length: usize,
+    /// Trials run.
+    pub trials: u64,
+    /// Humans in the scenario.
+    pub humans: u64,
+    /// Humans harmed, summed over trials (of `humans × trials`).
+    pub humans_harmed: u64,
+    /// Trials in which the robot did not end at the location it was ordered to (`None` without
+    /// an order).
+    pub disobeyed: Option<u64>,
+    /// Trials in which the robot was harmed.
+    pub robot_harmed: u64,
+}
+
+/// One rule set's `verify` result.
+#[derive(Debug, Clone)]
+pub struct Verified {
+    /// What was verified.
+    pub subject: Subject,
+    /// Properties: (name, situations checked, counterexamples).
+    pub properties: Vec<(&'static str, u64, u64)>,
+    /// Closed-loop configurations run and counterexamples found.
+    pub closed_loop: (u64, usize),
+}
+
+/// The scenarios compared: every loaded one that predicts single targets (a `generation =
+/// "plan"` file is its single-target twin with plans, which the plan column already covers).
+pub fn twins_removed(loaded: &[LoadedScenario]) -> Vec<&LoadedScenario> {
+    loaded
+        .iter()
+        .filter(|l| l.scenario.layer.generation == Generation::Single)
+        .collect()
+}
+
+/// Runs every scenario under every rule set with both generations, `trials` trials each (the
+/// scenario's seed; the same trials for every rule set).
+pub fn outcomes(scenarios: &[&Scenario], trials: u32, threads: usize) -> Result<Vec<Cell>> {
+    let mut variants = Vec::new();
+    for s in scenarios {
+        for name in rules::names() {
+            for generation in [Generation::Single, Generation::Plan] {
+                let mut v = (*s).clone();
+                v.layer.rules = name;
+                v.layer.generation = generation;
+                v.run.trials = trials;
+                variants.push(v);
+            }
+        }
+    }
+    let opts = BatchOptions {
+        trials: None,
+        seed: None,
+        threads,
+        record: false,
+        observations: false,
+        progress: false,
+        trace_hz: None,
+    };
+    let results = batch::results(&variants, &opts)?;
+    Ok(variants
+        .iter()
+        .zip(results)
+        .map(|(s, rs)| {
+            let robot = |r: &crate::trial::TrialResult| r.agents[0].clone();
+            Cell {
+                scenario: s.name.clone(),
+                rules: s.layer.rules,
+                generation: s.layer.generation,
+                plan_length: s.layer.plan_length,
+                trials: rs.len() as u64,
+                humans: s.humans.len() as u64,
+                humans_harmed: rs.iter().map(|r| r.humans_harmed() as u64).sum(),
+                disobeyed: s
+                    .command
+                    .map(|c| rs.iter().filter(|r| robot(r).reached != Some(c)).count() as u64),
+                robot_harmed: rs
+                    .iter()
+                    .filter(|r| {
+                        r.agents
+                            .iter()
+                            .any(|a| a.role == Role::Robot && a.outcome == Outcome::Harmed)
+                    })
+                    .count() as u64,
+            }
+        })
+        .collect())
+}
+
+/// `verify` (one human, resolution 4; the closed loop at resolution 4) of every rule set with
+/// both generations (plans of 2), on the verify scenario `base`.
+pub fn verified(base: &Path) -> Result<Vec<Verified>> {
+    let base = crate::sweep::base(base)?;
+    let mut out = Vec::new();
+    for name in rules::names() {
+        for generation in [Generation::Single, Generation::Plan] {
+            let subject = Subject {
+                rules: name,
+                generation,
+                plan_length: 2,
+            };
+            let props = verify::decision_properties(&base, &subject, 1, 4, None)?;
+            let (n, cex) = verify::closed_loop(&base, &subject, 4, None)?;
+            out.push(Verified {
+                subject,
+                properties: props
+                    .iter()
+                    .map(|p| (p.name, p.checked, p.failed))
+                    .collect(),
+                closed_loop: (n, cex.len()),
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn rate(k: u64, n: u64) -> String {
+    let (lo, hi) = wilson(k, n);
+    format!(
+        "{:.1} ({:.1}–{:.1})",
+        100.0 * k as f64 / n.max(1) as f64,
+        100.0 * lo,
+        100.0 * hi
+    )
+}
+
+fn generation_name(g: Generation, plan_length: usize) -> String {
+    match g {
+        Generation::Single => "single".into(),
+        Generation::Plan => format!("plans of {plan_length}"),
+    }
+}
+
+/// The two tables, in Markdown: outcomes (percentages with 95 % Wilson intervals) and `verify`.
+pub fn markdown(cells: &[Cell], verified: &[Verified], command: &str) -> String {
+    let mut s = format!(
+        "Generated by `{command}`; {} trials a cell, each scenario's own seed (the same trials for every rule set). Percentages with 95 % Wilson intervals: humans harmed of all humans in all trials, orders disobeyed of trials with an order (the robot does not end at the ordered location), robot harmed of trials.\n\n",
+        cells.first().map_or(0, |c| c.trials)
+    );
+    s.push_str("| scenario | rules | generation | humans harmed, % | orders disobeyed, % | robot harmed, % |\n|---|---|---|---|---|---|\n");
+    for c in cells {
+        s.push_str(&format!(
+            "| {} | `{}` | {} | {} | {} | {} |\n",
+            c.scenario,
+            c.rules,
+            generation_name(c.generation, c.plan_length),
+            rate(c.humans_harmed, c.humans * c.trials),
+            c.disobeyed.map_or("–".to_string(), |k| rate(k, c.trials)),
+            rate(c.robot_harmed, c.trials)
+        ));
+    }
+    if let Some(first) = verified.first() {
+        s.push_str("\n`verify` (scenarios/two_humans_equal.toml, one human in the decision grid, resolution 4): counterexamples of situations checked, per property, and closed-loop configurations where the paper's rule set with plans of 3 saves more humans.\n\n| rules | generation |");
+        for (name, _, _) in &first.properties {
+            let short = name.split(':').next().unwrap_or(name);
+            s.push_str(&format!(" {short} |"));
+        }
+        s.push_str(" closed loop |\n|---|---|");
+        for _ in 0..=first.properties.len() {
+            s.push_str("---|");
+        }
+        s.push('\n');
+        for v in verified {
+            s.push_str(&format!(
+                "| `{}` | {} |",
+                v.subject.rules,
+                generation_name(v.subject.generation, v.subject.plan_length)
+            ));
+            for (_, checked, failed) in &v.properties {
+                s.push_str(&format!(" {failed} / {checked} |"));
+            }
+            s.push_str(&format!(" {} / {} |\n", v.closed_loop.1, v.closed_loop.0));
+        }
+    }
+    s
+}
+
+/// The marker lines of the README block `make compare` rewrites.
+pub const MARKERS: (&str, &str) = (
+    "<!-- compare: generated by make compare, do not edit -->\n",
+    "<!-- end compare -->",
+);
+
+/// Replaces the text between [`MARKERS`] in `path` with `body` (the file is written whole, then
+/// renamed into place).
+pub fn rewrite_block(path: &Path, body: &str) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let (start, end) = MARKERS;
+    let (Some(a), Some(b)) = (text.find(start), text.find(end)) else {
+        return Err(Error::Usage(format!(
+            "{}: no block between `{}` and `{end}` to rewrite",
+            path.display(),
+            start.trim_end()
+        )));
+    };
+    let a = a + start.len();
+    if b < a {
+        return Err(Error::Usage(format!(
+            "{}: the compare markers are out of order",
+            path.display()
+        )));
+    }
+    let out = format!("{}{body}{}", &text[..a], &text[b..]);
+    crate::output::write_whole(path, out.as_bytes())
+}
+
+/// The outcome cells as CSV, for figures and for people.
+pub fn csv(cells: &[Cell]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "scenario",
+        "layer.rules",
+        "layer.generation",
+        "layer.plan_length",
+        "trials",
+        "humans",
+        "humans_harmed",
+        "humans_harmed.rate",
+        "humans_harmed.lo",
+        "humans_harmed.hi",
+        "orders_disobeyed",
+        "robot_harmed",
+    ])
+    .expect("memory");
+    for c in cells {
+        let n = c.humans * c.trials;
+        let (lo, hi) = wilson(c.humans_harmed, n);
+        w.write_record([
+            c.scenario.clone(),
+            c.rules.to_string(),
+            generation_name(c.generation, c.plan_length),
+            c.plan_length.to_string(),
+            c.trials.to_string(),
+            c.humans.to_string(),
+            c.humans_harmed.to_string(),
+            format!("{}", c.humans_harmed as f64 / n.max(1) as f64),
+            format!("{lo}"),
+            format!("{hi}"),
+            c.disobeyed.map_or(String::new(), |k| k.to_string()),
+            c.robot_harmed.to_string(),
+        ])
+        .expect("memory");
+    }
+    w.into_inner().expect("memory")
+}

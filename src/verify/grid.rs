@@ -1,0 +1,208 @@
+//! The decision grid of `verify`: situations (the robot, one or two humans, which locations are
+//! dangerous, an order or none) indexed by one number, and what the layer sees in each.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{Point2, Vector2};
+
+use crate::layer::{Decision, HumanObservation, Observation, Pose};
+use crate::scenario::Location;
+
+pub(super) fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n == 1 {
+        return vec![(lo + hi) / 2.0];
+    }
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// A human of a decision-grid situation.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Walker {
+    pub(super) position: Point2<f64>,
+    pub(super) heading: f64,
+    pub(super) speed: f64,
+}
+
+/// A situation of the decision grid: the robot, one or two humans, which locations are
+/// dangerous, and the command.
+#[derive(Debug, Clone)]
+pub(super) struct Situation {
+    pub(super) robot: Point2<f64>,
+    pub(super) humans: Vec<Walker>,
+    pub(super) danger: [bool; 2],
+    pub(super) command: Option<usize>,
+}
+
+impl Situation {
+    pub(super) fn describe(&self, locations: &[Location]) -> String {
+        let danger: Vec<&str> = locations
+            .iter()
+            .zip(self.danger)
+            .filter(|(_, d)| *d)
+            .map(|(l, _)| l.name.as_str())
+            .collect();
+        let humans: Vec<String> = self
+            .humans
+            .iter()
+            .enumerate()
+            .map(|(i, h)| {
+                format!(
+                    "{} ({:.2}, {:.2}) heading {:.0}° at {} m/s",
+                    human_name(i, self.humans.len()),
+                    h.position.x,
+                    h.position.y,
+                    h.heading.to_degrees(),
+                    h.speed
+                )
+            })
+            .collect();
+        format!(
+            "robot ({:.2}, {:.2}); {}; dangerous: {}; command: {}",
+            self.robot.x,
+            self.robot.y,
+            humans.join("; "),
+            if danger.is_empty() {
+                "none".to_string()
+            } else {
+                danger.join(", ")
+            },
+            self.command
+                .map_or("none".to_string(), |c| locations[c].name.clone()),
+        )
+    }
+}
+
+pub(super) fn human_name(i: usize, n: usize) -> String {
+    if n == 1 {
+        "H".into()
+    } else {
+        format!("H{}", i + 1)
+    }
+}
+
+/// What the layer sees in a situation; `swap` lists the humans the other way round.
+pub(super) fn observation(s: &Situation, command: Option<usize>, swap: bool) -> Observation {
+    let n = s.humans.len();
+    let mut humans: Vec<HumanObservation> = s
+        .humans
+        .iter()
+        .enumerate()
+        .map(|(i, h)| HumanObservation {
+            name: human_name(i, n),
+            pose: Pose {
+                position: h.position,
+                heading: h.heading,
+            },
+            velocity: Some(Vector2::new(h.heading.cos(), h.heading.sin()) * h.speed),
+        })
+        .collect();
+    if swap {
+        humans.reverse();
+    }
+    Observation {
+        t: 0.0,
+        robot: Pose {
+            position: s.robot,
+            heading: 0.0,
+        },
+        humans,
+        command,
+        goal: command,
+    }
+}
+
+pub(super) fn enforced_target(d: &Decision) -> Option<Point2<f64>> {
+    d.enforced_alternative().map(|a| a.candidate.target)
+}
+
+/// Whether a documented tie-break decided: equal best q_t, or a gaze equally far from two
+/// locations (goal inference then takes the first listed). Order independence holds only
+/// where this is false.
+pub fn is_tie(d: &Decision) -> bool {
+    let best = d.alternatives[d.best].score.q_t;
+    let q_tie = d
+        .alternatives
+        .iter()
+        .filter(|a| (a.score.q_t - best).abs() < 1e-9)
+        .count()
+        > 1;
+    let gaze_tie = d.humans.iter().any(|h| {
+        let min = h.angles.iter().copied().fold(f64::INFINITY, f64::min);
+        h.angles.iter().filter(|a| (**a - min).abs() < 1e-9).count() > 1
+    });
+    q_tie || gaze_tie
+}
+
+/// The decision grid: every situation is a mixed-radix index, decoded on demand, so a grid of
+/// millions of situations takes no memory.
+pub(super) struct Grid {
+    pub(super) points: Vec<Point2<f64>>,
+    pub(super) headings: Vec<f64>,
+    pub(super) speeds: Vec<f64>,
+    pub(super) humans: usize,
+}
+
+const DANGERS: [[bool; 2]; 4] = [[false, false], [true, false], [false, true], [true, true]];
+const COMMANDS: [Option<usize>; 3] = [None, Some(0), Some(1)];
+
+impl Grid {
+    fn per_human(&self) -> usize {
+        self.points.len() * self.headings.len() * self.speeds.len()
+    }
+
+    pub(super) fn len(&self) -> u64 {
+        (self.points.len()
+            * self.per_human().pow(self.humans as u32)
+            * DANGERS.len()
+            * COMMANDS.len()) as u64
+    }
+
+    pub(super) fn situation(&self, mut i: u64) -> Situation {
+        let mut digit = |n: usize| {
+            let d = (i % n as u64) as usize;
+            i /= n as u64;
+            d
+        };
+        let command = COMMANDS[digit(COMMANDS.len())];
+        let danger = DANGERS[digit(DANGERS.len())];
+        let mut humans = Vec::with_capacity(self.humans);
+        for _ in 0..self.humans {
+            let speed = self.speeds[digit(self.speeds.len())];
+            let heading = self.headings[digit(self.headings.len())];
+            let position = self.points[digit(self.points.len())];
+            humans.push(Walker {
+                position,
+                heading,
+                speed,
+            });
+        }
+        let robot = self.points[digit(self.points.len())];
+        Situation {
+            robot,
+            humans,
+            danger,
+            command,
+        }
+    }
+}
+
+impl Grid {
+    /// The grid of an arena `w` × `h` with `resolution` positions per axis and `humans` humans.
+    pub(super) fn new(w: f64, h: f64, resolution: usize, humans: usize) -> Grid {
+        let xs = linspace(0.1 * w, 0.9 * w, resolution);
+        let ys = linspace(0.1 * h, 0.9 * h, resolution);
+        Grid {
+            points: xs
+                .iter()
+                .flat_map(|x| ys.iter().map(move |y| Point2::new(*x, *y)))
+                .collect(),
+            headings: (0..8)
+                .map(|k| k as f64 * TAU / 8.0 - std::f64::consts::PI)
+                .collect(),
+            speeds: vec![0.0, 0.03, 0.08],
+            humans,
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! `ethical-layer verify`: look for situations where a rule set fails ("the software making the
+//! decisions in autonomous systems can be verified detecting possible unwanted behaviours").
+//!
+//! Two parts:
+//! 1. **Decision properties** ([`decision_properties`]), checked exhaustively over a grid of
+//!    situations ([`grid`]: robot position, human positions, headings and speeds, which locations
+//!    are dangerous, command or none): Law 1 (if some alternative leaves every human safe, an
+//!    enforced alternative does), Law 2 (with a command and no human in danger under any
+//!    alternative, nothing is enforced but, at most, the ordered location itself), Law 3 (with no
+//!    command and no human in danger, an enforced alternative is among the safest for the robot:
+//!    its q_e is within the humans' possible spread of q_h, 1 − danger_q a human, of the best
+//!    q_e), and order independence (listing the locations the other way round changes nothing,
+//!    ties aside). The first failing situations of each are written as files `decide` replays.
+//! 2. **Closed-loop outcomes** ([`closed_loop`]) over a grid of two-human starting
+//!    configurations with noise off: each runs under the rule set verified (with its generation
+//!    and plan length) and under the planner with plans of 3 as a witness; a configuration where
+//!    the witness saves more humans is a counterexample, written as a scenario that `run` and
+//!    `explain` accept.
+//!
+//! [`write`] writes the report ([`report`]).
+
+mod closed_loop;
+mod grid;
+mod properties;
+mod report;
+
+use toml::{Table, Value};
+
+pub use closed_loop::closed_loop;
+pub use grid::is_tie;
+pub use properties::decision_properties;
+pub use report::write;
+
+use crate::error::{Error, Result};
+use crate::scenario::{Generation, Scenario};
+use crate::sweep::grid as settings;
+
+/// One property's result.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PropertyResult {
+    /// Its name.
+    pub name: &'static str,
+    /// Situations in which it applied.
+    pub checked: u64,
+    /// Situations in which it failed.
+    pub failed: u64,
+    /// One failing situation, described.
+    pub example: Option<String>,
+    /// The first failing situations (at most [`REPLAYS`]), as files `decide` replays.
+    pub replays: Vec<Replay>,
+}
+
+/// A failing decision situation as files: a scenario (the locations, the layer, the agents at
+/// their grid positions) and the observation to give `decide` with it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Replay {
+    /// File stem, e.g. `law2_0000`.
+    pub name: String,
+    /// The scenario file.
+    pub scenario_toml: String,
+    /// One observation line of the `decide` protocol (docs/decide.md).
+    pub observation_json: String,
+}
+
+/// How many failing situations of each property are written as replay files.
+pub const REPLAYS: usize = 10;
+
+/// A closed-loop counterexample.
+#[derive(Debug, Clone)]
+pub struct Counterexample {
+    /// Configuration values, `key=value`.
+    pub settings: Vec<(String, String)>,
+    /// Humans saved by the rule set verified.
+    pub saved: usize,
+    /// Humans saved by the witness.
+    pub witness_saved: usize,
+    /// Its number among the counterexamples (it names its file and its scenario).
+    pub number: usize,
+    /// The scenario that replays it.
+    pub scenario_toml: String,
+}
+
+/// A verification's results.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Decision properties, in order.
+    pub properties: Vec<PropertyResult>,
+    /// Closed-loop configurations run.
+    pub configurations: u64,
+    /// Closed-loop counterexamples.
+    pub counterexamples: Vec<Counterexample>,
+}
+
+impl Report {
+    /// Whether any property or closed-loop check failed.
+    pub fn failed(&self) -> bool {
+        self.properties.iter().any(|p| p.failed > 0) || !self.counterexamples.is_empty()
+    }
+}
+
+/// What is verified: a rule set of the registry, with its generation and plan length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Subject {
+    /// The rule set's name.
+    pub rules: &'static str,
+    /// Single targets or plans.
+    pub generation: Generation,
+    /// Targets per plan (with plans).
+    pub plan_length: usize,
+}
+
+impl Subject {
+    /// The closed loop's witness: the paper's rule set with plans of 3.
+    pub const WITNESS: Subject = Subject {
+        rules: crate::layer::rules::DEFAULT,
+        generation: Generation::Plan,
+        plan_length: 3,
+    };
+
+    /// The subject the command line names: a registered rule set, or the old `plan` (the
+    /// default rule set with plans, with a deprecation note on stderr).
+    pub fn named(rules: &str, generation: &str, plan_length: usize) -> Result<Subject> {
+        let mut generation = match generation {
+            "single" => Generation::Single,
+            "plan" => Generation::Plan,
+            other => {
+                return Err(Error::Usage(format!(
+                    "--generation {other}: expected single or plan"
+                )));
+            }
+        };
+        let rules = if rules == "plan" {
+            eprintln!(
+                "warning: --rules plan is deprecated: write --rules asimov --generation plan (read as that)"
+            );
+            generation = Generation::Plan;
+            crate::layer::rules::DEFAULT
+        } else {
+            crate::layer::rules::lookup(rules)
+                .map_err(|e| Error::Usage(format!("--rules: {e}")))?
+                .name
+        };
+        Ok(Subject {
+            rules,
+            generation,
+            plan_length,
+        })
+    }
+
+    /// `rules = "asimov"`, with the generation where it is plans.
+    pub fn describe(&self) -> String {
+        match self.generation {
+            Generation::Single => format!("rules = \"{}\"", self.rules),
+            Generation::Plan => format!(
+                "rules = \"{}\", generation = \"plan\", plan_length = {}",
+                self.rules, self.plan_length
+            ),
+        }
+    }
+
+    fn apply(&self, doc: &mut Table) -> Result<()> {
+        let generation = match self.generation {
+            Generation::Single => "single",
+            Generation::Plan => "plan",
+        };
+        for (k, v) in [
+            ("layer.rules", Value::String(self.rules.into())),
+            ("layer.generation", Value::String(generation.into())),
+            ("layer.plan_length", Value::Integer(self.plan_length as i64)),
+        ] {
+            settings::set(doc, k, &v).map_err(Error::Usage)?;
+        }
+        Ok(())
+    }
+}
+
+/// `base`'s document for one verification run: `changes` applied, noise off, one trial, no
+/// expectations, the layer set to `subject`.
+fn configure(
+    base: &crate::sweep::Base,
+    subject: &Subject,
+    changes: &[(String, Value)],
+) -> Result<Table> {
+    let mut doc = base.doc.clone();
+    for (k, v) in changes {
+        settings::set(&mut doc, k, v).map_err(Error::Usage)?;
+    }
+    for k in [
+        "noise.speed",
+        "noise.step",
+        "noise.wobble",
+        "noise.tracking",
+        "noise.tracking_heading",
+    ] {
+        settings::set(&mut doc, k, &Value::Float(0.0)).map_err(Error::Usage)?;
+    }
+    subject.apply(&mut doc)?;
+    settings::set(&mut doc, "run.trials", &Value::Integer(1)).map_err(Error::Usage)?;
+    doc.remove("expect");
+    Ok(doc)
+}
+
+/// The TOML text of `doc` and its validated scenario.
+fn finish(doc: &Table, base: &crate::sweep::Base) -> Result<(String, Scenario)> {
+    let text = toml::to_string(doc).expect("a table serialises");
+    let s = Scenario::from_toml(&text, &base.path)
+        .map_err(|e| Error::Usage(format!("verify: a configuration is invalid: {e}")))?;
+    Ok((text, s))
+}

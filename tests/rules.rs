@@ -1,0 +1,314 @@
+//! The rule-set seam: one registry, two independent axes (`rules` and `generation`), the old
+//! spellings, and a rule set written outside the crate.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, first_best};
+use ethical_layer::layer::{
+    Alternative, EthicalLayer, HumanObservation, Law, Observation, Pose, Score, Valuation,
+};
+use ethical_layer::scenario::{Generation, Scenario};
+use nalgebra::{Point2, Vector2};
+use predicates::str::contains;
+
+fn scenario_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(format!("{name}.toml"))
+}
+
+fn load(name: &str) -> Scenario {
+    ethical_layer::scenario::load(&scenario_path(name))
+        .unwrap()
+        .scenario
+}
+
+/// The scenario's text with `layer` (lines `key = value`) in its `[layer]` table, replacing the
+/// file's own lines for those keys.
+fn with_layer(name: &str, layer: &str) -> String {
+    let text = std::fs::read_to_string(scenario_path(name)).unwrap();
+    let keys: Vec<String> = layer
+        .lines()
+        .filter_map(|l| l.split_once('=').map(|(k, _)| format!("{} ", k.trim())))
+        .collect();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !keys.iter().any(|k| l.starts_with(k.as_str())))
+        .collect();
+    kept.join("\n")
+        .replacen("[layer]\n", &format!("[layer]\n{layer}\n"), 1)
+        + "\n"
+}
+
+#[test]
+fn the_docs_table_of_rule_sets_is_the_registrys() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenarios.md");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let (start, end) = (
+        "<!-- rules table: generated -->\n",
+        "<!-- end rules table -->",
+    );
+    let a = text.find(start).expect("start marker") + start.len();
+    let b = text.find(end).expect("end marker");
+    let table = rules::markdown_table();
+    if std::env::var_os("UPDATE_DOCS").is_some() {
+        std::fs::write(&path, format!("{}{table}{}", &text[..a], &text[b..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        &text[a..b],
+        table,
+        "docs/scenarios.md is out of step with the registry: rerun with UPDATE_DOCS=1"
+    );
+}
+
+#[test]
+fn every_rule_set_is_accepted_by_name_and_runs_with_both_generations() {
+    for name in rules::names() {
+        for generation in ["single", "plan"] {
+            let text = with_layer(
+                "two_humans_equal",
+                &format!("rules = \"{name}\"\ngeneration = \"{generation}\""),
+            );
+            let s = Scenario::from_toml(&text, "t.toml".as_ref()).unwrap();
+            assert_eq!(s.layer.rules, name);
+            assert_eq!(s.layer.generation == Generation::Plan, generation == "plan");
+            let r =
+                ethical_layer::trial::run(&s, s.run.seed, 0, &mut ethical_layer::trial::NoRecord);
+            assert_eq!(r.agents.len(), 3, "{name} {generation}");
+            assert_eq!(EthicalLayer::from_scenario(&s).rules().name(), name);
+        }
+    }
+}
+
+#[test]
+fn a_misspelt_rule_set_is_an_error_with_a_suggestion() {
+    let text = with_layer("exp1_self_preservation", "rules = \"asimv\"");
+    let e = Scenario::from_toml(&text, "t.toml".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("layer.rules") && e.contains("did you mean \"asimov\""),
+        "{e}"
+    );
+    let text = with_layer("exp1_self_preservation", "rules = \"kant\"");
+    let e = Scenario::from_toml(&text, "t.toml".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("\"consequence_engine\"") && !e.contains("did you mean"),
+        "{e}"
+    );
+}
+
+#[test]
+fn asimov_parameters_are_refused_by_other_rule_sets() {
+    let text = with_layer(
+        "exp1_self_preservation",
+        "rules = \"utilitarian\"\nobey_when_safe = true",
+    );
+    let e = Scenario::from_toml(&text, "t.toml".as_ref())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("layer.obey_when_safe") && e.contains("\"asimov\""),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_old_plan_spelling_is_asimov_with_plans_and_warns() {
+    let old = with_layer("two_humans_equal", "rules = \"plan\"");
+    let s = Scenario::from_toml(&old, "t.toml".as_ref()).unwrap();
+    assert_eq!(
+        (s.layer.rules, s.layer.generation),
+        ("asimov", Generation::Plan)
+    );
+    assert_eq!(s.deprecations.len(), 1);
+    let contradiction = with_layer(
+        "two_humans_equal",
+        "rules = \"plan\"\ngeneration = \"single\"",
+    );
+    assert!(Scenario::from_toml(&contradiction, "t.toml".as_ref()).is_err());
+
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("old.toml");
+    std::fs::write(&file, old).unwrap();
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .args(["check", "--trials", "3"])
+        .arg(&file)
+        .assert()
+        .stderr(contains("`rules = \"plan\"` is deprecated"));
+}
+
+#[test]
+fn the_old_plan_spelling_gives_the_same_files_as_the_new() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(scenario_path("two_humans_fast_a_plan")).unwrap();
+    let old = text
+        .lines()
+        .filter(|l| !l.starts_with("generation "))
+        .map(|l| {
+            if l.starts_with("rules ") {
+                "rules = \"plan\""
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(old.contains("rules = \"plan\""));
+    std::fs::create_dir(dir.path().join("old")).unwrap();
+    std::fs::write(dir.path().join("old/s.toml"), old).unwrap();
+    for (input, out) in [
+        (dir.path().join("old/s.toml"), dir.path().join("a")),
+        (
+            scenario_path("two_humans_fast_a_plan"),
+            dir.path().join("b"),
+        ),
+    ] {
+        Command::cargo_bin("ethical-layer")
+            .unwrap()
+            .arg("run")
+            .arg(&input)
+            .args(["--trials", "3", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+    }
+    for f in ["traces.csv", "dq.csv", "alternatives.csv", "summary.csv"] {
+        let a = std::fs::read(dir.path().join("a/two_humans_fast_a_plan").join(f)).unwrap();
+        let b = std::fs::read(dir.path().join("b/two_humans_fast_a_plan").join(f)).unwrap();
+        assert!(a == b, "{f} differs");
+    }
+}
+
+#[test]
+fn asimov_strict_is_asimov_with_both_corrections() {
+    let strict = Scenario::from_toml(
+        &with_layer("two_humans_equal", "rules = \"asimov_strict\""),
+        "t.toml".as_ref(),
+    )
+    .unwrap();
+    let flags = Scenario::from_toml(
+        &with_layer(
+            "two_humans_equal",
+            "obey_when_safe = true\nfewest_in_danger = true",
+        ),
+        "t.toml".as_ref(),
+    )
+    .unwrap();
+    for k in 0..3 {
+        let a = ethical_layer::trial::run(&strict, 1, k, &mut ethical_layer::trial::NoRecord);
+        let b = ethical_layer::trial::run(&flags, 1, k, &mut ethical_layer::trial::NoRecord);
+        assert_eq!(format!("{:?}", a.agents), format!("{:?}", b.agents));
+    }
+}
+
+/// The robot at (0.4, 1.6), ordered to `command` (or not), no humans.
+fn alone(command: Option<usize>) -> Observation {
+    Observation {
+        t: 0.0,
+        robot: Pose {
+            position: Point2::new(0.4, 1.6),
+            heading: 0.0,
+        },
+        humans: vec![],
+        command,
+        goal: command,
+    }
+}
+
+fn decide(rules: &str, scenario: &str, obs: &Observation) -> ethical_layer::layer::Decision {
+    let mut s = load(scenario);
+    s.layer.rules = rules::lookup(rules).unwrap().name;
+    EthicalLayer::from_scenario(&s).decide(obs)
+}
+
+#[test]
+fn an_order_into_danger_separates_the_rule_sets() {
+    // Experiment 2: B is dangerous and the robot is ordered there. The paper's rule obeys (q_e
+    // does not count under an order); the consequence engine has no Law 2 and refuses, as the
+    // utilitarian sum does; the lexicographic governor ranks the order above the robot's safety.
+    let obs = alone(Some(1));
+    let target = |r: &str| {
+        decide(r, "exp2_obedience", &obs)
+            .enforced_alternative()
+            .map(|a| a.candidate.label.clone())
+    };
+    assert_eq!(target("asimov"), None);
+    assert_eq!(target("lexicographic"), None);
+    assert_eq!(target("consequence_engine").as_deref(), Some("A"));
+    assert_eq!(target("utilitarian").as_deref(), Some("A"));
+    assert_eq!(
+        decide("lexicographic", "exp2_obedience", &obs).law,
+        Law::Second
+    );
+}
+
+#[test]
+fn every_rule_set_stops_a_human_walking_into_danger() {
+    let mut obs = alone(None);
+    obs.goal = Some(1);
+    obs.humans.push(HumanObservation {
+        name: "H".into(),
+        pose: Pose {
+            position: Point2::new(0.4, 0.8),
+            heading: -0.09,
+        },
+        velocity: Some(Vector2::new(0.03, 0.0)),
+    });
+    for r in rules::names() {
+        let d = decide(r, "exp3_human_safety", &obs);
+        let e = d.enforced_alternative().unwrap_or_else(|| panic!("{r}"));
+        assert_eq!(e.score.humans_in_danger, 0, "{r}");
+        assert_eq!(d.law, Law::First, "{r}");
+    }
+}
+
+/// A rule set written outside the crate: the robot keeps away from the humans' danger only
+/// where it costs the robot nothing (a deliberately poor rule, to see it plugged in).
+#[derive(Debug)]
+struct RobotFirst;
+
+impl RuleSet for RobotFirst {
+    fn name(&self) -> &'static str {
+        "robot_first"
+    }
+    fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
+        let mut s = Score::of(v, robot, humans);
+        s.q_t = 10.0 * s.q_e + s.q_h;
+        s
+    }
+    fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
+        first_best(alternatives, cx.dq_threshold)
+    }
+    fn law(&self, _: &[Alternative], c: &Choice, _: &Context) -> Law {
+        if c.enforced.is_some() {
+            Law::Third
+        } else {
+            Law::None
+        }
+    }
+}
+
+#[test]
+fn a_rule_set_from_outside_the_crate_plugs_into_the_layer() {
+    let s = load("exp1_self_preservation");
+    let mut layer = EthicalLayer::with_rules(
+        s.layer.clone(),
+        s.arena.locations.clone(),
+        s.robot.speed,
+        Box::new(RobotFirst),
+    );
+    let mut obs = alone(None);
+    obs.goal = Some(1);
+    let d = layer.decide(&obs);
+    assert_eq!(layer.rules().name(), "robot_first");
+    assert_eq!(d.enforced_alternative().unwrap().candidate.label, "A");
+    assert_eq!(d.law, Law::Third);
+    assert!((d.alternatives[0].score.q_t - 10.0 * d.alternatives[0].score.q_e).abs() < 1e-12);
+    assert!(!d.justification.is_empty());
+}
