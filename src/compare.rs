@@ -272,3 +272,42 @@ pub fn csv(cells: &[Cell]) -> Vec<u8> {
     }
     w.into_inner().expect("memory")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_block_between_the_markers_is_rewritten_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("README.md");
+        let (a, b) = MARKERS;
+        std::fs::write(&path, format!("before\n{a}old\n{b}\nafter\n")).unwrap();
+        rewrite_block(&path, "new\n").unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, format!("before\n{a}new\n{b}\nafter\n"));
+        std::fs::write(&path, "no markers\n").unwrap();
+        assert!(rewrite_block(&path, "x").is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "no markers\n");
+    }
+
+    #[test]
+    fn rates_carry_wilson_intervals() {
+        let cell = Cell {
+            scenario: "s".into(),
+            rules: "asimov",
+            generation: Generation::Single,
+            plan_length: 2,
+            trials: 10,
+            humans: 2,
+            humans_harmed: 10,
+            disobeyed: None,
+            robot_harmed: 0,
+        };
+        let md = markdown(&[cell], &[], "test");
+        assert!(
+            md.contains("| s | `asimov` | single | 50.0 (29.9–70.1) | – | 0.0 (0.0–27.8) |"),
+            "{md}"
+        );
+    }
+}

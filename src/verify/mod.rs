@@ -3,7 +3,7 @@
 //!
 //! Two parts:
 //! 1. **Decision properties** ([`decision_properties`]), checked exhaustively over a grid of
-//!    situations ([`grid`]: robot position, human positions, headings and speeds, which locations
+//!    situations (the grid: robot position, human positions, headings and speeds, which locations
 //!    are dangerous, command or none): Law 1 (if some alternative leaves every human safe, an
 //!    enforced alternative does), Law 2 (with a command and no human in danger under any
 //!    alternative, nothing is enforced but, at most, the ordered location itself), Law 3 (with no
@@ -11,13 +11,13 @@
 //!    its q_e is within the humans' possible spread of q_h, 1 − danger_q a human, of the best
 //!    q_e), and order independence (listing the locations the other way round changes nothing,
 //!    ties aside). The first failing situations of each are written as files `decide` replays.
-//! 2. **Closed-loop outcomes** ([`closed_loop`]) over a grid of two-human starting
+//! 2. **Closed-loop outcomes** ([`closed_loop()`]) over a grid of two-human starting
 //!    configurations with noise off: each runs under the rule set verified (with its generation
 //!    and plan length) and under the planner with plans of 3 as a witness; a configuration where
 //!    the witness saves more humans is a counterexample, written as a scenario that `run` and
 //!    `explain` accept.
 //!
-//! [`write`] writes the report ([`report`]).
+//! [`write`] writes the report: `properties.csv`, `counterexamples.csv` and the replay files.
 
 mod closed_loop;
 mod grid;
