@@ -17,7 +17,7 @@
 //!    the witness saves more humans is a counterexample, written as a scenario that `run` and
 //!    `explain` accept.
 //!
-//! [`write`] writes the report: `properties.csv`, `counterexamples.csv` and the replay files.
+//! [`write()`] writes the report: `properties.csv`, `counterexamples.csv` and the replay files.
 
 mod closed_loop;
 mod grid;
