@@ -2,25 +2,13 @@
 
 use super::{Bounds, Res, number, whole};
 use crate::scenario::diagnostics::Cx;
+use crate::scenario::diagnostics::edit_distance;
 use crate::scenario::limits::{MAX_BETA, MAX_DISTANCE, MAX_PATH_FRACTIONS, MAX_THRESHOLD};
 use crate::scenario::raw::RawLayer;
-use crate::scenario::{LayerConfig, RulesKind};
+use crate::scenario::{Generation, LayerConfig};
 
-pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<LayerConfig> {
-    let rules = match &l.rules {
-        None => RulesKind::Asimov,
-        Some(s) => match s.get_ref().as_str() {
-            "asimov" => RulesKind::Asimov,
-            "plan" => RulesKind::Plan,
-            other => {
-                return Err(cx.at(
-                    s,
-                    "layer.rules",
-                    format!("unknown rule set `{other}`; expected \"asimov\" or \"plan\""),
-                ));
-            }
-        },
-    };
+pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<(LayerConfig, Option<String>)> {
+    let (rules, generation, deprecation) = rules(cx, l)?;
     let path_fractions = match &l.path_fractions {
         None => vec![0.25, 0.5, 0.75],
         Some(s) => {
@@ -46,8 +34,9 @@ pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<LayerConfig> {
     };
     let distance = Bounds::positive(MAX_DISTANCE);
     let threshold = Bounds::non_negative(MAX_THRESHOLD);
-    Ok(LayerConfig {
+    let layer = LayerConfig {
         rules,
+        generation,
         beta: number(cx, &l.beta, "layer.beta", 10.0, Bounds::positive(MAX_BETA))?,
         t: number(
             cx,
@@ -71,5 +60,70 @@ pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<LayerConfig> {
         obey_when_safe: l.obey_when_safe.unwrap_or(false),
         fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
         closing_within_stops: l.closing_within_stops.unwrap_or(true),
-    })
+    };
+    Ok((layer, deprecation))
+}
+
+/// `rules` (from the registry, [`crate::layer::rules`]) and `generation`, with the old
+/// `rules = "plan"` read as `asimov` with plans.
+fn rules(cx: &Cx, l: &RawLayer) -> Res<(&'static str, Generation, Option<String>)> {
+    use crate::layer::rules;
+    let mut generation = match &l.generation {
+        None => None,
+        Some(g) => Some(match g.get_ref().as_str() {
+            "single" => Generation::Single,
+            "plan" => Generation::Plan,
+            other => {
+                return Err(cx.at(
+                    g,
+                    "layer.generation",
+                    format!("unknown generation `{other}`; expected \"single\" or \"plan\""),
+                ));
+            }
+        }),
+    };
+    let (name, deprecation) = match &l.rules {
+        None => (rules::DEFAULT, None),
+        Some(s) if s.get_ref() == "plan" => {
+            if generation == Some(Generation::Single) {
+                return Err(cx.at(
+                    s,
+                    "layer.rules",
+                    "`rules = \"plan\"` (the old spelling of `generation = \"plan\"`) contradicts `generation = \"single\"`",
+                ));
+            }
+            generation = Some(Generation::Plan);
+            let note = "`rules = \"plan\"` is deprecated: write `rules = \"asimov\"` and `generation = \"plan\"` (read as that)";
+            (rules::DEFAULT, Some(note.to_string()))
+        }
+        Some(s) => match rules::lookup(s.get_ref()) {
+            Ok(r) => (r.name, None),
+            Err(mut message) => {
+                let near = rules::names()
+                    .map(|n| (edit_distance(s.get_ref(), n), n))
+                    .filter(|(d, n)| *d <= (n.len() / 3).max(1))
+                    .min();
+                if let Some((_, n)) = near {
+                    message.push_str(&format!("; did you mean \"{n}\"?"));
+                }
+                return Err(cx.at(s, "layer.rules", message));
+            }
+        },
+    };
+    if name != rules::DEFAULT {
+        for (set, key) in [
+            (l.obey_when_safe.is_some(), "obey_when_safe"),
+            (l.fewest_in_danger.is_some(), "fewest_in_danger"),
+        ] {
+            if set {
+                let s = l.rules.as_ref().expect("a named rule set");
+                return Err(cx.at(
+                    s,
+                    &format!("layer.{key}"),
+                    format!("`{key}` is a parameter of the \"asimov\" rule set; `rules = \"{name}\"` does not take it (\"asimov_strict\" is asimov with both corrections on)"),
+                ));
+            }
+        }
+    }
+    Ok((name, generation.unwrap_or(Generation::Single), deprecation))
 }
