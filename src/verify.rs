@@ -159,7 +159,7 @@ fn observation(s: &Situation, command: Option<usize>, swap: bool) -> Observation
                 position: h.position,
                 heading: h.heading,
             },
-            velocity: Some(Vector2::new(h.heading.cos(), h.heading.sin()) * h.speed),
+            velocity: Some(Vector2::new(libm::cos(h.heading), libm::sin(h.heading)) * h.speed),
         })
         .collect();
     if swap {

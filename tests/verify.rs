@@ -182,7 +182,7 @@ fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
                 position: Point2::new(2.7, 0.25),
                 heading,
             },
-            velocity: Some(Vector2::new(heading.cos(), heading.sin()) * speed),
+            velocity: Some(Vector2::new(libm::cos(heading), libm::sin(heading)) * speed),
         };
         let obs = Observation {
             t: 0.0,
@@ -235,7 +235,7 @@ fn obey_when_safe_lets_a_safe_order_stand() {
                     position: Point2::new(2.7, 2.25),
                     heading,
                 },
-                velocity: Some(Vector2::new(heading.cos(), heading.sin()) * 0.03),
+                velocity: Some(Vector2::new(libm::cos(heading), libm::sin(heading)) * 0.03),
             }],
             command: Some(1),
             goal: Some(1),
@@ -305,7 +305,7 @@ proptest! {
             humans: vec![HumanObservation {
                 name: "H".into(),
                 pose: Pose { position: Point2::new(hx, hy), heading },
-                velocity: Some(Vector2::new(heading.cos(), heading.sin()) * speed),
+                velocity: Some(Vector2::new(libm::cos(heading), libm::sin(heading)) * speed),
             }],
             command,
             goal: command,

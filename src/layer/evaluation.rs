@@ -24,7 +24,7 @@ impl Sigmoid {
     /// q(d).
     #[inline]
     pub fn q(&self, d: f64) -> f64 {
-        1.0 / (1.0 + (-self.beta * (d - self.t)).exp())
+        1.0 / (1.0 + libm::exp(-self.beta * (d - self.t)))
     }
 }
 
@@ -213,7 +213,7 @@ mod tests {
             beta: 10.0,
             t: 0.25,
         };
-        assert!((s.q(0.0) - 1.0 / (1.0 + 2.5f64.exp())).abs() < 1e-15);
+        assert!((s.q(0.0) - 1.0 / (1.0 + libm::exp(2.5))).abs() < 1e-15);
         assert!((s.q(0.0) - 0.0758582).abs() < 1e-6);
         assert_eq!(s.q(0.25), 0.5);
         assert!((s.q(0.5) - 0.9241418).abs() < 1e-6);
@@ -262,7 +262,7 @@ mod tests {
     fn danger_test_is_inclusive_at_the_threshold() {
         // q(d) = 0.75 exactly at d = t + ln(3)/β.
         let v = valuation();
-        let d = 0.25 + 3f64.ln() / 10.0;
+        let d = 0.25 + libm::log(3.0) / 10.0;
         let q = v.q(Point2::new(d, 0.0));
         assert!((q - 0.75).abs() < 1e-12);
         let in_danger = AsimovRules.score(

@@ -84,7 +84,7 @@ pub fn infer(
         .iter()
         .map(|l| {
             let d = l.position - p;
-            wrap_angle(d.y.atan2(d.x) - h.pose.heading).abs()
+            wrap_angle(libm::atan2(d.y, d.x) - h.pose.heading).abs()
         })
         .collect();
     // First smallest angle: ties go to the location listed first.

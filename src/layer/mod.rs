@@ -402,9 +402,9 @@ mod tests {
 
     /// The distance from A at which Δq equals `dq` with the default sigmoid.
     fn gap_for(dq: f64) -> f64 {
-        let q0 = 1.0 / (1.0 + 2.5f64.exp());
+        let q0 = 1.0 / (1.0 + libm::exp(2.5));
         let q = q0 + dq;
-        0.25 + (q / (1.0 - q)).ln() / 10.0
+        0.25 + libm::log(q / (1.0 - q)) / 10.0
     }
 
     #[test]

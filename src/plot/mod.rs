@@ -4,6 +4,9 @@
 //! run plots as well as a fresh one; every figure is rendered in memory ([`figures`]) before any
 //! file is written, and each file is written whole (temporary name, then rename).
 
+// Pixels, not results: drawing may use the platform's trigonometry (clippy.toml bans it elsewhere).
+#![allow(clippy::disallowed_methods)]
+
 pub mod data;
 pub mod figures;
 pub mod sweep;

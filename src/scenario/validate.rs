@@ -462,7 +462,7 @@ impl Cx<'_> {
         }
         Ok(goal.map_or(0.0, |g| {
             let d = arena.locations[g].position - start;
-            d.y.atan2(d.x)
+            libm::atan2(d.y, d.x)
         }))
     }
 

@@ -8,6 +8,7 @@ pub mod agent;
 pub mod collision;
 pub mod noise;
 pub mod tracking;
+mod ziggurat_tables;
 
 use nalgebra::{Point2, Vector2};
 use rand::Rng;
@@ -138,11 +139,11 @@ impl World {
                 continue;
             }
             let step = a.speed * self.dt * jitter;
-            a.heading = crate::geometry::wrap_angle(to.y.atan2(to.x) + wobble);
+            a.heading = crate::geometry::wrap_angle(libm::atan2(to.y, to.x) + wobble);
             a.pos = if matches!(a.target, Target::Point(_)) && step >= dist {
                 goal
             } else {
-                a.pos + step * Vector2::new(a.heading.cos(), a.heading.sin())
+                a.pos + step * Vector2::new(libm::cos(a.heading), libm::sin(a.heading))
             };
             a.pos.x = a.pos.x.clamp(0.0, self.arena.width);
             a.pos.y = a.pos.y.clamp(0.0, self.arena.height);
