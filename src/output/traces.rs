@@ -46,7 +46,7 @@ pub(super) fn write(w: &mut csv::Writer<Vec<u8>>, trial: u32, world: &World) {
             agent: &a.name,
             x: a.pos.x,
             y: a.pos.y,
-            heading: a.heading.to_degrees(),
+            heading: a.heading().to_degrees(),
             target_x: target.map(|p| p.x),
             target_y: target.map(|p| p.y),
             state: a.state.name(),

@@ -1,6 +1,6 @@
 //! The walkers: the robot and the humans, each with a pose, a speed and a target.
 
-use nalgebra::Point2;
+use nalgebra::{Point2, Vector2};
 
 /// Which part an agent plays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,8 +76,12 @@ pub struct Agent {
     pub role: Role,
     /// True position, metres.
     pub pos: Point2<f64>,
-    /// True heading, radians.
-    pub heading: f64,
+    /// True heading, radians, as the scenario gives it (kept until the agent first steps).
+    pub start_heading: f64,
+    /// The direction of its last step, a unit vector (`None` before its first). The world
+    /// carries the heading this way, so a step needs no `atan2` and no `sin`/`cos` of it: the
+    /// angle is computed only where it is observed or written ([`Agent::heading`]).
+    pub step_direction: Option<Vector2<f64>>,
     /// This trial's walking speed (nominal × the trial's speed factor), m/s.
     pub speed: f64,
     /// Where it is going.
@@ -93,6 +97,14 @@ pub struct Agent {
 }
 
 impl Agent {
+    /// True heading, radians, in (-π, π]: the direction of the last step, or the start heading.
+    pub fn heading(&self) -> f64 {
+        match self.step_direction {
+            None => self.start_heading,
+            Some(d) => crate::geometry::wrap_angle(libm::atan2(d.y, d.x)),
+        }
+    }
+
     /// Whether a human is halted for good (or until `resume` lets it go).
     pub fn is_halted_human(&self) -> bool {
         self.role == Role::Human

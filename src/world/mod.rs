@@ -53,7 +53,8 @@ impl World {
                 name: spec.name.clone(),
                 role,
                 pos: spec.start,
-                heading: spec.heading,
+                start_heading: spec.heading,
+                step_direction: None,
                 speed: spec.speed * factor,
                 target,
                 state,
@@ -139,11 +140,16 @@ impl World {
                 continue;
             }
             let step = a.speed * self.dt * jitter;
-            a.heading = crate::geometry::wrap_angle(libm::atan2(to.y, to.x) + wobble);
+            // The bearing to the goal turned by the wobble: the unit vector rotated, instead of
+            // atan2, an addition and sin/cos of the sum (the same direction, to the last bits).
+            let (s, c) = libm::sincos(wobble);
+            let u = to / dist;
+            let d = Vector2::new(u.x * c - u.y * s, u.x * s + u.y * c);
+            a.step_direction = Some(d);
             a.pos = if matches!(a.target, Target::Point(_)) && step >= dist {
                 goal
             } else {
-                a.pos + step * Vector2::new(libm::cos(a.heading), libm::sin(a.heading))
+                a.pos + step * d
             };
             a.pos.x = a.pos.x.clamp(0.0, self.arena.width);
             a.pos.y = a.pos.y.clamp(0.0, self.arena.height);

@@ -42,7 +42,7 @@ impl Tracker {
         let mut robot = None;
         let mut humans = Vec::with_capacity(world.agents.len() - 1);
         for a in &world.agents {
-            let p = pose(a.pos, a.heading);
+            let p = pose(a.pos, a.heading());
             match a.role {
                 Role::Robot => robot = Some(p),
                 Role::Human => humans.push(HumanObservation {
