@@ -33,26 +33,46 @@ pub fn trial_rng(seed: u64, trial: u32, stream: Stream) -> ChaCha8Rng {
 }
 
 /// One standard normal variate: the ziggurat of `rand_distr::StandardNormal` (ZIGNOR, Doornik
-/// 2005), draw for draw, with `libm`'s `exp` and `ln`.
-#[inline]
+/// 2005), draw for draw, with `libm`'s `exp` and `ln`. The common case (about 98.8 % of draws:
+/// one word, one multiplication, one comparison) is inlined into the world's step; the wedges and
+/// the tail are out of line.
+#[inline(always)]
 pub fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+    let bits = rng.next_u64();
+    let (i, x) = strip_point(bits);
+    if x.abs() < ZIG_NORM_X[i + 1] {
+        return x;
+    }
+    normal_slow(rng, i, x, bits)
+}
+
+/// The strip (low 8 bits of the word) and the point in it: a uniform in [-1, 1) (the top 52 bits
+/// as the mantissa of a number in [2, 4), less 3) times the strip's width, as in `rand_distr`.
+#[inline(always)]
+fn strip_point(bits: u64) -> (usize, f64) {
+    let i = (bits & 0xff) as usize;
+    let u = f64::from_bits((bits >> 12) | (1024u64 << 52)) - 3.0;
+    (i, u * ZIG_NORM_X[i])
+}
+
+/// The rest of the ziggurat after a first word that fell outside its strip's inner rectangle.
+#[cold]
+#[inline(never)]
+fn normal_slow<R: Rng + ?Sized>(rng: &mut R, mut i: usize, mut x: f64, mut bits: u64) -> f64 {
     loop {
-        // One 64-bit word gives both the strip (low 8 bits) and a uniform in [-1, 1) (the top 52
-        // bits as the mantissa of a number in [2, 4), less 3), as in `rand_distr`.
-        let bits = rng.next_u64();
-        let i = (bits & 0xff) as usize;
-        let u = f64::from_bits((bits >> 12) | (1024u64 << 52)) - 3.0;
-        let x = u * ZIG_NORM_X[i];
         if x.abs() < ZIG_NORM_X[i + 1] {
             return x;
         }
         if i == 0 {
+            let u = f64::from_bits((bits >> 12) | (1024u64 << 52)) - 3.0;
             return tail(rng, u);
         }
         let f = ZIG_NORM_F[i + 1] + (ZIG_NORM_F[i] - ZIG_NORM_F[i + 1]) * rng.random::<f64>();
         if f < libm::exp(-x * x / 2.0) {
             return x;
         }
+        bits = rng.next_u64();
+        (i, x) = strip_point(bits);
     }
 }
 
