@@ -157,7 +157,12 @@ impl World {
         }
         collision::detect(self, t_next);
         self.tick += 1;
-        for a in &mut self.agents {
+        for (a, old) in self.agents.iter_mut().zip(&self.old) {
+            // An agent where it was (halted, arrived, or its step undone) is no nearer than it
+            // was: its distance is already in the minimum.
+            if a.pos == *old {
+                continue;
+            }
             if let Some(d) = self.arena.danger_distance(a.pos) {
                 a.min_danger_distance = Some(a.min_danger_distance.map_or(d, |m| m.min(d)));
             }
