@@ -1,10 +1,15 @@
 //! Batches: every trial of every scenario in one rayon pool (so several scenarios together use
 //! every core), handed back in (scenario, trial) order whatever the thread count.
 //!
-//! Trials run in chunks: a chunk runs in parallel, then its results go to the caller's sink in
-//! order before the next chunk starts, so memory stays bounded by the chunk, not the batch.
+//! Trials stream through a bounded window: up to [`window`] trials are in flight on the pool while
+//! the calling thread hands finished ones to the caller's sink in order (holding back those that
+//! finish early), and each trial handed on lets the next one start. Computing and writing
+//! overlap, no trial waits for a slow neighbour to finish, and memory stays bounded by the
+//! window, not the batch.
 
-use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 
 use crate::error::{Error, Result};
 use crate::output::TrialRows;
@@ -78,43 +83,86 @@ where
         .enumerate()
         .flat_map(|(i, s)| (0..s.run.trials).map(move |t| (i, t)))
         .collect();
-    let chunk = if opts.record {
-        8 * pool.current_num_threads()
-    } else {
-        4096
-    };
+    let window = window(opts.record, pool.current_num_threads()).min(jobs.len());
     let bar = opts
         .progress
         .then(|| crate::progress::bar(jobs.len() as u64, "trials"));
-    for part in jobs.chunks(chunk) {
-        if let (Some(b), Some(&(i, _))) = (&bar, part.first()) {
-            b.set_message(scenarios[i].name.clone());
+    let stop = AtomicBool::new(false);
+    type Done = (usize, Option<TrialRows>, TrialResult);
+    let (tx, rx) = mpsc::channel::<std::thread::Result<Done>>();
+    let run_one = |k: usize| {
+        let (i, t) = jobs[k];
+        let s = &scenarios[i];
+        if stop.load(Ordering::Relaxed) {
+            return None; // the sink failed: the batch is over
         }
-        let done: Vec<(usize, Option<TrialRows>, TrialResult)> = pool.install(|| {
-            part.par_iter()
-                .map(|&(i, t)| {
-                    let s = &scenarios[i];
-                    if opts.record {
-                        let mut rows = TrialRows::new(t, opts.observations, &s.run);
-                        let r = trial::run(s, s.run.seed, t, &mut rows);
-                        (i, Some(rows), r)
-                    } else {
-                        (i, None, trial::run(s, s.run.seed, t, &mut NoRecord))
+        Some(if opts.record {
+            let mut rows = TrialRows::new(t, opts.observations, &s.run);
+            let r = trial::run(s, s.run.seed, t, &mut rows);
+            (Some(rows), r)
+        } else {
+            (None, trial::run(s, s.run.seed, t, &mut NoRecord))
+        })
+    };
+    let mut outcome = Ok(());
+    pool.in_place_scope_fifo(|scope| {
+        let spawn = |k: usize| {
+            let tx = tx.clone();
+            let run_one = &run_one;
+            scope.spawn_fifo(move |_| {
+                // A panicking trial is passed on to the thread that waits for it, which would
+                // otherwise wait for ever. The receiver outlives the scope, so a send cannot fail.
+                match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(k))) {
+                    Ok(Some((rows, r))) => drop(tx.send(Ok((k, rows, r)))),
+                    Ok(None) => {}
+                    Err(panic) => drop(tx.send(Err(panic))),
+                }
+            });
+        };
+        (0..window).for_each(spawn);
+        let mut early: BTreeMap<usize, (Option<TrialRows>, TrialResult)> = BTreeMap::new();
+        let (mut next, mut shown) = (0, None);
+        while next < jobs.len() {
+            let (k, rows, r) = match rx.recv() {
+                Ok(Ok(done)) => done,
+                Ok(Err(panic)) => {
+                    stop.store(true, Ordering::Relaxed);
+                    std::panic::resume_unwind(panic)
+                }
+                Err(_) => unreachable!("the batch holds a sender"),
+            };
+            early.insert(k, (rows, r));
+            while let Some((rows, r)) = early.remove(&next) {
+                let (i, _) = jobs[next];
+                if let Some(b) = &bar {
+                    if shown != Some(i) {
+                        b.set_message(scenarios[i].name.clone());
+                        shown = Some(i);
                     }
-                })
-                .collect()
-        });
-        for (i, rows, r) in done {
-            sink(i, rows, &r)?;
+                    b.inc(1);
+                }
+                if let Err(e) = sink(i, rows, &r) {
+                    stop.store(true, Ordering::Relaxed);
+                    outcome = Err(e);
+                    return;
+                }
+                if next + window < jobs.len() {
+                    spawn(next + window);
+                }
+                next += 1;
+            }
         }
-        if let Some(b) = &bar {
-            b.inc(part.len() as u64);
-        }
-    }
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok(())
+    outcome
+}
+
+/// Trials in flight at once: with recording, a few per thread (each holds its trial's rows in
+/// memory); summaries only, enough that no thread waits for the sink.
+fn window(record: bool, threads: usize) -> usize {
+    if record { 4 * threads } else { 256 * threads }
 }
 
 /// Runs the scenarios and returns every trial's result, grouped by scenario.
@@ -134,4 +182,61 @@ pub fn results(scenarios: &[Scenario], opts: &BatchOptions) -> Result<Vec<Vec<Tr
 /// Loaded scenarios resolved with `opts`.
 pub fn resolve_all(loaded: &[LoadedScenario], opts: &BatchOptions) -> Vec<Scenario> {
     loaded.iter().map(|l| opts.resolve(&l.scenario)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exp1(trials: u32) -> Scenario {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/exp1_self_preservation.toml"
+        );
+        let mut s = crate::scenario::load(path.as_ref()).unwrap().scenario;
+        s.run.trials = trials;
+        s.run.duration = 10.0;
+        s
+    }
+
+    #[test]
+    fn trials_reach_the_sink_in_order_whatever_finishes_first() {
+        let scenarios = [exp1(40), exp1(7)];
+        let opts = BatchOptions {
+            threads: 2,
+            ..BatchOptions::default()
+        };
+        let mut seen = Vec::new();
+        run(&scenarios, &opts, |i, _, r| {
+            seen.push((i, r.trial));
+            Ok(())
+        })
+        .unwrap();
+        let expected: Vec<(usize, u32)> = (0..40)
+            .map(|t| (0, t))
+            .chain((0..7).map(|t| (1, t)))
+            .collect();
+        assert_eq!(seen, expected);
+    }
+
+    #[test]
+    fn a_failing_sink_ends_the_batch_with_its_error() {
+        let scenarios = [exp1(2000)];
+        let opts = BatchOptions {
+            threads: 2,
+            record: true,
+            ..BatchOptions::default()
+        };
+        let mut calls = 0;
+        let out = run(&scenarios, &opts, |_, rows, r| {
+            assert!(rows.is_some(), "recording batches hand on the rows");
+            calls += 1;
+            if r.trial == 3 {
+                return Err(Error::Usage("disk full".into()));
+            }
+            Ok(())
+        });
+        assert!(matches!(out, Err(Error::Usage(m)) if m == "disk full"));
+        assert_eq!(calls, 4, "nothing reaches the sink after the error");
+    }
 }
