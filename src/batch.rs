@@ -1,9 +1,9 @@
 //! Batches: every trial of every scenario in one rayon pool (so several scenarios together use
 //! every core), handed back in (scenario, trial) order whatever the thread count.
 //!
-//! Trials stream through a bounded window: up to [`window`] trials are in flight on the pool while
-//! the calling thread hands finished ones to the caller's sink in order (holding back those that
-//! finish early), and each trial handed on lets the next one start. Computing and writing
+//! Trials stream through a bounded window: a few trials per thread are in flight on the pool
+//! while the calling thread hands finished ones to the caller's sink in order (holding back those
+//! that finish early), and each trial handed on lets the next one start. Computing and writing
 //! overlap, no trial waits for a slow neighbour to finish, and memory stays bounded by the
 //! window, not the batch.
 
