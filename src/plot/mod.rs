@@ -5,6 +5,9 @@
 //! file is written, and each file is written whole (temporary name, then rename), never onto a
 //! file it reads nor over a file that is not a figure.
 
+// Pixels, not results: drawing may use the platform's trigonometry (clippy.toml bans it elsewhere).
+#![allow(clippy::disallowed_methods)]
+
 pub mod data;
 pub mod figures;
 pub mod sweep;

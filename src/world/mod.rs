@@ -8,6 +8,7 @@ pub mod agent;
 pub mod collision;
 pub mod noise;
 pub mod tracking;
+mod ziggurat_tables;
 
 use nalgebra::{Point2, Vector2};
 use rand::Rng;
@@ -52,7 +53,8 @@ impl World {
                 name: spec.name.clone(),
                 role,
                 pos: spec.start,
-                heading: spec.heading,
+                start_heading: spec.heading,
+                step_direction: None,
                 speed: spec.speed * factor,
                 target,
                 state,
@@ -138,11 +140,16 @@ impl World {
                 continue;
             }
             let step = a.speed * self.dt * jitter;
-            a.heading = crate::geometry::wrap_angle(to.y.atan2(to.x) + wobble);
+            // The bearing to the goal turned by the wobble: the unit vector rotated, instead of
+            // atan2, an addition and sin/cos of the sum (the same direction, to the last bits).
+            let (s, c) = libm::sincos(wobble);
+            let u = to / dist;
+            let d = Vector2::new(u.x * c - u.y * s, u.x * s + u.y * c);
+            a.step_direction = Some(d);
             a.pos = if matches!(a.target, Target::Point(_)) && step >= dist {
                 goal
             } else {
-                a.pos + step * Vector2::new(a.heading.cos(), a.heading.sin())
+                a.pos + step * d
             };
             a.pos.x = a.pos.x.clamp(0.0, self.arena.width);
             a.pos.y = a.pos.y.clamp(0.0, self.arena.height);
@@ -150,7 +157,12 @@ impl World {
         }
         collision::detect(self, t_next);
         self.tick += 1;
-        for a in &mut self.agents {
+        for (a, old) in self.agents.iter_mut().zip(&self.old) {
+            // An agent where it was (halted, arrived, or its step undone) is no nearer than it
+            // was: its distance is already in the minimum.
+            if a.pos == *old {
+                continue;
+            }
             if let Some(d) = self.arena.danger_distance(a.pos) {
                 a.min_danger_distance = Some(a.min_danger_distance.map_or(d, |m| m.min(d)));
             }

@@ -147,6 +147,6 @@ fn heading(
     }
     Ok(goal.map_or(0.0, |g| {
         let d = arena.config.locations[g].position - start;
-        d.y.atan2(d.x)
+        libm::atan2(d.y, d.x)
     }))
 }
