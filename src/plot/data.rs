@@ -1,13 +1,16 @@
-//! Reading a run folder back: `manifest.json` and the CSV files that `run` wrote, checked for
-//! completeness so that a truncated or hand-edited file is an error naming the file and row.
+//! Reading a run folder back: the scenario it ran (`scenario.toml`) and the CSV files that `run`
+//! wrote, checked for completeness so that a truncated or hand-edited file is an error naming the
+//! file and row.
 
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
+use crate::scenario::Scenario;
 
-/// What the figures need of the manifest.
+/// What the figures need of the run's scenario (read from `scenario.toml`; in folders written
+/// before it existed, from the scenario `manifest.json` described in radians and indices).
 #[derive(Debug, Clone, Deserialize)]
 pub struct ManifestView {
     /// The seed of the run.
@@ -300,6 +303,68 @@ pub fn is_run_dir(dir: &Path) -> bool {
     dir.join("manifest.json").is_file()
 }
 
+impl From<&Scenario> for ManifestView {
+    fn from(s: &Scenario) -> ManifestView {
+        let agent = |a: &crate::scenario::AgentSpec| AgentView {
+            name: a.name.clone(),
+        };
+        ManifestView {
+            seed: s.run.seed,
+            trials: s.run.trials,
+            scenario: ScenarioView {
+                name: s.name.clone(),
+                run: RunView {
+                    duration: s.run.duration,
+                    tick_hz: s.run.tick_hz,
+                    layer_hz: s.run.layer_hz,
+                    trace_hz: Some(s.run.trace_hz),
+                },
+                arena: ArenaView {
+                    width: s.arena.width,
+                    height: s.arena.height,
+                    locations: s
+                        .arena
+                        .locations
+                        .iter()
+                        .map(|l| LocationView {
+                            name: l.name.clone(),
+                            position: [l.position.x, l.position.y],
+                            dangerous: l.dangerous,
+                        })
+                        .collect(),
+                },
+                robot: agent(&s.robot),
+                humans: s.humans.iter().map(agent).collect(),
+                layer: LayerView {
+                    beta: s.layer.beta,
+                    t: s.layer.t,
+                    danger_q: s.layer.danger_q,
+                    dq_threshold: s.layer.dq_threshold,
+                },
+                world: WorldView {
+                    collision_distance: s.world.collision_distance,
+                },
+            },
+        }
+    }
+}
+
+/// The scenario a run folder ran: its `scenario.toml`, validated as any scenario file is, or in
+/// a folder written before `run` wrote one, the scenario described in `manifest.json`.
+fn read_scenario(dir: &Path) -> Result<ManifestView> {
+    let spath = dir.join("scenario.toml");
+    if spath.is_file() {
+        return Ok(ManifestView::from(&crate::scenario::load(&spath)?.scenario));
+    }
+    let mpath = dir.join("manifest.json");
+    let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
+        path: mpath.clone(),
+        source,
+    })?;
+    serde_json::from_slice(&bytes)
+        .map_err(|e| data_err(&mpath, Some(e.line() as u64), e.to_string()))
+}
+
 /// Reads one run folder.
 pub fn read(dir: &Path) -> Result<RunData> {
     let mpath = dir.join("manifest.json");
@@ -310,12 +375,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
             "no run files here (manifest.json is missing): give a folder that `ethical-layer run` wrote",
         ));
     }
-    let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
-        path: mpath.clone(),
-        source,
-    })?;
-    let manifest: ManifestView = serde_json::from_slice(&bytes)
-        .map_err(|e| data_err(&mpath, Some(e.line() as u64), e.to_string()))?;
+    let manifest = read_scenario(dir)?;
     let s = &manifest.scenario;
     let names: Vec<&str> = std::iter::once(s.robot.name.as_str())
         .chain(s.humans.iter().map(|h| h.name.as_str()))
