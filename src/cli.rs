@@ -10,6 +10,7 @@ use crate::batch::{self, BatchOptions};
 use crate::check;
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
 use crate::output::{RunFiles, manifest};
+use crate::scenario::overrides::{self, Setting};
 use crate::scenario::{self, LoadedScenario, Scenario};
 use crate::trial::{Outcome, TrialResult};
 
@@ -543,22 +544,10 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
         RulesKind::Asimov
     };
     let mut base = crate::sweep::base(&a.scenario)?;
-    for setting in &a.set {
-        let axis = crate::sweep::grid::Axis::parse(setting)?;
-        let [value] = axis.values.as_slice() else {
-            return Err(Error::Usage(format!(
-                "--set {}: verify takes one value per key, found {}",
-                axis.key,
-                axis.values.len()
-            )));
-        };
-        crate::sweep::grid::set(&mut base.doc, &axis.key, value)
-            .map_err(|e| Error::Usage(format!("--set {}: {e}", axis.key)))?;
-    }
-    if !a.set.is_empty() {
-        let text = toml::to_string(&base.doc).expect("a table serialises");
-        base.scenario = Scenario::from_toml(&text, &base.path)
-            .map_err(|e| Error::Usage(format!("--set: the scenario is invalid: {e}")))?;
+    let settings = Setting::parse_all(&a.set)?;
+    if !settings.is_empty() {
+        let applied = overrides::apply_settings(&base.doc, &settings, &base.path)?;
+        (base.doc, base.scenario) = (applied.doc, applied.scenario);
     }
     let mut s = base.scenario.clone();
     s.layer.rules = rules;

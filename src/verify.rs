@@ -24,6 +24,7 @@ use toml::Value;
 
 use crate::error::{Error, Result};
 use crate::layer::{Decision, EthicalLayer, HumanObservation, Observation, Pose};
+use crate::scenario::overrides::{self, ApplyError};
 use crate::scenario::{Location, RulesKind, Scenario};
 use crate::sweep::grid;
 use crate::trial::{self, NoRecord, Outcome};
@@ -455,32 +456,32 @@ pub fn closed_loop(
         RulesKind::Asimov => "asimov",
         RulesKind::Plan => "plan",
     };
-    let build = |settings: &[(String, Value)],
-                 rules: &str,
-                 length: i64|
-     -> Result<(String, Scenario)> {
-        let mut doc = base.doc.clone();
-        for (k, v) in settings {
-            grid::set(&mut doc, k, v).map_err(Error::Usage)?;
-        }
-        for k in [
-            "noise.speed",
-            "noise.step",
-            "noise.wobble",
-            "noise.tracking",
-            "noise.tracking_heading",
-        ] {
-            grid::set(&mut doc, k, &Value::Float(0.0)).map_err(Error::Usage)?;
-        }
-        grid::set(&mut doc, "layer.rules", &Value::String(rules.into())).map_err(Error::Usage)?;
-        grid::set(&mut doc, "layer.plan_length", &Value::Integer(length)).map_err(Error::Usage)?;
-        grid::set(&mut doc, "run.trials", &Value::Integer(1)).map_err(Error::Usage)?;
-        doc.remove("expect");
-        let text = toml::to_string(&doc).expect("a table serialises");
-        let s = Scenario::from_toml(&text, base_path)
-            .map_err(|e| Error::Usage(format!("verify: a configuration is invalid: {e}")))?;
-        Ok((text, s))
-    };
+    let build =
+        |settings: &[(String, Value)], rules: &str, length: i64| -> Result<(String, Scenario)> {
+            let mut doc = base.doc.clone();
+            doc.remove("expect");
+            let mut all = settings.to_vec();
+            for k in [
+                "noise.speed",
+                "noise.step",
+                "noise.wobble",
+                "noise.tracking",
+                "noise.tracking_heading",
+            ] {
+                all.push((k.into(), Value::Float(0.0)));
+            }
+            all.push(("layer.rules".into(), Value::String(rules.into())));
+            all.push(("layer.plan_length".into(), Value::Integer(length)));
+            all.push(("run.trials".into(), Value::Integer(1)));
+            let a = overrides::apply(&doc, all.iter().map(|(k, v)| (k.as_str(), v)), base_path)
+                .map_err(|e| match e {
+                    ApplyError::Key(e) => Error::Usage(e),
+                    ApplyError::Invalid(e) => {
+                        Error::Usage(format!("verify: a configuration is invalid: {e}"))
+                    }
+                })?;
+            Ok((a.text, a.scenario))
+        };
     let results: Vec<Result<Option<Counterexample>>> = configs
         .par_iter()
         .enumerate()

@@ -5,6 +5,7 @@
 //! invariants hold by construction, so the simulator never re-checks its input.
 
 mod expect;
+pub mod overrides;
 pub(crate) mod raw;
 mod validate;
 

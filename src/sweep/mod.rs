@@ -25,6 +25,7 @@ use toml::{Table, Value};
 
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
+use crate::scenario::overrides::{self, ApplyError};
 use crate::trial::{self, NoRecord, Outcome, TrialResult};
 pub use grid::Axis;
 
@@ -237,13 +238,14 @@ impl SweepSpec {
         let mut out = Vec::with_capacity(grid.len() * self.bases.len());
         for (bi, b) in self.bases.iter().enumerate() {
             for values in &grid {
-                let mut doc = b.doc.clone();
-                for (axis, v) in self.axes.iter().zip(values) {
-                    grid::set(&mut doc, &axis.key, v)
-                        .map_err(|e| usage(format!("--set {e} (in {})", b.path.display())))?;
-                }
-                let text = toml::to_string(&doc).expect("a TOML table serialises");
-                let mut scenario = Scenario::from_toml(&text, &b.path).map_err(|e| {
+                let settings = self.axes.iter().map(|a| a.key.as_str()).zip(values);
+                let applied = overrides::apply(&b.doc, settings, &b.path).map_err(|e| {
+                    let e = match e {
+                        ApplyError::Key(e) => {
+                            return usage(format!("--set {e} (in {})", b.path.display()));
+                        }
+                        ApplyError::Invalid(e) => e,
+                    };
                     let cell: Vec<String> = self
                         .axes
                         .iter()
@@ -258,6 +260,7 @@ impl SweepSpec {
                         e.message
                     ))
                 })?;
+                let mut scenario = applied.scenario;
                 scenario.run.trials = self.trials;
                 if let Some(s) = self.seed {
                     scenario.run.seed = s;
