@@ -9,7 +9,8 @@ use clap::{Args, Parser, Subcommand};
 use crate::batch::{self, BatchOptions};
 use crate::check;
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
-use crate::output::{RunFiles, manifest};
+use crate::output::RunFiles;
+use crate::output::manifest::Provenance;
 use crate::scenario::overrides::{self, Setting};
 use crate::scenario::{self, LoadedScenario, Scenario};
 use crate::trial::{Outcome, TrialResult};
@@ -80,9 +81,12 @@ struct BatchArgs {
     /// Trials per scenario (overrides the file's `run.trials`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     trials: Option<u32>,
-    /// Seed (overrides the file's `run.seed`).
-    #[arg(long)]
+    /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
+    #[arg(long, value_parser = seed_range())]
     seed: Option<u64>,
+    /// A scenario setting KEY=VALUE applied to every scenario before it runs (repeat for several; the key paths `sweep` takes, e.g. human.H.speed=0.05 or layer.beta=5).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -94,7 +98,18 @@ struct BatchArgs {
     trace_hz: Option<f64>,
 }
 
+/// Seeds a scenario file can hold (TOML integers are signed 64-bit).
+fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::value_parser!(u64).range(0..=i64::MAX as u64)
+}
+
 impl BatchArgs {
+    /// The scenarios named on the command line, with `--set` applied.
+    fn load(&self) -> Result<(Vec<LoadedScenario>, Vec<Setting>)> {
+        let settings = Setting::parse_all(&self.sets)?;
+        Ok((overrides::load_all(&self.paths, &settings)?, settings))
+    }
+
     fn options(&self, record: bool) -> BatchOptions {
         BatchOptions {
             trials: self.trials,
@@ -143,9 +158,12 @@ struct ExplainArgs {
     /// The trial to tell (its random draws depend on the seed and this index only).
     #[arg(long, default_value_t = 0)]
     trial: u32,
-    /// Seed (overrides the file's `run.seed`).
-    #[arg(long)]
+    /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
+    #[arg(long, value_parser = seed_range())]
     seed: Option<u64>,
+    /// A scenario setting KEY=VALUE applied before the trial runs (repeat for several; the key paths `sweep` takes).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
@@ -297,7 +315,7 @@ pub fn main() -> i32 {
 
 /// Runs the loaded scenarios, writing files under `out` when given; returns every result.
 fn run_and_write(
-    loaded: &[LoadedScenario],
+    (loaded, settings): &(Vec<LoadedScenario>, Vec<Setting>),
     opts: &BatchOptions,
     out: Option<&Path>,
     command_line: &[String],
@@ -318,6 +336,10 @@ fn run_and_write(
             ),
         });
     }
+    let provenance: Vec<Provenance> = scenarios
+        .iter()
+        .map(Provenance::new)
+        .collect::<Result<_>>()?;
     let mut files: Vec<RunFiles> = scenarios
         .iter()
         .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
@@ -331,14 +353,22 @@ fn run_and_write(
         results[i].push(r.clone());
         Ok(())
     })?;
-    for ((f, s), l) in files.into_iter().zip(&scenarios).zip(loaded) {
-        f.finish(&manifest::render(l, s, command_line, opts.observations))?;
+    for ((f, p), (s, l)) in files
+        .into_iter()
+        .zip(provenance)
+        .zip(scenarios.iter().zip(loaded))
+    {
+        crate::output::write_whole(
+            &out.join(&s.name).join("scenario.toml"),
+            p.scenario_toml().as_bytes(),
+        )?;
+        f.finish(&p.manifest(l, settings, command_line, opts.observations))?;
     }
     Ok((scenarios, results))
 }
 
 fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
-    let loaded = scenario::load_all(&a.batch.paths)?;
+    let loaded = a.batch.load()?;
     let opts = BatchOptions {
         observations: a.observations,
         ..a.batch.options(true)
@@ -384,7 +414,7 @@ fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
 }
 
 fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
-    let loaded = scenario::load_all(&a.batch.paths)?;
+    let loaded = a.batch.load()?;
     let (scenarios, results) = run_and_write(
         &loaded,
         &a.batch.options(false),
@@ -427,7 +457,8 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
 }
 
 fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
-    let mut s = scenario::load(&a.scenario)?.scenario;
+    let settings = Setting::parse_all(&a.sets)?;
+    let mut s = overrides::load(&a.scenario, &settings)?.scenario;
     if let Some(seed) = a.seed {
         s.run.seed = seed;
     }

@@ -7,6 +7,7 @@
 mod expect;
 pub mod overrides;
 pub(crate) mod raw;
+pub mod resolved;
 mod validate;
 
 use std::path::{Path, PathBuf};

@@ -2,14 +2,15 @@
 //!
 //! Every table denies unknown keys, and every value that validation inspects keeps its span so
 //! that an error can point at the line and column it came from. Nothing here is checked beyond
-//! its TOML type; [`super::validate`] turns a [`RawScenario`] into a [`super::Scenario`].
+//! its TOML type; [`super::validate`] turns a [`RawScenario`] into a [`super::Scenario`], and
+//! `super::resolved` writes a validated scenario back through the same structs.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 pub(crate) type S<T> = Spanned<T>;
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScenario {
     pub name: S<String>,
@@ -33,7 +34,7 @@ pub(crate) struct RawScenario {
     pub expects: Vec<S<RawExpect>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRun {
     pub trials: Option<S<i64>>,
@@ -44,13 +45,13 @@ pub(crate) struct RawRun {
     pub trace_hz: Option<S<f64>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawArena {
     pub size: Option<S<[f64; 2]>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLocation {
     pub name: S<String>,
@@ -59,7 +60,7 @@ pub(crate) struct RawLocation {
     pub dangerous: bool,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawRobot {
     pub start: Option<S<[f64; 2]>>,
@@ -68,7 +69,7 @@ pub(crate) struct RawRobot {
     pub speed: Option<S<f64>>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawHuman {
     pub name: S<String>,
@@ -79,7 +80,7 @@ pub(crate) struct RawHuman {
     pub command: Option<S<String>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawNoise {
     pub speed: Option<S<f64>>,
@@ -89,7 +90,7 @@ pub(crate) struct RawNoise {
     pub tracking_heading: Option<S<f64>>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawWorld {
     pub collision_distance: Option<S<f64>>,
@@ -97,7 +98,7 @@ pub(crate) struct RawWorld {
     pub resume: Option<bool>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawLayer {
     pub rules: Option<S<String>>,
@@ -114,7 +115,7 @@ pub(crate) struct RawLayer {
     pub closing_within_stops: Option<bool>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawExpect {
     pub agent: Option<S<String>>,
