@@ -81,14 +81,15 @@ sinfo
 SWEEP=(scenarios/exp3_human_safety.toml --set layer.beta=5,10,20 --set human.H.speed=0.03,0.06,0.08 --trials 50)
 cat > "$WORK/job.sh" <<JOB
 #!/usr/bin/env bash
-#SBATCH --array=0-$((SHARDS - 1))
+# A 1-based array: --shard slurm numbers the shards from SLURM_ARRAY_TASK_MIN.
+#SBATCH --array=1-$SHARDS
 #SBATCH --output=$WORK/job-%a.log
 #SBATCH --chdir=$PWD
-"$BIN" sweep ${SWEEP[*]} --shard \$SLURM_ARRAY_TASK_ID/$SHARDS --out "$WORK/shard-\$SLURM_ARRAY_TASK_ID.csv" --quiet
+"$BIN" sweep ${SWEEP[*]} --shard slurm --out "$WORK/shard-\$SLURM_ARRAY_TASK_ID.csv" --quiet
 JOB
 sbatch --wait "$WORK/job.sh"
 shards=()
-for k in $(seq 0 $((SHARDS - 1))); do shards+=("$WORK/shard-$k.csv"); done
+for k in $(seq 1 "$SHARDS"); do shards+=("$WORK/shard-$k.csv"); done
 "$BIN" merge "${shards[@]}" --out "$WORK/merged.csv"
 "$BIN" sweep "${SWEEP[@]}" --out "$WORK/whole.csv" --quiet
 cmp "$WORK/merged.csv" "$WORK/whole.csv"

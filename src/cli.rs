@@ -184,7 +184,7 @@ struct SweepArgs {
     /// A swept key and its values (repeat for a full factorial grid).
     #[arg(long = "set", value_name = "KEY=VALUES")]
     sets: Vec<String>,
-    /// Trials per cell (required for a scenario file; overrides a sweep file's).
+    /// Trials per cell (default: the scenario file's `run.trials`, or the sweep file's `trials`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     trials: Option<u32>,
     /// Seed (overrides the scenarios' own).
@@ -199,8 +199,8 @@ struct SweepArgs {
     /// Continue an interrupted sweep: skip the cells its file already holds.
     #[arg(long)]
     resume: bool,
-    /// Run only the cells whose index is K modulo N (for job arrays).
-    #[arg(long, value_name = "K/N")]
+    /// Run only the cells whose index is K modulo N (for job arrays); `slurm` takes K and N from the Slurm array task (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT).
+    #[arg(long, value_name = "K/N|slurm")]
     shard: Option<String>,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
@@ -512,13 +512,17 @@ fn is_sweep_file(path: &Path) -> bool {
 
 fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
     use crate::sweep::{self, SweepOptions, SweepSpec};
-    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    let shard = match a.shard.as_deref() {
+        Some("slurm") => Some(sweep::slurm_shard(|k| std::env::var(k).ok())?),
+        other => other.map(sweep::parse_shard).transpose()?,
+    };
     let spec = if is_sweep_file(&a.source) {
         SweepSpec::from_file(&a.source, &a.sets, a.trials, a.seed)?
     } else {
-        let trials = a.trials.ok_or_else(|| {
-            Error::Usage("--trials is required when sweeping a scenario file".into())
-        })?;
+        let trials = match a.trials {
+            Some(t) => t,
+            None => scenario::load(&a.source)?.scenario.run.trials,
+        };
         if a.sets.is_empty() {
             return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
         }

@@ -271,7 +271,10 @@ fn bad_input_is_refused_and_nothing_is_overwritten() {
             ],
             "--shard `3/2`",
         ),
-        (&[EXP3, "--set", "layer.beta=5"], "--trials is required"),
+        (
+            &[EXP3, "--set", "layer.beta=5", "--shard", "slurm"],
+            "SLURM_ARRAY_TASK_ID is not set",
+        ),
     ];
     for (args, message) in cases {
         sweep(args, &out).code(2).stderr(contains(*message));
@@ -298,4 +301,54 @@ fn bad_input_is_refused_and_nothing_is_overwritten() {
     merge(&[&other, &third], &tmp.path().join("m.csv"))
         .code(2)
         .stderr(contains("different sweeps"));
+}
+
+/// `--shard slurm` takes the shard from a Slurm array task (a 1-based array here) and gives the
+/// file `--shard K/N` gives; without `--trials` a scenario file's `run.trials` is used.
+#[test]
+fn shard_slurm_reads_the_array_task_and_trials_default_to_the_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a.csv"), tmp.path().join("b.csv"));
+    let args = [EXP3, "--set", "layer.beta=5,10,20", "--quiet"];
+    Command::cargo_bin("ethical-layer")
+        .unwrap()
+        .arg("sweep")
+        .args(args)
+        .args(["--shard", "slurm", "--out"])
+        .arg(&a)
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .assert()
+        .success();
+    let trials = ethical_layer::scenario::load(Path::new(EXP3))
+        .unwrap()
+        .scenario
+        .run
+        .trials;
+    sweep(
+        &[
+            &args[..],
+            &["--shard", "1/2", "--trials", &trials.to_string()],
+        ]
+        .concat(),
+        &b,
+    )
+    .success();
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    for (id, count, min, message) in [("5", "2", "1", "not among"), ("x", "2", "0", "not a whole")]
+    {
+        Command::cargo_bin("ethical-layer")
+            .unwrap()
+            .arg("sweep")
+            .args(args)
+            .args(["--shard", "slurm", "--out"])
+            .arg(tmp.path().join("c.csv"))
+            .env("SLURM_ARRAY_TASK_ID", id)
+            .env("SLURM_ARRAY_TASK_COUNT", count)
+            .env("SLURM_ARRAY_TASK_MIN", min)
+            .assert()
+            .code(2)
+            .stderr(contains(message));
+    }
 }

@@ -141,6 +141,40 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
+/// The shard of a Slurm job array task: `SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN` of
+/// `SLURM_ARRAY_TASK_COUNT`, so arrays numbered from 0 or 1 (`--array=1-4`) both work. `env`
+/// looks a variable up (`std::env::var` in the program).
+pub fn slurm_shard(env: impl Fn(&str) -> Option<String>) -> Result<(usize, usize)> {
+    let var = |name: &str| -> Result<usize> {
+        let v = env(name).ok_or_else(|| {
+            usage(format!(
+                "--shard slurm: {name} is not set; run inside a Slurm job array (sbatch --array=0-3) or give --shard K/N"
+            ))
+        })?;
+        v.trim().parse().map_err(|_| {
+            usage(format!(
+                "--shard slurm: {name} = `{v}` is not a whole number >= 0"
+            ))
+        })
+    };
+    let (id, count, min) = (
+        var("SLURM_ARRAY_TASK_ID")?,
+        var("SLURM_ARRAY_TASK_COUNT")?,
+        var("SLURM_ARRAY_TASK_MIN")?,
+    );
+    if let Some(step) = env("SLURM_ARRAY_TASK_STEP").filter(|s| s.trim() != "1") {
+        return Err(usage(format!(
+            "--shard slurm: the array's step is {step}; shards need consecutive task ids (--array=MIN-MAX)"
+        )));
+    }
+    match id.checked_sub(min) {
+        Some(k) if k < count => Ok((k, count)),
+        _ => Err(usage(format!(
+            "--shard slurm: task {id} is not among the {count} tasks from {min} (SLURM_ARRAY_TASK_ID, _COUNT, _MIN); shards need consecutive task ids (--array=MIN-MAX)"
+        ))),
+    }
+}
+
 impl SweepSpec {
     /// A sweep of one scenario over `--set` settings.
     pub fn from_args(
