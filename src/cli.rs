@@ -291,7 +291,17 @@ struct ListArgs {
 
 /// Parses the process arguments, runs the command and returns the exit code.
 pub fn main() -> i32 {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            if e.kind() == clap::error::ErrorKind::InvalidSubcommand
+                && let Some(e) = unknown_subcommand(std::env::args().nth(1).as_deref())
+            {
+                e.exit();
+            }
+            e.exit();
+        }
+    };
     let args: Vec<String> = std::env::args().collect();
     let result = match cli.command {
         Command::Run(a) => cmd_run(&a, &args),
@@ -311,6 +321,30 @@ pub fn main() -> i32 {
             e.exit_code()
         }
     }
+}
+
+/// For an unknown subcommand, clap's error with the nearest subcommand suggested: clap suggests
+/// only above a similarity that short misspellings (`rn`) miss.
+fn unknown_subcommand(given: Option<&str>) -> Option<clap::Error> {
+    use clap::CommandFactory;
+    let given = given?;
+    let mut cmd = Cli::command();
+    let names: Vec<String> = cmd
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    let (d, best) = names
+        .iter()
+        .map(|n| (scenario::edit_distance(given, n), n))
+        .min()?;
+    (d <= 2 && d < best.len()).then(|| {
+        cmd.error(
+            clap::error::ErrorKind::InvalidSubcommand,
+            format!(
+                "unrecognized subcommand '{given}'\n\n  tip: a similar subcommand exists: '{best}'"
+            ),
+        )
+    })
 }
 
 /// Runs the loaded scenarios, writing files under `out` when given; returns every result.

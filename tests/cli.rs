@@ -1,6 +1,7 @@
 //! The commands as a user meets them: help with examples, list, and the run summary.
 
 use assert_cmd::Command;
+use predicates::prelude::PredicateBooleanExt;
 use predicates::str::contains;
 
 fn bin() -> Command {
@@ -85,4 +86,42 @@ fn no_progress_bar_without_a_terminal() {
             .stderr("")
             .stdout(predicates::str::contains(" passed, 0 failed"));
     }
+}
+
+/// Misspelt and unknown subcommands get the nearest one suggested, short ones too.
+#[test]
+fn unknown_subcommands_get_a_suggestion() {
+    for (given, meant) in [("rn", "'run'"), ("chek", "'check'"), ("swep", "'sweep'")] {
+        bin()
+            .arg(given)
+            .assert()
+            .code(2)
+            .stderr(contains("a similar subcommand exists"))
+            .stderr(contains(meant));
+    }
+    bin()
+        .arg("xyzzy")
+        .assert()
+        .code(2)
+        .stderr(contains("unrecognized subcommand"))
+        .stderr(contains("similar").not());
+}
+
+/// A scenario named without its folder and extension points at the file that exists.
+#[test]
+fn a_missing_path_hints_at_the_scenario_file() {
+    let out = tempfile::tempdir().unwrap();
+    bin()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "exp3_human_safety", "--out"])
+        .arg(out.path())
+        .assert()
+        .code(2)
+        .stderr(contains("did you mean scenarios/exp3_human_safety.toml?"));
+    bin()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["explain", "no_such_scenario"])
+        .assert()
+        .code(2)
+        .stderr(contains("no_such_scenario"));
 }

@@ -16,6 +16,7 @@ use nalgebra::Point2;
 use serde::Serialize;
 
 pub use expect::{ExpectKind, Expectation, OutcomeFilter};
+pub(crate) use validate::edit_distance;
 
 use crate::error::{Error, Result, ScenarioError};
 

@@ -62,6 +62,7 @@ pub enum ApplyError {
 
 /// Loads one scenario file as [`super::load`] does, then applies `settings`.
 pub fn load(path: &Path, settings: &[Setting]) -> Result<LoadedScenario> {
+    missing_hint(path)?;
     let mut l = super::load(path)?;
     if !settings.is_empty() {
         l.scenario = apply_settings(&read_doc(path)?, settings, path)?.scenario;
@@ -125,6 +126,9 @@ pub fn apply_settings(doc: &Table, settings: &[Setting], file: &Path) -> Result<
 
 /// Loads scenario files and folders as [`super::load_all`] does, then applies `settings` to each.
 pub fn load_all(paths: &[std::path::PathBuf], settings: &[Setting]) -> Result<Vec<LoadedScenario>> {
+    for p in paths {
+        missing_hint(p)?;
+    }
     let mut loaded = super::load_all(paths)?;
     if settings.is_empty() {
         return Ok(loaded);
@@ -133,6 +137,24 @@ pub fn load_all(paths: &[std::path::PathBuf], settings: &[Setting]) -> Result<Ve
         l.scenario = apply_settings(&read_doc(&l.path)?, settings, &l.path)?.scenario;
     }
     Ok(loaded)
+}
+
+/// For a path that does not exist, an error pointing at the scenario file the user probably
+/// meant (`exp3_human_safety` for `scenarios/exp3_human_safety.toml`), when there is one.
+fn missing_hint(path: &Path) -> Result<()> {
+    if path.exists() {
+        return Ok(());
+    }
+    let with_toml = path.with_extension("toml");
+    let guesses = [with_toml.clone(), Path::new("scenarios").join(&with_toml)];
+    match guesses.iter().find(|g| g.is_file()) {
+        Some(g) => Err(Error::Usage(format!(
+            "{}: no such file or folder; did you mean {}?",
+            path.display(),
+            g.display()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// A scenario file's TOML (of a file that has already validated).

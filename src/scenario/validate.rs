@@ -676,7 +676,7 @@ fn suggest_unknown_field(message: &str) -> Option<String> {
 }
 
 /// Levenshtein distance, for key suggestions.
-fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {
