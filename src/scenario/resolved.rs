@@ -1,5 +1,5 @@
 //! The resolved scenario: a validated [`Scenario`] written back in the scenario file's own schema
-//! (the [`super::raw`] structs), every default filled in, in the file's units (degrees, location
+//! (the `raw` structs), every default filled in, in the file's units (degrees, location
 //! names), so that `run` can leave beside its results the exact experiment it ran
 //! (`OUT/<name>/scenario.toml`) and running that file again reproduces every output byte.
 //!
