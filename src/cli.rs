@@ -9,7 +9,9 @@ use clap::{Args, Parser, Subcommand};
 use crate::batch::{self, BatchOptions};
 use crate::check;
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
-use crate::output::{RunFiles, manifest};
+use crate::output::RunFiles;
+use crate::output::manifest::Provenance;
+use crate::scenario::overrides::{self, Setting};
 use crate::scenario::{self, LoadedScenario, Scenario, limits};
 use crate::trial::{Outcome, TrialResult};
 
@@ -87,9 +89,12 @@ struct BatchArgs {
     /// Trials per scenario (overrides the file's `run.trials`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
     trials: Option<u32>,
-    /// Seed (overrides the file's `run.seed`).
-    #[arg(long)]
+    /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
+    #[arg(long, value_parser = seed_range())]
     seed: Option<u64>,
+    /// A scenario setting KEY=VALUE applied to every scenario before it runs (repeat for several; the key paths `sweep` takes, e.g. human.H.speed=0.05 or layer.beta=5).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0, value_parser = threads_parser())]
     threads: usize,
@@ -101,7 +106,18 @@ struct BatchArgs {
     trace_hz: Option<f64>,
 }
 
+/// Seeds a scenario file can hold (TOML integers are signed 64-bit).
+fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
+    clap::value_parser!(u64).range(0..=i64::MAX as u64)
+}
+
 impl BatchArgs {
+    /// The scenarios named on the command line, with `--set` applied.
+    fn load(&self) -> Result<(Vec<LoadedScenario>, Vec<Setting>)> {
+        let settings = Setting::parse_all(&self.sets)?;
+        Ok((overrides::load_all(&self.paths, &settings)?, settings))
+    }
+
     fn options(&self, record: bool) -> BatchOptions {
         BatchOptions {
             trials: self.trials,
@@ -165,9 +181,12 @@ struct ExplainArgs {
     /// The trial to tell (its random draws depend on the seed and this index only).
     #[arg(long, default_value_t = 0)]
     trial: u32,
-    /// Seed (overrides the file's `run.seed`).
-    #[arg(long)]
+    /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
+    #[arg(long, value_parser = seed_range())]
     seed: Option<u64>,
+    /// A scenario setting KEY=VALUE applied before the trial runs (repeat for several; the key paths `sweep` takes).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     format: Format,
@@ -188,7 +207,7 @@ struct SweepArgs {
     /// A swept key and its values (repeat for a full factorial grid).
     #[arg(long = "set", value_name = "KEY=VALUES")]
     sets: Vec<String>,
-    /// Trials per cell (required for a scenario file; overrides a sweep file's).
+    /// Trials per cell (default: the scenario file's `run.trials`, or the sweep file's `trials`).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
     trials: Option<u32>,
     /// Seed (overrides the scenarios' own).
@@ -203,8 +222,8 @@ struct SweepArgs {
     /// Continue an interrupted sweep: skip the cells its file already holds.
     #[arg(long)]
     resume: bool,
-    /// Run only the cells whose index is K modulo N (for job arrays).
-    #[arg(long, value_name = "K/N")]
+    /// Run only the cells whose index is K modulo N (for job arrays); `slurm` takes K and N from the Slurm array task (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN of SLURM_ARRAY_TASK_COUNT).
+    #[arg(long, value_name = "K/N|slurm")]
     shard: Option<String>,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_parser = threads_parser())]
@@ -324,7 +343,17 @@ fn rule_sets() -> clap::builder::PossibleValuesParser {
 
 /// Parses the process arguments, runs the command and returns the exit code.
 pub fn main() -> i32 {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            if e.kind() == clap::error::ErrorKind::InvalidSubcommand
+                && let Some(e) = unknown_subcommand(std::env::args().nth(1).as_deref())
+            {
+                e.exit();
+            }
+            e.exit();
+        }
+    };
     let args: Vec<String> = std::env::args().collect();
     let result = match cli.command {
         Command::Run(a) => cmd_run(&a, &args),
@@ -347,9 +376,33 @@ pub fn main() -> i32 {
     }
 }
 
+/// For an unknown subcommand, clap's error with the nearest subcommand suggested: clap suggests
+/// only above a similarity that short misspellings (`rn`) miss.
+fn unknown_subcommand(given: Option<&str>) -> Option<clap::Error> {
+    use clap::CommandFactory;
+    let given = given?;
+    let mut cmd = Cli::command();
+    let names: Vec<String> = cmd
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    let (d, best) = names
+        .iter()
+        .map(|n| (scenario::edit_distance(given, n), n))
+        .min()?;
+    (d <= 2 && d < best.len()).then(|| {
+        cmd.error(
+            clap::error::ErrorKind::InvalidSubcommand,
+            format!(
+                "unrecognized subcommand '{given}'\n\n  tip: a similar subcommand exists: '{best}'"
+            ),
+        )
+    })
+}
+
 /// Runs the loaded scenarios, writing files under `out` when given; returns every result.
 fn run_and_write(
-    loaded: &[LoadedScenario],
+    (loaded, settings): &(Vec<LoadedScenario>, Vec<Setting>),
     opts: &BatchOptions,
     out: Option<&Path>,
     command_line: &[String],
@@ -363,6 +416,10 @@ fn run_and_write(
     };
     let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
     crate::output::check_run_folders(out, scenarios.iter().map(|s| s.name.as_str()), &inputs)?;
+    let provenance: Vec<Provenance> = scenarios
+        .iter()
+        .map(Provenance::new)
+        .collect::<Result<_>>()?;
     let mut files: Vec<RunFiles> = scenarios
         .iter()
         .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
@@ -376,14 +433,18 @@ fn run_and_write(
         results[i].push(r.clone());
         Ok(())
     })?;
-    for ((f, s), l) in files.into_iter().zip(&scenarios).zip(loaded) {
-        f.finish(&manifest::render(l, s, command_line, opts.observations))?;
+    for ((f, p), l) in files.into_iter().zip(provenance).zip(loaded) {
+        let toml = p.scenario_toml().to_string();
+        f.finish(
+            &p.manifest(l, settings, command_line, opts.observations),
+            toml.as_bytes(),
+        )?;
     }
     Ok((scenarios, results))
 }
 
 fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
-    let loaded = scenario::load_all(&a.batch.paths)?;
+    let loaded = a.batch.load()?;
     let opts = BatchOptions {
         observations: a.observations,
         ..a.batch.options(true)
@@ -435,9 +496,9 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
         allow_undecided: a.allow_undecided,
     };
     opts.validate()?;
-    let loaded = scenario::load_all(&a.batch.paths)?;
+    let loaded = a.batch.load()?;
     // The report file is refused before any work: an input, a folder, a file of another kind.
-    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
+    let inputs = crate::output::Inputs::of(loaded.0.iter().map(|l| l.path.as_path()));
     if let Some(file) = &a.report {
         inputs.check_file(file)?;
         crate::output::atomic::check_out_file(file, a.format.kind())?;
@@ -462,7 +523,8 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
 }
 
 fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
-    let mut s = scenario::load(&a.scenario)?.scenario;
+    let settings = Setting::parse_all(&a.sets)?;
+    let mut s = overrides::load(&a.scenario, &settings)?.scenario;
     if let Some(seed) = a.seed {
         s.run.seed = seed;
     }
@@ -522,13 +584,17 @@ fn is_sweep_file(path: &Path) -> bool {
 
 fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
     use crate::sweep::{self, SweepOptions, SweepSpec};
-    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    let shard = match a.shard.as_deref() {
+        Some("slurm") => Some(sweep::slurm_shard(|k| std::env::var(k).ok())?),
+        other => other.map(sweep::parse_shard).transpose()?,
+    };
     let spec = if is_sweep_file(&a.source) {
         SweepSpec::from_file(&a.source, &a.sets, a.trials, a.seed)?
     } else {
-        let trials = a.trials.ok_or_else(|| {
-            Error::Usage("--trials is required when sweeping a scenario file".into())
-        })?;
+        let trials = match a.trials {
+            Some(t) => t,
+            None => scenario::load(&a.source)?.scenario.run.trials,
+        };
         if a.sets.is_empty() {
             return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
         }
@@ -583,22 +649,10 @@ fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
     let inputs = crate::output::Inputs::of([a.scenario.as_path()]);
     crate::verify::check_out(&a.out, &inputs)?;
     let mut base = crate::sweep::base(&a.scenario)?;
-    for setting in &a.set {
-        let axis = crate::sweep::grid::Axis::parse(setting)?;
-        let [value] = axis.values.as_slice() else {
-            return Err(Error::Usage(format!(
-                "--set {}: verify takes one value per key, found {}",
-                axis.key,
-                axis.values.len()
-            )));
-        };
-        crate::sweep::grid::set(&mut base.doc, &axis.key, value)
-            .map_err(|e| Error::Usage(format!("--set {}: {e}", axis.key)))?;
-    }
-    if !a.set.is_empty() {
-        let text = toml::to_string(&base.doc).expect("a table serialises");
-        base.scenario = Scenario::from_toml(&text, &base.path)
-            .map_err(|e| Error::Usage(format!("--set: the scenario is invalid: {e}")))?;
+    let settings = Setting::parse_all(&a.set)?;
+    if !settings.is_empty() {
+        let applied = overrides::apply_settings(&base.doc, &settings, &base.path)?;
+        (base.doc, base.scenario) = (applied.doc, applied.scenario);
     }
     let bar = crate::progress::wanted(a.quiet).then(|| crate::progress::bar(0, ""));
     if let Some(b) = &bar {

@@ -71,6 +71,8 @@ impl RunFile {
 pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"
+        || name == "scenario.toml"
+        || name == "replay.html"
         || name == "observations.jsonl"
         || name.ends_with(".svg")
 }
@@ -275,14 +277,19 @@ impl RunFiles {
         self.files[3].write(&summary)
     }
 
-    /// Writes the manifest and swaps the folder in whole.
-    pub fn finish(self, manifest: &[u8]) -> Result<()> {
+    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole.
+    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<()> {
         for f in self.files.into_iter().chain(self.observations) {
             f.finish()?;
         }
-        let mut m = RunFile::create(self.swap.path().join("manifest.json"))?;
-        m.write(manifest)?;
-        m.finish()?;
+        for (name, bytes) in [
+            ("manifest.json", manifest),
+            ("scenario.toml", scenario_toml),
+        ] {
+            let mut m = RunFile::create(self.swap.path().join(name))?;
+            m.write(bytes)?;
+            m.finish()?;
+        }
         self.swap.commit()
     }
 }

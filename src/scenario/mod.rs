@@ -7,7 +7,9 @@
 mod diagnostics;
 mod expect;
 pub mod limits;
+pub mod overrides;
 pub(crate) mod raw;
+pub mod resolved;
 mod validate;
 
 use std::path::{Path, PathBuf};
@@ -15,6 +17,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Point2;
 use serde::Serialize;
 
+pub(crate) use diagnostics::edit_distance;
 pub use expect::{ExpectKind, Expectation, OutcomeFilter};
 
 use crate::error::{Error, Result, ScenarioError};

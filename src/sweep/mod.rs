@@ -27,6 +27,7 @@ use crate::error::{Error, Result};
 use crate::output::atomic::{self, Lock};
 use crate::output::{Inputs, OutFile};
 use crate::scenario::Scenario;
+use crate::scenario::overrides::{self, ApplyError};
 use crate::trial::{self, NoRecord, Outcome, TrialResult};
 pub use grid::Axis;
 
@@ -144,6 +145,40 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
+/// The shard of a Slurm job array task: `SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN` of
+/// `SLURM_ARRAY_TASK_COUNT`, so arrays numbered from 0 or 1 (`--array=1-4`) both work. `env`
+/// looks a variable up (`std::env::var` in the program).
+pub fn slurm_shard(env: impl Fn(&str) -> Option<String>) -> Result<(usize, usize)> {
+    let var = |name: &str| -> Result<usize> {
+        let v = env(name).ok_or_else(|| {
+            usage(format!(
+                "--shard slurm: {name} is not set; run inside a Slurm job array (sbatch --array=0-3) or give --shard K/N"
+            ))
+        })?;
+        v.trim().parse().map_err(|_| {
+            usage(format!(
+                "--shard slurm: {name} = `{v}` is not a whole number >= 0"
+            ))
+        })
+    };
+    let (id, count, min) = (
+        var("SLURM_ARRAY_TASK_ID")?,
+        var("SLURM_ARRAY_TASK_COUNT")?,
+        var("SLURM_ARRAY_TASK_MIN")?,
+    );
+    if let Some(step) = env("SLURM_ARRAY_TASK_STEP").filter(|s| s.trim() != "1") {
+        return Err(usage(format!(
+            "--shard slurm: the array's step is {step}; shards need consecutive task ids (--array=MIN-MAX)"
+        )));
+    }
+    match id.checked_sub(min) {
+        Some(k) if k < count => Ok((k, count)),
+        _ => Err(usage(format!(
+            "--shard slurm: task {id} is not among the {count} tasks from {min} (SLURM_ARRAY_TASK_ID, _COUNT, _MIN); shards need consecutive task ids (--array=MIN-MAX)"
+        ))),
+    }
+}
+
 impl SweepSpec {
     /// A sweep of one scenario over `--set` settings.
     pub fn from_args(
@@ -242,13 +277,14 @@ impl SweepSpec {
         let mut out = Vec::with_capacity(grid.len() * self.bases.len());
         for (bi, b) in self.bases.iter().enumerate() {
             for values in &grid {
-                let mut doc = b.doc.clone();
-                for (axis, v) in self.axes.iter().zip(values) {
-                    grid::set(&mut doc, &axis.key, v)
-                        .map_err(|e| usage(format!("--set {e} (in {})", b.path.display())))?;
-                }
-                let text = toml::to_string(&doc).expect("a TOML table serialises");
-                let mut scenario = Scenario::from_toml(&text, &b.path).map_err(|e| {
+                let settings = self.axes.iter().map(|a| a.key.as_str()).zip(values);
+                let applied = overrides::apply(&b.doc, settings, &b.path).map_err(|e| {
+                    let e = match e {
+                        ApplyError::Key(e) => {
+                            return usage(format!("--set {e} (in {})", b.path.display()));
+                        }
+                        ApplyError::Invalid(e) => e,
+                    };
                     let cell: Vec<String> = self
                         .axes
                         .iter()
@@ -263,6 +299,7 @@ impl SweepSpec {
                         e.message
                     ))
                 })?;
+                let mut scenario = applied.scenario;
                 scenario.run.trials = self.trials;
                 if let Some(s) = self.seed {
                     scenario.run.seed = s;

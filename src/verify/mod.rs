@@ -202,8 +202,10 @@ fn configure(
 
 /// The TOML text of `doc` and its validated scenario.
 fn finish(doc: &Table, base: &crate::sweep::Base) -> Result<(String, Scenario)> {
-    let text = toml::to_string(doc).expect("a table serialises");
-    let s = Scenario::from_toml(&text, &base.path)
-        .map_err(|e| Error::Usage(format!("verify: a configuration is invalid: {e}")))?;
-    Ok((text, s))
+    use crate::scenario::overrides::{ApplyError, apply};
+    let a = apply(doc, std::iter::empty(), &base.path).map_err(|e| match e {
+        ApplyError::Key(m) => Error::Usage(m),
+        ApplyError::Invalid(e) => Error::Usage(format!("verify: a configuration is invalid: {e}")),
+    })?;
+    Ok((a.text, a.scenario))
 }
