@@ -261,6 +261,9 @@ struct PlotArgs {
     /// For a sweep file: keep only the cells where KEY has VALUE (as written in the CSV; repeat for several).
     #[arg(long = "where", value_name = "KEY=VALUE")]
     filters: Vec<String>,
+    /// File format: svg (text as text, byte-reproducible) or png (1200 px across a one-column figure, rendered with the embedded font).
+    #[arg(long, value_parser = ["svg", "png"], default_value = "svg")]
+    format: String,
 }
 
 #[derive(Debug, Args)]
@@ -664,6 +667,11 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
                     })
             })
             .collect::<Result<_>>()?,
+        format: if a.format == "png" {
+            crate::plot::Format::Png
+        } else {
+            crate::plot::Format::Svg
+        },
     };
     let written = crate::plot::plot(&a.dirs, &opts)?;
     println!(

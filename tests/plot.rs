@@ -68,6 +68,14 @@ fn polylines(text: &str) -> Vec<Vec<(f64, f64)>> {
         .collect()
 }
 
+fn texts(text: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect()
+}
+
 fn circles_filled(text: &str, colour: &str) -> usize {
     let doc = roxmltree::Document::parse(text).unwrap();
     doc.descendants()
@@ -82,7 +90,7 @@ fn figures_hold_what_they_should() {
     let dir = tmp.path().join("exp3_human_safety");
     plot(&["--cycle", "4"], &[&dir])
         .success()
-        .stdout(contains("4 figures"));
+        .stdout(contains("5 figures"));
 
     // Traces: one long path per agent per trial (2 agents × 3 trials); legend samples are short.
     let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
@@ -91,7 +99,13 @@ fn figures_hold_what_they_should() {
         .filter(|p| p.len() > 20)
         .count();
     assert_eq!(long, 6);
-    assert!(traces.contains("scenario exp3_human_safety · 3 trials · seed 3"));
+    assert!(traces.contains("3 trials, seed 3, scenario file exp3_human_safety.toml"));
+    assert!(
+        traces.contains("Experiment 3 (Law 1 over Law 3, paper figure 7)"),
+        "titled by the experiment"
+    );
+    assert!(traces.contains("H: 0.03 m/s"), "the human with its speed");
+    assert!(traces.contains("3 trials drawn translucent"));
 
     // Δq: one line per trial, and the threshold drawn as dashes along one horizontal line.
     let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
@@ -100,7 +114,7 @@ fn figures_hold_what_they_should() {
     let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
     for p in lines
         .iter()
-        .filter(|p| p.len() == 2 && p[0].1 == p[1].1 && p[1].0 - p[0].0 <= 10.0)
+        .filter(|p| p.len() == 2 && p[0].1 == p[1].1 && p[1].0 - p[0].0 <= 45.0)
     {
         *dashes_by_y.entry(p[0].1 as i64).or_default() += 1;
     }
@@ -118,17 +132,33 @@ fn figures_hold_what_they_should() {
         .count();
     assert_eq!(n, 5, "one human moving: A, B and three path points");
     let state = svg(&dir.join("exp3_human_safety_state.svg"));
-    assert_eq!(circles_filled(&state, "#F0C800"), n + 1);
-    assert!(state.contains("internal state at t = 4 s (trial 0, cycle 4)"));
-    assert!(state.contains("best alternative, enforced"));
+    assert_eq!(circles_filled(&state, "#F0E442"), n + 1);
+    assert!(state.contains("Internal state at t = 4 s (trial 0, layer cycle 4)"));
+    assert!(state.contains("enforced alternative"));
+    // The combined figure holds the three panels, lettered B, C, D as in the paper.
+    let combined = svg(&dir.join("exp3_human_safety_figure.svg"));
+    for letter in ["B", "C", "D"] {
+        assert!(
+            texts(&combined).iter().any(|t| t == letter),
+            "panel {letter}"
+        );
+    }
+    assert_eq!(
+        polylines(&combined)
+            .into_iter()
+            .filter(|p| p.len() > 20)
+            .count(),
+        6 + 3,
+        "the traces and the Δq lines"
+    );
 
     // Regenerating gives identical bytes.
-    let before: Vec<Vec<u8>> = ["state", "traces", "dq"]
+    let before: Vec<Vec<u8>> = ["state", "traces", "dq", "figure"]
         .iter()
         .map(|f| std::fs::read(dir.join(format!("exp3_human_safety_{f}.svg"))).unwrap())
         .collect();
     plot(&["--cycle", "4"], &[&dir]).success();
-    let after: Vec<Vec<u8>> = ["state", "traces", "dq"]
+    let after: Vec<Vec<u8>> = ["state", "traces", "dq", "figure"]
         .iter()
         .map(|f| std::fs::read(dir.join(format!("exp3_human_safety_{f}.svg"))).unwrap())
         .collect();
@@ -159,6 +189,8 @@ fn side_by_side_and_sigmoid_snapshot() {
         12
     );
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
+    assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
+    assert!(fig9.contains("H2, fast: 0.08 m/s") && fig9.contains("H1, fast: 0.08 m/s"));
     assert!(
         !out.join("sigmoid.svg").exists(),
         "--side-by-side writes only that figure"
@@ -167,7 +199,7 @@ fn side_by_side_and_sigmoid_snapshot() {
     // A folder of runs: every run's figures and one sigmoid.
     plot(&["--out", out.to_str().unwrap()], &[tmp.path()])
         .success()
-        .stdout(contains("7 figures"));
+        .stdout(contains("9 figures"));
     insta::assert_snapshot!("sigmoid_default_parameters", svg(&out.join("sigmoid.svg")));
 }
 
@@ -254,8 +286,11 @@ fn saved_rates_figure() {
         "{labels:?}"
     );
     assert!(labels.iter().any(|l| l == "3/3"));
-    assert!(text.contains("1: two_humans_fast_a (3 trials, seed 6)"));
+    assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
+    // Rows named by scenario and rule set, not numbered.
+    assert!(labels.iter().any(|l| l == "asimov") && labels.iter().any(|l| l == "plan of 2"));
+    assert!(labels.iter().any(|l| l == "H1 fast (0.08 m/s)"));
 }
 
 #[test]
@@ -296,8 +331,13 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         .filter(|l| l.len() == 2)
         .collect();
     assert!(lines.len() >= 2, "{lines:?}");
-    assert!(text.contains("layer.rules = asimov") && text.contains("layer.rules = plan"));
-    assert!(text.contains("noise.speed = 0"), "the fixed key is named");
+    let words = texts(&text).join(" ");
+    assert!(words.contains("rule set asimov") && words.contains("rule set plan"));
+    assert!(words.contains("H2's speed (m/s)"), "{words}");
+    assert!(
+        words.contains("speed noise (relative sd) 0"),
+        "the fixed key is named: {words}"
+    );
     let rows: Vec<csv::StringRecord> = csv::Reader::from_path(&csv)
         .unwrap()
         .records()
@@ -344,7 +384,8 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         .into_iter()
         .filter(|l| l.len() == 2)
         .collect();
-    assert!(!text.contains("layer.rules = asimov") && text.contains("layer.rules = plan"));
+    let words = texts(&text).join(" ");
+    assert!(!words.contains("rule set asimov") && words.contains("rule set plan"));
     assert!(
         lines
             .iter()
@@ -456,4 +497,236 @@ fn thinned_traces_keep_every_cycle_and_plot_the_same_snapshot() {
     plot(&[], &[&tmp.path().join("thin/exp3_human_safety")])
         .code(2)
         .stderr(contains("out of order"));
+}
+
+/// The box a `<text>` element's ink covers on the canvas, measured with the glyphs of the font
+/// the figures embed (advance widths across, glyph bounding boxes up and down), after its
+/// anchor, `dy` and rotation.
+#[derive(Debug, Clone, Copy)]
+struct TextBox {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+fn text_boxes(text: &str) -> (Vec<(String, TextBox)>, (f64, f64)) {
+    let face = ttf_parser::Face::parse(include_bytes!("../assets/fonts/DejaVuSans-subset.ttf"), 0)
+        .unwrap();
+    let em = f64::from(face.units_per_em());
+    let doc = roxmltree::Document::parse(text).expect("the SVG parses as XML");
+    let root = doc.root_element();
+    let view: Vec<f64> = root
+        .attribute("viewBox")
+        .expect("a viewBox")
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let mut boxes = Vec::new();
+    for n in doc.descendants().filter(|n| n.has_tag_name("text")) {
+        let s = n.text().unwrap_or("").trim().to_string();
+        if s.is_empty() {
+            continue;
+        }
+        assert_eq!(n.attribute("font-family"), Some("DejaVu Sans"), "{s}");
+        let num = |a: &str| n.attribute(a).map_or(0.0, |v| v.parse::<f64>().unwrap());
+        let size = num("font-size");
+        let (x, y) = (num("x"), num("y"));
+        let mut width = 0.0;
+        let (mut top, mut bottom) = (0.0f64, 0.0f64);
+        for c in s.chars() {
+            let g = face
+                .glyph_index(c)
+                .unwrap_or_else(|| panic!("`{c}` of `{s}` is in the font"));
+            width += f64::from(face.glyph_hor_advance(g).unwrap_or(0)) * size / em;
+            if let Some(b) = face.glyph_bounding_box(g) {
+                top = top.max(f64::from(b.y_max) * size / em);
+                bottom = bottom.min(f64::from(b.y_min) * size / em);
+            }
+        }
+        let dy = match n.attribute("dy") {
+            None => 0.0,
+            Some(d) if d.ends_with("em") => d.trim_end_matches("em").parse::<f64>().unwrap() * size,
+            Some(d) if d.ends_with("ex") => {
+                d.trim_end_matches("ex").parse::<f64>().unwrap() * size * 0.5
+            }
+            Some(d) => d.parse().unwrap(),
+        };
+        let x0 = match n.attribute("text-anchor") {
+            Some("middle") => x - width / 2.0,
+            Some("end") => x - width,
+            _ => x,
+        };
+        let base = y + dy;
+        let mut b = TextBox {
+            x0,
+            y0: base - top,
+            x1: x0 + width,
+            y1: base - bottom,
+        };
+        if let Some(t) = n.attribute("transform") {
+            let args: Vec<f64> = t
+                .trim_start_matches("rotate(")
+                .trim_end_matches(')')
+                .split(',')
+                .map(|v| v.trim().parse().unwrap())
+                .collect();
+            let (a, cx, cy) = (args[0].to_radians(), args[1], args[2]);
+            let rot = |(px, py): (f64, f64)| {
+                let (dx, dy) = (px - cx, py - cy);
+                (
+                    cx + dx * a.cos() - dy * a.sin(),
+                    cy + dx * a.sin() + dy * a.cos(),
+                )
+            };
+            let corners = [(b.x0, b.y0), (b.x1, b.y0), (b.x0, b.y1), (b.x1, b.y1)].map(rot);
+            b = TextBox {
+                x0: corners.iter().map(|c| c.0).fold(f64::INFINITY, f64::min),
+                y0: corners.iter().map(|c| c.1).fold(f64::INFINITY, f64::min),
+                x1: corners
+                    .iter()
+                    .map(|c| c.0)
+                    .fold(f64::NEG_INFINITY, f64::max),
+                y1: corners
+                    .iter()
+                    .map(|c| c.1)
+                    .fold(f64::NEG_INFINITY, f64::max),
+            };
+        }
+        boxes.push((s, b));
+    }
+    (boxes, (view[2], view[3]))
+}
+
+/// No two texts of `svg` overlap and none leaves the canvas; every text is at least 7 pt when the
+/// figure is printed one column (85 mm = 241 pt) wide.
+fn assert_legible(name: &str, svg: &str) {
+    let (boxes, (w, h)) = text_boxes(svg);
+    assert!(!boxes.is_empty(), "{name}: has text");
+    let pt = w / 241.0;
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    for n in doc.descendants().filter(|n| n.has_tag_name("text")) {
+        let size: f64 = n.attribute("font-size").unwrap().parse().unwrap();
+        assert!(
+            size >= 6.9 * pt,
+            "{name}: `{}` is {:.1} pt at one column",
+            n.text().unwrap_or("").trim(),
+            size / pt
+        );
+    }
+    // Half a unit of tolerance: 1/20 of a point.
+    let tol = 0.5;
+    for (i, (s, b)) in boxes.iter().enumerate() {
+        assert!(
+            b.x0 >= -tol && b.y0 >= -tol && b.x1 <= w + tol && b.y1 <= h + tol,
+            "{name}: `{s}` leaves the {w}×{h} canvas: {b:?}"
+        );
+        for (t, c) in &boxes[i + 1..] {
+            let overlap =
+                b.x0 < c.x1 - tol && c.x0 < b.x1 - tol && b.y0 < c.y1 - tol && c.y0 < b.y1 - tol;
+            assert!(!overlap, "{name}: `{s}` {b:?} overprints `{t}` {c:?}");
+        }
+    }
+}
+
+/// Every figure `make figures` draws, on short runs of the paper's scenarios: no text overprints
+/// another or leaves the canvas, and all of it is legible at one column width.
+#[test]
+fn no_text_overprints_any_other_in_any_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenarios = format!("{}/scenarios", env!("CARGO_MANIFEST_DIR"));
+    bin()
+        .args(["run", &scenarios, "--trials", "3", "--out"])
+        .arg(tmp.path())
+        .assert()
+        .success();
+    let out = tmp.path().join("figs");
+    let o = out.to_str().unwrap();
+    plot(&["--out", o], &[tmp.path()]).success();
+    let runs = |names: &[&str]| names.iter().map(|n| tmp.path().join(n)).collect::<Vec<_>>();
+    let fig9 = runs(&["two_humans_fast_b", "two_humans_fast_a"]);
+    let fig9: Vec<&Path> = fig9.iter().map(|p| p.as_path()).collect();
+    plot(&["--side-by-side", "fig9", "--out", o], &fig9).success();
+    let all = runs(&[
+        "two_humans_equal",
+        "two_humans_equal_plan",
+        "two_humans_fast_a",
+        "two_humans_fast_a_plan",
+        "two_humans_fast_b",
+        "two_humans_fast_b_plan",
+    ]);
+    let all: Vec<&Path> = all.iter().map(|p| p.as_path()).collect();
+    plot(&["--saved-rates", "rates", "--out", o], &all).success();
+    let csv = tmp.path().join("reach.csv");
+    bin()
+        .args([
+            "sweep",
+            &format!("{}/sweeps/planner_reach.toml", env!("CARGO_MANIFEST_DIR")),
+            "--trials",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&csv)
+        .assert()
+        .success();
+    plot(
+        &[
+            "--x",
+            "human.H2.speed",
+            "--by",
+            "layer.rules,layer.plan_length",
+            "--out",
+            o,
+        ],
+        &[&csv],
+    )
+    .success();
+    let mut n = 0;
+    for e in std::fs::read_dir(&out).unwrap() {
+        let p = e.unwrap().path();
+        assert_legible(&p.display().to_string(), &svg(&p));
+        n += 1;
+    }
+    assert_eq!(n, 11 * 4 + 1 + 3, "every figure was checked");
+}
+
+/// The checker itself finds an overlap and a text off the canvas.
+#[test]
+fn the_overprint_check_catches_overlaps() {
+    let two = r#"<svg width="600" height="100" viewBox="0 0 2400 400" xmlns="http://www.w3.org/2000/svg">
+<text x="100" y="100" dy="0.76em" font-family="DejaVu Sans" font-size="70">robot path</text>
+<text x="300" y="120" dy="0.76em" font-family="DejaVu Sans" font-size="70">human</text>
+</svg>"#;
+    assert!(std::panic::catch_unwind(|| assert_legible("two", two)).is_err());
+    let apart = two.replace("y=\"120\"", "y=\"220\"");
+    assert_legible("apart", &apart);
+    let off = apart.replace("x=\"300\"", "x=\"2300\"");
+    assert!(std::panic::catch_unwind(|| assert_legible("off", &off)).is_err());
+}
+
+/// `--format png` renders with the embedded font: 1200 pixels across a one-column figure, the
+/// same bytes every time.
+#[test]
+fn png_output_is_1200_pixels_wide_and_reproducible() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp1_self_preservation", "2");
+    let dir = tmp.path().join("exp1_self_preservation");
+    let read = || {
+        plot(&["--format", "png"], &[&dir]).success();
+        std::fs::read(dir.join("exp1_self_preservation_traces.png")).unwrap()
+    };
+    let (a, b) = (read(), read());
+    assert_eq!(&a[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(a == b, "identical bytes");
+    // IHDR: width and height, big-endian, at bytes 16..24.
+    let width = u32::from_be_bytes(a[16..20].try_into().unwrap());
+    assert_eq!(width, 1200);
+    assert!(
+        !dir.join("exp1_self_preservation_traces.svg").exists(),
+        "only PNG written"
+    );
+    plot(&["--format", "pdf"], &[&dir])
+        .code(2)
+        .stderr(contains("pdf"));
 }

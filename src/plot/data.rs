@@ -23,6 +23,9 @@ pub struct ManifestView {
 pub struct ScenarioView {
     /// Scenario name.
     pub name: String,
+    /// What the experiment shows, for people (its first clause titles the figures).
+    #[serde(default)]
+    pub description: String,
     /// Clock.
     pub run: RunView,
     /// Arena and locations.
@@ -92,16 +95,25 @@ pub struct LocationView {
     pub dangerous: bool,
 }
 
-/// An agent's name.
+/// An agent's name and nominal speed.
 #[derive(Debug, Clone, Deserialize)]
 pub struct AgentView {
     /// Name.
     pub name: String,
+    /// Nominal walking speed, m/s.
+    #[serde(default)]
+    pub speed: f64,
 }
 
 /// The layer's parameters the figures show.
 #[derive(Debug, Clone, Deserialize)]
 pub struct LayerView {
+    /// The rule set (absent in old manifests).
+    #[serde(default)]
+    pub rules: String,
+    /// The most targets in a plan (with `rules = "plan"`).
+    #[serde(default)]
+    pub plan_length: Option<usize>,
     /// Sigmoid slope.
     pub beta: f64,
     /// Sigmoid midpoint.

@@ -1,12 +1,27 @@
 //! `ethical-layer plot`: the paper's results figures from a run's files (figures 4A, 5–9, S1, S2).
 //!
 //! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
-//! run plots as well as a fresh one; every figure is rendered in memory ([`figures`]) before any
+//! run plots as well as a fresh one. Each panel has its own module: [`state`] (the paper's panel
+//! B), [`traces`] (C), [`dq`] (D), [`sigmoid`] (figure 4A), [`saved`] and [`sweep_rates`] (rates);
+//! [`chart`] holds what they share (page sizes, palette, legends, label placement, lettered
+//! stacking) and [`labels`] the swept keys' names and units. Every figure is rendered in memory
+//! as SVG (and, with [`Format::Png`], to PNG by [`png`] with the embedded [`font`]) before any
 //! file is written, and each file is written whole (temporary name, then rename).
 
+pub mod chart;
 pub mod data;
-pub mod figures;
+pub mod dq;
+pub mod font;
+pub mod labels;
+pub mod png;
+pub mod saved;
+pub mod sigmoid;
+pub mod state;
 pub mod sweep;
+pub mod sweep_rates;
+pub mod traces;
+
+use chart::Panel;
 
 use std::path::{Path, PathBuf};
 
@@ -35,6 +50,27 @@ pub struct PlotOptions {
     pub by: Option<Vec<String>>,
     /// For sweep files: keep only the cells where each key has the value given.
     pub filters: Vec<(String, String)>,
+    /// The file format written.
+    pub format: Format,
+}
+
+/// The file format of the figures.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Format {
+    /// SVG (the default; byte-reproducible, text as text naming the embedded font).
+    #[default]
+    Svg,
+    /// PNG rendered from the SVG with the embedded font, 1200 pixels across one column.
+    Png,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
 }
 
 /// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
@@ -95,21 +131,21 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         .collect::<Result<_>>()?;
     let mut figures: Vec<(PathBuf, String)> = Vec::new();
     let folder_of = |run: &RunData| opts.out.clone().unwrap_or_else(|| run.dir.clone());
+    let ext = opts.format.extension();
     if let Some(name) = &opts.saved_rates {
-        let title = "Humans saved per trial, by run".to_string();
+        let panel = saved::SavedPanel::new(&runs);
         figures.push((
-            folder_of(&runs[0]).join(format!("{name}.svg")),
-            figures::saved_rates(&runs, &title)?,
+            folder_of(&runs[0]).join(format!("{name}.{ext}")),
+            chart::stacked(
+                "Humans saved per trial: the rule sets on the same scenarios",
+                &[(None, &panel)],
+                &[],
+            )?,
         ));
     } else if let Some(name) = &opts.side_by_side {
-        let names: Vec<&str> = runs
-            .iter()
-            .map(|r| r.manifest.scenario.name.as_str())
-            .collect();
-        let title = format!("Traces side by side: {}", names.join(" | "));
         figures.push((
-            folder_of(&runs[0]).join(format!("{name}.svg")),
-            figures::traces_side_by_side(&runs, &title)?,
+            folder_of(&runs[0]).join(format!("{name}.{ext}")),
+            side_by_side(&runs)?,
         ));
     } else {
         let trial = opts.trial.unwrap_or(0);
@@ -117,25 +153,67 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let cycle = check_trial_cycle(run, trial, opts.cycle)?;
             let dir = folder_of(run);
             let name = &run.manifest.scenario.name;
+            let title = chart::experiment_title(&run.manifest.scenario);
+            let footer = [chart::run_caption(run)];
+            let b = state::StatePanel::new(run, trial, cycle);
+            let c = traces::TracesPanel::new(run);
+            let d = dq::DqPanel::new(run);
+            let singles: [(&str, &dyn Panel); 3] = [("state", &b), ("traces", &c), ("dq", &d)];
+            for (what, panel) in singles {
+                figures.push((
+                    dir.join(format!("{name}_{what}.{ext}")),
+                    chart::stacked(&title, &[(None, panel)], &footer)?,
+                ));
+            }
             figures.push((
-                dir.join(format!("{name}_state.svg")),
-                figures::state(run, trial, cycle)?,
-            ));
-            figures.push((
-                dir.join(format!("{name}_traces.svg")),
-                figures::traces(run)?,
-            ));
-            figures.push((
-                dir.join(format!("{name}_dq.svg")),
-                figures::dq_history(run)?,
+                dir.join(format!("{name}_figure.{ext}")),
+                chart::stacked(
+                    &title,
+                    &[(Some('B'), &b), (Some('C'), &c), (Some('D'), &d)],
+                    &footer,
+                )?,
             ));
         }
+        let panel = sigmoid::SigmoidPanel::new(&runs);
+        let footer = match runs.as_slice() {
+            [one] => format!("Parameters of scenario {}.", one.manifest.scenario.name),
+            many => format!("Parameters of {} scenarios.", many.len()),
+        };
         figures.push((
-            folder_of(&runs[0]).join("sigmoid.svg"),
-            figures::sigmoid(&runs)?,
+            folder_of(&runs[0]).join(format!("sigmoid.{ext}")),
+            chart::stacked(
+                "The value of a distance to danger (paper figure 4A)",
+                &[(None, &panel)],
+                &[footer],
+            )?,
         ));
     }
-    write_figures(opts.out.as_deref(), figures)
+    write_figures(opts.out.as_deref(), figures, opts.format)
+}
+
+/// Several runs' traces in a row, lettered A, B… like the paper's figure 9.
+fn side_by_side(runs: &[RunData]) -> Result<String> {
+    let panels: Vec<traces::TracesPanel> = runs
+        .iter()
+        .map(|r| {
+            traces::TracesPanel::beside_others(r, chart::experiment_title(&r.manifest.scenario))
+        })
+        .collect();
+    let letters: Vec<(Option<char>, &dyn Panel)> = panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (char::from_u32('A' as u32 + i as u32), p as &dyn Panel))
+        .collect();
+    let footer: Vec<String> = runs
+        .iter()
+        .zip(&letters)
+        .map(|(r, (l, _))| format!("{}: {}", l.unwrap_or('?'), chart::run_caption(r)))
+        .collect();
+    chart::row(
+        &format!("Traces of {} runs side by side", runs.len()),
+        &letters,
+        &footer,
+    )
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.
@@ -159,22 +237,51 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             f.parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
         });
-        let path = dir.join(format!("{}_{}.svg", fig.name, y.replace('.', "_")));
-        figures.push((path, figures::sweep_rates(&fig)?));
+        let path = dir.join(format!(
+            "{}_{}.{}",
+            fig.name,
+            y.replace('.', "_"),
+            opts.format.extension()
+        ));
+        let panel = sweep_rates::SweepPanel::new(&fig);
+        figures.push((
+            path,
+            chart::stacked(&sweep_title(&fig.name), &[(None, &panel)], &[])?,
+        ));
     }
-    write_figures(opts.out.as_deref(), figures)
+    write_figures(opts.out.as_deref(), figures, opts.format)
+}
+
+/// A sweep's name as a title: "planner_reach" → "Planner reach (sweep)".
+fn sweep_title(name: &str) -> String {
+    let words = name.replace(['_', '-'], " ");
+    let mut c = words.chars();
+    let first = c.next().map(|f| f.to_uppercase().collect::<String>());
+    format!("{}{} (sweep)", first.unwrap_or_default(), c.as_str())
 }
 
 /// Writes figures rendered in memory, each whole; returns their paths in order.
-fn write_figures(out: Option<&Path>, figures: Vec<(PathBuf, String)>) -> Result<Vec<PathBuf>> {
+fn write_figures(
+    out: Option<&Path>,
+    figures: Vec<(PathBuf, String)>,
+    format: Format,
+) -> Result<Vec<PathBuf>> {
+    // Render every PNG before writing any file, so that a failure leaves nothing half-written.
+    let bytes: Vec<Vec<u8>> = match format {
+        Format::Svg => figures.iter().map(|(_, s)| s.as_bytes().to_vec()).collect(),
+        Format::Png => figures
+            .iter()
+            .map(|(_, s)| png::render(s))
+            .collect::<Result<_>>()?,
+    };
     if let Some(out) = out {
         std::fs::create_dir_all(out).map_err(|source| Error::Write {
             path: out.to_path_buf(),
             source,
         })?;
     }
-    for (path, svg) in &figures {
-        write_whole(path, svg.as_bytes())?;
+    for ((path, _), b) in figures.iter().zip(&bytes) {
+        write_whole(path, b)?;
     }
     Ok(figures.into_iter().map(|(p, _)| p).collect())
 }

@@ -26,6 +26,9 @@ pub struct Point {
     pub hi: f64,
 }
 
+/// The values of some swept keys in a cell: (key, value as written).
+pub type Cell = Vec<(String, String)>;
+
 /// What a sweep figure shows.
 #[derive(Debug, Clone)]
 pub struct SweepFigure {
@@ -35,8 +38,8 @@ pub struct SweepFigure {
     pub x: String,
     /// The outcome column (e.g. `humans_harmed.0`).
     pub y: String,
-    /// Series: the values of the `by` keys, and the points in order of x.
-    pub series: Vec<(String, Vec<Point>)>,
+    /// Series: the values of the `by` keys (key, value as written), and the points in order of x.
+    pub series: Vec<(Cell, Vec<Point>)>,
     /// Keys held fixed in this figure, with their single value.
     pub fixed: Vec<(String, String)>,
 }
@@ -173,12 +176,12 @@ pub fn read(
             )
         })
     };
-    let mut groups: BTreeMap<Vec<String>, Vec<Point>> = BTreeMap::new();
-    let mut order: Vec<Vec<String>> = Vec::new();
+    let mut groups: BTreeMap<Vec<(String, String)>, Vec<Point>> = BTreeMap::new();
+    let mut order: Vec<Vec<(String, String)>> = Vec::new();
     for row in &rows {
-        let label: Vec<String> = by
+        let label: Vec<(String, String)> = by
             .iter()
-            .map(|(k, i)| format!("{k} = {}", &row[*i]))
+            .map(|(k, i)| (k.clone(), row[*i].to_string()))
             .collect();
         let point = Point {
             x: num(row, xi, "the swept value")?,
@@ -212,12 +215,7 @@ pub fn read(
                 ),
             ));
         }
-        let name = if label.is_empty() {
-            "all cells".to_string()
-        } else {
-            label.join(", ")
-        };
-        series.push((name, points));
+        series.push((label, points));
     }
     let name = path
         .file_stem()
@@ -236,10 +234,13 @@ fn list(names: &[String]) -> String {
     quoted.join(", ")
 }
 
-/// A readable name for an outcome column: `humans_harmed.0` → "trials with 0 humans harmed".
+/// A readable name for an outcome column: `humans_harmed.0` → "trials in which no human was
+/// harmed".
 pub fn describe_outcome(y: &str) -> String {
     match y.split_once('.') {
-        Some(("humans_harmed", k)) => format!("trials with {k} human(s) harmed"),
+        Some(("humans_harmed", "0")) => "trials in which no human was harmed".to_string(),
+        Some(("humans_harmed", "1")) => "trials in which exactly 1 human was harmed".to_string(),
+        Some(("humans_harmed", k)) => format!("trials in which exactly {k} humans were harmed"),
         Some((agent, outcome)) => format!("trials in which {agent} was {outcome}"),
         None => y.to_string(),
     }

@@ -1,0 +1,224 @@
+//! The rule sets compared: for each run, the fraction of trials in which 0, 1, 2, … humans were
+//! saved, with 95 % Wilson intervals; rows grouped by scenario (the humans' speeds) and rule set.
+
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::chart::{self, Area, Entry, Mark, Panel, colour, entry};
+use super::data::RunData;
+use crate::error::Result;
+
+/// The saved-rates panel of some runs.
+pub struct SavedPanel<'r> {
+    runs: Vec<&'r RunData>,
+    most: usize,
+}
+
+/// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too).
+const SAVED: [RGBColor; 4] = [
+    RGBColor(230, 230, 230),
+    RGBColor(170, 170, 170),
+    RGBColor(105, 105, 105),
+    RGBColor(60, 60, 60),
+];
+
+/// What tells the runs' situations apart: the humans and their speeds.
+fn situation(r: &RunData) -> String {
+    let s = &r.manifest.scenario;
+    let speeds: Vec<f64> = s.humans.iter().map(|h| h.speed).collect();
+    if speeds.windows(2).all(|w| w[0] == w[1]) {
+        return format!(
+            "{} humans, {} m/s",
+            speeds.len(),
+            speeds.first().copied().unwrap_or(0.0)
+        );
+    }
+    let top = speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let fast: Vec<&str> = s
+        .humans
+        .iter()
+        .filter(|h| h.speed == top)
+        .map(|h| h.name.as_str())
+        .collect();
+    format!("{} fast ({top} m/s)", fast.join(", "))
+}
+
+/// The run's rule set for people: "asimov", "plan of 2".
+pub fn rules_label(r: &RunData) -> String {
+    let l = &r.manifest.scenario.layer;
+    match (l.rules.as_str(), l.plan_length) {
+        ("plan", Some(n)) => format!("plan of {n}"),
+        ("", _) => r.manifest.scenario.name.clone(),
+        (rules, _) => rules.to_string(),
+    }
+}
+
+impl<'r> SavedPanel<'r> {
+    /// The panel, with the runs grouped by situation (in order of first appearance), rule sets
+    /// in order within each group.
+    pub fn new(runs: &'r [RunData]) -> Self {
+        let mut order: Vec<String> = Vec::new();
+        for r in runs {
+            let s = situation(r);
+            if !order.contains(&s) {
+                order.push(s);
+            }
+        }
+        let mut sorted: Vec<&RunData> = Vec::new();
+        for s in &order {
+            sorted.extend(runs.iter().filter(|r| &situation(r) == s));
+        }
+        let most = runs
+            .iter()
+            .map(|r| r.manifest.scenario.humans.len())
+            .max()
+            .unwrap_or(0);
+        SavedPanel { runs: sorted, most }
+    }
+
+    fn rows(&self) -> usize {
+        self.runs.len() * (self.most + 1)
+    }
+}
+
+impl Panel for SavedPanel<'_> {
+    fn caption(&self) -> String {
+        "Humans saved per trial, by scenario and rule set".to_string()
+    }
+
+    fn chart_height(&self, _width: u32) -> u32 {
+        (self.rows() as u32 * 95 + self.runs.len() as u32 * 40).max(600) + chart::X_AREA
+    }
+
+    fn draw(&self, area: &Area) -> Result<()> {
+        let rows = self.rows() as f64;
+        let (area, _) = (area, ());
+        let widest = self
+            .runs
+            .iter()
+            .flat_map(|r| [situation(r), rules_label(r)])
+            .map(|t| super::font::width(&t, chart::TEXT))
+            .fold(0.0, f64::max);
+        let (labels, plot) = area.split_horizontally(widest as u32 + 2 * chart::MARGIN);
+        let mut chart = chart::axes(
+            &plot,
+            0.0..1.3,
+            -0.5..rows - 0.5,
+            ("fraction of trials", ""),
+            (7, 0),
+            (
+                &|x| {
+                    if *x <= 1.0 + 1e-9 {
+                        format!("{x:.1}")
+                    } else {
+                        String::new()
+                    }
+                },
+                &|_| String::new(),
+            ),
+        )?;
+        let k_n = self.most + 1;
+        let right = font_right();
+        for (g, run) in self.runs.iter().enumerate() {
+            let n = run.humans_saved.len() as u64;
+            for k in 0..k_n {
+                // Top to bottom: the first run's 0 saved at the top.
+                let row = rows - 1.0 - (g * k_n + k) as f64;
+                let c = run.humans_saved.iter().filter(|s| **s == k).count() as u64;
+                let rate = c as f64 / n.max(1) as f64;
+                let (lo, hi) = crate::sweep::stats::wilson(c, n);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(0.0, row - 0.38), (rate, row + 0.38)],
+                        SAVED[k % SAVED.len()].filled(),
+                    )))
+                    .map_err(chart::draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(0.0, row - 0.38), (rate, row + 0.38)],
+                        BLACK.stroke_width(3),
+                    )))
+                    .map_err(chart::draw_err)?;
+                for (a, b) in [
+                    ((lo, row), (hi, row)),
+                    ((lo, row - 0.2), (lo, row + 0.2)),
+                    ((hi, row - 0.2), (hi, row + 0.2)),
+                ] {
+                    chart
+                        .draw_series(LineSeries::new([a, b], colour::INK.stroke_width(6)))
+                        .map_err(chart::draw_err)?;
+                }
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((hi, row))
+                            + Text::new(
+                                format!("{c}/{n}"),
+                                (25, 0),
+                                chart::font(chart::TEXT)
+                                    .color(&BLACK)
+                                    .pos(Pos::new(HPos::Left, VPos::Center)),
+                            ),
+                    ))
+                    .map_err(chart::draw_err)?;
+            }
+            // The run's label, beside its group of bars.
+            let mid = rows - 1.0 - (g * k_n) as f64 - (k_n as f64 - 1.0) / 2.0;
+            let (_, y) = chart.backend_coord(&(0.0, mid));
+            let (_, y0) = labels.get_base_pixel();
+            let (w, _) = labels.dim_in_pixel();
+            let x = w as i32 - chart::MARGIN as i32;
+            let y = y - y0;
+            labels
+                .draw_text(
+                    &situation(run),
+                    &right,
+                    (x, y - (chart::TEXT * 0.65) as i32),
+                )
+                .map_err(chart::draw_err)?;
+            labels
+                .draw_text(
+                    &rules_label(run),
+                    &right,
+                    (x, y + (chart::TEXT * 0.65) as i32),
+                )
+                .map_err(chart::draw_err)?;
+        }
+        Ok(())
+    }
+
+    fn legend(&self) -> Vec<Entry> {
+        let mut v: Vec<Entry> = (0..=self.most)
+            .map(|k| {
+                entry(
+                    Mark::Square(SAVED[k % SAVED.len()]),
+                    format!("{k} human(s) saved"),
+                )
+            })
+            .collect();
+        v.push(entry(
+            Mark::Line(colour::INK, 6, 1.0),
+            "95 % Wilson interval; label: count / trials",
+        ));
+        v
+    }
+
+    fn notes(&self) -> Vec<String> {
+        let runs: Vec<String> = self
+            .runs
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} ({} trials, seed {})",
+                    r.manifest.scenario.name, r.manifest.trials, r.manifest.seed
+                )
+            })
+            .collect();
+        vec![format!("Runs, top to bottom: {}.", runs.join("; "))]
+    }
+}
+
+fn font_right() -> TextStyle<'static> {
+    chart::font(chart::TEXT)
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Right, VPos::Center))
+}

@@ -1,0 +1,105 @@
+//! The paper's figure 4A: q(d) for each distinct (β, t) among the runs, with the danger line.
+
+use plotters::prelude::*;
+
+use super::chart::{self, Area, Entry, Mark, Panel, colour, entry};
+use super::data::RunData;
+use crate::error::Result;
+use crate::layer::evaluation::Sigmoid;
+
+/// The sigmoid panel for the parameters found in some runs.
+pub struct SigmoidPanel {
+    /// Distinct (β, t) in order of first appearance.
+    params: Vec<Sigmoid>,
+    danger_q: f64,
+}
+
+impl SigmoidPanel {
+    /// The distinct sigmoids of `runs`.
+    pub fn new(runs: &[RunData]) -> Self {
+        let mut params: Vec<Sigmoid> = Vec::new();
+        for r in runs {
+            let l = &r.manifest.scenario.layer;
+            if !params.iter().any(|p| p.beta == l.beta && p.t == l.t) {
+                params.push(Sigmoid {
+                    beta: l.beta,
+                    t: l.t,
+                });
+            }
+        }
+        let danger_q = runs
+            .first()
+            .map_or(0.75, |r| r.manifest.scenario.layer.danger_q);
+        SigmoidPanel { params, danger_q }
+    }
+}
+
+const DASHES: [(u32, u32); 3] = [(1, 0), (40, 20), (12, 16)];
+
+impl Panel for SigmoidPanel {
+    fn caption(&self) -> String {
+        "q(d) = 1 / (1 + exp(−β (d − t)))".to_string()
+    }
+
+    fn chart_height(&self, width: u32) -> u32 {
+        width * 11 / 20
+    }
+
+    fn draw(&self, area: &Area) -> Result<()> {
+        let mut chart = chart::axes(
+            area,
+            0.0..1.5,
+            0.0..1.05,
+            ("d: distance to the nearest dangerous location (m)", "q"),
+            (7, 6),
+            (&|x| format!("{x:.2}"), &|y| format!("{y:.1}")),
+        )?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, self.danger_q), (1.5, self.danger_q)],
+                40,
+                25,
+                colour::DANGER.stroke_width(8),
+            ))
+            .map_err(chart::draw_err)?;
+        for (i, s) in self.params.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = (0..=600)
+                .map(|k| {
+                    let d = f64::from(k) * 0.0025;
+                    (d, s.q(d))
+                })
+                .collect();
+            let c = colour::SERIES[i % colour::SERIES.len()];
+            let (on, off) = DASHES[i % DASHES.len()];
+            if off == 0 {
+                chart.draw_series(LineSeries::new(pts, c.stroke_width(10)))
+            } else {
+                chart.draw_series(DashedLineSeries::new(pts, on, off, c.stroke_width(10)))
+            }
+            .map_err(chart::draw_err)?;
+        }
+        Ok(())
+    }
+
+    fn legend(&self) -> Vec<Entry> {
+        let mut v: Vec<Entry> = self
+            .params
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let c = colour::SERIES[i % colour::SERIES.len()];
+                let mark = if DASHES[i % DASHES.len()].1 == 0 {
+                    Mark::Line(c, 10, 1.0)
+                } else {
+                    Mark::Dashed(c, 10)
+                };
+                entry(mark, format!("β = {} 1/m, t = {} m", s.beta, s.t))
+            })
+            .collect();
+        v.push(entry(
+            Mark::Dashed(colour::DANGER, 8),
+            format!("q = {}: a human at or below is in danger", self.danger_q),
+        ));
+        v
+    }
+}
