@@ -15,9 +15,11 @@ run: build
 	$(BIN) run scenarios/ --out results/
 
 ## Run the paper scenarios with the paper's trial counts (5; 10 for the equal-speed case, as in
-## the files) and draw every results figure into results/figures/.
+## the files) and draw every results figure into results/figures/: each experiment's panels B, C,
+## D alone and as one lettered figure, fig. 9 side by side, the rule sets' rates, the two sweeps.
+## Everything is seeded, so running it twice gives byte-identical files.
 figures: build
-	rm -rf results/paper
+	rm -rf results/paper results/figures
 	$(BIN) run scenarios/ --out results/paper
 	$(BIN) plot results/paper --out results/figures
 	$(BIN) plot results/paper/two_humans_fast_b results/paper/two_humans_fast_a --side-by-side fig9_two_humans_fast --out results/figures

@@ -116,6 +116,33 @@ mod tests {
         assert!(lookup("human.H2.x.speed").is_none());
     }
 
+    /// docs/scenarios.md's table "Keys on figures" is this table, row for row.
+    #[test]
+    fn the_docs_table_is_this_table() {
+        let docs = include_str!("../../docs/scenarios.md");
+        let section = docs
+            .split("## Keys on figures")
+            .nth(1)
+            .and_then(|s| s.split("\n## ").next())
+            .expect("the docs have the section");
+        let rows: Vec<&str> = section
+            .lines()
+            .filter(|l| l.starts_with("| `"))
+            .collect();
+        let want: Vec<String> = KEYS
+            .iter()
+            .map(|l| {
+                format!(
+                    "| `{}` | {} | {} |",
+                    l.key,
+                    l.label.replace('*', "\\*"),
+                    l.unit
+                )
+            })
+            .collect();
+        assert_eq!(rows, want);
+    }
+
     #[test]
     fn plan_length_matters_only_for_the_plan_rules() {
         let cell = |r: &str| vec![("layer.rules".to_string(), r.to_string())];
