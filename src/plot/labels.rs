@@ -71,7 +71,17 @@ pub fn lookup(key: &str) -> Option<(&'static KeyLabel, String)> {
 
 /// What `key` is, without its unit: "H2's speed"; the key itself when the table lacks it.
 pub fn name(key: &str) -> String {
-    lookup(key).map_or_else(|| key.to_string(), |(l, n)| l.label.replace('*', &n))
+    lookup(key).map_or_else(
+        || key.to_string(),
+        |(l, n)| match n.as_str() {
+            // A key that stands for every agent (`human.*.speed`, as sweeps write it).
+            "*" => l
+                .label
+                .replace("*'s", "every human's")
+                .replace('*', "every human"),
+            _ => l.label.replace('*', &n),
+        },
+    )
 }
 
 /// An axis label: "H2's speed (m/s)".
@@ -111,6 +121,7 @@ mod tests {
         assert_eq!(axis("human.H2.speed"), "H2's speed (m/s)");
         assert_eq!(axis("layer.t"), "midpoint t of q(d) (m)");
         assert_eq!(axis("layer.rules"), "rule set");
+        assert_eq!(axis("human.*.speed"), "every human's speed (m/s)");
         assert_eq!(axis("no.such.key"), "no.such.key");
         assert_eq!(value("layer.plan_length", "3"), "plan length 3 targets");
         assert!(lookup("human.H2.x.speed").is_none());
@@ -125,10 +136,7 @@ mod tests {
             .nth(1)
             .and_then(|s| s.split("\n## ").next())
             .expect("the docs have the section");
-        let rows: Vec<&str> = section
-            .lines()
-            .filter(|l| l.starts_with("| `"))
-            .collect();
+        let rows: Vec<&str> = section.lines().filter(|l| l.starts_with("| `")).collect();
         let want: Vec<String> = KEYS
             .iter()
             .map(|l| {
