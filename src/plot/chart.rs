@@ -582,7 +582,7 @@ pub fn outline(
 /// Points drawn per trace: traces are thinned to about this many (the last is kept).
 const TRACE_POINTS: usize = 600;
 
-/// A trace thinned to about [`TRACE_POINTS`] points, the last kept.
+/// A trace thinned to about 600 points, the last kept.
 pub fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let step = (points.len() / TRACE_POINTS).max(1);
     let mut v: Vec<(f64, f64)> = points.iter().step_by(step).copied().collect();
