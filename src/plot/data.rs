@@ -26,6 +26,9 @@ pub struct ManifestView {
 pub struct ScenarioView {
     /// Scenario name.
     pub name: String,
+    /// What the experiment shows, for people (its first clause titles the figures).
+    #[serde(default)]
+    pub description: String,
     /// Clock.
     pub run: RunView,
     /// Arena and locations.
@@ -95,16 +98,28 @@ pub struct LocationView {
     pub dangerous: bool,
 }
 
-/// An agent's name.
+/// An agent's name and nominal speed.
 #[derive(Debug, Clone, Deserialize)]
 pub struct AgentView {
     /// Name.
     pub name: String,
+    /// Nominal walking speed, m/s.
+    #[serde(default)]
+    pub speed: f64,
 }
 
 /// The layer's parameters the figures show.
 #[derive(Debug, Clone, Deserialize)]
 pub struct LayerView {
+    /// The rule set (absent in old manifests).
+    #[serde(default)]
+    pub rules: String,
+    /// The most targets in a plan (with `rules = "plan"`).
+    /// `single` or `plan` (older manifests: empty, and `rules = "plan"` meant plans).
+    #[serde(default)]
+    pub generation: String,
+    #[serde(default)]
+    pub plan_length: Option<usize>,
     /// Sigmoid slope.
     pub beta: f64,
     /// Sigmoid midpoint.
@@ -309,12 +324,14 @@ impl From<&Scenario> for ManifestView {
     fn from(s: &Scenario) -> ManifestView {
         let agent = |a: &crate::scenario::AgentSpec| AgentView {
             name: a.name.clone(),
+            speed: a.speed,
         };
         ManifestView {
             seed: s.run.seed,
             trials: s.run.trials,
             scenario: ScenarioView {
                 name: s.name.clone(),
+                description: s.description.clone(),
                 run: RunView {
                     duration: s.run.duration,
                     tick_hz: s.run.tick_hz,
@@ -338,6 +355,12 @@ impl From<&Scenario> for ManifestView {
                 robot: agent(&s.robot),
                 humans: s.humans.iter().map(agent).collect(),
                 layer: LayerView {
+                    rules: s.layer.rules.to_string(),
+                    generation: match s.layer.generation {
+                        crate::scenario::Generation::Single => "single".into(),
+                        crate::scenario::Generation::Plan => "plan".into(),
+                    },
+                    plan_length: Some(s.layer.plan_length),
                     beta: s.layer.beta,
                     t: s.layer.t,
                     danger_q: s.layer.danger_q,
