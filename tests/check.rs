@@ -188,7 +188,21 @@ fn the_junit_report_validates_against_the_schema_and_names_each_expectation() {
         .children()
         .filter(|n| n.has_tag_name("testsuite"))
         .collect();
-    assert_eq!(suites.len(), 12, "11 shipped scenarios and the wrong one");
+    let shipped = std::fs::read_dir("scenarios")
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    assert_eq!(
+        suites.len(),
+        shipped + 1,
+        "the shipped scenarios and the wrong one"
+    );
     let wrong = suites
         .iter()
         .find(|s| s.attribute("name") == Some("wrong"))

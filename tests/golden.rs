@@ -1,6 +1,7 @@
 //! Exact regression: every shipped scenario run for 2 trials with traces at 1 Hz, compared byte
 //! for byte with the files committed in `tests/golden/`, so that any change of behaviour shows up
-//! as a reviewed diff in the commit that causes it. `summary.csv` and `dq.csv` are kept whole (a
+//! as a reviewed diff in the commit that causes it. `summary.csv`, `dq.csv` and the resolved
+//! `scenario.toml` are kept whole (a
 //! mismatch prints the first differing lines); `traces.csv` and `alternatives.csv` as SHA-256 in
 //! `sha256.txt` (whole, they would be 2 MB). `manifest.json` is not compared: it holds the
 //! command line. `make golden` (UPDATE_GOLDEN=1 for this test) rewrites everything.
@@ -14,7 +15,7 @@ use sha2::Digest;
 
 /// The run every golden file comes from (after `run scenarios/ --out DIR`).
 const FLAGS: [&str; 5] = ["--trials", "2", "--trace-hz", "1", "--quiet"];
-const WHOLE: [&str; 2] = ["summary.csv", "dq.csv"];
+const WHOLE: [&str; 3] = ["summary.csv", "dq.csv", "scenario.toml"];
 const HASHED: [&str; 2] = ["traces.csv", "alternatives.csv"];
 
 fn golden_dir() -> PathBuf {
@@ -101,7 +102,17 @@ fn every_scenario_reproduces_its_golden_files_byte_for_byte() {
         .success();
     let golden = golden_dir();
     let fresh = scenario_dirs(tmp.path());
-    assert_eq!(fresh.len(), 11, "{fresh:?}");
+    let shipped = std::fs::read_dir(&scenarios)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    assert_eq!(fresh.len(), shipped, "{fresh:?}");
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         let _ = std::fs::remove_dir_all(&golden);
         for name in &fresh {

@@ -1,6 +1,9 @@
 //! `ethical-layer plot` end to end: figures from a run folder, checked as XML for what they must
 //! hold; one snapshot; bad input; regeneration gives identical bytes.
 
+// Figures are pixels, not results: measuring them may use the platform trigonometry.
+#![allow(clippy::disallowed_methods)]
+
 use std::path::Path;
 
 use assert_cmd::Command;
@@ -688,7 +691,18 @@ fn no_text_overprints_any_other_in_any_figure() {
         assert_legible(&p.display().to_string(), &svg(&p));
         n += 1;
     }
-    assert_eq!(n, 11 * 4 + 1 + 3, "every figure was checked");
+    let shipped = std::fs::read_dir(format!("{}/scenarios", env!("CARGO_MANIFEST_DIR")))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    // Four figures a scenario, the sigmoid, and the three combined figures drawn above.
+    assert_eq!(n, shipped * 4 + 1 + 3, "every figure was checked");
 }
 
 /// The checker itself finds an overlap and a text off the canvas.

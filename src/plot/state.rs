@@ -281,7 +281,12 @@ impl Panel for StatePanel<'_> {
         if let Some(b) = self.shown() {
             v.push(entry(
                 Mark::Hollow(colour::ROBOT),
-                format!("outlined: predicted final positions ({})", b.label),
+                // A long plan's label ("H3@0.25 then H1@0.25 then …") would run off the page.
+                if b.label.chars().count() > 24 {
+                    "outlined: predicted final positions (best plan)".to_string()
+                } else {
+                    format!("outlined: predicted final positions ({})", b.label)
+                },
             ));
         }
         if self.arrow_to().is_some() {

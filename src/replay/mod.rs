@@ -84,6 +84,7 @@ pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
         inputs.add(&dir.join(name));
     }
     inputs.add(&dir.join("manifest.json"));
+    inputs.add(&dir.join("scenario.toml"));
     inputs.check_file(&out)?;
     crate::output::atomic::check_out_file(&out, PAGE_KIND)?;
     let (html, trials) = render(dir, opts.trial)?;
@@ -212,6 +213,47 @@ struct ManifestExtra {
     scenario: ScenarioExtra,
 }
 
+impl ManifestExtra {
+    /// From the run's `scenario.toml` (the resolved scenario), or from `manifest.json` in folders
+    /// written before runs left their scenario beside their files.
+    fn read(dir: &Path) -> Result<ManifestExtra> {
+        let spath = dir.join("scenario.toml");
+        if spath.is_file() {
+            let sc = crate::scenario::load(&spath)?.scenario;
+            let agent = |a: &crate::scenario::AgentSpec| AgentExtra {
+                goal: a.goal,
+                speed: a.speed,
+            };
+            let rules = match sc.layer.generation {
+                crate::scenario::Generation::Single => sc.layer.rules.to_string(),
+                crate::scenario::Generation::Plan => {
+                    format!("{}, plans of {}", sc.layer.rules, sc.layer.plan_length)
+                }
+            };
+            return Ok(ManifestExtra {
+                scenario: ScenarioExtra {
+                    description: sc.description.clone(),
+                    robot: agent(&sc.robot),
+                    humans: sc.humans.iter().map(agent).collect(),
+                    command: sc.command,
+                    commander: sc.commander.clone(),
+                    layer: LayerExtra { rules: Some(rules) },
+                },
+            });
+        }
+        let mpath = dir.join("manifest.json");
+        let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
+            path: mpath.clone(),
+            source,
+        })?;
+        serde_json::from_slice(&bytes).map_err(|e| Error::Data {
+            path: mpath.clone(),
+            row: Some(e.line() as u64),
+            message: e.to_string(),
+        })
+    }
+}
+
 #[derive(Debug, Deserialize)]
 struct ScenarioExtra {
     #[serde(default)]
@@ -285,16 +327,7 @@ impl Extra {
     /// Reads the columns [`data::read`] skipped. That reader has already checked each file's
     /// rows, order and completeness, so a mismatch here means the file changed in between.
     fn read(run: &RunData) -> Result<Extra> {
-        let mpath = run.dir.join("manifest.json");
-        let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
-            path: mpath.clone(),
-            source,
-        })?;
-        let manifest: ManifestExtra = serde_json::from_slice(&bytes).map_err(|e| Error::Data {
-            path: mpath.clone(),
-            row: Some(e.line() as u64),
-            message: e.to_string(),
-        })?;
+        let manifest = ManifestExtra::read(&run.dir)?;
         let names = run.agents();
         let trials = run.dq.len();
         let ticks = run.traces.first().map_or(0, |t| t[0].len());
@@ -555,7 +588,7 @@ fn mm(v: f64) -> i64 {
 }
 
 fn round_to(v: f64, decimals: i32) -> f64 {
-    let f = 10f64.powi(decimals);
+    let f = libm::pow(10.0, f64::from(decimals));
     (v * f).round() / f
 }
 

@@ -217,7 +217,7 @@ mod tests {
         assert_eq!(degrees(90f64.to_radians()), Some(90.0));
         // Any radians (e.g. a heading towards a goal): when a number is found, it is exact.
         for k in 0..1000 {
-            let rad = (k as f64 * 0.0137).sin() * 3.0;
+            let rad = libm::sin(k as f64 * 0.0137) * 3.0;
             if let Some(d) = degrees(rad) {
                 assert_eq!(d.to_radians(), rad, "{rad}");
             }

@@ -12,10 +12,11 @@ const EXP3: &str = concat!(
     "/scenarios/exp3_human_safety.toml"
 );
 const NAME: &str = "exp3_human_safety";
-const RUN_FILES: [&str; 5] = [
+const RUN_FILES: [&str; 6] = [
     "alternatives.csv",
     "dq.csv",
     "manifest.json",
+    "scenario.toml",
     "summary.csv",
     "traces.csv",
 ];

@@ -42,7 +42,7 @@ impl Recorder for FiniteCheck {
             let d = a.min_danger_distance.unwrap_or(0.0);
             self.check(
                 &format!("{} at tick {}", a.name, world.tick),
-                &[a.pos.x, a.pos.y, a.heading, a.speed, d],
+                &[a.pos.x, a.pos.y, a.heading(), a.speed, d],
             );
         }
     }
@@ -435,7 +435,9 @@ fn a_sample_of_mutants_through_the_binary_exits_0_1_or_2_with_located_errors() {
             0 => {
                 for f in std::fs::read_dir(&out)
                     .unwrap()
-                    .flat_map(|d| std::fs::read_dir(d.unwrap().path()).unwrap())
+                    .map(|d| d.unwrap().path())
+                    .filter(|d| d.is_dir()) // not the lock files beside the run folders
+                    .flat_map(|d| std::fs::read_dir(d).unwrap())
                 {
                     let path = f.unwrap().path();
                     if path.extension().is_some_and(|e| e == "csv") {

@@ -122,7 +122,7 @@ fn a_batch_beyond_the_trial_limit_is_refused_before_it_starts() {
         .timeout(Duration::from_secs(20))
         .assert()
         .code(2)
-        .stderr(contains("11000000 trials").and(contains("at most 10000000")));
+        .stderr(contains("trials asked for in one batch").and(contains("at most 10000000")));
     assert!(started.elapsed() < Duration::from_secs(10));
 }
 
