@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 1000
 
-.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare
+.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach
 
 all: build
 
@@ -31,6 +31,7 @@ figures: build
 	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.rules,layer.plan_length --out results/figures
 	$(BIN) sweep sweeps/paper_sensitivity.toml --out results/paper/paper_sensitivity.csv --quiet
 	$(BIN) plot results/paper/paper_sensitivity.csv --x layer.t --by layer.beta --where scenario=two_humans_equal --where 'human.*.speed=0.03' --out results/figures
+	$(MAKE) --no-print-directory rules-reach
 
 ## The sweeps: paper sensitivity (experiment 3 and two humans over beta x t x speed) and the
 ## planner's reach (both saved against H2's speed), 200 trials a cell.
@@ -111,6 +112,11 @@ bench: build
 COMPARE_TRIALS ?= 500
 compare: build
 	$(CARGO) run --release --locked --example compare -- --trials $(COMPARE_TRIALS) --out results/compare
+	$(MAKE) --no-print-directory rules-reach
+
+## Every rule set and generation against H2's speed (noise off): results/figures/rules_reach_*.svg.
+rules-reach: build
+	mkdir -p results/compare
 	$(BIN) sweep scenarios/two_humans_fast_b.toml --set noise.speed=0 --set 'human.H2.speed=0.04,0.06,0.08,0.1' \
 	  --set 'layer.rules="asimov","asimov_strict","consequence_engine","lexicographic","utilitarian"' \
 	  --set 'layer.generation="single","plan"' --trials 100 --out results/compare/rules_reach.csv --quiet
