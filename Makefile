@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 1000
 
-.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare
+.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare install
 
 all: build
 
@@ -115,6 +115,21 @@ compare: build
 	  --set 'layer.rules="asimov","asimov_strict","consequence_engine","lexicographic","utilitarian"' \
 	  --set 'layer.generation="single","plan"' --trials 100 --out results/compare/rules_reach.csv --quiet
 	$(BIN) plot results/compare/rules_reach.csv --x human.H2.speed --by layer.rules,layer.generation --out results/figures
+
+## The release binary, its manual page and its bash, zsh and fish completions under $(PREFIX)
+## (staged under $(DESTDIR) when packaging), e.g. `make install PREFIX=~/.local`.
+PREFIX ?= /usr/local
+DESTDIR ?=
+install: build
+	@tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && set -e && \
+	$(BIN) man > "$$tmp/ethical-layer.1" && \
+	for s in bash zsh fish; do $(BIN) completions $$s > "$$tmp/$$s"; done && \
+	install -D -m 755 $(BIN) "$(DESTDIR)$(PREFIX)/bin/ethical-layer" && \
+	install -D -m 644 "$$tmp/ethical-layer.1" "$(DESTDIR)$(PREFIX)/share/man/man1/ethical-layer.1" && \
+	install -D -m 644 "$$tmp/bash" "$(DESTDIR)$(PREFIX)/share/bash-completion/completions/ethical-layer" && \
+	install -D -m 644 "$$tmp/zsh" "$(DESTDIR)$(PREFIX)/share/zsh/site-functions/_ethical-layer" && \
+	install -D -m 644 "$$tmp/fish" "$(DESTDIR)$(PREFIX)/share/fish/vendor_completions.d/ethical-layer.fish" && \
+	echo "installed ethical-layer, its manual page and completions under $(DESTDIR)$(PREFIX)"
 
 ## Formatting, clippy and rustdoc, all with warnings as errors (CI runs this).
 lint:

@@ -79,6 +79,30 @@ enum Command {
         after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html"
     )]
     Replay(ReplayArgs),
+    /// Print the shell completion script for bash, zsh or fish.
+    #[command(
+        after_help = "`make install` installs all three. To try one in the running shell:\n\nExample:\n  source <(ethical-layer completions bash)\n  ethical-layer completions zsh > ~/.zfunc/_ethical-layer\n  ethical-layer completions fish > ~/.config/fish/completions/ethical-layer.fish"
+    )]
+    Completions(CompletionsArgs),
+    /// Print the manual page (roff), or write one page per subcommand into a folder.
+    #[command(
+        after_help = "Example:\n  ethical-layer man | man -l -\n  ethical-layer man --out ~/.local/share/man/man1"
+    )]
+    Man(ManArgs),
+}
+
+#[derive(Debug, Args)]
+struct CompletionsArgs {
+    /// The shell to complete for.
+    #[arg(value_enum)]
+    shell: crate::completions::Shell,
+}
+
+#[derive(Debug, Args)]
+struct ManArgs {
+    /// Write ethical-layer.1 and ethical-layer-<subcommand>.1 into DIR instead of printing the main page.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -369,6 +393,8 @@ pub fn main() -> i32 {
         Command::Decide(a) => cmd_decide(&a),
         Command::List(a) => cmd_list(&a),
         Command::Replay(a) => cmd_replay(&a),
+        Command::Completions(a) => cmd_completions(&a),
+        Command::Man(a) => cmd_man(&a),
     };
     match result {
         Ok(code) => code,
@@ -822,6 +848,28 @@ fn cmd_list(a: &ListArgs) -> Result<i32> {
         );
         for line in s.description.lines() {
             let _ = writeln!(stdout, "  {}", line.trim());
+        }
+    }
+    Ok(0)
+}
+
+fn cmd_completions(a: &CompletionsArgs) -> Result<i32> {
+    use clap::CommandFactory;
+    let script = crate::completions::script(a.shell, Cli::command());
+    let _ = std::io::stdout().lock().write_all(&script);
+    Ok(0)
+}
+
+fn cmd_man(a: &ManArgs) -> Result<i32> {
+    use clap::CommandFactory;
+    match &a.out {
+        Some(dir) => {
+            let written = crate::completions::write_man_pages(Cli::command(), dir)?;
+            println!("{} manual pages -> {}", written.len(), dir.display());
+        }
+        None => {
+            let page = crate::completions::man_page(Cli::command());
+            let _ = std::io::stdout().lock().write_all(&page);
         }
     }
     Ok(0)

@@ -20,8 +20,9 @@
 //!   [`protocol`]: the `decide` server;
 //! - [`sweep`]: parameter grids with rates and intervals; [`verify`]: decision properties and
 //!   closed-loop counterexamples of a rule set; [`compare`]: every rule set side by side;
-//! - [`cli`]: the command line; [`error`]: the error types and exit codes; [`geometry`]: small
-//!   planar helpers; [`progress`]: the progress bars.
+//! - [`cli`]: the command line; [`completions`]: its shell completions and manual pages;
+//!   [`error`]: the error types and exit codes; [`geometry`]: small planar helpers;
+//!   [`progress`]: the progress bars.
 //!
 //! ## A rule set of your own
 //!
@@ -41,6 +42,7 @@ pub mod batch;
 pub mod check;
 pub mod cli;
 pub mod compare;
+pub mod completions;
 pub mod controller;
 pub mod error;
 pub mod explain;

@@ -11,7 +11,16 @@ fn bin() -> Command {
 #[test]
 fn every_command_has_help_with_an_example() {
     for cmd in [
-        "run", "check", "list", "plot", "explain", "decide", "sweep", "merge",
+        "run",
+        "check",
+        "list",
+        "plot",
+        "explain",
+        "decide",
+        "sweep",
+        "merge",
+        "completions",
+        "man",
     ] {
         bin()
             .args([cmd, "--help"])
@@ -124,4 +133,194 @@ fn a_missing_path_hints_at_the_scenario_file() {
         .assert()
         .code(2)
         .stderr(contains("no_such_scenario"));
+}
+
+/// The subcommands every completion script and the manual page must name.
+const SUBCOMMANDS: [&str; 6] = ["run", "check", "explain", "sweep", "completions", "man"];
+
+fn stdout_of(args: &[&str]) -> String {
+    let out = bin()
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    String::from_utf8(out).unwrap()
+}
+
+#[test]
+fn completions_for_each_shell_name_the_subcommands() {
+    for (shell, marker) in [
+        ("bash", "complete -F"),
+        ("zsh", "#compdef ethical-layer"),
+        ("fish", "complete -c ethical-layer"),
+    ] {
+        let script = stdout_of(&["completions", shell]);
+        assert!(script.contains(marker), "{shell}: no `{marker}`");
+        for sub in SUBCOMMANDS {
+            assert!(script.contains(sub), "{shell}: `{sub}` not completed");
+        }
+        // Flags of a subcommand are completed too, not only the subcommand names.
+        assert!(script.contains("require-expectations"), "{shell}");
+    }
+}
+
+#[test]
+fn an_unknown_shell_is_a_usage_error() {
+    bin()
+        .args(["completions", "tcsh"])
+        .assert()
+        .code(2)
+        .stdout("")
+        .stderr(contains("possible values: bash, zsh, fish"));
+}
+
+#[test]
+fn the_bash_script_loads_and_registers_the_completion() {
+    let exe = env!("CARGO_BIN_EXE_ethical-layer");
+    let out = std::process::Command::new("bash")
+        .args([
+            "-c",
+            r#"source <("$0" completions bash) && complete -p ethical-layer"#,
+            exe,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let registered = String::from_utf8(out.stdout).unwrap();
+    assert!(registered.contains("-F _ethical"), "{registered}");
+    assert!(
+        registered.trim_end().ends_with(" ethical-layer"),
+        "{registered}"
+    );
+}
+
+#[test]
+fn the_man_page_is_roff_and_names_the_subcommands() {
+    let page = stdout_of(&["man"]);
+    assert!(page.starts_with(".ie \\n(.g"), "{}", &page[..40]);
+    assert!(page.contains("\n.TH ethical-layer 1 "));
+    for section in ["NAME", "SYNOPSIS", "OPTIONS", "SUBCOMMANDS"] {
+        assert!(page.contains(&format!("\n.SH {section}\n")), "no {section}");
+    }
+    for sub in SUBCOMMANDS {
+        // roff escapes the hyphen: ethical\-layer\-run.
+        assert!(
+            page.contains(&format!("ethical\\-layer\\-{sub}(1)")),
+            "`{sub}` missing"
+        );
+    }
+}
+
+#[test]
+fn man_out_writes_one_page_per_subcommand_and_refuses_a_foreign_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("man1");
+    bin()
+        .args(["man", "--out", out.to_str().unwrap()])
+        .assert()
+        .success()
+        .stdout(contains("13 manual pages"));
+    let run = std::fs::read_to_string(out.join("ethical-layer-run.1")).unwrap();
+    assert!(run.contains("\n.TH ethical-layer-run 1 ") && run.contains("\\-\\-trials"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("ethical-layer.1")).unwrap(),
+        stdout_of(&["man"])
+    );
+    // Writing again replaces its own pages; a file of another kind is left alone.
+    bin()
+        .args(["man", "--out", out.to_str().unwrap()])
+        .assert()
+        .success();
+    std::fs::write(out.join("ethical-layer-list.1"), "my notes\n").unwrap();
+    bin()
+        .args(["man", "--out", out.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(contains("refusing to replace it"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("ethical-layer-list.1")).unwrap(),
+        "my notes\n"
+    );
+    bin()
+        .args([
+            "man",
+            "--out",
+            out.join("ethical-layer.1").to_str().unwrap(),
+        ])
+        .assert()
+        .code(2)
+        .stderr(contains("is not a folder"));
+}
+
+/// `make install` with the binary this test run built (CARGO=true: no nested cargo build).
+fn make_install(vars: &[String]) -> std::process::Output {
+    std::process::Command::new("make")
+        .arg("-C")
+        .arg(env!("CARGO_MANIFEST_DIR"))
+        .arg("install")
+        .arg("CARGO=true")
+        .arg(format!("BIN={}", env!("CARGO_BIN_EXE_ethical-layer")))
+        .args(vars)
+        .output()
+        .unwrap()
+}
+
+const INSTALLED: [(&str, u32); 5] = [
+    ("bin/ethical-layer", 0o755),
+    ("share/man/man1/ethical-layer.1", 0o644),
+    ("share/bash-completion/completions/ethical-layer", 0o644),
+    ("share/zsh/site-functions/_ethical-layer", 0o644),
+    ("share/fish/vendor_completions.d/ethical-layer.fish", 0o644),
+];
+
+#[cfg(unix)]
+#[test]
+fn make_install_puts_the_binary_page_and_completions_in_place() {
+    use std::os::unix::fs::PermissionsExt;
+    let prefix = tempfile::tempdir().unwrap();
+    let out = make_install(&[format!("PREFIX={}", prefix.path().display())]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (file, mode) in INSTALLED {
+        let m = std::fs::metadata(prefix.path().join(file)).unwrap();
+        assert_eq!(m.permissions().mode() & 0o777, mode, "{file}");
+        assert!(m.len() > 0, "{file} is empty");
+    }
+    let installed = prefix
+        .path()
+        .join("share/fish/vendor_completions.d/ethical-layer.fish");
+    assert_eq!(
+        std::fs::read_to_string(installed).unwrap(),
+        stdout_of(&["completions", "fish"])
+    );
+    let bin = prefix.path().join("bin/ethical-layer");
+    std::process::Command::new(bin)
+        .arg("--version")
+        .output()
+        .map(|o| assert!(o.status.success()))
+        .unwrap();
+
+    // DESTDIR stages the same tree under another root, as packagers expect.
+    let stage = tempfile::tempdir().unwrap();
+    let out = make_install(&[
+        format!("DESTDIR={}", stage.path().display()),
+        "PREFIX=/opt/el".to_string(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for (file, _) in INSTALLED {
+        assert!(stage.path().join("opt/el").join(file).is_file(), "{file}");
+    }
 }
