@@ -820,13 +820,7 @@ fn cmd_list(a: &ListArgs) -> Result<i32> {
     let mut stdout = std::io::stdout().lock();
     for l in &loaded {
         let s = &l.scenario;
-        let dangerous: Vec<&str> = s
-            .arena
-            .locations
-            .iter()
-            .filter(|l| l.dangerous)
-            .map(|l| l.name.as_str())
-            .collect();
+        let dangerous = s.arena.dangerous_names();
         let _ = writeln!(
             stdout,
             "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}   rules: {}{}",

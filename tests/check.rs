@@ -188,16 +188,10 @@ fn the_junit_report_validates_against_the_schema_and_names_each_expectation() {
         .children()
         .filter(|n| n.has_tag_name("testsuite"))
         .collect();
-    let shipped = std::fs::read_dir("scenarios")
+    // The shipped scenarios, as the tool finds them in the folder.
+    let shipped = ethical_layer::scenario::load_all(&[std::path::PathBuf::from("scenarios")])
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "toml")
-        })
-        .count();
+        .len();
     assert_eq!(
         suites.len(),
         shipped + 1,

@@ -102,16 +102,10 @@ fn every_scenario_reproduces_its_golden_files_byte_for_byte() {
         .success();
     let golden = golden_dir();
     let fresh = scenario_dirs(tmp.path());
-    let shipped = std::fs::read_dir(&scenarios)
+    // The shipped scenarios, as the tool finds them in the folder.
+    let shipped = ethical_layer::scenario::load_all(&[std::path::PathBuf::from(&scenarios)])
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "toml")
-        })
-        .count();
+        .len();
     assert_eq!(fresh.len(), shipped, "{fresh:?}");
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         let _ = std::fs::remove_dir_all(&golden);

@@ -691,16 +691,13 @@ fn no_text_overprints_any_other_in_any_figure() {
         assert_legible(&p.display().to_string(), &svg(&p));
         n += 1;
     }
-    let shipped = std::fs::read_dir(format!("{}/scenarios", env!("CARGO_MANIFEST_DIR")))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "toml")
-        })
-        .count();
+    // The shipped scenarios, as the tool finds them in the folder.
+    let shipped = ethical_layer::scenario::load_all(&[std::path::PathBuf::from(format!(
+        "{}/scenarios",
+        env!("CARGO_MANIFEST_DIR")
+    ))])
+    .unwrap()
+    .len();
     // Four figures a scenario, the sigmoid, and the three combined figures drawn above.
     assert_eq!(n, shipped * 4 + 1 + 3, "every figure was checked");
 }

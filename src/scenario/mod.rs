@@ -188,6 +188,14 @@ impl ArenaConfig {
     pub fn danger_distance(&self, p: Point2<f64>) -> Option<f64> {
         nearest_danger(&self.locations, p).map(|(d, _)| d)
     }
+    /// The names of the dangerous locations, in file order.
+    pub fn dangerous_names(&self) -> Vec<&str> {
+        self.locations
+            .iter()
+            .filter(|l| l.dangerous)
+            .map(|l| l.name.as_str())
+            .collect()
+    }
 }
 
 /// The dangerous location nearest `p` and its distance, or `None` when none is dangerous.
@@ -198,8 +206,6 @@ pub fn nearest_danger(locations: &[Location], p: Point2<f64>) -> Option<(f64, &L
         .map(|l| (nalgebra::distance(&l.position, &p), l))
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
-
-impl ArenaConfig {}
 
 /// A fixed location (a table in the paper).
 #[derive(Debug, Clone, Serialize)]

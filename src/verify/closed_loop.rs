@@ -127,13 +127,7 @@ fn describe(s: &Scenario, subject: &Subject, saved: usize, witness: usize) -> St
             )
         })
         .collect();
-    let danger: Vec<&str> = s
-        .arena
-        .locations
-        .iter()
-        .filter(|l| l.dangerous)
-        .map(|l| l.name.as_str())
-        .collect();
+    let danger = s.arena.dangerous_names();
     format!(
         "A counterexample found by verify: {}; dangerous: {}; the robot starts at ({:.2}, {:.2}); noise off. Under {} the robot saves {saved} of {} humans; the paper's rule set with plans of 3 saves {witness}.",
         humans.join("; "),
