@@ -60,14 +60,14 @@ test: build
 
 ## In headless Chromium: replays of experiment 3 and two-human runs, opened at given moments
 ## (#trial=K&t=S), show the time, cycle, enforced alternative, justification, law and agent
-## positions that dq.csv and traces.csv hold (the `ignore`d tests of tests/replay.rs).
+## positions that dq.csv and traces.csv hold (the `ignore`d tests of tests/integration/replay.rs).
 CHROMIUM ?= $(shell command -v chromium || command -v chromium-browser || command -v google-chrome)
 CHROMIUM_FLAGS := --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
   --disable-background-networking --disable-component-update --disable-sync --hide-scrollbars \
   --host-resolver-rules='MAP * ~NOTFOUND'
 test-browser: build
 	@test -n "$(CHROMIUM)" || { echo "test-browser needs Chromium (Debian: apt-get install chromium)"; exit 2; }
-	CHROMIUM=$(CHROMIUM) $(CARGO) test --release --locked --test replay -- --ignored --test-threads=1
+	CHROMIUM=$(CHROMIUM) $(CARGO) test --release --locked --test integration replay:: -- --ignored --test-threads=1
 
 ## The README's replay screenshot, docs/replay.png: the H2-fast two-human case, trial 0 at 3 s.
 replay-screenshot: build
@@ -86,7 +86,7 @@ check: build
 
 ## Rewrites every golden file in tests/golden/ from a fresh run (review the diff, then commit).
 golden: build
-	UPDATE_GOLDEN=1 $(CARGO) test --release --locked --test golden every_scenario
+	UPDATE_GOLDEN=1 $(CARGO) test --release --locked --test integration golden::every_scenario
 
 ## Criterion benchmarks (layer cycle, whole trials, decide latency), then end-to-end throughput:
 ## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads.

@@ -1,12 +1,8 @@
 //! The commands as a user meets them: help with examples, list, and the run summary.
 
-use assert_cmd::Command;
+use crate::common::bin;
 use predicates::prelude::PredicateBooleanExt;
 use predicates::str::contains;
-
-fn bin() -> Command {
-    Command::cargo_bin("ethical-layer").unwrap()
-}
 
 #[test]
 fn every_command_has_help_with_an_example() {

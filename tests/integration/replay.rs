@@ -11,12 +11,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
-use assert_cmd::Command;
+use crate::common::bin;
 use predicates::str::contains;
-
-fn bin() -> Command {
-    Command::cargo_bin("ethical-layer").unwrap()
-}
 
 fn run(out: &Path, scenario: &str, extra: &[&str]) -> PathBuf {
     bin()

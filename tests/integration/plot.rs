@@ -6,13 +6,9 @@
 
 use std::path::Path;
 
-use assert_cmd::Command;
+use crate::common::bin;
 use predicates::prelude::*;
 use predicates::str::contains;
-
-fn bin() -> Command {
-    Command::cargo_bin("ethical-layer").unwrap()
-}
 
 fn run(out: &Path, scenario: &str, trials: &str) {
     bin()
@@ -514,8 +510,11 @@ struct TextBox {
 }
 
 fn text_boxes(text: &str) -> (Vec<(String, TextBox)>, (f64, f64)) {
-    let face = ttf_parser::Face::parse(include_bytes!("../assets/fonts/DejaVuSans-subset.ttf"), 0)
-        .unwrap();
+    let face = ttf_parser::Face::parse(
+        include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf"),
+        0,
+    )
+    .unwrap();
     let em = f64::from(face.units_per_em());
     let doc = roxmltree::Document::parse(text).expect("the SVG parses as XML");
     let root = doc.root_element();

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use assert_cmd::Command;
+use crate::common::bin;
 use predicates::str::contains;
 
 const SCENARIOS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios");
@@ -12,10 +12,6 @@ const EXP3: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/scenarios/exp3_human_safety.toml"
 );
-
-fn bin() -> Command {
-    Command::cargo_bin("ethical-layer").unwrap()
-}
 
 fn json(p: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()

@@ -3,14 +3,14 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use assert_cmd::Command;
 use ethical_layer::protocol::Session;
 use ethical_layer::scenario::{Scenario, limits};
 use ethical_layer::trial::{self, NoRecord, Outcome};
 use predicates::prelude::*;
 use predicates::str::contains;
 
-use crate::fuzz::first_non_finite;
+use super::fuzz::first_non_finite;
+use crate::common::bin;
 
 const HEAD: &str = "name = \"r\"\ndescription = \"d\"\n";
 
@@ -31,10 +31,6 @@ fn assert_error(body: &str, needles: &[&str]) {
     for n in needles {
         assert!(e.contains(n), "`{n}` not in:\n{e}");
     }
-}
-
-fn bin() -> Command {
-    Command::cargo_bin("ethical-layer").unwrap()
 }
 
 #[test]

@@ -4,15 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::common::scenario;
 use assert_cmd::Command;
 use predicates::prelude::*;
 use predicates::str::contains;
-
-fn scenario(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(format!("{name}.toml"))
-}
 
 fn check(args: &[&str]) -> assert_cmd::assert::Assert {
     Command::cargo_bin("ethical-layer")
