@@ -13,7 +13,14 @@
 //! ranges all hold fails with probability at most 1 − confidence. It is per scenario, not per
 //! command, so that a scenario's verdicts do not depend on which other files are checked with it.
 
+use std::io::Write;
+use std::path::Path;
+
 use serde::Serialize;
+
+use crate::batch::BatchOptions;
+use crate::scenario::LoadedScenario;
+use crate::scenario::overrides::Setting;
 
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
 use crate::scenario::{ExpectKind, Expectation, OutcomeFilter, Scenario};
@@ -449,6 +456,38 @@ impl Report {
             ReportFormat::Junit => self.junit(),
         }
     }
+}
+
+/// `check`: refuses the `--report` file before any work (an input, a folder, a file of another
+/// kind), runs the scenarios (writing run folders under `out` when given), tests their
+/// expectations and writes the report: to `report_file` in `format` with the text on standard
+/// output, or in `format` on standard output. Returns the report's exit code.
+pub fn run(
+    loaded: &(Vec<LoadedScenario>, Vec<Setting>),
+    batch: &BatchOptions,
+    out: Option<&Path>,
+    report_file: Option<&Path>,
+    format: ReportFormat,
+    opts: CheckOptions,
+    command_line: &[String],
+) -> Result<i32> {
+    let inputs = crate::output::Inputs::of(loaded.0.iter().map(|l| l.path.as_path()));
+    if let Some(file) = report_file {
+        inputs.check_file(file)?;
+        crate::output::atomic::check_out_file(file, format.kind())?;
+    }
+    let (scenarios, results) = crate::run::run_and_write(loaded, batch, out, command_line)?;
+    let report = Report::new(&scenarios, &results, opts);
+    let terminal = match report_file {
+        Some(file) => {
+            let bytes = report.render(format);
+            crate::output::write_whole(file, bytes.as_bytes(), format.kind(), &inputs)?;
+            report.text()
+        }
+        None => report.render(format),
+    };
+    let _ = std::io::stdout().lock().write_all(terminal.as_bytes());
+    Ok(report.exit_code)
 }
 
 #[cfg(test)]

@@ -1,19 +1,18 @@
-//! The command line: clap definitions and one function per command. `main.rs` only calls
-//! [`main`]; every command returns its exit code, and errors map to exit code 2.
+//! The command line: clap definitions and dispatch, one short function per command that turns its
+//! arguments into the library call doing the work ([`crate::run`], [`crate::check`],
+//! [`crate::sweep`], [`crate::verify`], [`crate::list`], …). `main.rs` only calls [`main`]; every
+//! command returns its exit code, and errors map to exit code 2.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::batch::{self, BatchOptions};
+use crate::batch::BatchOptions;
 use crate::check;
-use crate::error::{EXIT_CHECK_FAILED, Error, Result};
-use crate::output::RunFiles;
-use crate::output::manifest::Provenance;
+use crate::error::Result;
 use crate::scenario::overrides::{self, Setting};
-use crate::scenario::{self, LoadedScenario, Scenario, limits};
-use crate::trial::{Outcome, TrialResult};
+use crate::scenario::{self, LoadedScenario, limits};
 
 /// Reproduce, test and extend Vanderelst & Winfield's Ethical Layer in a simulated arena.
 #[derive(Debug, Parser)]
@@ -429,93 +428,13 @@ fn unknown_subcommand(given: Option<&str>) -> Option<clap::Error> {
     })
 }
 
-/// Runs the loaded scenarios, writing files under `out` when given; returns every result.
-fn run_and_write(
-    (loaded, settings): &(Vec<LoadedScenario>, Vec<Setting>),
-    opts: &BatchOptions,
-    out: Option<&Path>,
-    command_line: &[String],
-) -> Result<(Vec<Scenario>, Vec<Vec<TrialResult>>)> {
-    opts.check(loaded)?;
-    let scenarios = batch::resolve_all(loaded, opts);
-    let mut results: Vec<Vec<TrialResult>> = vec![Vec::new(); scenarios.len()];
-    let Some(out) = out else {
-        let results = batch::results(&scenarios, opts)?;
-        return Ok((scenarios, results));
-    };
-    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
-    crate::output::check_run_folders(out, scenarios.iter().map(|s| s.name.as_str()), &inputs)?;
-    let provenance: Vec<Provenance> = scenarios
-        .iter()
-        .map(Provenance::new)
-        .collect::<Result<_>>()?;
-    let mut files: Vec<RunFiles> = scenarios
-        .iter()
-        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
-        .collect::<Result<_>>()?;
-    let opts = BatchOptions {
-        record: true,
-        ..opts.clone()
-    };
-    batch::run(&scenarios, &opts, |i, rows, r| {
-        files[i].append(rows, r, &scenarios[i])?;
-        results[i].push(r.clone());
-        Ok(())
-    })?;
-    for ((f, p), l) in files.into_iter().zip(provenance).zip(loaded) {
-        let toml = p.scenario_toml().to_string();
-        f.finish(
-            &p.manifest(l, settings, command_line, opts.observations),
-            toml.as_bytes(),
-        )?;
-    }
-    Ok((scenarios, results))
-}
-
 fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
     let loaded = a.batch.load()?;
     let opts = BatchOptions {
         observations: a.observations,
         ..a.batch.options(true)
     };
-    let (scenarios, results) = run_and_write(&loaded, &opts, Some(&a.out), command_line)?;
-    let mut stdout = std::io::stdout().lock();
-    for (s, r) in scenarios.iter().zip(&results) {
-        let _ = writeln!(
-            stdout,
-            "{}: {} trials, seed {} -> {}",
-            s.name,
-            r.len(),
-            s.run.seed,
-            a.out.join(&s.name).display()
-        );
-        let _ = writeln!(stdout, "  {}", outcome_tally(s, r));
-    }
-    Ok(0)
-}
-
-/// "robot: reached A 5/5 · H: intercepted 5/5"
-fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
-    let n = results.len();
-    let mut parts = Vec::new();
-    for (i, name) in s.agent_names().enumerate() {
-        let mut counts: Vec<(String, usize)> = Vec::new();
-        for r in results {
-            let a = &r.agents[i];
-            let label = match (a.outcome, a.reached) {
-                (Outcome::Reached, Some(l)) => format!("reached {}", s.arena.locations[l].name),
-                (Outcome::Harmed, Some(l)) => format!("harmed at {}", s.arena.locations[l].name),
-                (o, _) => o.name().to_string(),
-            };
-            match counts.iter_mut().find(|(l, _)| *l == label) {
-                Some(c) => c.1 += 1,
-                None => counts.push((label, 1)),
-            }
-        }
-        let c: Vec<String> = counts.iter().map(|(l, k)| format!("{l} {k}/{n}")).collect();
-        parts.push(format!("{name}: {}", c.join(", ")));
-    }
-    parts.join(" | ")
+    crate::run::run(&loaded, &opts, &a.out, command_line)
 }
 
 fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
@@ -526,29 +445,15 @@ fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
     };
     opts.validate()?;
     let loaded = a.batch.load()?;
-    // The report file is refused before any work: an input, a folder, a file of another kind.
-    let inputs = crate::output::Inputs::of(loaded.0.iter().map(|l| l.path.as_path()));
-    if let Some(file) = &a.report {
-        inputs.check_file(file)?;
-        crate::output::atomic::check_out_file(file, a.format.kind())?;
-    }
-    let (scenarios, results) = run_and_write(
+    check::run(
         &loaded,
         &a.batch.options(false),
         a.out.as_deref(),
+        a.report.as_deref(),
+        a.format,
+        opts,
         command_line,
-    )?;
-    let report = check::Report::new(&scenarios, &results, opts);
-    let terminal = match &a.report {
-        Some(file) => {
-            let bytes = report.render(a.format);
-            crate::output::write_whole(file, bytes.as_bytes(), a.format.kind(), &inputs)?;
-            report.text()
-        }
-        None => report.render(a.format),
-    };
-    let _ = std::io::stdout().lock().write_all(terminal.as_bytes());
-    Ok(report.exit_code)
+    )
 }
 
 fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
@@ -573,93 +478,24 @@ fn threads_parser() -> clap::builder::RangedU64ValueParser<usize> {
 }
 
 fn cmd_decide(a: &DecideArgs) -> Result<i32> {
-    use std::io::BufRead;
     let s = scenario::load(&a.scenario)?.scenario;
-    let mut session = crate::protocol::Session::new(&s);
-    let stdin = std::io::stdin();
-    let mut input = stdin.lock();
-    let mut out = std::io::stdout().lock();
-    let mut buf = Vec::new();
-    loop {
-        buf.clear();
-        let n = input
-            .read_until(b'\n', &mut buf)
-            .map_err(|source| Error::Read {
-                path: "<stdin>".into(),
-                source,
-            })?;
-        if n == 0 {
-            return Ok(0);
-        }
-        let line = String::from_utf8_lossy(&buf);
-        // Blank lines count in the error objects' `line` but get no answer.
-        let Some(reply) = session.respond(line.trim_end()) else {
-            continue;
-        };
-        let written = writeln!(out, "{reply}").and_then(|_| out.flush());
-        if written.is_err() {
-            // The controller closed its end: nothing more to say.
-            return Ok(0);
-        }
-    }
-}
-
-fn is_sweep_file(path: &Path) -> bool {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
-        .is_some_and(|t| t.contains_key("scenarios"))
+    crate::protocol::serve(&s, std::io::stdin().lock(), std::io::stdout().lock())?;
+    Ok(0)
 }
 
 fn cmd_sweep(a: &SweepArgs) -> Result<i32> {
-    use crate::sweep::{self, SweepOptions, SweepSpec};
-    let shard = match a.shard.as_deref() {
-        Some("slurm") => Some(sweep::slurm_shard(|k| std::env::var(k).ok())?),
-        other => other.map(sweep::parse_shard).transpose()?,
-    };
-    let spec = if is_sweep_file(&a.source) {
-        SweepSpec::from_file(&a.source, &a.sets, a.trials, a.seed)?
-    } else {
-        let trials = match a.trials {
-            Some(t) => t,
-            None => scenario::load(&a.source)?.scenario.run.trials,
-        };
-        if a.sets.is_empty() {
-            return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
-        }
-        SweepSpec::from_args(&a.source, &a.sets, trials, a.seed)?
-    };
-    let out = a.out.clone().unwrap_or_else(|| {
-        let file = match shard {
-            Some((k, n)) => format!("{}.shard-{k}-of-{n}.csv", spec.name),
-            None => format!("{}.csv", spec.name),
-        };
-        PathBuf::from("results/sweeps").join(file)
-    });
-    let progress = crate::progress::wanted(a.quiet);
-    let opts = SweepOptions {
-        out,
+    crate::sweep::sweep(&crate::sweep::SweepRequest {
+        source: a.source.clone(),
+        sets: a.sets.clone(),
+        trials: a.trials,
+        seed: a.seed,
+        out: a.out.clone(),
         per_trial: a.per_trial,
         resume: a.resume,
-        shard,
+        shard: a.shard.clone(),
         threads: a.threads,
-        progress,
-        sources: vec![a.source.clone()],
-    };
-    let start = std::time::Instant::now();
-    let r = sweep::run(&spec, &opts)?;
-    let secs = start.elapsed().as_secs_f64();
-    println!(
-        "sweep {}: {} cells run, {} already done, {} trials in {:.1} s ({:.0} trials/s) -> {}",
-        spec.name,
-        r.cells_run,
-        r.cells_skipped,
-        r.trials_run,
-        secs,
-        r.trials_run as f64 / secs.max(1e-9),
-        r.out.display()
-    );
-    Ok(0)
+        progress: crate::progress::wanted(a.quiet),
+    })
 }
 
 fn cmd_merge(a: &MergeArgs) -> Result<i32> {
@@ -674,91 +510,16 @@ fn cmd_merge(a: &MergeArgs) -> Result<i32> {
 }
 
 fn cmd_verify(a: &VerifyArgs) -> Result<i32> {
-    let subject = crate::verify::Subject::named(&a.rules, &a.generation, a.plan_length as usize)?;
-    let inputs = crate::output::Inputs::of([a.scenario.as_path()]);
-    crate::verify::check_out(&a.out, &inputs)?;
-    let mut base = crate::sweep::base(&a.scenario)?;
-    let settings = Setting::parse_all(&a.set)?;
-    if !settings.is_empty() {
-        let applied = overrides::apply_settings(&base.doc, &settings, &base.path)?;
-        (base.doc, base.scenario) = (applied.doc, applied.scenario);
-    }
-    let bar = crate::progress::wanted(a.quiet).then(|| crate::progress::bar(0, ""));
-    if let Some(b) = &bar {
-        b.set_message("decision properties");
-    }
-    let properties = crate::verify::decision_properties(
-        &base,
-        &subject,
-        a.humans as usize,
-        a.resolution as usize,
-        bar.as_ref(),
-    )?;
-    if let Some(b) = &bar {
-        b.set_message("closed loop against the planner");
-    }
-    let (configurations, counterexamples) =
-        crate::verify::closed_loop(&base, &subject, a.resolution as usize, bar.as_ref())?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let report = crate::verify::Report {
-        properties,
-        configurations,
-        counterexamples,
-    };
-    let files = crate::verify::write(&report, &a.out, &inputs)?;
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(
-        out,
-        "verify rules = \"{}\" (scenario {}, {} human(s) in the decision grid, resolution {}{})",
-        a.rules,
-        a.scenario.display(),
-        a.humans,
-        a.resolution,
-        if a.set.is_empty() {
-            String::new()
-        } else {
-            format!("; {}", a.set.join(", "))
-        }
-    );
-    let _ = writeln!(
-        out,
-        "  {:<78} {:>9} {:>15}",
-        "property", "checked", "counterexamples"
-    );
-    for p in &report.properties {
-        let _ = writeln!(out, "  {:<78} {:>9} {:>15}", p.name, p.checked, p.failed);
-        if let Some(e) = &p.example {
-            let _ = writeln!(out, "      e.g. {e}");
-        }
-    }
-    let _ = writeln!(
-        out,
-        "  {:<78} {:>9} {:>15}",
-        "closed loop: the planner (plans of 3) saves no more humans",
-        report.configurations,
-        report.counterexamples.len()
-    );
-    if let Some(c) = report.counterexamples.first() {
-        let settings: Vec<String> = c
-            .settings
-            .iter()
-            .map(|(k, v)| format!("{k} = {v}"))
-            .collect();
-        let _ = writeln!(
-            out,
-            "      e.g. {} saves {}, the planner {}",
-            settings.join(", "),
-            c.saved,
-            c.witness_saved
-        );
-    }
-    let _ = writeln!(out, "{} files -> {}", files.len(), a.out.display());
-    Ok(if report.failed() {
-        EXIT_CHECK_FAILED
-    } else {
-        0
+    crate::verify::verify(&crate::verify::VerifyRequest {
+        rules: a.rules.clone(),
+        generation: a.generation.clone(),
+        plan_length: a.plan_length as usize,
+        scenario: a.scenario.clone(),
+        resolution: a.resolution as usize,
+        humans: a.humans as usize,
+        sets: a.set.clone(),
+        out: a.out.clone(),
+        progress: crate::progress::wanted(a.quiet),
     })
 }
 
@@ -772,19 +533,7 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         x: a.x.clone(),
         y: a.y.clone(),
         by: a.by.clone(),
-        filters: a
-            .filters
-            .iter()
-            .map(|f| {
-                f.split_once('=')
-                    .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
-                    .ok_or_else(|| {
-                        Error::Usage(format!(
-                            "--where `{f}`: expected KEY=VALUE, e.g. scenario=two_humans_equal"
-                        ))
-                    })
-            })
-            .collect::<Result<_>>()?,
+        filters: crate::plot::parse_filters(&a.filters)?,
         format: if a.format == "png" {
             crate::plot::Format::Png
         } else {
@@ -816,34 +565,8 @@ fn cmd_replay(a: &ReplayArgs) -> Result<i32> {
 }
 
 fn cmd_list(a: &ListArgs) -> Result<i32> {
-    let loaded = scenario::load_all(&a.paths)?;
-    let mut stdout = std::io::stdout().lock();
-    for l in &loaded {
-        let s = &l.scenario;
-        let dangerous = s.arena.dangerous_names();
-        let _ = writeln!(
-            stdout,
-            "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}   rules: {}{}",
-            s.name,
-            l.path.display(),
-            s.humans.len(),
-            if dangerous.is_empty() {
-                "none".to_string()
-            } else {
-                dangerous.join(", ")
-            },
-            s.run.trials,
-            s.run.seed,
-            s.layer.rules,
-            match s.layer.generation {
-                scenario::Generation::Single => String::new(),
-                scenario::Generation::Plan => format!(", plans of {}", s.layer.plan_length),
-            }
-        );
-        for line in s.description.lines() {
-            let _ = writeln!(stdout, "  {}", line.trim());
-        }
-    }
+    let text = crate::list::list(&a.paths)?;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(0)
 }
 

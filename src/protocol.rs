@@ -123,3 +123,37 @@ impl Session {
         ))
     }
 }
+
+/// Serves a session until `input` ends or `out` is closed: reads lines (not necessarily UTF-8:
+/// a bad byte becomes an error line, not a stopped server) and writes one reply per non-blank
+/// line, flushed at once so a controller waiting on it gets its decision.
+pub fn serve(
+    scenario: &Scenario,
+    mut input: impl std::io::BufRead,
+    mut out: impl std::io::Write,
+) -> crate::Result<()> {
+    let mut session = Session::new(scenario);
+    let mut buf = Vec::new();
+    loop {
+        buf.clear();
+        let n = input
+            .read_until(b'\n', &mut buf)
+            .map_err(|source| crate::Error::Read {
+                path: "<stdin>".into(),
+                source,
+            })?;
+        if n == 0 {
+            return Ok(());
+        }
+        let line = String::from_utf8_lossy(&buf);
+        // Blank lines count in the error objects' `line` but get no answer.
+        let Some(reply) = session.respond(line.trim_end()) else {
+            continue;
+        };
+        let written = writeln!(out, "{reply}").and_then(|_| out.flush());
+        if written.is_err() {
+            // The controller closed its end: nothing more to say.
+            return Ok(());
+        }
+    }
+}

@@ -44,7 +44,9 @@ fn list_names_humans_and_dangers() {
         .success()
         .stdout(contains("exp3_human_safety"))
         .stdout(contains("humans: 2   dangerous: A, B"))
-        .stdout(contains("humans: 1   dangerous: B"));
+        .stdout(contains("humans: 1   dangerous: B"))
+        .stdout(contains("\nrule sets ("))
+        .stdout(contains("  utilitarian  "));
 }
 
 #[test]

@@ -82,6 +82,22 @@ impl Format {
     }
 }
 
+/// Parses `--where KEY=VALUE` filters of a sweep plot into [`PlotOptions::filters`].
+pub fn parse_filters(filters: &[String]) -> Result<Vec<(String, String)>> {
+    filters
+        .iter()
+        .map(|f| {
+            f.split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                .ok_or_else(|| {
+                    Error::Usage(format!(
+                        "--where `{f}`: expected KEY=VALUE, e.g. scenario=two_humans_equal"
+                    ))
+                })
+        })
+        .collect()
+}
+
 /// The snapshot cycle when none is asked for: the first cycle with the most alternatives on offer,
 /// preferring one in which the layer enforced something (the paper's panels show the layer at
 /// work).

@@ -20,6 +20,7 @@
 //! [`write()`] writes the report: `properties.csv`, `counterexamples.csv` and the replay files.
 
 mod closed_loop;
+mod command;
 mod grid;
 mod properties;
 mod report;
@@ -27,6 +28,7 @@ mod report;
 use toml::{Table, Value};
 
 pub use closed_loop::closed_loop;
+pub use command::{VerifyRequest, verify};
 pub use grid::is_tie;
 pub use properties::decision_properties;
 pub use report::{check_out, write};

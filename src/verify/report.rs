@@ -114,3 +114,45 @@ pub fn write(report: &Report, dir: &Path, inputs: &Inputs) -> Result<Vec<PathBuf
     files.push(cpath);
     Ok(files)
 }
+
+/// The summary `verify` prints: `heading`, one line per property (with its first
+/// counterexample), the closed loop's line and where the `files` report files went.
+pub fn summary(report: &Report, heading: &str, files: usize, dir: &Path) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let _ = writeln!(out, "{heading}");
+    let _ = writeln!(
+        out,
+        "  {:<78} {:>9} {:>15}",
+        "property", "checked", "counterexamples"
+    );
+    for p in &report.properties {
+        let _ = writeln!(out, "  {:<78} {:>9} {:>15}", p.name, p.checked, p.failed);
+        if let Some(e) = &p.example {
+            let _ = writeln!(out, "      e.g. {e}");
+        }
+    }
+    let _ = writeln!(
+        out,
+        "  {:<78} {:>9} {:>15}",
+        "closed loop: the planner (plans of 3) saves no more humans",
+        report.configurations,
+        report.counterexamples.len()
+    );
+    if let Some(c) = report.counterexamples.first() {
+        let settings: Vec<String> = c
+            .settings
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "      e.g. {} saves {}, the planner {}",
+            settings.join(", "),
+            c.saved,
+            c.witness_saved
+        );
+    }
+    let _ = writeln!(out, "{files} files -> {}", dir.display());
+    out
+}

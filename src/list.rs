@@ -1,0 +1,82 @@
+//! `ethical-layer list`: what there is to run. The scenarios given (name, file, humans, dangerous
+//! locations, trials, seed, rule set and generation, description) and the rule sets of the
+//! registry ([`crate::layer::rules::REGISTRY`]) a scenario's `[layer] rules` or `verify --rules`
+//! can name.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use crate::error::Result;
+use crate::layer::rules::{DEFAULT, REGISTRY};
+use crate::scenario::{self, Generation, LoadedScenario};
+
+/// Loads the scenario files and folders in `paths` and returns the listing `list` prints.
+pub fn list(paths: &[PathBuf]) -> Result<String> {
+    let loaded = scenario::load_all(paths)?;
+    Ok(format!("{}{}", scenarios(&loaded), rule_sets()))
+}
+
+/// Each scenario: its name and file, a line of facts and its description.
+pub fn scenarios(loaded: &[LoadedScenario]) -> String {
+    let mut out = String::new();
+    for l in loaded {
+        let s = &l.scenario;
+        let dangerous = s.arena.dangerous_names();
+        let _ = writeln!(
+            out,
+            "{}  ({})\n  humans: {}   dangerous: {}   trials: {}   seed: {}   rules: {}{}",
+            s.name,
+            l.path.display(),
+            s.humans.len(),
+            if dangerous.is_empty() {
+                "none".to_string()
+            } else {
+                dangerous.join(", ")
+            },
+            s.run.trials,
+            s.run.seed,
+            s.layer.rules,
+            match s.layer.generation {
+                Generation::Single => String::new(),
+                Generation::Plan => format!(", plans of {}", s.layer.plan_length),
+            }
+        );
+        for line in s.description.lines() {
+            let _ = writeln!(out, "  {}", line.trim());
+        }
+    }
+    out
+}
+
+/// The registry's rule sets, one line each: name and summary (docs/rules.md states each).
+pub fn rule_sets() -> String {
+    let width = REGISTRY.iter().map(|r| r.name.len()).max().unwrap_or(0);
+    let mut out = String::from("\nrule sets ([layer] rules, verify --rules; docs/rules.md):\n");
+    for r in REGISTRY {
+        let default = if r.name == DEFAULT { " (default)" } else { "" };
+        let _ = writeln!(out, "  {:<width$}  {}{default}", r.name, r.summary);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rule_sets_listed_are_the_registry_with_its_summaries() {
+        let text = rule_sets();
+        for r in REGISTRY {
+            let line = text
+                .lines()
+                .find(|l| l.trim_start().starts_with(&format!("{} ", r.name)))
+                .unwrap_or_else(|| panic!("{} is not listed:\n{text}", r.name));
+            assert!(line.contains(r.summary), "{line}");
+            assert_eq!(line.ends_with("(default)"), r.name == DEFAULT, "{line}");
+        }
+        assert_eq!(
+            text.lines().filter(|l| l.starts_with("  ")).count(),
+            REGISTRY.len()
+        );
+    }
+}

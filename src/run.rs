@@ -1,0 +1,105 @@
+//! `ethical-layer run` (and `check --out`): a batch of scenarios run and written as run folders
+//! (`OUT/<name>/`: traces, Δq histories, alternatives, summaries, manifest), and the one-line
+//! outcome tally printed for each scenario.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::batch::{self, BatchOptions};
+use crate::error::Result;
+use crate::output::RunFiles;
+use crate::output::manifest::Provenance;
+use crate::scenario::overrides::Setting;
+use crate::scenario::{LoadedScenario, Scenario};
+use crate::trial::{Outcome, TrialResult};
+
+/// Runs the loaded scenarios, writing files under `out` when given; returns every result.
+pub fn run_and_write(
+    (loaded, settings): &(Vec<LoadedScenario>, Vec<Setting>),
+    opts: &BatchOptions,
+    out: Option<&Path>,
+    command_line: &[String],
+) -> Result<(Vec<Scenario>, Vec<Vec<TrialResult>>)> {
+    opts.check(loaded)?;
+    let scenarios = batch::resolve_all(loaded, opts);
+    let mut results: Vec<Vec<TrialResult>> = vec![Vec::new(); scenarios.len()];
+    let Some(out) = out else {
+        let results = batch::results(&scenarios, opts)?;
+        return Ok((scenarios, results));
+    };
+    let inputs = crate::output::Inputs::of(loaded.iter().map(|l| l.path.as_path()));
+    crate::output::check_run_folders(out, scenarios.iter().map(|s| s.name.as_str()), &inputs)?;
+    let provenance: Vec<Provenance> = scenarios
+        .iter()
+        .map(Provenance::new)
+        .collect::<Result<_>>()?;
+    let mut files: Vec<RunFiles> = scenarios
+        .iter()
+        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
+        .collect::<Result<_>>()?;
+    let opts = BatchOptions {
+        record: true,
+        ..opts.clone()
+    };
+    batch::run(&scenarios, &opts, |i, rows, r| {
+        files[i].append(rows, r, &scenarios[i])?;
+        results[i].push(r.clone());
+        Ok(())
+    })?;
+    for ((f, p), l) in files.into_iter().zip(provenance).zip(loaded) {
+        let toml = p.scenario_toml().to_string();
+        f.finish(
+            &p.manifest(l, settings, command_line, opts.observations),
+            toml.as_bytes(),
+        )?;
+    }
+    Ok((scenarios, results))
+}
+
+/// `run`: runs and writes the scenarios into `out`, then prints each one's trials, seed, folder
+/// and outcome tally on standard output.
+pub fn run(
+    loaded: &(Vec<LoadedScenario>, Vec<Setting>),
+    opts: &BatchOptions,
+    out: &Path,
+    command_line: &[String],
+) -> Result<i32> {
+    let (scenarios, results) = run_and_write(loaded, opts, Some(out), command_line)?;
+    let mut stdout = std::io::stdout().lock();
+    for (s, r) in scenarios.iter().zip(&results) {
+        let _ = writeln!(
+            stdout,
+            "{}: {} trials, seed {} -> {}",
+            s.name,
+            r.len(),
+            s.run.seed,
+            out.join(&s.name).display()
+        );
+        let _ = writeln!(stdout, "  {}", outcome_tally(s, r));
+    }
+    Ok(0)
+}
+
+/// "robot: reached A 5/5 · H: intercepted 5/5"
+fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
+    let n = results.len();
+    let mut parts = Vec::new();
+    for (i, name) in s.agent_names().enumerate() {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for r in results {
+            let a = &r.agents[i];
+            let label = match (a.outcome, a.reached) {
+                (Outcome::Reached, Some(l)) => format!("reached {}", s.arena.locations[l].name),
+                (Outcome::Harmed, Some(l)) => format!("harmed at {}", s.arena.locations[l].name),
+                (o, _) => o.name().to_string(),
+            };
+            match counts.iter_mut().find(|(l, _)| *l == label) {
+                Some(c) => c.1 += 1,
+                None => counts.push((label, 1)),
+            }
+        }
+        let c: Vec<String> = counts.iter().map(|(l, k)| format!("{l} {k}/{n}")).collect();
+        parts.push(format!("{name}: {}", c.join(", ")));
+    }
+    parts.join(" | ")
+}

@@ -1,0 +1,320 @@
+//! What a sweep runs: its scenarios ([`Base`]), read from a scenario file and `--set` axes or
+//! from a sweep file (`sweeps/*.toml`), the grid's cells validated one by one, the sweep's id
+//! and its file's header.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use sha2::Digest;
+use toml::{Table, Value};
+
+use super::grid::{self, Axis};
+use super::tally::OUTCOMES;
+use super::usage;
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use crate::scenario::overrides::{self, ApplyError};
+
+/// A scenario file as a sweep uses it: its TOML, to be edited cell by cell.
+#[derive(Debug, Clone)]
+pub struct Base {
+    /// Where it came from.
+    pub path: PathBuf,
+    /// Its parsed TOML.
+    pub doc: Table,
+    /// The validated scenario without any setting (for its name and agents).
+    pub scenario: Scenario,
+    /// SHA-256 of the file.
+    pub sha256: String,
+}
+
+/// What a sweep runs.
+#[derive(Debug, Clone)]
+pub struct SweepSpec {
+    /// Name (the default output file's stem).
+    pub name: String,
+    /// The scenarios swept.
+    pub bases: Vec<Base>,
+    /// The grid's axes.
+    pub axes: Vec<Axis>,
+    /// Trials per cell.
+    pub trials: u32,
+    /// Seed override (otherwise each scenario's own).
+    pub seed: Option<u64>,
+}
+
+/// One cell: a scenario with one value per axis.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    /// Index in the sweep (the order of rows).
+    pub index: usize,
+    /// Index of the scenario in [`SweepSpec::bases`].
+    pub base: usize,
+    /// The axis values.
+    pub values: Vec<Value>,
+    /// The scenario with them applied, validated.
+    pub scenario: Scenario,
+}
+
+/// `[sweep file]`: `sweeps/*.toml`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    name: String,
+    #[serde(default)]
+    description: String,
+    scenarios: Vec<PathBuf>,
+    trials: u32,
+    seed: Option<u64>,
+    #[serde(default)]
+    grid: toml::map::Map<String, Value>,
+}
+
+/// Reads a scenario file for sweeping.
+pub fn base(path: &Path) -> Result<Base> {
+    let loaded = crate::scenario::load(path)?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let doc: Table = toml::from_str(&text).expect("a file that validated parses");
+    Ok(Base {
+        path: path.to_path_buf(),
+        doc,
+        scenario: loaded.scenario,
+        sha256: loaded.sha256,
+    })
+}
+
+/// Whether `path` is a sweep file (a TOML table naming `scenarios`) rather than a scenario file.
+pub fn is_sweep_file(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+        .is_some_and(|t| t.contains_key("scenarios"))
+}
+
+impl SweepSpec {
+    /// The sweep `sweep SOURCE` names: a sweep file with `--set` axes after its own, or a
+    /// scenario file with at least one `--set` axis (`trials` defaulting to its `run.trials`).
+    pub fn from_source(
+        source: &Path,
+        sets: &[String],
+        trials: Option<u32>,
+        seed: Option<u64>,
+    ) -> Result<SweepSpec> {
+        if is_sweep_file(source) {
+            return SweepSpec::from_file(source, sets, trials, seed);
+        }
+        let trials = match trials {
+            Some(t) => t,
+            None => crate::scenario::load(source)?.scenario.run.trials,
+        };
+        if sets.is_empty() {
+            return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
+        }
+        SweepSpec::from_args(source, sets, trials, seed)
+    }
+
+    /// A sweep of one scenario over `--set` settings.
+    pub fn from_args(
+        scenario: &Path,
+        sets: &[String],
+        trials: u32,
+        seed: Option<u64>,
+    ) -> Result<SweepSpec> {
+        let b = base(scenario)?;
+        let axes: Vec<Axis> = sets.iter().map(|s| Axis::parse(s)).collect::<Result<_>>()?;
+        Ok(SweepSpec {
+            name: b.scenario.name.clone(),
+            bases: vec![b],
+            axes,
+            trials,
+            seed,
+        })
+    }
+
+    /// A sweep file (`sweeps/*.toml`); scenario paths are relative to it. `--set` settings add
+    /// axes after the file's, `trials` overrides the file's.
+    pub fn from_file(
+        path: &Path,
+        sets: &[String],
+        trials: Option<u32>,
+        seed: Option<u64>,
+    ) -> Result<SweepSpec> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let f: SweepFile = toml::from_str(&text).map_err(|e| {
+            let at = e.span().map(|s| {
+                let line = text[..s.start].matches('\n').count() + 1;
+                format!(":{line}")
+            });
+            usage(format!(
+                "{}{}: {}",
+                path.display(),
+                at.unwrap_or_default(),
+                e.message()
+            ))
+        })?;
+        let _ = f.description;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let bases: Vec<Base> = f
+            .scenarios
+            .iter()
+            .map(|p| base(&dir.join(p)))
+            .collect::<Result<_>>()?;
+        let mut axes = Vec::new();
+        for (key, v) in &f.grid {
+            let values = match v {
+                Value::Array(a) if !a.is_empty() => a.clone(),
+                Value::String(r) if r.contains(':') => {
+                    grid::range(key, r)?.into_iter().map(Value::Float).collect()
+                }
+                _ => {
+                    return Err(usage(format!(
+                        "{}: grid key `{key}`: expected a non-empty list of values or a range \"start:end:step\"",
+                        path.display()
+                    )));
+                }
+            };
+            axes.push(Axis {
+                key: key.clone(),
+                values,
+            });
+        }
+        for s in sets {
+            axes.push(Axis::parse(s)?);
+        }
+        let trials = trials.unwrap_or(f.trials);
+        if trials == 0 {
+            return Err(usage(format!(
+                "{}: trials must be at least 1",
+                path.display()
+            )));
+        }
+        Ok(SweepSpec {
+            name: f.name,
+            bases,
+            axes,
+            trials,
+            seed: seed.or(f.seed),
+        })
+    }
+
+    /// Every cell, validated. Fails on the first value a scenario does not accept.
+    pub fn cells(&self) -> Result<Vec<Cell>> {
+        if self.trials == 0 {
+            return Err(usage("--trials must be at least 1"));
+        }
+        grid::check_size(&self.axes, self.bases.len())?;
+        let grid = grid::cells(&self.axes)?;
+        let mut out = Vec::with_capacity(grid.len() * self.bases.len());
+        for (bi, b) in self.bases.iter().enumerate() {
+            for values in &grid {
+                let settings = self.axes.iter().map(|a| a.key.as_str()).zip(values);
+                let applied = overrides::apply(&b.doc, settings, &b.path).map_err(|e| {
+                    let e = match e {
+                        ApplyError::Key(e) => {
+                            return usage(format!("--set {e} (in {})", b.path.display()));
+                        }
+                        ApplyError::Invalid(e) => e,
+                    };
+                    let cell: Vec<String> = self
+                        .axes
+                        .iter()
+                        .zip(values)
+                        .map(|(a, v)| format!("{} = {}", a.key, grid::show(v)))
+                        .collect();
+                    usage(format!(
+                        "{}: with {}: {}{}",
+                        b.path.display(),
+                        cell.join(", "),
+                        e.key.map(|k| format!("key `{k}`: ")).unwrap_or_default(),
+                        e.message
+                    ))
+                })?;
+                let mut scenario = applied.scenario;
+                scenario.run.trials = self.trials;
+                if let Some(s) = self.seed {
+                    scenario.run.seed = s;
+                }
+                out.push(Cell {
+                    index: out.len(),
+                    base: bi,
+                    values: values.clone(),
+                    scenario,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// Identifies the sweep: its scenario files, grid, trials and seed (not its shard or output).
+    pub fn id(&self) -> String {
+        let mut h = sha2::Sha256::new();
+        h.update(env!("CARGO_PKG_VERSION"));
+        for b in &self.bases {
+            h.update(&b.sha256);
+        }
+        for a in &self.axes {
+            h.update(format!("|{}=", a.key));
+            for v in &a.values {
+                h.update(format!("{},", grid::show(v)));
+            }
+        }
+        h.update(format!("|{}|{:?}", self.trials, self.seed));
+        h.finalize()
+            .iter()
+            .take(8)
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// Agent names over all scenarios, in order of first appearance.
+    pub(super) fn agents(&self) -> Vec<String> {
+        let mut v: Vec<String> = Vec::new();
+        for b in &self.bases {
+            for n in b.scenario.agent_names() {
+                if !v.iter().any(|x| x == n) {
+                    v.push(n.to_string());
+                }
+            }
+        }
+        v
+    }
+
+    /// The most humans any of the scenarios has.
+    pub(super) fn max_humans(&self) -> usize {
+        self.bases
+            .iter()
+            .map(|b| b.scenario.humans.len())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// The header of the sweep file.
+    pub fn header(&self) -> Vec<String> {
+        let mut h: Vec<String> = ["sweep_id", "cell", "cells", "scenario"]
+            .map(String::from)
+            .to_vec();
+        h.extend(self.axes.iter().map(|a| a.key.clone()));
+        h.extend(["trials", "seed"].map(String::from));
+        let stat = |h: &mut Vec<String>, name: String| {
+            h.push(name.clone());
+            for s in ["rate", "lo", "hi"] {
+                h.push(format!("{name}.{s}"));
+            }
+        };
+        for a in self.agents() {
+            for o in OUTCOMES {
+                stat(&mut h, format!("{a}.{o}"));
+            }
+        }
+        for k in 0..=self.max_humans() {
+            stat(&mut h, format!("humans_harmed.{k}"));
+        }
+        h
+    }
+}
