@@ -259,7 +259,7 @@ pub fn open_nofollow(path: &Path) -> std::io::Result<File> {
 /// The advisory lock `.<name>.lock` beside a destination `<name>`, held while the value lives.
 #[derive(Debug)]
 pub struct Lock {
-    _file: File,
+    file: File,
 }
 
 impl Lock {
@@ -298,23 +298,53 @@ impl Lock {
         f.set_len(0).map_err(write_err(&path))?;
         writeln!(f, "{}", std::process::id()).map_err(write_err(&path))?;
         clean_leftovers(dir, &name);
-        Ok(Lock { _file: f })
+        Ok(Lock { file: f })
     }
 }
 
-/// The pid in a lock file held by another process (which writes it just after taking the lock,
-/// so an empty file is read again for a moment).
+impl Drop for Lock {
+    /// Empties the file before the lock is released, so that the next writer's rival never reads
+    /// this process's pid as the holder's.
+    fn drop(&mut self) {
+        let _ = self.file.set_len(0);
+    }
+}
+
+/// The pid in a lock file held by another process. The holder writes it just after taking the
+/// lock, so an empty file, or the pid of a writer that was killed holding the lock before, is
+/// read again for a moment.
 fn holder(f: &mut File) -> Option<u32> {
     use std::io::Seek;
     for _ in 0..50 {
         let mut s = String::new();
         let read = f.rewind().and_then(|_| f.read_to_string(&mut s));
-        if let (Ok(_), Ok(pid)) = (read, s.trim().parse::<u32>()) {
+        if let (Ok(_), Ok(pid)) = (read, s.trim().parse::<u32>())
+            && alive(pid)
+        {
             return Some(pid);
         }
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     None
+}
+
+/// Whether process `pid` exists (signal 0 checks without sending anything; EPERM means it
+/// exists but belongs to someone else).
+fn alive(pid: u32) -> bool {
+    #[cfg(unix)]
+    {
+        let Ok(pid) = libc::pid_t::try_from(pid) else {
+            return false;
+        };
+        // SAFETY: kill with signal 0 only checks that the process exists.
+        let found = unsafe { libc::kill(pid, 0) } == 0;
+        found || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        true
+    }
 }
 
 /// Whether `entry` is a temporary name this tool makes for destination `name`.

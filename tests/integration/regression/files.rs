@@ -545,6 +545,33 @@ fn run_folder_killed_during_rename_is_always_one_whole_run() {
 }
 
 #[test]
+fn a_lock_file_naming_a_dead_writer_does_not_name_it_as_the_holder() {
+    // The race seen under load: a rival read the pid the previous (finished or killed) writer
+    // left in the lock file before the new holder wrote its own, and named the wrong process.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let lock = out.join(format!(".{NAME}.lock"));
+    let held = hold_lock(&lock);
+    std::fs::write(&lock, format!("{dead}\n")).unwrap();
+    let o = bin().args(run_args("1", &out)).output().unwrap();
+    assert_refused(&o, "another process is writing it");
+    assert!(
+        !stderr(&o).contains(&format!("process {dead}")),
+        "{}",
+        stderr(&o)
+    );
+    drop(held);
+    // A writer that finished leaves an empty lock file, not its pid.
+    let o = bin().args(run_args("1", &out)).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&lock).unwrap(), "");
+}
+
+#[test]
 fn concurrent_runs_into_one_folder_one_wins_the_other_names_it() {
     let tmp = tempfile::tempdir().unwrap();
     let refs = reference_runs(tmp.path());
