@@ -28,7 +28,7 @@ figures: build
 	$(BIN) plot results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan --side-by-side rules_two_humans_fast_a --out results/figures
 	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --saved-rates rules_saved_rates --out results/figures
 	$(BIN) sweep sweeps/planner_reach.toml --out results/paper/planner_reach.csv --quiet
-	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.rules,layer.plan_length --out results/figures
+	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.generation,layer.plan_length --out results/figures
 	$(BIN) sweep sweeps/paper_sensitivity.toml --out results/paper/paper_sensitivity.csv --quiet
 	$(BIN) plot results/paper/paper_sensitivity.csv --x layer.t --by layer.beta --where scenario=two_humans_equal --where 'human.*.speed=0.03' --out results/figures
 	$(MAKE) --no-print-directory rules-reach

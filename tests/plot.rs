@@ -308,7 +308,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
                 env!("CARGO_MANIFEST_DIR")
             ),
             "--set",
-            "layer.rules=\"asimov\",\"plan\"",
+            "layer.generation=\"single\",\"plan\"",
             "--set",
             "human.H2.speed=0.06,0.1",
             "--set",
@@ -328,14 +328,14 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     )
     .success();
     let text = svg(&out.join("reach_humans_harmed_0.svg"));
-    // One line per rule set, two points each; the rows' rates decide where they go.
+    // One line per generation, two points each; the rows' rates decide where they go.
     let lines: Vec<Vec<(f64, f64)>> = polylines(&text)
         .into_iter()
         .filter(|l| l.len() == 2)
         .collect();
     assert!(lines.len() >= 2, "{lines:?}");
     let words = texts(&text).join(" ");
-    assert!(words.contains("rule set asimov") && words.contains("rule set plan"));
+    assert!(words.contains("generation single") && words.contains("generation plan"));
     assert!(words.contains("H2's speed (m/s)"), "{words}");
     assert!(
         words.contains("speed noise (relative sd) 0"),
@@ -349,7 +349,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     assert_eq!(rows.len(), 4);
     // Without speed noise the planner saves both at 0.06 m/s and not at 0.1 m/s; the paper's
     // rule never does: one line falls (SVG y grows downwards), one stays flat at 0.
-    let rate = |rules: &str, speed: &str| -> f64 {
+    let rate = |generation: &str, speed: &str| -> f64 {
         let h: Vec<String> = csv::Reader::from_path(&csv)
             .unwrap()
             .headers()
@@ -360,22 +360,22 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         let at = |name: &str| h.iter().position(|c| c == name).unwrap();
         let row = rows
             .iter()
-            .find(|r| &r[at("layer.rules")] == rules && &r[at("human.H2.speed")] == speed)
+            .find(|r| &r[at("layer.generation")] == generation && &r[at("human.H2.speed")] == speed)
             .unwrap();
         row[at("humans_harmed.0.rate")].parse().unwrap()
     };
     assert_eq!((rate("plan", "0.06"), rate("plan", "0.1")), (1.0, 0.0));
-    assert_eq!((rate("asimov", "0.06"), rate("asimov", "0.1")), (0.0, 0.0));
+    assert_eq!((rate("single", "0.06"), rate("single", "0.1")), (0.0, 0.0));
     assert!(lines.iter().any(|l| l[0].1 < l[1].1 - 100.0), "{lines:?}");
     assert!(lines.iter().any(|l| l[0].1 == l[1].1), "{lines:?}");
-    // --where keeps one rule set: the planner's falling line, and no asimov series.
+    // --where keeps one generation: the planner's falling line, and no single-target series.
     let one = tmp.path().join("one");
     plot(
         &[
             "--x",
             "human.H2.speed",
             "--where",
-            "layer.rules=plan",
+            "layer.generation=plan",
             "--out",
             one.to_str().unwrap(),
         ],
@@ -388,7 +388,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         .filter(|l| l.len() == 2)
         .collect();
     let words = texts(&text).join(" ");
-    assert!(!words.contains("rule set asimov") && words.contains("rule set plan"));
+    assert!(!words.contains("generation single") && words.contains("generation plan"));
     assert!(
         lines
             .iter()
@@ -415,13 +415,13 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         &[&csv],
     )
     .code(2)
-    .stderr(contains("--by layer.rules"));
+    .stderr(contains("--by layer.generation"));
     plot(
         &[
             "--x",
             "human.H2.speed",
             "--where",
-            "layer.rules=bogus",
+            "layer.generation=bogus",
             "--out",
             b,
         ],
@@ -678,7 +678,7 @@ fn no_text_overprints_any_other_in_any_figure() {
             "--x",
             "human.H2.speed",
             "--by",
-            "layer.rules,layer.plan_length",
+            "layer.generation,layer.plan_length",
             "--out",
             o,
         ],

@@ -12,7 +12,7 @@ pub struct KeyLabel {
     /// Its unit (empty when it has none).
     pub unit: &'static str,
     /// The key matters only when this other key has this value (e.g. a plan's length only for
-    /// the plan rule set); elsewhere legends leave it out.
+    /// `generation = "plan"`); elsewhere legends leave it out.
     pub only_with: Option<(&'static str, &'static str)>,
 }
 
@@ -39,11 +39,12 @@ pub const KEYS: &[KeyLabel] = &[
     k("noise.tracking_heading", "gaze tracking noise", "°"),
     k("world.collision_distance", "collision distance", "m"),
     k("layer.rules", "rule set", ""),
+    k("layer.generation", "generation", ""),
     KeyLabel {
         key: "layer.plan_length",
         label: "plan length",
         unit: "targets",
-        only_with: Some(("layer.rules", "plan")),
+        only_with: Some(("layer.generation", "plan")),
     },
     k("layer.beta", "slope β of q(d)", "1/m"),
     k("layer.t", "midpoint t of q(d)", "m"),
@@ -152,10 +153,10 @@ mod tests {
     }
 
     #[test]
-    fn plan_length_matters_only_for_the_plan_rules() {
-        let cell = |r: &str| vec![("layer.rules".to_string(), r.to_string())];
+    fn plan_length_matters_only_for_plans() {
+        let cell = |g: &str| vec![("layer.generation".to_string(), g.to_string())];
         assert!(matters("layer.plan_length", &cell("plan")));
-        assert!(!matters("layer.plan_length", &cell("asimov")));
-        assert!(matters("layer.t", &cell("asimov")));
+        assert!(!matters("layer.plan_length", &cell("single")));
+        assert!(matters("layer.t", &cell("single")));
     }
 }
