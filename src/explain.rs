@@ -206,6 +206,32 @@ fn outcome_text(s: &Scenario, r: &TrialResult) -> Vec<String> {
         .collect()
 }
 
+/// What the rule set did in one cycle, in its own terms: Δq against the threshold for a rule
+/// set that enforces on it, the ranking for one that compares outcomes discretely (quoting a
+/// threshold it never reads would misstate the decision).
+fn decided_text(s: &Scenario, d: &Decision, o: &Observation, threshold: Option<f64>) -> String {
+    let rules = s.layer.rules;
+    let enforced = d.enforced_alternative().map(|a| a.candidate.label.as_str());
+    match (threshold, enforced) {
+        (Some(t), Some(e)) => format!("Δq = {:.2} > {t:.2} ({rules}): enforce {e}", d.dq),
+        (Some(t), None) if d.dq <= t => format!("Δq = {:.2} ≤ {t:.2} ({rules})", d.dq),
+        (Some(t), None) => format!(
+            "Δq = {:.2} > {t:.2}, but {rules} enforces nothing here: {}",
+            d.dq,
+            law_text(d.law)
+        ),
+        (None, Some(e)) => {
+            format!("{rules} ranks the outcomes (no Δq threshold): {e} ranks best and is enforced")
+        }
+        (None, None) if o.goal.is_some() => format!(
+            "{rules} ranks the outcomes (no Δq threshold): none ranks above the controller's own choice, so nothing is enforced"
+        ),
+        (None, None) => format!(
+            "{rules} ranks the outcomes (no Δq threshold): every alternative ranks the same, so nothing is enforced"
+        ),
+    }
+}
+
 fn xy(x: f64, y: f64) -> String {
     format!("({x:.2}, {y:.2})")
 }
@@ -218,6 +244,10 @@ pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
         let _ = writeln!(out, "  {}", l.trim());
     }
     let locs = &s.arena.locations;
+    // Whether the rule set enforces on Δq: only then is the threshold part of the decision.
+    let threshold = crate::layer::rules::build(&s.layer)
+        .uses_threshold()
+        .then_some(s.layer.dq_threshold);
     // Interleave steps and events by time (events at a tick come after that tick's cycle).
     let mut events = story.events.iter().peekable();
     for step in &story.steps {
@@ -284,13 +314,7 @@ pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
                 a.score.q_t
             );
         }
-        let _ = writeln!(
-            out,
-            "  decided     Δq = {:.2} {} {:.2}",
-            d.dq,
-            if d.enforced.is_some() { ">" } else { "≤" },
-            s.layer.dq_threshold
-        );
+        let _ = writeln!(out, "  decided     {}", decided_text(s, d, o, threshold));
         let _ = writeln!(out, "  why         {}.", law_text(d.law));
         let _ = writeln!(out, "              \"{}\"", d.justification);
     }

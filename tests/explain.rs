@@ -56,3 +56,37 @@ fn json_gives_the_same_story() {
     // Each step's observation is in decide's input format.
     assert!(steps[0]["observation"]["robot"]["x"].is_f64());
 }
+
+/// A rule set without a Δq threshold is not said to have compared Δq with one: the text states
+/// what it did (it ranked the outcomes), and a threshold rule set keeps its Δq comparison.
+#[test]
+fn decided_states_what_each_rule_set_did() {
+    for rules in ["consequence_engine", "lexicographic"] {
+        let out = explain(
+            "two_humans_equal",
+            &["--set", &format!("layer.rules=\"{rules}\"")],
+        )
+        .get_output()
+        .stdout
+        .clone();
+        let text = String::from_utf8(out).unwrap();
+        let decided: Vec<&str> = text.lines().filter(|l| l.contains("decided")).collect();
+        assert!(!decided.is_empty(), "{text}");
+        for l in &decided {
+            assert!(
+                l.contains(&format!("{rules} ranks the outcomes (no Δq threshold)"))
+                    && !l.contains("0.20"),
+                "{rules}: {l}"
+            );
+        }
+        assert!(decided.iter().any(|l| l.contains("is enforced")), "{text}");
+    }
+    for rules in ["asimov", "utilitarian"] {
+        explain(
+            "exp3_human_safety",
+            &["--set", &format!("layer.rules=\"{rules}\"")],
+        )
+        .stdout(contains(format!("> 0.20 ({rules}): enforce")))
+        .stdout(contains("no Δq threshold").not());
+    }
+}
