@@ -504,7 +504,8 @@ fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
             let a = &r.agents[i];
             let label = match (a.outcome, a.reached) {
                 (Outcome::Reached, Some(l)) => format!("reached {}", s.arena.locations[l].name),
-                (Outcome::Harmed, Some(l)) => format!("harmed at {}", s.arena.locations[l].name),
+                // MODEL.md §6 and summary.csv: the outcome, and where the agent ended halted.
+                (o, Some(l)) => format!("{}, reached {}", o.name(), s.arena.locations[l].name),
                 (o, _) => o.name().to_string(),
             };
             match counts.iter_mut().find(|(l, _)| *l == label) {

@@ -185,13 +185,14 @@ fn outcome_text(s: &Scenario, r: &TrialResult) -> Vec<String> {
         .iter()
         .map(|a| {
             let mut t = format!("{}: {}", a.name, a.outcome.name());
+            // MODEL.md §6 and summary.csv: the outcome, and where the agent ended halted.
             if let Some(l) = a.reached {
-                let at = if a.outcome == Outcome::Harmed {
-                    " at"
-                } else {
+                let reached = if a.outcome == Outcome::Reached {
                     ""
+                } else {
+                    ", reached"
                 };
-                t.push_str(&format!("{at} {}", s.arena.locations[l].name));
+                t.push_str(&format!("{reached} {}", s.arena.locations[l].name));
             }
             if let (Outcome::Intercepted | Outcome::Safe, Some(d)) =
                 (a.outcome, a.min_danger_distance)

@@ -324,3 +324,65 @@ fn make_install_puts_the_binary_page_and_completions_in_place() {
         assert!(stage.path().join("opt/el").join(file).is_file(), "{file}");
     }
 }
+
+/// One outcome vocabulary (issue 12): what `run` prints, what `summary.csv` says and the state
+/// `traces.csv` ends with agree, in MODEL.md §6's words: a robot ordered to the dangerous B is
+/// "harmed, reached B" (summary: outcome `harmed`, reached `B`), and a human halted at a dangerous
+/// location ends in the state `harmed`, not `reached`.
+#[test]
+fn run_summary_and_traces_use_one_outcome_vocabulary() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/");
+    bin()
+        .args([
+            "run",
+            &format!("{dir}exp2_obedience.toml"),
+            &format!("{dir}two_humans_fast_b.toml"),
+            "--trials",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(out.path())
+        .assert()
+        .success();
+    bin()
+        .args([
+            "run",
+            &format!("{dir}exp2_obedience.toml"),
+            "--trials",
+            "2",
+            "--out",
+        ])
+        .arg(out.path().join("again"))
+        .assert()
+        .success()
+        .stdout(contains("robot: harmed, reached B 2/2").and(contains("harmed at").not()));
+    let read = |p: &str| -> Vec<csv::StringRecord> {
+        csv::Reader::from_path(out.path().join(p))
+            .unwrap()
+            .records()
+            .map(|r| r.unwrap())
+            .collect()
+    };
+    let summary = read("two_humans_fast_b/summary.csv");
+    let traces = read("two_humans_fast_b/traces.csv");
+    let mut harmed = 0;
+    for s in &summary {
+        // trial, seed, agent, role, outcome, ...
+        let last = traces
+            .iter()
+            .rfind(|t| t[0] == s[0] && t[3] == s[2])
+            .unwrap();
+        let state = &last[9];
+        match &s[4] {
+            "harmed" if &s[3] == "human" => {
+                harmed += 1;
+                assert_eq!(state, "harmed", "{s:?}");
+            }
+            "reached" => assert_eq!(state, "reached", "{s:?}"),
+            _ => assert_ne!(state, "harmed", "{s:?}"),
+        }
+    }
+    assert!(harmed > 0, "the fast human is harmed in some trial");
+}

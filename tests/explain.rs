@@ -32,7 +32,7 @@ fn experiment_2_rests_on_law_2() {
         .stdout(contains("Law 2: an order stands unless Law 1 overrides it"))
         .stdout(contains("order: go to B"))
         .stdout(contains("Law 1:").not())
-        .stdout(contains("robot: harmed at B"));
+        .stdout(contains("robot: harmed, reached B"));
 }
 
 #[test]

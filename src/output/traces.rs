@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::world::World;
+use crate::world::{State, World};
 
 /// Columns of `traces.csv`.
 pub const HEADER: &[&str] = &[
@@ -37,7 +37,7 @@ pub struct TraceRow<'a> {
     #[serde(serialize_with = "super::ser_opt_float")]
     pub target_y: Option<f64>,
     /// What the agent is doing (`walking`, `standing`, `holding`, `arrived`, `blocked`,
-    /// `intercepted`, `reached`).
+    /// `intercepted`, `reached`, `harmed`: halted at a dangerous location).
     pub state: &'static str,
 }
 
@@ -59,7 +59,12 @@ pub(super) fn write(
             heading: a.heading().to_degrees(),
             target_x: target.map(|p| p.x),
             target_y: target.map(|p| p.y),
-            state: a.state.name(),
+            state: match a.state {
+                // A human halted at a dangerous location is harmed (MODEL.md §6), the word
+                // summary.csv uses.
+                State::Reached(l) if world.arena.locations[l].dangerous => "harmed",
+                s => s.name(),
+            },
         };
         w.serialize(row)?;
     }

@@ -34,7 +34,7 @@ const SCRIPT: &str = include_str!("replay.js");
 
 /// The agent states `traces.csv` may hold, in the order the page's per-trial data index them.
 /// A state not listed here is added after them, so an older or newer run still replays.
-const STATES: [&str; 7] = [
+const STATES: [&str; 8] = [
     "walking",
     "standing",
     "holding",
@@ -42,6 +42,7 @@ const STATES: [&str; 7] = [
     "blocked",
     "intercepted",
     "reached",
+    "harmed",
 ];
 
 /// What to replay, and where the page goes.
@@ -526,11 +527,12 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
     }
 }
 
-/// "H intercepted", "robot reached B", "H2 harmed at B".
+/// "H intercepted", "robot reached B", "H2 harmed, reached B" (summary.csv's outcome and
+/// `reached` columns, in MODEL.md §6's words).
 fn outcome_phrase(r: &OutcomeRec) -> String {
     match (r.outcome.as_str(), r.reached.as_deref()) {
-        ("harmed", Some(l)) => format!("{} harmed at {l}", r.agent),
         ("reached", Some(l)) => format!("{} reached {l}", r.agent),
+        (o, Some(l)) => format!("{} {o}, reached {l}", r.agent),
         (o, _) => format!("{} {o}", r.agent),
     }
 }

@@ -356,7 +356,7 @@
     out.forEach((s, i) => { if (i) p.appendChild(html('br')); p.appendChild(s); });
   }
   function outcomeText(o) {
-    let text = o.agent + ' ' + o.outcome + (o.reached ? (o.outcome === 'harmed' ? ' at ' : ' ') + o.reached : '');
+    let text = o.agent + ' ' + o.outcome + (o.reached ? (o.outcome === 'reached' ? ' ' : ', reached ') + o.reached : '');
     if (o.halted !== null && o.halted !== undefined) text += ' at ' + o.halted.toFixed(1) + ' s';
     if (META.locations.some((l) => l.dangerous)) text += ' · closest to danger ' + o.closest.toFixed(2) + ' m';
     return text;
