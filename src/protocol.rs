@@ -59,7 +59,7 @@ impl Session {
             return None;
         }
         Some(match self.decide(line) {
-            Ok(out) => serde_json::to_string(&out).expect("decisions serialise"),
+            Ok(out) => unsigned_zeros(serde_json::to_string(&out).expect("decisions serialise")),
             Err(e) => serde_json::json!({"error": {"line": self.line, "field": e.field, "message": e.message}}).to_string(),
         })
     }
@@ -122,4 +122,38 @@ impl Session {
             tagged.cycle,
         ))
     }
+}
+/// The JSON text with every negative zero written as `0.0`: serde_json keeps the sign (`"q_h":
+/// -0.0` for an observation without humans, the sum of no values), which a reader comparing text
+/// takes for a value the layer never meant. Only numbers change: text inside strings (a human
+/// named `-0.0`) is left as it is.
+fn unsigned_zeros(json: String) -> String {
+    if !json.contains("-0.0") {
+        return json;
+    }
+    let b = json.as_bytes();
+    let (mut out, mut from) = (String::with_capacity(json.len()), 0);
+    let (mut quoted, mut escaped) = (false, false);
+    for (i, &c) in b.iter().enumerate() {
+        if quoted {
+            match c {
+                _ if escaped => escaped = false,
+                b'\\' => escaped = true,
+                b'"' => quoted = false,
+                _ => {}
+            }
+        } else if c == b'"' {
+            quoted = true;
+        } else if c == b'-'
+            && json[i..].starts_with("-0.0")
+            && !b
+                .get(i + 4)
+                .is_some_and(|d| d.is_ascii_digit() || matches!(d, b'e' | b'E'))
+        {
+            out.push_str(&json[from..i]);
+            from = i + 1;
+        }
+    }
+    out.push_str(&json[from..]);
+    out
 }

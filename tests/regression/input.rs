@@ -477,3 +477,189 @@ fn decide_rejects_values_whose_consequences_are_not_finite() {
         "{r:.300}"
     );
 }
+
+/// Finding: `noise.tracking = 1e308` gave 590 `NaN` rows in `alternatives.csv`. Now the file is
+/// refused at the value, and the largest tracking noise accepted writes only finite numbers.
+#[test]
+fn noise_tracking_1e308_gives_no_nan_in_alternatives_csv() {
+    assert_error(
+        "[robot]\n[noise]\ntracking = 1e308\n",
+        &["r.toml:5:12", "noise.tracking", "1e308"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let exp3 = std::fs::read_to_string("scenarios/exp3_human_safety.toml").unwrap();
+    assert!(exp3.contains("tracking = 0.001"));
+    for (tracking, ok) in [
+        ("1e308", false),
+        (&limits::MAX_TRACKING.to_string()[..], true),
+    ] {
+        let f = dir.path().join("noisy.toml");
+        std::fs::write(
+            &f,
+            exp3.replace("tracking = 0.001", &format!("tracking = {tracking}")),
+        )
+        .unwrap();
+        let out = dir.path().join(format!("out-{ok}"));
+        let run = bin()
+            .args([
+                "run",
+                f.to_str().unwrap(),
+                "--trials",
+                "2",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&out)
+            .assert();
+        if !ok {
+            run.code(2).stderr(contains("noise.tracking"));
+            assert!(!out.join("exp3_human_safety").exists());
+            continue;
+        }
+        run.success();
+        let alt = std::fs::read_to_string(out.join("exp3_human_safety/alternatives.csv")).unwrap();
+        assert!(alt.lines().count() > 1);
+        let lower = alt.to_lowercase();
+        assert!(
+            !lower.contains("nan") && !lower.contains("inf"),
+            "a non-finite number in alternatives.csv"
+        );
+    }
+}
+
+/// Finding: `size = [3, 2.5, -7, "x"]` was accepted (extra elements ignored). It is refused, at
+/// the element that is wrong, with its line and column, by `check` as by the library.
+#[test]
+fn size_3_2_5_minus_7_x_is_rejected_with_line_and_column() {
+    let body = "[robot]\n[arena]\nsize = [3, 2.5, -7, \"x\"]\n";
+    assert_error(body, &["r.toml:5:21", "\"x\""]);
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("size.toml");
+    std::fs::write(&f, format!("{HEAD}{body}")).unwrap();
+    bin()
+        .args(["check", f.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(contains("size.toml:5:21"));
+    // Without the string, the count is what is wrong.
+    assert_error(
+        "[robot]\n[arena]\nsize = [3, 2.5, -7]\n",
+        &["r.toml:5:8", "arena.size", "exactly two", "found 3"],
+    );
+}
+
+/// Finding: the cost of a `decide` line grew as n⁴ with the humans (1000: no answer in 60 s).
+/// Through the binary: a line beyond the documented limit gets an error line at once, naming the
+/// field and the limit, and the session answers the next line.
+#[test]
+fn decide_humans_per_observation_beyond_the_limit_get_an_error_line_at_once() {
+    let hs: Vec<(String, f64, f64)> = (0..1000)
+        .map(|i| (format!("H{i}"), 0.2 + 0.002 * i as f64, 0.5))
+        .collect();
+    let input = format!(
+        "{}\n{}\n",
+        line(0.0, &hs),
+        line(1.0, &[("H".into(), 0.4, 0.8)])
+    );
+    let started = Instant::now();
+    let out = bin()
+        .args(["decide", "--scenario", "scenarios/exp3_human_safety.toml"])
+        .write_stdin(input)
+        .timeout(Duration::from_secs(20))
+        .assert()
+        .code(0)
+        .get_output()
+        .stdout
+        .clone();
+    assert!(started.elapsed() < Duration::from_secs(5));
+    let text = String::from_utf8(out).unwrap();
+    let replies: Vec<&str> = text.lines().collect();
+    assert_eq!(replies.len(), 2, "{text:.500}");
+    let e = error_of(replies[0]);
+    assert_eq!(e["field"], "humans");
+    assert!(
+        e["message"]
+            .as_str()
+            .unwrap()
+            .contains(&format!("at most {}", limits::MAX_HUMANS)),
+        "{e}"
+    );
+    assert!(!replies[1].contains("\"error\""), "{}", replies[1]);
+}
+
+/// Finding (review): `--set layer.rules=asimv`, an unquoted word, stopped at a TOML parse error
+/// ("string values must be quoted"); it is read as the string it means and reaches the rule
+/// set's own "did you mean".
+#[test]
+fn set_with_an_unquoted_misspelt_rule_set_says_did_you_mean() {
+    for cmd in ["check", "explain", "run"] {
+        bin()
+            .args([
+                cmd,
+                "scenarios/exp3_human_safety.toml",
+                "--set",
+                "layer.rules=asimv",
+            ])
+            .assert()
+            .code(2)
+            .stderr(
+                contains("did you mean \"asimov\"")
+                    .and(contains("key `layer.rules`"))
+                    .and(contains("must be quoted").not()),
+            );
+    }
+    // An unquoted valid name works as the quoted one does.
+    bin()
+        .args([
+            "check",
+            "scenarios/exp3_human_safety.toml",
+            "--set",
+            "layer.rules=asimov_strict",
+            "--trials",
+            "2",
+            "--allow-undecided",
+        ])
+        .assert()
+        .success();
+}
+
+/// Finding (review): `decide` printed `"q_h":-0.0` for an observation without humans (the sum of
+/// no values is negative zero). No number in its output carries the sign of a zero.
+#[test]
+fn decide_never_prints_negative_zero() {
+    let input = [
+        r#"{"t": 0, "robot": {"x": 0.4, "y": 1.6, "heading": 0}, "humans": []}"#.to_string(),
+        r#"{"t": 1, "robot": {"x": -0.0, "y": 1.6, "heading": -0.0}, "humans": [{"name": "-0.0", "x": -0.0, "y": 0.8, "heading": -0.0}]}"#.to_string(),
+        line(2.0, &[("-0.0".into(), 0.0, 0.8)]),
+    ]
+    .join("\n");
+    let out = bin()
+        .args(["decide", "--scenario", "scenarios/exp3_human_safety.toml"])
+        .write_stdin(input)
+        .assert()
+        .code(0)
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert_eq!(text.lines().count(), 3, "{text:.500}");
+    for reply in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(reply).unwrap();
+        assert!(v.get("error").is_none(), "{reply:.300}");
+        assert!(no_negative_zero(&v), "{reply}");
+        // A name is text, kept as given.
+        assert!(reply.contains("q_h"));
+    }
+    assert!(text.contains("\"name\":\"-0.0\""), "{text:.500}");
+}
+
+fn no_negative_zero(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Number(n) => n
+            .as_f64()
+            .is_none_or(|x| !(x == 0.0 && x.is_sign_negative())),
+        serde_json::Value::Array(a) => a.iter().all(no_negative_zero),
+        serde_json::Value::Object(o) => o.values().all(no_negative_zero),
+        _ => true,
+    }
+}
