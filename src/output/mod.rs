@@ -18,8 +18,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::layer::{Decision, Observation};
-use crate::protocol;
 use crate::trial::{Recorder, TrialResult};
+use crate::wire;
 use crate::world::{Target, World};
 pub use atomic::{FolderSwap, Inputs, OutFile, check_out_folder, write_whole};
 
@@ -213,7 +213,7 @@ impl Recorder for TrialRows {
         self.fail("alternatives.csv", r);
         if let Some(out) = &mut self.observations {
             let locations = &world.arena.locations;
-            let line = protocol::observation_line(obs, locations, Some(self.trial), Some(cycle));
+            let line = wire::observation_line(obs, locations, Some(self.trial), Some(cycle));
             out.extend_from_slice(line.as_bytes());
             out.push(b'\n');
         }
