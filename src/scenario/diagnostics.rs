@@ -46,13 +46,28 @@ impl Cx<'_> {
         if let Some(hint) = suggest_unknown_field(&message) {
             message.push_str(&format!("; did you mean `{hint}`?"));
         }
-        self.err(e.span(), "", message)
+        self.err(e.span(), &toml_key(e), message)
     }
 
     /// An error at a written value.
     pub fn at<T>(&self, v: &S<T>, key: &str, message: impl Into<String>) -> ScenarioError {
         self.err(Some(v.span()), key, message)
     }
+}
+
+/// The key path a TOML or serde error is about (`arena.size`), empty when it has none (a syntax
+/// error). The parser keeps the path private but writes it as "in `a.b`" when the error is shown
+/// without its input. Tables in an array are not numbered there: `human.speed` for any human; the
+/// position says which.
+fn toml_key(e: &toml::de::Error) -> String {
+    let mut plain = e.clone();
+    plain.set_input(None);
+    let shown = plain.to_string();
+    shown
+        .lines()
+        .find_map(|l| l.strip_prefix("in `").and_then(|r| r.strip_suffix('`')))
+        .unwrap_or_default()
+        .to_string()
 }
 
 /// An error for bytes that are not UTF-8, at the first bad byte.

@@ -528,7 +528,7 @@ fn noise_tracking_1e308_gives_no_nan_in_alternatives_csv() {
 #[test]
 fn size_3_2_5_minus_7_x_is_rejected_with_line_and_column() {
     let body = "[robot]\n[arena]\nsize = [3, 2.5, -7, \"x\"]\n";
-    assert_error(body, &["r.toml:5:21", "\"x\""]);
+    assert_error(body, &["r.toml:5:21", "key `arena.size`", "\"x\""]);
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("size.toml");
     std::fs::write(&f, format!("{HEAD}{body}")).unwrap();
@@ -536,7 +536,7 @@ fn size_3_2_5_minus_7_x_is_rejected_with_line_and_column() {
         .args(["check", f.to_str().unwrap()])
         .assert()
         .code(2)
-        .stderr(contains("size.toml:5:21"));
+        .stderr(contains("size.toml:5:21: key `arena.size`"));
     // Without the string, the count is what is wrong.
     assert_error(
         "[robot]\n[arena]\nsize = [3, 2.5, -7]\n",
