@@ -110,28 +110,58 @@ struct BatchArgs {
     #[arg(required = true, value_name = "PATH")]
     paths: Vec<PathBuf>,
     /// Trials per scenario (overrides the file's `run.trials`).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(limits::MAX_TRIALS)))]
     trials: Option<u32>,
     /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
-    #[arg(long, value_parser = seed_range())]
+    #[arg(long, allow_negative_numbers = true, value_parser = seed_range())]
     seed: Option<u64>,
     /// A scenario setting KEY=VALUE applied to every scenario before it runs (repeat for several; the key paths `sweep` takes, e.g. human.H.speed=0.05 or layer.beta=5).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
     /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0, value_parser = threads_parser())]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = threads_parser())]
     threads: usize,
     /// No progress bar (there is none anyway when standard error is not a terminal, or CI is set).
     #[arg(long)]
     quiet: bool,
     /// Rows per agent per second in traces.csv (overrides the file's `run.trace_hz`; it must divide the tick rate and be a multiple of the layer rate, e.g. 1, 5 or 10 at the default 30 Hz).
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, allow_negative_numbers = true, value_name = "HZ")]
     trace_hz: Option<f64>,
 }
 
 /// Seeds a scenario file can hold (TOML integers are signed 64-bit).
-fn seed_range() -> clap::builder::RangedU64ValueParser<u64> {
-    clap::value_parser!(u64).range(0..=i64::MAX as u64)
+fn seed_range() -> impl Fn(&str) -> std::result::Result<u64, String> + Clone {
+    whole::<u64>(0, Some(i64::MAX as u64))
+}
+
+/// A whole-number flag from `lo` to `hi` (or as large as `T` holds): a value that is negative,
+/// fractional or out of range gets a message saying what is expected, not clap's tip to pass
+/// `-1` after `--` (the flags take `allow_negative_numbers` so that `-1` reaches this parser).
+fn whole<T: TryFrom<u64>>(
+    lo: u64,
+    hi: Option<u64>,
+) -> impl Fn(&str) -> std::result::Result<T, String> + Clone {
+    move |s: &str| {
+        let range = match hi {
+            Some(hi) => format!("{lo}..={hi}"),
+            None => format!("{lo}.."),
+        };
+        let t = s.trim();
+        let v: u64 = t.parse().map_err(|_| {
+            let negative = t
+                .strip_prefix('-')
+                .is_some_and(|d| d.parse::<u64>().is_ok());
+            if negative {
+                format!("{t} is negative: expected a whole number in {range}")
+            } else {
+                format!("`{t}` is not a whole number: expected one in {range}")
+            }
+        })?;
+        if v < lo || hi.is_some_and(|hi| v > hi) {
+            return Err(format!("{v} is not in {range}"));
+        }
+        T::try_from(v).map_err(|_| format!("{v} is too large: expected a whole number in {range}"))
+    }
 }
 
 impl BatchArgs {
@@ -180,7 +210,7 @@ struct CheckArgs {
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
     /// Family-wise confidence of each scenario's tests (Bonferroni over its expectations).
-    #[arg(long, default_value_t = check::DEFAULT_CONFIDENCE)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = check::DEFAULT_CONFIDENCE)]
     confidence: f64,
     /// Fail (exit 1) when a scenario states no expectations.
     #[arg(long)]
@@ -202,10 +232,10 @@ struct ExplainArgs {
     #[arg(value_name = "SCENARIO")]
     scenario: PathBuf,
     /// The trial to tell (its random draws depend on the seed and this index only).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole::<u32>(0, None))]
     trial: u32,
     /// Seed (overrides the file's `run.seed`; 0 to 2^63-1, as in a file).
-    #[arg(long, value_parser = seed_range())]
+    #[arg(long, allow_negative_numbers = true, value_parser = seed_range())]
     seed: Option<u64>,
     /// A scenario setting KEY=VALUE applied before the trial runs (repeat for several; the key paths `sweep` takes).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -231,10 +261,10 @@ struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUES")]
     sets: Vec<String>,
     /// Trials per cell (default: the scenario file's `run.trials`, or the sweep file's `trials`).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=limits::MAX_TRIALS as i64))]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(limits::MAX_TRIALS)))]
     trials: Option<u32>,
     /// Seed (overrides the scenarios' own).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = seed_range())]
     seed: Option<u64>,
     /// Output file (default results/sweeps/<name>.csv, or <name>.shard-K-of-N.csv).
     #[arg(long)]
@@ -249,7 +279,7 @@ struct SweepArgs {
     #[arg(long, value_name = "K/N|slurm")]
     shard: Option<String>,
     /// Worker threads (0: one per core).
-    #[arg(long, default_value_t = 0, value_parser = threads_parser())]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = threads_parser())]
     threads: usize,
     /// No progress bar.
     #[arg(long)]
@@ -275,16 +305,16 @@ struct VerifyArgs {
     #[arg(long, value_parser = ["single", "plan"], default_value = "single")]
     generation: String,
     /// With --generation plan: targets per plan.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(4)))]
     plan_length: u32,
     /// Scenario giving the locations, the layer's parameters and, for the closed loop, the two humans.
     #[arg(long, default_value = "scenarios/two_humans_equal.toml")]
     scenario: PathBuf,
     /// Grid points per axis (positions in the decision grid; start positions in the closed loop).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=12))]
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(12)))]
     resolution: u32,
     /// Humans in the decision-property grid (1 or 2; with 2 the grid is the square of the one-human grid's humans, so use a lower --resolution).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=2))]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(2)))]
     humans: u32,
     /// A scenario setting KEY=VALUE applied before verifying (repeat for several), e.g. layer.obey_when_safe=true.
     #[arg(long, value_name = "KEY=VALUE")]
@@ -306,10 +336,10 @@ struct PlotArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Trial shown in the internal-state snapshot.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole::<usize>(0, None))]
     trial: usize,
     /// Layer cycle of the snapshot (default: the first cycle with the most alternatives, preferring one that enforced).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(0, None))]
     cycle: Option<usize>,
     /// Instead of the usual figures, write one figure NAME.svg with every run's traces side by side.
     #[arg(long, value_name = "NAME")]
@@ -340,7 +370,7 @@ struct ReplayArgs {
     #[arg(value_name = "RUN_DIR")]
     dir: PathBuf,
     /// The trial the page opens at.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole::<usize>(0, None))]
     trial: usize,
     /// The HTML file to write [default: RUN_DIR/replay.html].
     #[arg(long, value_name = "FILE.html")]
@@ -473,8 +503,8 @@ fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
 
 /// `--threads`: 0 (one per core) up to [`limits::MAX_THREADS`]; more is refused before anything
 /// starts (thousands of threads only cost time).
-fn threads_parser() -> clap::builder::RangedU64ValueParser<usize> {
-    clap::builder::RangedU64ValueParser::new().range(0..=limits::MAX_THREADS as u64)
+fn threads_parser() -> impl Fn(&str) -> std::result::Result<usize, String> + Clone {
+    whole::<usize>(0, Some(limits::MAX_THREADS as u64))
 }
 
 fn cmd_decide(a: &DecideArgs) -> Result<i32> {

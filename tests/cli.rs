@@ -326,3 +326,44 @@ fn make_install_puts_the_binary_page_and_completions_in_place() {
         assert!(stage.path().join("opt/el").join(file).is_file(), "{file}");
     }
 }
+
+/// A negative or fractional number for a whole-number flag gets a message saying what is
+/// expected (not clap's tip to pass `-1` after `--`), exit 2.
+#[test]
+fn negative_and_fractional_numbers_are_refused_with_what_is_expected() {
+    let exp3 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/exp3_human_safety.toml"
+    );
+    for (args, message) in [
+        (
+            vec!["run", exp3, "--seed", "-1"],
+            "invalid value '-1' for '--seed <SEED>': -1 is negative: expected a whole number in 0..=9223372036854775807",
+        ),
+        (
+            vec!["check", exp3, "--trials", "-5"],
+            "-5 is negative: expected a whole number in 1..=1000000",
+        ),
+        (
+            vec!["explain", exp3, "--trial", "-3"],
+            "-3 is negative: expected a whole number in 0..",
+        ),
+        (
+            vec!["sweep", exp3, "--set", "layer.beta=5", "--seed", "-2"],
+            "-2 is negative",
+        ),
+        (
+            vec!["run", exp3, "--threads", "1.5"],
+            "`1.5` is not a whole number: expected one in 0..=256",
+        ),
+        (vec!["verify", "--resolution", "-1"], "-1 is negative"),
+        (vec!["plot", "results", "--cycle", "-1"], "-1 is negative"),
+    ] {
+        bin()
+            .args(&args)
+            .assert()
+            .code(2)
+            .stderr(contains(message))
+            .stderr(contains("tip: to pass").not());
+    }
+}
