@@ -13,7 +13,8 @@
 //!   planning and interpretation modules; [`layer::rules`] holds the rule sets behind the
 //!   [`layer::RuleSet`] trait and their registry;
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
-//! - [`batch`]: many trials across cores; [`check`]: expected outcomes;
+//! - [`batch`]: many trials across cores; [`run`]: a batch written as run folders;
+//!   [`check`]: expected outcomes; [`list`]: the scenarios and rule sets there are;
 //! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
 //!   [`replay`]: a run played back in a browser, as one self-contained HTML page;
 //! - [`explain`]: one trial told as a story; [`wire`]: observations and decisions as JSON lines;

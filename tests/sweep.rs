@@ -352,3 +352,50 @@ fn shard_slurm_reads_the_array_task_and_trials_default_to_the_files() {
             .stderr(contains(message));
     }
 }
+
+/// Issue 10: a swept value the scenario rejects is shown where it was written, as a scenario
+/// error is: file:line:col of the value in a sweep file's `[grid]`, or the `--set` argument with
+/// a caret under the value; exit 2, nothing written.
+#[test]
+fn a_rejected_swept_value_is_located_in_the_sweep_file_or_the_set_argument() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("bad.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "name = \"bad\"\nscenarios = [{EXP3:?}]\ntrials = 2\n\n[grid]\n\"layer.beta\" = [5, -5]\n\"human.*.speed\" = [0.02]\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("bad.csv");
+    sweep(&[file.to_str().unwrap()], &out)
+        .code(2)
+        .stderr(contains(format!(
+            "{}:6:20: key `layer.beta`: expected a finite number > 0",
+            file.display()
+        )))
+        .stderr(contains(format!(
+            "6 | \"layer.beta\" = [5, -5]\n  | {:>20}",
+            "^"
+        )));
+    // The grid sets human.*.speed; --set noise.speed adds an axis whose second value is bad.
+    sweep(
+        &[file.to_str().unwrap(), "--set", "noise.tracking=0.1, 1e308"],
+        &out,
+    )
+    .code(2)
+    .stderr(contains(
+        "--set noise.tracking=0.1, 1e308: key `noise.tracking`",
+    ))
+    .stderr(contains(format!(
+        " | --set noise.tracking=0.1, 1e308\n | {:>27}",
+        "^"
+    )));
+    sweep(
+        &[EXP3, "--set", "human.*.speed=0.02,-1", "--trials", "2"],
+        &out,
+    )
+    .code(2)
+    .stderr(contains("--set human.*.speed=0.02,-1: key `human.*.speed`"));
+    assert!(!out.exists());
+}

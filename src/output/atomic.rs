@@ -37,7 +37,10 @@ fn write_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 }
 
 fn refuse(path: &Path, why: impl std::fmt::Display) -> Error {
-    Error::Usage(format!("{}: {why}", path.display()))
+    Error::Refused {
+        path: path.to_path_buf(),
+        why: why.to_string(),
+    }
 }
 
 /// The folder a path's entry lives in (`.` for a bare name).
@@ -281,17 +284,11 @@ impl Lock {
         match f.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
-                let who = match holder(&mut f) {
-                    Some(pid) => format!("process {pid}"),
-                    None => "another process".to_string(),
-                };
-                return Err(refuse(
-                    dest,
-                    format!(
-                        "{who} is writing it (it holds {}); wait for it to finish or choose another output",
-                        path.display()
-                    ),
-                ));
+                return Err(Error::Locked {
+                    dest: dest.to_path_buf(),
+                    pid: holder(&mut f),
+                    lock: path,
+                });
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&path)(e)),
         }

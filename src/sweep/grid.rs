@@ -4,7 +4,7 @@
 
 use toml::{Table, Value};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, ScenarioError};
 use crate::scenario::limits::MAX_SWEEP_CELLS;
 
 /// One swept key with its values, as given (`layer.beta=5,10,20`, `human.H.speed=0.02:0.08:0.01`).
@@ -14,6 +14,63 @@ pub struct Axis {
     pub key: String,
     /// Its values, in order.
     pub values: Vec<Value>,
+    /// Where the values were written (one per value, one for all of a range, or none when not
+    /// known), so that a value a scenario rejects is shown where the user wrote it.
+    pub sites: Vec<Site>,
+}
+
+impl Axis {
+    /// Where value `i` was written, if known.
+    pub fn site(&self, i: usize) -> Option<&Site> {
+        match self.sites.len() {
+            1 => self.sites.first(),
+            _ => self.sites.get(i),
+        }
+    }
+
+    /// Whether a scenario error about `key` (`human.H.speed`) is about this axis's key
+    /// (`human.H.speed`, `human.*.speed`, or a table it names).
+    pub fn covers(&self, key: &str) -> bool {
+        let mut k = key.split('.');
+        self.key
+            .split('.')
+            .all(|a| k.next().is_some_and(|b| a == "*" || a == b))
+    }
+}
+
+/// Where a swept value was written: a place in a sweep file, or in a `--set` argument.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Site {
+    /// The sweep file, or `None` for a `--set` argument.
+    pub file: Option<std::path::PathBuf>,
+    /// 1-based line and column (in characters) of the value.
+    pub position: (usize, usize),
+    /// The line it is on: the file's line, or the argument as `--set KEY=VALUES`.
+    pub line: String,
+}
+
+impl Site {
+    /// A located error about this value: at `file:line:col` of a sweep file, or, for a `--set`
+    /// argument, naming the argument with a caret under the value.
+    pub fn error(&self, key: &str, message: String) -> Error {
+        let e = ScenarioError {
+            file: self.file.clone().unwrap_or_default(),
+            position: Some(self.position),
+            key: Some(key.to_string()),
+            message,
+            snippet: Some(self.line.clone()),
+        };
+        match self.file {
+            Some(_) => Error::Scenario(e),
+            None => {
+                let col = self.position.1;
+                usage(format!(
+                    "{}: key `{key}`: {}\n |\n | {}\n | {:>col$}",
+                    self.line, e.message, self.line, "^"
+                ))
+            }
+        }
+    }
 }
 
 fn usage(msg: impl Into<String>) -> Error {
@@ -86,9 +143,11 @@ pub fn range(key: &str, spec: &str) -> Result<Vec<f64>> {
     }
     let n = ((b - a) / step + 1e-9).floor() as usize + 1;
     if n > 1_000_000 {
-        return Err(usage(format!(
-            "--set {key}: the range `{spec}` has {n} values; at most 1,000,000"
-        )));
+        return Err(Error::Limit {
+            message: format!("--set {key}: the range `{spec}` has {n} values; at most 1,000,000"),
+            asked: n as u64,
+            limit: 1_000_000,
+        });
     }
     // Rounded to 12 significant digits so that 0.02 + 3 × 0.01 prints as 0.05.
     Ok((0..n)
@@ -114,20 +173,36 @@ impl Axis {
                 "--set `{setting}`: `{key}` is not a key path (e.g. human.H.speed)"
             )));
         }
-        let values = values.trim();
-        if values.is_empty() {
+        let text = values.trim();
+        if text.is_empty() {
             return Err(usage(format!("--set {key}: no values")));
         }
-        let is_range = !values.starts_with('[') && !values.starts_with('"') && values.contains(':');
+        let is_range = !text.starts_with('[') && !text.starts_with('"') && text.contains(':');
         let values: Vec<Value> = if is_range {
-            range(&key, values)?.into_iter().map(Value::Float).collect()
+            range(&key, text)?.into_iter().map(Value::Float).collect()
         } else {
-            split_list(values)
+            split_list(text)
                 .into_iter()
                 .map(|v| value(&key, v))
                 .collect::<Result<_>>()?
         };
-        Ok(Axis { key, values })
+        // Each value's column in `--set KEY=VALUES` (a range is one site for all its values).
+        let arg = format!("--set {setting}");
+        let site = |v: &str| {
+            let at = v.as_ptr() as usize - setting.as_ptr() as usize;
+            let at = at + v.len() - v.trim_start().len();
+            Site {
+                file: None,
+                position: (1, arg[.."--set ".len() + at].chars().count() + 1),
+                line: arg.clone(),
+            }
+        };
+        let sites = if is_range {
+            vec![site(text)]
+        } else {
+            split_list(text).into_iter().map(site).collect()
+        };
+        Ok(Axis { key, values, sites })
     }
 }
 
@@ -144,11 +219,15 @@ pub fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
             .iter()
             .map(|a| format!("{} ({} values)", a.key, a.values.len()))
             .collect();
-        return Err(usage(format!(
-            "the sweep has {n} cells ({} scenario(s) × {}); at most {MAX_SWEEP_CELLS}",
-            bases.max(1),
-            sizes.join(" × ")
-        )));
+        return Err(Error::Limit {
+            message: format!(
+                "the sweep has {n} cells ({} scenario(s) × {}); at most {MAX_SWEEP_CELLS}",
+                bases.max(1),
+                sizes.join(" × ")
+            ),
+            asked: n,
+            limit: MAX_SWEEP_CELLS,
+        });
     }
     Ok(n)
 }
@@ -294,6 +373,21 @@ mod tests {
             "{e}"
         );
         assert_eq!(check_size(&[a], 3).unwrap(), 3000);
+    }
+
+    #[test]
+    fn an_axis_knows_where_each_value_was_written_and_which_keys_it_covers() {
+        let a = Axis::parse("human.*.speed= 0.02, [1, 2],0.5").unwrap();
+        let cols: Vec<usize> = (0..3).map(|i| a.site(i).unwrap().position.1).collect();
+        assert_eq!(cols, [22, 28, 35]);
+        assert_eq!(
+            a.site(0).unwrap().line,
+            "--set human.*.speed= 0.02, [1, 2],0.5"
+        );
+        assert!(a.covers("human.H2.speed") && !a.covers("human.H2.goal") && !a.covers("human"));
+        let r = Axis::parse("layer.beta=1:3:1").unwrap();
+        assert_eq!(r.values.len(), 3);
+        assert_eq!(r.site(2).unwrap().position, (1, 18));
     }
 
     #[test]

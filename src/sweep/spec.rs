@@ -165,6 +165,7 @@ impl SweepSpec {
             .iter()
             .map(|p| base(&dir.join(p)))
             .collect::<Result<_>>()?;
+        let sites = grid_sites(&text, path);
         let mut axes = Vec::new();
         for (key, v) in &f.grid {
             let values = match v {
@@ -182,6 +183,11 @@ impl SweepSpec {
             axes.push(Axis {
                 key: key.clone(),
                 values,
+                sites: sites
+                    .iter()
+                    .find(|(k, _)| k == key)
+                    .map(|(_, s)| s.clone())
+                    .unwrap_or_default(),
             });
         }
         for s in sets {
@@ -227,6 +233,29 @@ impl SweepSpec {
                         .zip(values)
                         .map(|(a, v)| format!("{} = {}", a.key, grid::show(v)))
                         .collect();
+                    // The value the scenario rejected, where it was written: the axis whose key
+                    // the error is about (the last one, as the last setting wins).
+                    let at = e.key.as_deref().and_then(|k| {
+                        let (i, a) = self
+                            .axes
+                            .iter()
+                            .enumerate()
+                            .rev()
+                            .find(|(_, a)| a.covers(k))?;
+                        let v = a.values.iter().position(|v| *v == values[i])?;
+                        Some((a, a.site(v)?))
+                    });
+                    if let Some((axis, site)) = at {
+                        return site.error(
+                            &axis.key,
+                            format!(
+                                "{} (in {}, with {})",
+                                e.message,
+                                b.path.display(),
+                                cell.join(", ")
+                            ),
+                        );
+                    }
                     usage(format!(
                         "{}: with {}: {}{}",
                         b.path.display(),
@@ -317,4 +346,34 @@ impl SweepSpec {
         }
         h
     }
+}
+
+/// Where each value of a sweep file's `[grid]` is written: per key, one [`grid::Site`] per value
+/// of a list, or one for a range string. Empty for a file the span parser cannot read (its
+/// errors come from the parse proper).
+fn grid_sites(text: &str, path: &Path) -> Vec<(String, Vec<grid::Site>)> {
+    use toml::de::{DeTable, DeValue};
+    let Ok(doc) = DeTable::parse(text) else {
+        return Vec::new();
+    };
+    let site = |span: std::ops::Range<usize>| {
+        let (line, col) = crate::scenario::line_col(text, span.start);
+        grid::Site {
+            file: Some(path.to_path_buf()),
+            position: (line, col),
+            line: text.lines().nth(line - 1).unwrap_or_default().to_string(),
+        }
+    };
+    let Some(DeValue::Table(g)) = doc.get_ref().get("grid").map(|v| v.get_ref()) else {
+        return Vec::new();
+    };
+    g.iter()
+        .map(|(k, v)| {
+            let sites = match v.get_ref() {
+                DeValue::Array(a) => a.iter().map(|e| site(e.span())).collect(),
+                _ => vec![site(v.span())],
+            };
+            (k.get_ref().to_string(), sites)
+        })
+        .collect()
 }

@@ -126,9 +126,10 @@ impl Subject {
             "single" => Generation::Single,
             "plan" => Generation::Plan,
             other => {
-                return Err(Error::Usage(format!(
-                    "--generation {other}: expected single or plan"
-                )));
+                return Err(Error::Unknown {
+                    name: other.to_string(),
+                    message: format!("--generation {other}: expected single or plan"),
+                });
             }
         };
         let rules = if rules == "plan" {
@@ -139,7 +140,10 @@ impl Subject {
             crate::layer::rules::DEFAULT
         } else {
             crate::layer::rules::lookup(rules)
-                .map_err(|e| Error::Usage(format!("--rules: {e}")))?
+                .map_err(|e| Error::Unknown {
+                    name: rules.to_string(),
+                    message: format!("--rules: {e}"),
+                })?
                 .name
         };
         Ok(Subject {
