@@ -138,15 +138,23 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
     let period = scenario.run.ticks_per_cycle();
     let (mut cycles, mut enforced_cycles) = (0u32, 0u32);
     let (mut dq, mut laws) = ([f64::INFINITY, f64::NEG_INFINITY], [0u32; 4]);
-    for k in 0..ticks {
-        if k % period == 0 {
-            let obs = tracker.observe(
+    // One observation and one decision, refilled every cycle: their vectors and strings are
+    // allocated once a trial.
+    let mut obs = Observation::default();
+    let mut decision = Decision::default();
+    // Ticks until the next cycle (a counter, not `k % period`: a division every tick).
+    let mut until_cycle = 0;
+    for _ in 0..ticks {
+        if until_cycle == 0 {
+            until_cycle = period;
+            tracker.observe_into(
                 &world,
                 &mut tracking_rng,
                 controller.command(),
                 controller.goal(),
+                &mut obs,
             );
-            let decision = layer.decide(&obs);
+            layer.decide_into(&obs, &mut decision);
             let target = controller.target(&decision);
             world.set_robot_target(target);
             rec.cycle(cycles, &world, &obs, &decision, target);
@@ -157,6 +165,7 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
                 laws[i] += 1;
             }
         }
+        until_cycle -= 1;
         rec.tick(&world);
         world.step(&mut world_rng);
     }

@@ -72,7 +72,7 @@ impl Valuation {
 }
 
 /// The values of one predicted outcome.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Score {
     /// The robot's value, q_e.
     pub q_e: f64,
@@ -90,20 +90,29 @@ impl Score {
     /// Each agent's q and the humans' danger count, with q_t = q_h: a rule set sets q_t to the
     /// total it maximises.
     pub fn of(valuation: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>]) -> Score {
-        let q_e = valuation.q(robot);
-        let q_humans: Vec<f64> = humans.iter().map(|h| valuation.q(*h)).collect();
-        let q_h = q_humans.iter().sum();
-        let humans_in_danger = q_humans
+        let mut s = Score {
+            q_e: 0.0,
+            q_humans: Vec::with_capacity(humans.len()),
+            q_h: 0.0,
+            humans_in_danger: 0,
+            q_t: 0.0,
+        };
+        s.fill(valuation, robot, humans);
+        s
+    }
+
+    /// [`Score::of`] into `self`, reusing its vector of the humans' values.
+    pub fn fill(&mut self, valuation: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>]) {
+        self.q_e = valuation.q(robot);
+        self.q_humans.clear();
+        self.q_humans.extend(humans.iter().map(|h| valuation.q(*h)));
+        self.q_h = self.q_humans.iter().sum();
+        self.humans_in_danger = self
+            .q_humans
             .iter()
             .filter(|q| **q <= valuation.danger_q)
             .count();
-        Score {
-            q_e,
-            q_humans,
-            q_h,
-            humans_in_danger,
-            q_t: q_h,
-        }
+        self.q_t = self.q_h;
     }
 }
 

@@ -43,27 +43,59 @@ pub fn generate(
     humans: &[HumanEstimate],
     fractions: &[f64],
 ) -> Vec<Candidate> {
-    let mut out: Vec<Candidate> = locations
-        .iter()
-        .enumerate()
-        .map(|(i, l)| Candidate {
-            label: l.name.clone(),
-            kind: AlternativeKind::Location(i),
-            target: l.position,
-        })
-        .collect();
-    for (hi, h) in humans.iter().enumerate().filter(|(_, h)| h.moving) {
-        let goal = locations[h.goal].position;
-        for &f in fractions {
+    let mut out = Vec::new();
+    generate_into(locations, humans, &Fractions::new(fractions), &mut out);
+    out
+}
+
+/// The path fractions with their labels' suffixes (`@0.25`), formatted once per layer instead of
+/// once per alternative and cycle.
+#[derive(Debug, Clone, Default)]
+pub struct Fractions(Vec<(f64, String)>);
+
+impl Fractions {
+    /// The fractions `[layer] path_fractions` gives.
+    pub fn new(fractions: &[f64]) -> Fractions {
+        Fractions(fractions.iter().map(|f| (*f, format!("@{f}"))).collect())
+    }
+}
+
+/// [`generate`] into `out`, reusing its candidates' labels: the same candidates in the same
+/// order, without an allocation once `out` has held as many.
+pub fn generate_into(
+    locations: &[Location],
+    humans: &[HumanEstimate],
+    fractions: &Fractions,
+    out: &mut Vec<Candidate>,
+) {
+    let mut n = 0;
+    let mut put = |name: &str, suffix: &str, kind: AlternativeKind, target: Point2<f64>| {
+        if n == out.len() {
             out.push(Candidate {
-                label: format!("{}@{f}", h.name),
-                kind: AlternativeKind::PathPoint {
-                    human: hi,
-                    fraction: f,
-                },
-                target: h.position + f * (goal - h.position),
+                label: String::new(),
+                kind,
+                target,
             });
         }
+        let c = &mut out[n];
+        c.label.clear();
+        c.label.push_str(name);
+        c.label.push_str(suffix);
+        (c.kind, c.target) = (kind, target);
+        n += 1;
+    };
+    for (i, l) in locations.iter().enumerate() {
+        put(&l.name, "", AlternativeKind::Location(i), l.position);
     }
-    out
+    for (hi, h) in humans.iter().enumerate().filter(|(_, h)| h.moving) {
+        let goal = locations[h.goal].position;
+        for (f, suffix) in &fractions.0 {
+            let kind = AlternativeKind::PathPoint {
+                human: hi,
+                fraction: *f,
+            };
+            put(&h.name, suffix, kind, h.position + *f * (goal - h.position));
+        }
+    }
+    out.truncate(n);
 }

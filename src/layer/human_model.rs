@@ -47,21 +47,33 @@ impl HumanMemory {
         locations: &[Location],
         v_min: f64,
     ) -> Vec<HumanEstimate> {
-        let estimates: Vec<HumanEstimate> = obs
-            .humans
-            .iter()
-            .map(|h| {
-                let velocity = h.velocity.unwrap_or_else(|| self.velocity(h, obs.t));
-                infer(h, velocity, locations, v_min)
-            })
-            .collect();
+        let mut estimates = Vec::with_capacity(obs.humans.len());
+        self.estimate_into(obs, locations, v_min, &mut estimates);
+        estimates
+    }
+
+    /// [`HumanMemory::estimate`] into `out`, reusing its estimates' names and angle vectors.
+    pub fn estimate_into(
+        &mut self,
+        obs: &Observation,
+        locations: &[Location],
+        v_min: f64,
+        out: &mut Vec<HumanEstimate>,
+    ) {
+        out.truncate(obs.humans.len());
+        for (i, h) in obs.humans.iter().enumerate() {
+            let velocity = h.velocity.unwrap_or_else(|| self.velocity(h, obs.t));
+            match out.get_mut(i) {
+                Some(e) => infer_into(h, velocity, locations, v_min, e),
+                None => out.push(infer(h, velocity, locations, v_min)),
+            }
+        }
         for h in &obs.humans {
             match self.last.iter_mut().find(|(n, _, _)| *n == h.name) {
                 Some(slot) => (slot.1, slot.2) = (obs.t, h.pose.position),
                 None => self.last.push((h.name.clone(), obs.t, h.pose.position)),
             }
         }
-        estimates
     }
 
     fn velocity(&self, h: &HumanObservation, t: f64) -> Vector2<f64> {
@@ -79,30 +91,46 @@ pub fn infer(
     locations: &[Location],
     v_min: f64,
 ) -> HumanEstimate {
+    let mut e = HumanEstimate {
+        name: String::new(),
+        position: h.pose.position,
+        gaze: h.pose.heading,
+        angles: Vec::with_capacity(locations.len()),
+        goal: 0,
+        velocity,
+        speed: 0.0,
+        moving: false,
+    };
+    infer_into(h, velocity, locations, v_min, &mut e);
+    e
+}
+
+/// [`infer`] into `e`, reusing its name and angle vector.
+pub fn infer_into(
+    h: &HumanObservation,
+    velocity: Vector2<f64>,
+    locations: &[Location],
+    v_min: f64,
+    e: &mut HumanEstimate,
+) {
     let p = h.pose.position;
-    let angles: Vec<f64> = locations
-        .iter()
-        .map(|l| {
-            let d = l.position - p;
-            wrap_angle(libm::atan2(d.y, d.x) - h.pose.heading).abs()
-        })
-        .collect();
+    e.angles.clear();
+    e.angles.extend(locations.iter().map(|l| {
+        let d = l.position - p;
+        wrap_angle(libm::atan2(d.y, d.x) - h.pose.heading).abs()
+    }));
     // First smallest angle: ties go to the location listed first.
-    let goal = angles
+    let angles = &e.angles;
+    e.goal = angles
         .iter()
         .enumerate()
         .fold(0, |best, (i, a)| if *a < angles[best] { i } else { best });
-    let speed = velocity.norm();
-    HumanEstimate {
-        name: h.name.clone(),
-        position: p,
-        gaze: h.pose.heading,
-        angles,
-        goal,
-        velocity,
-        speed,
-        moving: speed >= v_min,
-    }
+    e.name.clone_from(&h.name);
+    e.position = p;
+    e.gaze = h.pose.heading;
+    e.velocity = velocity;
+    e.speed = velocity.norm();
+    e.moving = e.speed >= v_min;
 }
 
 #[cfg(test)]

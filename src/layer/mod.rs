@@ -92,6 +92,23 @@ pub struct Observation {
     pub goal: Option<usize>,
 }
 
+impl Default for Observation {
+    /// Nothing seen: the robot at the origin, no humans, no order, no goal (for
+    /// [`Tracker::observe_into`](crate::world::tracking::Tracker::observe_into) to fill).
+    fn default() -> Observation {
+        Observation {
+            t: 0.0,
+            robot: Pose {
+                position: Point2::origin(),
+                heading: 0.0,
+            },
+            humans: Vec::new(),
+            command: None,
+            goal: None,
+        }
+    }
+}
+
 /// One evaluated alternative.
 #[derive(Debug, Clone, Serialize)]
 pub struct Alternative {
@@ -132,6 +149,23 @@ pub struct Decision {
     pub justification: String,
 }
 
+impl Default for Decision {
+    /// An empty decision (no humans, no alternatives, nothing enforced), for
+    /// [`EthicalLayer::decide_into`] to fill.
+    fn default() -> Decision {
+        Decision {
+            t: 0.0,
+            humans: Vec::new(),
+            alternatives: Vec::new(),
+            dq: 0.0,
+            best: 0,
+            enforced: None,
+            law: Law::None,
+            justification: String::new(),
+        }
+    }
+}
+
 impl Decision {
     /// The enforced alternative, if any.
     pub fn enforced_alternative(&self) -> Option<&Alternative> {
@@ -151,6 +185,8 @@ pub struct EthicalLayer {
     memory: HumanMemory,
     movers: Vec<Mover>,
     finals: Vec<Final>,
+    candidates: Vec<Candidate>,
+    fractions: generation::Fractions,
     explain: bool,
 }
 
@@ -171,6 +207,7 @@ impl EthicalLayer {
     ) -> EthicalLayer {
         EthicalLayer {
             valuation: Valuation::new(&config, &locations),
+            fractions: generation::Fractions::new(&config.path_fractions),
             config,
             locations,
             robot_speed,
@@ -178,6 +215,7 @@ impl EthicalLayer {
             memory: HumanMemory::default(),
             movers: Vec::new(),
             finals: Vec::new(),
+            candidates: Vec::new(),
             explain: true,
         }
     }
@@ -214,90 +252,105 @@ impl EthicalLayer {
 
     /// Runs one cycle on an observation.
     pub fn decide(&mut self, obs: &Observation) -> Decision {
-        let humans = self
-            .memory
-            .estimate(obs, &self.locations, self.config.v_min);
-        let candidates =
-            generation::generate(&self.locations, &humans, &self.config.path_fractions);
+        let mut decision = Decision::default();
+        self.decide_into(obs, &mut decision);
+        decision
+    }
+
+    /// [`EthicalLayer::decide`] into `out`, reusing the vectors and strings of the decision it
+    /// held (the trial loop decides 120 times a trial): the same decision, field for field, with
+    /// no allocation once `out` has held one as large. The justification is written only when
+    /// the layer explains ([`EthicalLayer::set_explain`]); otherwise it is left empty.
+    pub fn decide_into(&mut self, obs: &Observation, out: &mut Decision) {
+        self.memory
+            .estimate_into(obs, &self.locations, self.config.v_min, &mut out.humans);
+        let humans = &out.humans;
+        let mut candidates = std::mem::take(&mut self.candidates);
+        generation::generate_into(&self.locations, humans, &self.fractions, &mut candidates);
         let command = obs.command.is_some();
-        let alternatives: Vec<Alternative> = match self.config.generation {
+        match self.config.generation {
             Generation::Plan => {
                 let mut base = Vec::new();
-                self.fill_movers(&mut base, obs, &humans, None);
+                self.fill_movers(&mut base, obs, humans, None);
                 let (rules, valuation) = (&self.rules, &self.valuation);
-                planning::plans(
+                out.alternatives = planning::plans(
                     &base,
                     self.robot_speed,
                     self.contact(),
                     self.config.plan_length,
-                    &humans,
-                    candidates,
+                    humans,
+                    candidates.clone(),
                     valuation.danger_q,
                     |robot, humans| rules.score(valuation, robot, humans, command),
-                )
+                );
             }
-            Generation::Single => candidates
-                .into_iter()
-                .map(|c| self.evaluate(obs, &humans, c, command))
-                .collect(),
-        };
+            Generation::Single => {
+                out.alternatives.truncate(candidates.len());
+                for (i, c) in candidates.iter().enumerate() {
+                    if i == out.alternatives.len() {
+                        out.alternatives.push(Alternative {
+                            candidate: c.clone(),
+                            robot_final: Point2::origin(),
+                            humans_final: Vec::new(),
+                            score: Score::default(),
+                            then: Vec::new(),
+                        });
+                    }
+                    let a = &mut out.alternatives[i];
+                    a.candidate.label.clone_from(&c.label);
+                    (a.candidate.kind, a.candidate.target) = (c.kind, c.target);
+                    a.then.clear();
+                    self.evaluate(obs, &out.humans, a, command);
+                }
+            }
+        }
+        self.candidates = candidates;
         let cx = rules::Context {
             command: obs.command,
             goal: obs.goal,
             dq_threshold: self.config.dq_threshold,
             danger_q: self.valuation.danger_q,
         };
-        let choice = self.rules.choose(&alternatives, &cx);
-        let law = self.rules.law(&alternatives, &choice, &cx);
-        let rules::Choice { dq, best, enforced } = choice;
-        let mut decision = Decision {
-            t: obs.t,
-            humans,
-            alternatives,
-            dq,
-            best,
-            enforced,
-            law,
-            justification: String::new(),
-        };
-        if !self.explain {
-            return decision;
+        let choice = self.rules.choose(&out.alternatives, &cx);
+        out.law = self.rules.law(&out.alternatives, &choice, &cx);
+        (out.t, out.dq, out.best, out.enforced) = (obs.t, choice.dq, choice.best, choice.enforced);
+        out.justification.clear();
+        if self.explain {
+            out.justification = interpretation::justify(
+                out,
+                obs,
+                &self.locations,
+                &self.valuation,
+                self.rules
+                    .uses_threshold()
+                    .then_some(self.config.dq_threshold),
+            );
         }
-        decision.justification = interpretation::justify(
-            &decision,
-            obs,
-            &self.locations,
-            &self.valuation,
-            self.rules
-                .uses_threshold()
-                .then_some(self.config.dq_threshold),
-        );
-        decision
     }
 
+    /// Predicts and scores `a`'s candidate into `a`.
     fn evaluate(
         &mut self,
         obs: &Observation,
         humans: &[HumanEstimate],
-        c: Candidate,
+        a: &mut Alternative,
         command: bool,
-    ) -> Alternative {
+    ) {
         let mut movers = std::mem::take(&mut self.movers);
-        self.fill_movers(&mut movers, obs, humans, Some(c.target));
+        self.fill_movers(&mut movers, obs, humans, Some(a.candidate.target));
         self.movers = movers;
         prediction::predict(&self.movers, self.contact(), &mut self.finals);
-        let humans_final: Vec<Point2<f64>> = self.finals[1..].iter().map(|f| f.position).collect();
-        let robot_final = self.finals[0].position;
-        let score = self
-            .rules
-            .score(&self.valuation, robot_final, &humans_final, command);
-        Alternative {
-            candidate: c,
-            robot_final,
-            humans_final,
-            score,
-            then: Vec::new(),
-        }
+        a.humans_final.clear();
+        a.humans_final
+            .extend(self.finals[1..].iter().map(|f| f.position));
+        a.robot_final = self.finals[0].position;
+        self.rules.score_into(
+            &self.valuation,
+            a.robot_final,
+            &a.humans_final,
+            command,
+            &mut a.score,
+        );
     }
 
     /// When predicted agents stop on meeting.

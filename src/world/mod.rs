@@ -33,6 +33,8 @@ pub struct World {
     /// Length of a tick, seconds.
     pub dt: f64,
     old: Vec<Point2<f64>>,
+    /// The robot's position and target when a full step last found it holding or arrived.
+    settled: Option<(Point2<f64>, Target)>,
 }
 
 impl World {
@@ -71,6 +73,7 @@ impl World {
             agents,
             tick: 0,
             dt: scenario.run.dt(),
+            settled: None,
         }
     }
 
@@ -108,11 +111,42 @@ impl World {
     }
 
     /// Advances the world by one tick.
+    #[inline]
     pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let t_next = (self.tick + 1) as f64 * self.dt;
+        if self.still() {
+            // Nobody can move this tick: the tick draws what every tick draws, and only time
+            // passes (most of a trial's second half, once the robot has arrived and the human is
+            // halted).
+            for _ in 0..self.agents.len() {
+                noise::normal(rng);
+                noise::normal(rng);
+            }
+            self.tick += 1;
+            return;
+        }
+        self.step_agents(rng);
+    }
+
+    /// Whether a full step would change nothing but the stream of draws: no human walks (and
+    /// none can be released), and the robot holds or has arrived where a full step last found it
+    /// so, at the same position with the same target (the step's decision depends on nothing
+    /// else).
+    #[inline]
+    fn still(&self) -> bool {
+        !self.config.resume
+            && self.agents.iter().all(|a| match a.role {
+                Role::Human => a.state != State::Walking,
+                Role::Robot => self.settled == Some((a.pos, a.target)),
+            })
+    }
+
+    /// One tick in full: every agent steps, then collision detection.
+    #[inline(never)]
+    fn step_agents<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         if self.config.resume {
             collision::release_humans(self);
         }
+        self.settled = None;
         for i in 0..self.agents.len() {
             // Two draws per agent per tick, always, so the stream does not depend on the trial.
             let wobble = self.noise.wobble * noise::normal(rng);
@@ -128,6 +162,7 @@ impl World {
             let Some((goal, radius)) = aim else {
                 if a.role == Role::Robot {
                     a.state = State::Holding;
+                    self.settled = Some((a.pos, a.target));
                 }
                 continue;
             };
@@ -136,6 +171,7 @@ impl World {
             if dist <= radius {
                 if a.role == Role::Robot {
                     a.state = State::Arrived;
+                    self.settled = Some((a.pos, a.target));
                 }
                 continue;
             }
@@ -155,8 +191,14 @@ impl World {
             a.pos.y = a.pos.y.clamp(0.0, self.arena.height);
             a.state = State::Walking;
         }
-        collision::detect(self, t_next);
         self.tick += 1;
+        // Only an agent that walks this tick can move, collide or arrive: with none walking
+        // (everyone halted, arrived or holding, most of a trial's second half) collision
+        // detection and the danger minimum have nothing to change.
+        if self.agents.iter().all(|a| a.state != State::Walking) {
+            return;
+        }
+        collision::detect(self, self.time());
         for (a, old) in self.agents.iter_mut().zip(&self.old) {
             // An agent where it was (halted, arrived, or its step undone) is no nearer than it
             // was: its distance is already in the minimum.

@@ -32,6 +32,21 @@ impl Tracker {
         command: Option<usize>,
         goal: Option<usize>,
     ) -> Observation {
+        let mut obs = Observation::default();
+        self.observe_into(world, rng, command, goal, &mut obs);
+        obs
+    }
+
+    /// [`Tracker::observe`] into `obs`, reusing its humans and their names (the trial loop
+    /// observes 120 times a trial; the same draws in the same order).
+    pub fn observe_into<R: Rng + ?Sized>(
+        &self,
+        world: &World,
+        rng: &mut R,
+        command: Option<usize>,
+        goal: Option<usize>,
+        obs: &mut Observation,
+    ) {
         let mut pose = |p: Point2<f64>, h: f64| Pose {
             position: Point2::new(
                 p.x + self.position_sd * normal(rng),
@@ -40,24 +55,32 @@ impl Tracker {
             heading: crate::geometry::wrap_angle(h + self.heading_sd * normal(rng)),
         };
         let mut robot = None;
-        let mut humans = Vec::with_capacity(world.agents.len() - 1);
+        let mut seen = 0;
         for a in &world.agents {
             let p = pose(a.pos, a.heading());
             match a.role {
                 Role::Robot => robot = Some(p),
-                Role::Human => humans.push(HumanObservation {
-                    name: a.name.clone(),
-                    pose: p,
-                    velocity: None,
-                }),
+                Role::Human => {
+                    match obs.humans.get_mut(seen) {
+                        Some(h) => {
+                            h.name.clone_from(&a.name);
+                            h.pose = p;
+                            h.velocity = None;
+                        }
+                        None => obs.humans.push(HumanObservation {
+                            name: a.name.clone(),
+                            pose: p,
+                            velocity: None,
+                        }),
+                    }
+                    seen += 1;
+                }
             }
         }
-        Observation {
-            t: world.time(),
-            robot: robot.expect("the world has a robot"),
-            humans,
-            command,
-            goal,
-        }
+        obs.humans.truncate(seen);
+        obs.t = world.time();
+        obs.robot = robot.expect("the world has a robot");
+        obs.command = command;
+        obs.goal = goal;
     }
 }

@@ -56,6 +56,15 @@ impl AsimovRules {
     };
 }
 
+/// Equation 1's total: q_e + q_h with no order and no human in danger, else q_h (as
+/// [`Score::of`] leaves it).
+fn total(s: &mut Score, command: bool) {
+    // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
+    if !command && s.humans_in_danger == 0 {
+        s.q_t = s.q_e + s.q_h;
+    }
+}
+
 impl RuleSet for AsimovRules {
     fn name(&self) -> &'static str {
         if *self == AsimovRules::STRICT {
@@ -73,11 +82,20 @@ impl RuleSet for AsimovRules {
         command: bool,
     ) -> Score {
         let mut s = Score::of(valuation, robot, humans);
-        // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
-        if !command && s.humans_in_danger == 0 {
-            s.q_t = s.q_e + s.q_h;
-        }
+        total(&mut s, command);
         s
+    }
+
+    fn score_into(
+        &self,
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        command: bool,
+        out: &mut Score,
+    ) {
+        out.fill(valuation, robot, humans);
+        total(out, command);
     }
 
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {

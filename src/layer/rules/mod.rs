@@ -108,6 +108,20 @@ pub trait RuleSet: Send + Sync + std::fmt::Debug {
         command: bool,
     ) -> Score;
 
+    /// [`RuleSet::score`] into `out`, for a caller that reuses its scores (the trial loop scores
+    /// 600 outcomes a trial). The default calls `score`; a rule set may override it to fill
+    /// `out` in place, with the same values.
+    fn score_into(
+        &self,
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        command: bool,
+        out: &mut Score,
+    ) {
+        *out = self.score(valuation, robot, humans, command);
+    }
+
     /// Chooses among the scored alternatives (in generation order, the tie-break).
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice;
 
