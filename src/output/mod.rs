@@ -109,12 +109,22 @@ pub fn float(x: f64) -> Option<String> {
 
 /// Serialises a float field with [`float`], failing on a non-finite number.
 pub fn ser_float<S: serde::Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
-    match float(*x) {
-        Some(v) => s.serialize_str(&v),
-        None => Err(serde::ser::Error::custom(format!(
+    if !x.is_finite() {
+        return Err(serde::ser::Error::custom(format!(
             "refusing to write the non-finite number {x}"
-        ))),
+        )));
     }
+    // The same digits as `float`, into a reused buffer: a traces row has six numbers and a run
+    // millions of rows, and an allocation per number was a fifth of a traced run's time.
+    thread_local! {
+        static DIGITS: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+    }
+    DIGITS.with_borrow_mut(|digits| {
+        use std::fmt::Write;
+        digits.clear();
+        write!(digits, "{x}").expect("writing to a String cannot fail");
+        s.serialize_str(digits)
+    })
 }
 
 /// [`ser_float`] for an optional field (empty when `None`).
@@ -150,7 +160,7 @@ fn row_writer() -> csv::Writer<Vec<u8>> {
 /// One trial's rows of the per-tick and per-cycle files, formatted.
 #[derive(Debug)]
 pub struct TrialRows {
-    traces: csv::Writer<Vec<u8>>,
+    traces: TraceRows,
     dq: csv::Writer<Vec<u8>>,
     alternatives: csv::Writer<Vec<u8>>,
     observations: Option<Vec<u8>>,
@@ -167,7 +177,7 @@ impl TrialRows {
     /// traces); with `observations`, also the layer's input lines.
     pub fn new(trial: u32, observations: bool, run: &crate::scenario::RunConfig) -> TrialRows {
         TrialRows {
-            traces: row_writer(),
+            traces: TraceRows::default(),
             dq: row_writer(),
             alternatives: row_writer(),
             observations: observations.then(Vec::new),
@@ -185,16 +195,89 @@ impl TrialRows {
     }
 
     fn into_bytes(self) -> ([Vec<u8>; 3], Option<Vec<u8>>) {
-        let csv = [self.traces, self.dq, self.alternatives]
+        let [dq, alternatives] = [self.dq, self.alternatives]
             .map(|w| w.into_inner().expect("writing to memory cannot fail"));
-        (csv, self.observations)
+        ([self.traces.out, dq, alternatives], self.observations)
+    }
+}
+
+/// One trial's `traces.csv` rows. Each agent's fields after the time, as last written, are kept
+/// with the values they show: an agent whose row is unchanged since (halted, arrived or holding,
+/// most of a trial) costs the formatting of the trial, tick and time only, not of its six
+/// numbers. The bytes are those [`traces::write`] writes.
+#[derive(Debug, Default)]
+struct TraceRows {
+    out: Vec<u8>,
+    /// Per agent: what its last row showed, and that row's fields after the time.
+    last: Vec<(Option<Shown>, Vec<u8>)>,
+    /// "trial,tick,t," of the tick being written.
+    prefix: Vec<u8>,
+    row: Vec<u8>,
+}
+
+/// The fields of a traces row after the time, bit for bit (`-0` and `0` print differently).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Shown {
+    numbers: [Option<u64>; 5],
+    state: &'static str,
+}
+
+impl Shown {
+    fn of(row: &traces::TraceRow) -> Shown {
+        let bits = |x: Option<f64>| x.map(f64::to_bits);
+        Shown {
+            numbers: [
+                bits(Some(row.x)),
+                bits(Some(row.y)),
+                bits(Some(row.heading)),
+                bits(row.target_x),
+                bits(row.target_y),
+            ],
+            state: row.state,
+        }
+    }
+}
+
+impl TraceRows {
+    fn write(&mut self, trial: u32, world: &World) -> std::result::Result<(), csv::Error> {
+        let t = world.time();
+        if !t.is_finite() {
+            // Never in a validated scenario; the row writer reports it.
+            let mut w = row_writer();
+            return traces::write(&mut w, trial, world);
+        }
+        self.prefix.clear();
+        write!(self.prefix, "{trial},{},{t},", world.tick).expect("writing to memory");
+        self.last.resize_with(world.agents.len(), Default::default);
+        for (a, (shown, fields)) in world.agents.iter().zip(&mut self.last) {
+            let row = traces::row(trial, world, a);
+            let now = Shown::of(&row);
+            if *shown != Some(now) {
+                self.row.clear();
+                let mut w = csv::WriterBuilder::new()
+                    .has_headers(false)
+                    .buffer_capacity(256)
+                    .from_writer(&mut self.row);
+                w.serialize(row)?;
+                w.flush()?;
+                drop(w);
+                // The row starts with the prefix: integers and a float in `{}` form, never quoted.
+                debug_assert!(self.row.starts_with(&self.prefix));
+                fields.clear();
+                fields.extend_from_slice(&self.row[self.prefix.len()..]);
+                *shown = Some(now);
+            }
+            self.out.extend_from_slice(&self.prefix);
+            self.out.extend_from_slice(fields);
+        }
+        Ok(())
     }
 }
 
 impl Recorder for TrialRows {
     fn tick(&mut self, world: &World) {
         if world.tick.is_multiple_of(self.trace_every) || world.tick == self.last_tick {
-            let r = traces::write(&mut self.traces, self.trial, world);
+            let r = self.traces.write(self.trial, world);
             self.fail("traces.csv", r);
         }
     }
@@ -297,6 +380,31 @@ impl RunFiles {
 #[cfg(test)]
 mod tests {
     use super::float;
+
+    /// `ser_float` formats into a reused buffer: `float`'s digits, long or short.
+    #[test]
+    fn ser_float_writes_what_float_writes() {
+        #[derive(serde::Serialize)]
+        struct Row(#[serde(serialize_with = "super::ser_float")] f64);
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -0.25,
+            0.1 + 0.2,
+            9.191707804001581e-6,
+            1e40,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+        ] {
+            let mut w = super::row_writer();
+            w.serialize(Row(x)).unwrap();
+            let out = String::from_utf8(w.into_inner().unwrap()).unwrap();
+            assert_eq!(out, format!("{}\n", float(x).unwrap()), "{x:e}");
+        }
+        assert!(super::row_writer().serialize(Row(f64::NAN)).is_err());
+    }
 
     #[test]
     fn one_float_format_without_exponent_and_no_non_finite() {

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::world::World;
+use crate::world::{Agent, World};
 
 /// Columns of `traces.csv`.
 pub const HEADER: &[&str] = &[
@@ -46,22 +46,25 @@ pub(super) fn write(
     trial: u32,
     world: &World,
 ) -> Result<(), csv::Error> {
-    let t = world.time();
     for a in &world.agents {
-        let target = world.target_point(a.target);
-        let row = TraceRow {
-            trial,
-            tick: world.tick,
-            t,
-            agent: &a.name,
-            x: a.pos.x,
-            y: a.pos.y,
-            heading: a.heading().to_degrees(),
-            target_x: target.map(|p| p.x),
-            target_y: target.map(|p| p.y),
-            state: a.state.name(),
-        };
-        w.serialize(row)?;
+        w.serialize(row(trial, world, a))?;
     }
     Ok(())
+}
+
+/// Agent `a`'s row at the world's current tick.
+pub(super) fn row<'a>(trial: u32, world: &World, a: &'a Agent) -> TraceRow<'a> {
+    let target = world.target_point(a.target);
+    TraceRow {
+        trial,
+        tick: world.tick,
+        t: world.time(),
+        agent: &a.name,
+        x: a.pos.x,
+        y: a.pos.y,
+        heading: a.heading().to_degrees(),
+        target_x: target.map(|p| p.x),
+        target_y: target.map(|p| p.y),
+        state: a.state.name(),
+    }
 }
