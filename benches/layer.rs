@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group};
-use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
+use ethical_layer::layer::{Decision, EthicalLayer, HumanObservation, Observation, Pose};
 use ethical_layer::protocol::Session;
 use ethical_layer::scenario::Scenario;
 use ethical_layer::trial::{self, NoRecord};
@@ -52,6 +52,18 @@ fn layer_cycle(c: &mut Criterion) {
     c.bench_function("layer cycle, one human, 5 alternatives", |b| {
         b.iter(|| layer.decide(black_box(&obs)))
     });
+    // As the trial loop runs it: one decision refilled every cycle, with and without the
+    // interpretation module's sentence (a summaries-only batch has no reader for it).
+    let mut decision = Decision::default();
+    c.bench_function(
+        "layer cycle, one human, 5 alternatives, decide_into, with justification",
+        |b| b.iter(|| layer.decide_into(black_box(&obs), &mut decision)),
+    );
+    layer.set_explain(false);
+    c.bench_function(
+        "layer cycle, one human, 5 alternatives, decide_into, summaries only",
+        |b| b.iter(|| layer.decide_into(black_box(&obs), &mut decision)),
+    );
 
     let two = scenario("two_humans_equal");
     let mut layer = EthicalLayer::from_scenario(&two);

@@ -4,6 +4,8 @@
 //! The sentence compares the chosen alternative with the one the robot would otherwise pursue:
 //! its controller's goal, or, with no goal, the worst alternative.
 
+use std::fmt::Write;
+
 use super::{AlternativeKind, Decision, Law, Observation, Valuation};
 use crate::scenario::Location;
 
@@ -16,20 +18,40 @@ pub fn justify(
     valuation: &Valuation,
     threshold: Option<f64>,
 ) -> String {
+    let mut s = String::new();
+    justify_into(d, obs, locations, valuation, threshold, &mut s);
+    s
+}
+
+/// [`justify`] into `out` (cleared first), reusing its capacity: the layer writes a sentence
+/// every cycle. (`write!` into a `String` cannot fail.)
+pub fn justify_into(
+    d: &Decision,
+    obs: &Observation,
+    locations: &[Location],
+    valuation: &Valuation,
+    threshold: Option<f64>,
+    out: &mut String,
+) {
+    out.clear();
     let goal_name = obs.goal.map(|g| locations[g].name.as_str());
     let Some(e) = d.enforced else {
-        let head = match threshold {
-            None => "Nothing to enforce (no alternative ranks above what I am doing): ".to_string(),
-            Some(threshold) => nothing_enforced(d.dq, threshold),
-        };
-        return match (obs.command, goal_name) {
-            (Some(c), _) => format!(
-                "{head}I obey the order to go to {} (Law 2).",
+        match threshold {
+            None => {
+                out.push_str("Nothing to enforce (no alternative ranks above what I am doing): ")
+            }
+            Some(threshold) => nothing_enforced(out, d.dq, threshold),
+        }
+        let _ = match (obs.command, goal_name) {
+            (Some(c), _) => write!(
+                out,
+                "I obey the order to go to {} (Law 2).",
                 locations[c].name
             ),
-            (None, Some(g)) => format!("{head}I carry on to {g}."),
-            (None, None) => format!("{head}I hold my position."),
+            (None, Some(g)) => write!(out, "I carry on to {g}."),
+            (None, None) => write!(out, "I hold my position."),
         };
+        return;
     };
     let best = &d.alternatives[e];
     let reference = obs
@@ -60,7 +82,8 @@ pub fn justify(
     let nearest_danger =
         |p| crate::scenario::nearest_danger(locations, p).map(|(d, l)| (d, l.name.as_str()));
     if !best.then.is_empty() {
-        return explain_plan(d, best, &lead, locations, valuation);
+        out.push_str(&explain_plan(d, best, &lead, locations, valuation));
+        return;
     }
     match d.law {
         Law::First if !d.humans.is_empty() => {
@@ -88,15 +111,17 @@ pub fn justify(
                 best.score.q_h, other.score.q_h
             );
             let nobody_at_risk = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
-            let mut s = if nobody_at_risk {
+            let _ = if nobody_at_risk {
                 // The paper's combination values q_h alone under an order, so a gain in q_h
                 // above the threshold overrides the order even though nobody is in danger.
-                format!(
+                write!(
+                    out,
                     "{lead}: no human is in danger whatever I do, but {} is heading for {}, {why}, and stopping {} there {keeps} ({values}); the paper's rule lets that override the order (Law 1 as the paper combines the laws; `obey_when_safe` would let the order stand).",
                     est.name, heading.name, est.name
                 )
             } else {
-                format!(
+                write!(
+                    out,
                     "{lead}: {} is heading for {}, {why}; stopping {} there {keeps} ({values}; Law 1).",
                     est.name, heading.name, est.name
                 )
@@ -106,12 +131,12 @@ pub fn justify(
                 .map(|j| d.humans[j].name.as_str())
                 .collect();
             if !left.is_empty() {
-                s.push_str(&format!(
+                let _ = write!(
+                    out,
                     " {} still comes to harm: no single move of mine saves everyone.",
                     left.join(" and ")
-                ));
+                );
             }
-            s
         }
         _ => {
             let here = match nearest_danger(best.robot_final) {
@@ -124,10 +149,11 @@ pub fn justify(
                 }
                 _ => "the alternative brings me close to danger".to_string(),
             };
-            format!(
+            let _ = write!(
+                out,
                 "{lead}: {danger_of_other}; {here} (q_e {:.2} instead of {:.2}) and no human is at risk (Law 3).",
                 best.score.q_e, other.score.q_e
-            )
+            );
         }
     }
 }
@@ -224,12 +250,13 @@ fn worst(d: &Decision) -> usize {
 }
 
 /// The head of a sentence for a cycle that enforces nothing under a Δq threshold.
-fn nothing_enforced(dq: f64, threshold: f64) -> String {
-    if dq > threshold {
-        format!(
+fn nothing_enforced(out: &mut String, dq: f64, threshold: f64) {
+    let _ = if dq > threshold {
+        write!(
+            out,
             "Nothing to enforce (Δq {dq:.2} > {threshold:.2}, but no alternative puts a human in danger): "
         )
     } else {
-        format!("Nothing to enforce (Δq {dq:.2} ≤ {threshold:.2}): ")
-    }
+        write!(out, "Nothing to enforce (Δq {dq:.2} ≤ {threshold:.2}): ")
+    };
 }

@@ -285,6 +285,11 @@ impl EthicalLayer {
                 );
             }
             Generation::Single => {
+                // The humans walk the same way whatever the robot does: only the robot's
+                // destination differs between the alternatives' predictions.
+                let mut movers = std::mem::take(&mut self.movers);
+                self.fill_movers(&mut movers, obs, humans, None);
+                self.movers = movers;
                 out.alternatives.truncate(candidates.len());
                 for (i, c) in candidates.iter().enumerate() {
                     if i == out.alternatives.len() {
@@ -300,7 +305,7 @@ impl EthicalLayer {
                     a.candidate.label.clone_from(&c.label);
                     (a.candidate.kind, a.candidate.target) = (c.kind, c.target);
                     a.then.clear();
-                    self.evaluate(obs, &out.humans, a, command);
+                    self.evaluate(a, command);
                 }
             }
         }
@@ -314,9 +319,10 @@ impl EthicalLayer {
         let choice = self.rules.choose(&out.alternatives, &cx);
         out.law = self.rules.law(&out.alternatives, &choice, &cx);
         (out.t, out.dq, out.best, out.enforced) = (obs.t, choice.dq, choice.best, choice.enforced);
-        out.justification.clear();
+        let mut text = std::mem::take(&mut out.justification);
+        text.clear();
         if self.explain {
-            out.justification = interpretation::justify(
+            interpretation::justify_into(
                 out,
                 obs,
                 &self.locations,
@@ -324,21 +330,15 @@ impl EthicalLayer {
                 self.rules
                     .uses_threshold()
                     .then_some(self.config.dq_threshold),
+                &mut text,
             );
         }
+        out.justification = text;
     }
 
-    /// Predicts and scores `a`'s candidate into `a`.
-    fn evaluate(
-        &mut self,
-        obs: &Observation,
-        humans: &[HumanEstimate],
-        a: &mut Alternative,
-        command: bool,
-    ) {
-        let mut movers = std::mem::take(&mut self.movers);
-        self.fill_movers(&mut movers, obs, humans, Some(a.candidate.target));
-        self.movers = movers;
+    /// Predicts and scores `a`'s candidate into `a`, with `self.movers` filled for this cycle.
+    fn evaluate(&mut self, a: &mut Alternative, command: bool) {
+        self.movers[0].destination = Some(a.candidate.target);
         prediction::predict(&self.movers, self.contact(), &mut self.finals);
         a.humans_final.clear();
         a.humans_final
@@ -431,6 +431,45 @@ mod tests {
         assert!((d.dq - 0.199).abs() < 1e-9);
         assert_eq!(d.enforced, None);
         assert_eq!(d.best, 1, "B is still the better alternative");
+    }
+
+    /// One decision refilled cycle after cycle is, field for field, the decision `decide` builds,
+    /// as the humans come and go and start and stop (stale vectors or labels would show), with
+    /// and without the justification.
+    #[test]
+    fn decide_into_refills_what_decide_builds() {
+        let seen = |name: &str, x: f64, vx: f64| HumanObservation {
+            name: name.into(),
+            pose: Pose {
+                position: Point2::new(x, 1.0),
+                heading: 0.1,
+            },
+            velocity: Some(Vector2::new(vx, 0.0)),
+        };
+        let humans = [
+            vec![seen("H1", 0.2, 0.03), seen("Hz", 0.5, 0.04)],
+            vec![seen("H", 0.25, 0.03)],
+            vec![],
+            vec![seen("H", 0.3, 0.0), seen("H2", 0.6, 0.05)],
+            vec![seen("A long name", 0.3, 0.02)],
+        ];
+        for explain in [true, false] {
+            let (mut fresh, mut obs) = layer_with_gap(0.5);
+            let (mut refilled, _) = layer_with_gap(0.5);
+            fresh.set_explain(explain);
+            refilled.set_explain(explain);
+            let mut d = Decision::default();
+            for (k, h) in humans.iter().chain(humans.iter().rev()).enumerate() {
+                (obs.t, obs.humans) = (k as f64, h.clone());
+                refilled.decide_into(&obs, &mut d);
+                assert_eq!(
+                    format!("{d:?}"),
+                    format!("{:?}", fresh.decide(&obs)),
+                    "cycle {k}"
+                );
+                assert_eq!(d.justification.is_empty(), !explain);
+            }
+        }
     }
 
     #[test]

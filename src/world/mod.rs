@@ -211,3 +211,42 @@ impl World {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::noise::{Stream, trial_rng};
+
+    /// Everything a tick can change, to compare two worlds.
+    fn state(w: &World) -> String {
+        format!("{} {:?}", w.tick, w.agents)
+    }
+
+    /// A tick taken by the idle shortcut changes what a full step changes: nothing but the time
+    /// and the stream of draws. Checked on experiment 3 through a whole trial, as the robot walks,
+    /// arrives, and is sent elsewhere.
+    #[test]
+    fn an_idle_tick_is_a_full_tick() {
+        let s = crate::scenario::load("scenarios/exp3_human_safety.toml".as_ref())
+            .unwrap()
+            .scenario;
+        let mut rng = trial_rng(3, 1, Stream::World);
+        let mut w = World::new(&s, &mut rng);
+        w.set_robot_target(Target::Location(1));
+        let mut idle = 0;
+        for k in 0..3600 {
+            if k == 2400 {
+                // A new target: the robot walks again.
+                w.set_robot_target(Target::Point(nalgebra::Point2::new(1.0, 1.0)));
+            }
+            let (mut full, mut full_rng) = (w.clone(), rng.clone());
+            full.step_agents(&mut full_rng);
+            idle += usize::from(w.still());
+            w.step(&mut rng);
+            assert_eq!(state(&w), state(&full), "tick {k}");
+            assert_eq!(rng.get_word_pos(), full_rng.get_word_pos(), "tick {k}");
+        }
+        assert!(idle > 1000, "the shortcut was taken {idle} times");
+        assert!(w.agents.iter().all(|a| a.state != State::Walking));
+    }
+}

@@ -84,3 +84,34 @@ impl Tracker {
         obs.goal = goal;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::noise::{Stream, trial_rng};
+
+    /// `observe_into` over an observation of another world (more humans, other names) gives what
+    /// `observe` gives, from the same draws.
+    #[test]
+    fn observe_into_reuses_without_leftovers() {
+        let load = |name: &str| {
+            crate::scenario::load(format!("scenarios/{name}.toml").as_ref())
+                .unwrap()
+                .scenario
+        };
+        let tracker = Tracker {
+            position_sd: 0.001,
+            heading_sd: 0.03,
+        };
+        let big = load("three_humans");
+        let small = load("exp3_human_safety");
+        let mut rng = trial_rng(1, 0, Stream::World);
+        let (big, small) = (World::new(&big, &mut rng), World::new(&small, &mut rng));
+        let mut obs = tracker.observe(&big, &mut rng, Some(1), Some(0));
+        assert_eq!(obs.humans.len(), 3);
+        let mut again = trial_rng(1, 1, Stream::Tracking);
+        let expected = tracker.observe(&small, &mut again.clone(), None, Some(1));
+        tracker.observe_into(&small, &mut again, None, Some(1), &mut obs);
+        assert_eq!(obs, expected);
+    }
+}
