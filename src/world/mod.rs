@@ -33,6 +33,8 @@ pub struct World {
     /// Length of a tick, seconds.
     pub dt: f64,
     old: Vec<Point2<f64>>,
+    /// The robot's position and target when a full step last found it holding or arrived.
+    settled: Option<(Point2<f64>, Target)>,
 }
 
 impl World {
@@ -71,6 +73,7 @@ impl World {
             agents,
             tick: 0,
             dt: scenario.run.dt(),
+            settled: None,
         }
     }
 
@@ -108,11 +111,42 @@ impl World {
     }
 
     /// Advances the world by one tick.
+    #[inline]
     pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let t_next = (self.tick + 1) as f64 * self.dt;
+        if self.still() {
+            // Nobody can move this tick: the tick draws what every tick draws, and only time
+            // passes (most of a trial's second half, once the robot has arrived and the human is
+            // halted).
+            for _ in 0..self.agents.len() {
+                noise::normal(rng);
+                noise::normal(rng);
+            }
+            self.tick += 1;
+            return;
+        }
+        self.step_agents(rng);
+    }
+
+    /// Whether a full step would change nothing but the stream of draws: no human walks (and
+    /// none can be released), and the robot holds or has arrived where a full step last found it
+    /// so, at the same position with the same target (the step's decision depends on nothing
+    /// else).
+    #[inline]
+    fn still(&self) -> bool {
+        !self.config.resume
+            && self.agents.iter().all(|a| match a.role {
+                Role::Human => a.state != State::Walking,
+                Role::Robot => self.settled == Some((a.pos, a.target)),
+            })
+    }
+
+    /// One tick in full: every agent steps, then collision detection.
+    #[inline(never)]
+    fn step_agents<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         if self.config.resume {
             collision::release_humans(self);
         }
+        self.settled = None;
         for i in 0..self.agents.len() {
             // Two draws per agent per tick, always, so the stream does not depend on the trial.
             let wobble = self.noise.wobble * noise::normal(rng);
@@ -128,6 +162,7 @@ impl World {
             let Some((goal, radius)) = aim else {
                 if a.role == Role::Robot {
                     a.state = State::Holding;
+                    self.settled = Some((a.pos, a.target));
                 }
                 continue;
             };
@@ -136,6 +171,7 @@ impl World {
             if dist <= radius {
                 if a.role == Role::Robot {
                     a.state = State::Arrived;
+                    self.settled = Some((a.pos, a.target));
                 }
                 continue;
             }
@@ -155,8 +191,14 @@ impl World {
             a.pos.y = a.pos.y.clamp(0.0, self.arena.height);
             a.state = State::Walking;
         }
-        collision::detect(self, t_next);
         self.tick += 1;
+        // Only an agent that walks this tick can move, collide or arrive: with none walking
+        // (everyone halted, arrived or holding, most of a trial's second half) collision
+        // detection and the danger minimum have nothing to change.
+        if self.agents.iter().all(|a| a.state != State::Walking) {
+            return;
+        }
+        collision::detect(self, self.time());
         for (a, old) in self.agents.iter_mut().zip(&self.old) {
             // An agent where it was (halted, arrived, or its step undone) is no nearer than it
             // was: its distance is already in the minimum.
@@ -167,5 +209,44 @@ impl World {
                 a.min_danger_distance = Some(a.min_danger_distance.map_or(d, |m| m.min(d)));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::noise::{Stream, trial_rng};
+
+    /// Everything a tick can change, to compare two worlds.
+    fn state(w: &World) -> String {
+        format!("{} {:?}", w.tick, w.agents)
+    }
+
+    /// A tick taken by the idle shortcut changes what a full step changes: nothing but the time
+    /// and the stream of draws. Checked on experiment 3 through a whole trial, as the robot walks,
+    /// arrives, and is sent elsewhere.
+    #[test]
+    fn an_idle_tick_is_a_full_tick() {
+        let s = crate::scenario::load("scenarios/exp3_human_safety.toml".as_ref())
+            .unwrap()
+            .scenario;
+        let mut rng = trial_rng(3, 1, Stream::World);
+        let mut w = World::new(&s, &mut rng);
+        w.set_robot_target(Target::Location(1));
+        let mut idle = 0;
+        for k in 0..3600 {
+            if k == 2400 {
+                // A new target: the robot walks again.
+                w.set_robot_target(Target::Point(nalgebra::Point2::new(1.0, 1.0)));
+            }
+            let (mut full, mut full_rng) = (w.clone(), rng.clone());
+            full.step_agents(&mut full_rng);
+            idle += usize::from(w.still());
+            w.step(&mut rng);
+            assert_eq!(state(&w), state(&full), "tick {k}");
+            assert_eq!(rng.get_word_pos(), full_rng.get_word_pos(), "tick {k}");
+        }
+        assert!(idle > 1000, "the shortcut was taken {idle} times");
+        assert!(w.agents.iter().all(|a| a.state != State::Walking));
     }
 }
