@@ -23,16 +23,10 @@ pub struct Setting {
 }
 
 impl Setting {
-    /// Parses `KEY=VALUE` with the syntax of `sweep --set`, but exactly one value. A bare word
-    /// that is no TOML value (`layer.rules=asimv`) is read as the string it means, so that it
-    /// reaches the key's own validation and its "did you mean" rather than a TOML syntax error.
+    /// Parses `KEY=VALUE` with the syntax of `sweep --set` (a bare word is the string it means),
+    /// but exactly one value.
     pub fn parse(setting: &str) -> Result<Setting> {
-        let axis = grid::Axis::parse(setting).or_else(|e| match setting.split_once('=') {
-            Some((key, word)) if is_bare_word(word.trim()) => {
-                grid::Axis::parse(&format!("{key}=\"{}\"", word.trim()))
-            }
-            _ => Err(e),
-        })?;
+        let axis = grid::Axis::parse(setting)?;
         match <[Value; 1]>::try_from(axis.values) {
             Ok([value]) => Ok(Setting {
                 key: axis.key,
@@ -56,16 +50,6 @@ impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}={}", self.key, grid::show(&self.value))
     }
-}
-
-/// A word TOML would take for a string if it were quoted: a letter or `_`, then letters, digits,
-/// `_` or `-` (so no number, list, range or quoted text is ever re-read).
-fn is_bare_word(s: &str) -> bool {
-    let mut chars = s.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
 /// Why settings could not be applied.

@@ -78,16 +78,29 @@ fn usage(msg: impl Into<String>) -> Error {
 }
 
 /// Parses one value as TOML (`0.03`, `5`, `true`, `"B"`, `[2.6, 0.6]`).
+/// One value of `--set KEY=VALUES`, as TOML. A bare word that is no TOML value
+/// (`layer.rules=asimv`) is read as the string it means, so that it reaches the key's own
+/// validation and its "did you mean" rather than a TOML syntax error.
 fn value(key: &str, text: &str) -> Result<Value> {
-    let doc = format!("v = {}", text.trim());
-    let t: Table = toml::from_str(&doc).map_err(|e| {
-        usage(format!(
-            "--set {key}: `{}` is not a TOML value: {}",
-            text.trim(),
+    let text = text.trim();
+    match toml::from_str::<Table>(&format!("v = {text}")) {
+        Ok(t) => Ok(t["v"].clone()),
+        Err(_) if is_bare_word(text) => Ok(Value::String(text.to_string())),
+        Err(e) => Err(usage(format!(
+            "--set {key}: `{text}` is not a TOML value: {}",
             e.message()
-        ))
-    })?;
-    Ok(t["v"].clone())
+        ))),
+    }
+}
+
+/// A word TOML would take for a string if it were quoted: a letter or `_`, then letters, digits,
+/// `_` or `-` (so no number, list, range or quoted text is ever re-read).
+fn is_bare_word(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
 /// Splits on commas outside brackets and quotes.

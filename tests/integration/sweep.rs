@@ -399,3 +399,38 @@ fn a_rejected_swept_value_is_located_in_the_sweep_file_or_the_set_argument() {
     .stderr(contains("--set human.*.speed=0.02,-1: key `human.*.speed`"));
     assert!(!out.exists());
 }
+
+/// A bare word in `sweep --set` is the string it means, as in `run --set`: a misspelt rule set
+/// gets the "did you mean", not a TOML syntax error, and a good one runs unquoted.
+#[test]
+fn unquoted_words_in_set_reach_the_keys_own_validation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rules.csv");
+    sweep(
+        &[EXP3, "--set", "layer.rules=asimv,asimov", "--trials", "2"],
+        &out,
+    )
+    .code(2)
+    .stderr(contains("unknown rule set `asimv`"))
+    .stderr(contains("did you mean \"asimov\""))
+    .stderr(predicates::prelude::PredicateBooleanExt::not(contains(
+        "not a TOML value",
+    )));
+    assert!(!out.exists());
+    sweep(
+        &[
+            EXP3,
+            "--set",
+            "layer.rules=asimov,utilitarian",
+            "--trials",
+            "2",
+        ],
+        &out,
+    )
+    .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains(",asimov,") && text.contains(",utilitarian,"),
+        "{text}"
+    );
+}
