@@ -12,7 +12,7 @@
 
 use nalgebra::Point2;
 
-use super::prediction::{self, Contact, Ending, Final, Mover};
+use super::prediction::{Contact, Ending, Final, Mover, Predictor};
 use super::{Alternative, AlternativeKind, Candidate, HumanEstimate, Score};
 
 /// A plan's predicted outcome.
@@ -32,34 +32,62 @@ pub fn predict_plan(
     stop: impl Into<Contact>,
 ) -> PlanOutcome {
     let stop = stop.into();
+    let mut predictor = Predictor::default();
     let mut movers = base.to_vec();
-    let mut leg = Vec::new();
+    let (mut leg, mut finals) = (Vec::new(), Vec::new());
     for (i, t) in targets.iter().enumerate() {
-        movers[0].destination = Some(*t);
-        movers[0].speed = robot_speed;
-        prediction::predict_until(&movers, stop, 0, &mut leg);
-        if i + 1 < targets.len() {
-            // The next leg starts where this one left everyone: stopped agents stand.
-            for (m, f) in movers.iter_mut().zip(&leg) {
-                m.position = f.position;
-                if f.ending != Ending::Walking {
-                    m.destination = None;
-                }
-            }
+        if i > 0 {
+            leg_start(base, robot_speed, &leg, *t, &mut movers);
+        } else {
+            movers[0].destination = Some(*t);
+            movers[0].speed = robot_speed;
         }
+        predictor.predict_with_leg(&movers, stop, &mut leg, &mut finals);
     }
-    let mut finals = Vec::new();
-    prediction::predict(&movers, stop, &mut finals);
     PlanOutcome {
         finals,
         after_last_leg: leg,
     }
 }
 
+/// The agents at the start of a leg to `target`: where the previous leg left everyone (`after`),
+/// the robot walking to `target`, the humans still walking walking on to their destinations in
+/// `base`, the ones that stopped standing.
+fn leg_start(
+    base: &[Mover],
+    robot_speed: f64,
+    after: &[Final],
+    target: Point2<f64>,
+    movers: &mut Vec<Mover>,
+) {
+    movers.clear();
+    movers.extend(base.iter().zip(after).map(|(m, f)| Mover {
+        position: f.position,
+        destination: if f.ending == Ending::Walking {
+            m.destination
+        } else {
+            None
+        },
+        speed: m.speed,
+    }));
+    movers[0].destination = Some(target);
+    movers[0].speed = robot_speed;
+}
+
+/// A plan to extend at the next depth: its targets (indices into the candidates) and where its
+/// last leg left everyone.
+struct Open {
+    path: Vec<usize>,
+    after: Vec<Final>,
+}
+
 /// The planning generation's alternatives: every single target, then plans grown from the
 /// evaluation's feedback, in that order (the tie-break). `base` holds the robot (first) and the
 /// humans as the prediction sees them; `score` is the rule set's, applied to each plan's final
 /// state; `danger_q` says which humans a plan leaves in danger, so that it grows to save them.
+///
+/// Each plan costs one simulation: its last leg, started from where its prefix's last leg left
+/// everyone (kept from the prefix's own evaluation) and run on to the end.
 #[allow(clippy::too_many_arguments)]
 pub fn plans(
     base: &[Mover],
@@ -71,41 +99,75 @@ pub fn plans(
     danger_q: f64,
     mut score: impl FnMut(Point2<f64>, &[Point2<f64>]) -> Score,
 ) -> Vec<Alternative> {
-    let path_points: Vec<Candidate> = candidates
-        .iter()
-        .filter(|c| matches!(c.kind, AlternativeKind::PathPoint { .. }))
-        .cloned()
-        .collect();
-    let mut frontier: Vec<Vec<Candidate>> = candidates.into_iter().map(|c| vec![c]).collect();
+    // Each human's path points, in candidate order.
+    let mut on_path: Vec<Vec<usize>> = vec![Vec::new(); humans.len()];
+    for (i, c) in candidates.iter().enumerate() {
+        if let AlternativeKind::PathPoint { human, .. } = c.kind {
+            on_path[human].push(i);
+        }
+    }
+    let mut predictor = Predictor::default();
+    let mut movers = base.to_vec();
+    let (mut leg, mut finals) = (
+        Vec::with_capacity(base.len()),
+        Vec::with_capacity(base.len()),
+    );
+    // The plans of the current depth: the prefix they extend (an index into `opened`, none at
+    // depth 1) and their last target.
+    let mut frontier: Vec<(Option<usize>, usize)> =
+        (0..candidates.len()).map(|c| (None, c)).collect();
+    let mut opened: Vec<Open> = Vec::new();
     let mut out = Vec::new();
     for depth in 1..=plan_length {
         let mut next = Vec::new();
-        for plan in frontier {
-            let targets: Vec<Point2<f64>> = plan.iter().map(|c| c.target).collect();
-            let o = predict_plan(base, robot_speed, &targets, stop);
-            let humans_final: Vec<Point2<f64>> = o.finals[1..].iter().map(|f| f.position).collect();
-            let robot_final = o.finals[0].position;
-            let score = score(robot_final, &humans_final);
-            let saves_another = score.humans_in_danger < humans.len();
-            if depth < plan_length && score.humans_in_danger > 0 && saves_another {
-                for (j, q) in score.q_humans.iter().enumerate() {
-                    let leg = &o.after_last_leg[j + 1];
-                    if *q <= danger_q && humans[j].moving && leg.ending == Ending::Walking {
-                        let on_path = |c: &&Candidate| matches!(c.kind, AlternativeKind::PathPoint { human, .. } if human == j);
-                        for c in path_points.iter().filter(on_path).cloned() {
-                            let mut longer = plan.clone();
-                            longer.push(c);
-                            next.push(longer);
-                        }
-                    }
+        let mut next_opened = Vec::new();
+        for &(prefix, c) in &frontier {
+            let target = candidates[c].target;
+            match prefix {
+                Some(p) => leg_start(base, robot_speed, &opened[p].after, target, &mut movers),
+                None => {
+                    movers[0].destination = Some(target);
+                    movers[0].speed = robot_speed;
                 }
             }
-            let mut steps = plan.into_iter();
-            let mut candidate = steps.next().expect("plans are not empty");
-            let then: Vec<Candidate> = steps.collect();
-            if !then.is_empty() {
-                let rest: Vec<&str> = then.iter().map(|c| c.label.as_str()).collect();
-                candidate.label = format!("{} then {}", candidate.label, rest.join(" then "));
+            predictor.predict_with_leg(&movers, stop, &mut leg, &mut finals);
+            let humans_final: Vec<Point2<f64>> = finals[1..].iter().map(|f| f.position).collect();
+            let robot_final = finals[0].position;
+            let score = score(robot_final, &humans_final);
+            let path = || {
+                let mut p = prefix.map_or_else(Vec::new, |p| opened[p].path.clone());
+                p.push(c);
+                p
+            };
+            let saves_another = score.humans_in_danger < humans.len();
+            if depth < plan_length && score.humans_in_danger > 0 && saves_another {
+                let me = next_opened.len();
+                let mut extended = false;
+                for (j, q) in score.q_humans.iter().enumerate() {
+                    if *q <= danger_q && humans[j].moving && leg[j + 1].ending == Ending::Walking {
+                        next.extend(on_path[j].iter().map(|&c| (Some(me), c)));
+                        extended |= !on_path[j].is_empty();
+                    }
+                }
+                if extended {
+                    next_opened.push(Open {
+                        path: path(),
+                        after: leg.clone(),
+                    });
+                }
+            }
+            let mut candidate = candidates[c].clone();
+            let mut then = Vec::new();
+            if let Some(p) = prefix {
+                let steps = &opened[p].path;
+                candidate = candidates[steps[0]].clone();
+                let mut label = candidate.label.clone();
+                for &k in steps[1..].iter().chain([&c]) {
+                    label.push_str(" then ");
+                    label.push_str(&candidates[k].label);
+                    then.push(candidates[k].clone());
+                }
+                candidate.label = label;
             }
             out.push(Alternative {
                 candidate,
@@ -116,6 +178,7 @@ pub fn plans(
             });
         }
         frontier = next;
+        opened = next_opened;
     }
     out
 }

@@ -89,6 +89,40 @@ pub fn predict_until(
     simulate(movers, contact.into(), Some(until), out);
 }
 
+/// Predicts the final positions of `movers` into `out`, as [`predict`] does, and records in
+/// `leg` where everyone is when agent 0 (the robot) stops, as [`predict_until`] with `until` 0
+/// does. The two come from one simulation: the prediction that stops early is the first part of
+/// the one that runs to the end, so a plan's leg costs one simulation instead of two.
+pub fn predict_with_leg(
+    movers: &[Mover],
+    contact: impl Into<Contact>,
+    leg: &mut Vec<Final>,
+    out: &mut Vec<Final>,
+) {
+    let contact = contact.into();
+    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, Watch::Record(0, leg), out));
+}
+
+/// A prediction's working state, kept between calls so that repeated predictions (a layer
+/// cycle's alternatives, a planner's plans) allocate nothing.
+#[derive(Debug, Default)]
+pub struct Predictor {
+    st: Vec<State>,
+}
+
+impl Predictor {
+    /// [`predict_with_leg`] with this predictor's working state.
+    pub fn predict_with_leg(
+        &mut self,
+        movers: &[Mover],
+        contact: Contact,
+        leg: &mut Vec<Final>,
+        out: &mut Vec<Final>,
+    ) {
+        simulate_in(&mut self.st, movers, contact, Watch::Record(0, leg), out);
+    }
+}
+
 /// One agent's state during a simulation.
 #[derive(Debug, Clone, Copy)]
 struct State {
@@ -105,8 +139,19 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<State>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
+/// What a simulation does when a watched agent stops.
+enum Watch<'a> {
+    /// Nothing: run to the end.
+    Nothing,
+    /// Stop there ([`predict_until`]).
+    Stop(usize),
+    /// Record everyone's state there into the vector and run on to the end.
+    Record(usize, &'a mut Vec<Final>),
+}
+
 fn simulate(movers: &[Mover], contact: Contact, until: Option<usize>, out: &mut Vec<Final>) {
-    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, until, out));
+    let watch = until.map_or(Watch::Nothing, Watch::Stop);
+    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, watch, out));
 }
 
 fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point2<f64>, now: f64) {
@@ -121,11 +166,28 @@ fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point
     }
 }
 
+/// Everyone's state at `now`, with the agents still active marked [`Ending::Walking`], into
+/// `to`.
+fn walking_at(st: &[State], out: &[Final], now: f64, to: &mut Vec<Final>) {
+    to.clear();
+    to.extend(st.iter().zip(out).map(|(a, f)| {
+        if a.active {
+            Final {
+                position: a.pos,
+                ending: Ending::Walking,
+                time: now,
+            }
+        } else {
+            *f
+        }
+    }));
+}
+
 fn simulate_in(
     st: &mut Vec<State>,
     movers: &[Mover],
     contact: Contact,
-    until: Option<usize>,
+    mut watch: Watch,
     out: &mut Vec<Final>,
 ) {
     out.clear();
@@ -157,12 +219,34 @@ fn simulate_in(
     }
     let s2 = contact.distance * contact.distance;
     let mut now = 0.0;
-    if let Some(u) = until
-        && !st[u].active
-    {
-        for k in (0..n).filter(|&k| st[k].active) {
-            out[k].ending = Ending::Walking;
+    // Whether the watched agent has stopped: checked before the first event (it may stand from
+    // the start) and after each.
+    let mut watched = |st: &[State], out: &mut Vec<Final>, now: f64| -> bool {
+        match &mut watch {
+            Watch::Nothing => false,
+            Watch::Stop(u) => {
+                if st[*u].active {
+                    return false;
+                }
+                for (a, f) in st.iter().zip(out.iter_mut()).filter(|(a, _)| a.active) {
+                    *f = Final {
+                        position: a.pos,
+                        ending: Ending::Walking,
+                        time: now,
+                    };
+                }
+                true
+            }
+            Watch::Record(u, leg) => {
+                if !st[*u].active {
+                    walking_at(st, out, now, leg);
+                    watch = Watch::Nothing;
+                }
+                false
+            }
         }
+    };
+    if watched(st, out, now) {
         return;
     }
     loop {
@@ -204,18 +288,14 @@ fn simulate_in(
                 halt(st, out, j, Ending::Met(i), pj, now);
             }
         }
-        if let Some(u) = until
-            && !st[u].active
-        {
-            for k in (0..n).filter(|&k| st[k].active) {
-                out[k] = Final {
-                    position: st[k].pos,
-                    ending: Ending::Walking,
-                    time: now,
-                };
-            }
+        if watched(st, out, now) {
             return;
         }
+    }
+    // The watched agent never stopped (it cannot: a walking agent arrives at the latest), so
+    // the record is the end state.
+    if let Watch::Record(_, leg) = watch {
+        walking_at(st, out, now, leg);
     }
 }
 

@@ -57,68 +57,79 @@ pub fn decision_properties(
         if reversed {
             l.reverse();
         }
-        EthicalLayer::new(scenario.layer.clone(), l, scenario.robot.speed)
+        let mut layer = EthicalLayer::new(scenario.layer.clone(), l, scenario.robot.speed);
+        // The properties read outcomes, never the sentence.
+        layer.set_explain(false);
+        layer
     };
     // [checked, failed] per property, plus the first failing situations' indices, in grid order
-    // (rayon's fold and reduce keep the order of the ranges).
+    // (rayon's fold and reduce keep the order of the ranges). Each fold keeps its own layers,
+    // one per danger pattern and location order, built when first needed: the observations
+    // give every human's velocity, so a layer's memory of earlier situations changes nothing.
     type Tally = ([[u64; 2]; 4], [Vec<u64>; 4]);
+    type Layers = [[Option<EthicalLayer>; 2]; 4];
     let fresh = || -> Tally { ([[0; 2]; 4], Default::default()) };
     let (counts, examples) = (0..total)
         .into_par_iter()
-        .fold(fresh, |(mut c, mut ex), index| {
-            let s = grid.situation(index);
-            let mut layer = layer_for(s.danger, false);
-            let d = layer.decide(&observation(&s, s.command, false));
-            let mut note = |i: usize, ok: bool| {
-                c[i][0] += 1;
-                if !ok {
-                    c[i][1] += 1;
-                    if ex[i].len() < REPLAYS {
-                        ex[i].push(index);
+        .fold(
+            || (fresh(), Layers::default()),
+            |((mut c, mut ex), mut layers), index| {
+                let s = grid.situation(index);
+                let pattern = usize::from(s.danger[0]) + 2 * usize::from(s.danger[1]);
+                let layer = layers[pattern][0].get_or_insert_with(|| layer_for(s.danger, false));
+                let d = layer.decide(&observation(&s, s.command, false));
+                let mut note = |i: usize, ok: bool| {
+                    c[i][0] += 1;
+                    if !ok {
+                        c[i][1] += 1;
+                        if ex[i].len() < REPLAYS {
+                            ex[i].push(index);
+                        }
                     }
-                }
-            };
-            let enforced = d.enforced_alternative();
-            if d.alternatives.iter().any(|a| a.score.humans_in_danger == 0)
-                && let Some(e) = enforced
-            {
-                note(0, e.score.humans_in_danger == 0);
-            }
-            let nobody_in_danger = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
-            if let Some(c) = s.command.filter(|_| nobody_in_danger) {
-                // The order stands: nothing is enforced, or only the ordered location itself.
-                let ordered = crate::layer::AlternativeKind::Location(c);
-                note(1, enforced.is_none_or(|e| e.candidate.kind == ordered));
-            }
-            if s.command.is_none()
-                && nobody_in_danger
-                && let Some(e) = enforced
-            {
-                let best_qe = d
-                    .alternatives
-                    .iter()
-                    .map(|a| a.score.q_e)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
-            }
-            if !is_tie(&d) {
-                // The command names a location by index: map it into the reversed order. With
-                // two humans, list them the other way round as well.
-                let mut other = layer_for(s.danger, true);
-                let reversed_command = s.command.map(|c| 1 - c);
-                let r = other.decide(&observation(&s, reversed_command, humans > 1));
-                let same = match (enforced_target(&d), enforced_target(&r)) {
-                    (Some(a), Some(b)) => (a - b).norm() < 1e-9,
-                    (None, None) => true,
-                    _ => false,
                 };
-                note(3, same && (d.dq - r.dq).abs() < 1e-9);
-            }
-            if let Some(p) = progress {
-                p.inc(1);
-            }
-            (c, ex)
-        })
+                let enforced = d.enforced_alternative();
+                if d.alternatives.iter().any(|a| a.score.humans_in_danger == 0)
+                    && let Some(e) = enforced
+                {
+                    note(0, e.score.humans_in_danger == 0);
+                }
+                let nobody_in_danger = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
+                if let Some(c) = s.command.filter(|_| nobody_in_danger) {
+                    // The order stands: nothing is enforced, or only the ordered location itself.
+                    let ordered = crate::layer::AlternativeKind::Location(c);
+                    note(1, enforced.is_none_or(|e| e.candidate.kind == ordered));
+                }
+                if s.command.is_none()
+                    && nobody_in_danger
+                    && let Some(e) = enforced
+                {
+                    let best_qe = d
+                        .alternatives
+                        .iter()
+                        .map(|a| a.score.q_e)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
+                }
+                if !is_tie(&d) {
+                    // The command names a location by index: map it into the reversed order. With
+                    // two humans, list them the other way round as well.
+                    let other = layers[pattern][1].get_or_insert_with(|| layer_for(s.danger, true));
+                    let reversed_command = s.command.map(|c| 1 - c);
+                    let r = other.decide(&observation(&s, reversed_command, humans > 1));
+                    let same = match (enforced_target(&d), enforced_target(&r)) {
+                        (Some(a), Some(b)) => (a - b).norm() < 1e-9,
+                        (None, None) => true,
+                        _ => false,
+                    };
+                    note(3, same && (d.dq - r.dq).abs() < 1e-9);
+                }
+                if let Some(p) = progress {
+                    p.inc(1);
+                }
+                ((c, ex), layers)
+            },
+        )
+        .map(|(tally, _)| tally)
         .reduce(fresh, |(mut a, mut ea), (b, eb)| {
             for i in 0..4 {
                 a[i][0] += b[i][0];
