@@ -88,11 +88,13 @@ check: build
 golden: build
 	UPDATE_GOLDEN=1 $(CARGO) test --release --locked --test golden every_scenario
 
-## Criterion benchmarks (layer cycle, whole trials, decide latency), then end-to-end throughput:
+## Criterion benchmarks (layer cycle, whole trials, decide latency; planning cycle, decide with
+## plans and many humans), then end-to-end throughput:
 ## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads.
 BENCH_TRIALS ?= 20000
 bench: build
 	$(CARGO) bench --locked --bench layer
+	$(CARGO) bench --locked --bench plan
 	@for t in 1 2; do \
 	  start=$$(date +%s.%N); \
 	  $(BIN) check scenarios/exp3_human_safety.toml --trials $(BENCH_TRIALS) --threads $$t > /dev/null; \

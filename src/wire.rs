@@ -7,8 +7,11 @@
 //! metres, times seconds. Parsing goes through [`serde_json::Value`] so that every error names the
 //! field it is about (`humans[0].x`).
 
+use std::sync::Arc;
+
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
+use serde::ser::{SerializeMap, Serializer};
 use serde_json::{Map, Value};
 
 use crate::layer::{AlternativeKind, Decision, HumanObservation, Observation, Pose};
@@ -338,6 +341,97 @@ pub fn observation_value(
     Value::Object(m)
 }
 
+/// Values keyed by name, written as a JSON object with its keys in sorted order, exactly as a
+/// map keyed by name writes them (a name given twice keeps its last value). The names are
+/// shared: a decision's alternatives all key their humans' positions by the same names, so
+/// writing one costs one vector, not a map of strings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ByName<T> {
+    names: Arc<[String]>,
+    values: Vec<T>,
+}
+
+impl<T> ByName<T> {
+    /// The value for `name`.
+    pub fn get(&self, name: &str) -> Option<&T> {
+        let i = self.names.binary_search_by(|n| n.as_str().cmp(name)).ok()?;
+        self.values.get(i)
+    }
+
+    /// The names and values, in name order.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &T)> {
+        self.names.iter().map(String::as_str).zip(&self.values)
+    }
+}
+
+impl<T: Serialize> Serialize for ByName<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.values.len()))?;
+        for (n, v) in self.iter() {
+            m.serialize_entry(n, v)?;
+        }
+        m.end()
+    }
+}
+
+/// Names in the order [`ByName`] writes them, worked out once for every map of a decision
+/// keyed by the same names.
+struct Keys<'a> {
+    /// The names as given.
+    given: Vec<&'a str>,
+    /// Sorted, each once.
+    sorted: Arc<[String]>,
+    /// For each sorted name, the index of its last occurrence in `given`.
+    order: Vec<usize>,
+}
+
+impl<'a> Keys<'a> {
+    fn new(names: impl Iterator<Item = &'a str>) -> Keys<'a> {
+        let given: Vec<&str> = names.collect();
+        let (sorted, order) = name_order(&given);
+        Keys {
+            given,
+            sorted,
+            order,
+        }
+    }
+
+    /// `values` (the i-th for the i-th name given, as `f` turns it) keyed by name, as a map of
+    /// the pairs (name, value) holds them; names without a value are left out, as a zip leaves
+    /// them.
+    fn map<U, T>(&self, values: &[U], f: impl Fn(&U) -> T) -> ByName<T> {
+        if values.len() >= self.given.len() {
+            return ByName {
+                names: self.sorted.clone(),
+                values: self.order.iter().map(|&i| f(&values[i])).collect(),
+            };
+        }
+        // Fewer values than names (never in a decision the layer made): key the pairs anew.
+        let (names, order) = name_order(&self.given[..values.len()]);
+        ByName {
+            names,
+            values: order.iter().map(|&i| f(&values[i])).collect(),
+        }
+    }
+}
+
+/// The order in which [`ByName`] writes `names`: the names sorted, each once, and for each the
+/// index of its last occurrence.
+fn name_order(names: &[&str]) -> (Arc<[String]>, Vec<usize>) {
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    // Stable: equal names stay in input order, so the last of each run is the last given.
+    order.sort_by(|&a, &b| names[a].cmp(names[b]));
+    let mut kept: Vec<usize> = Vec::with_capacity(order.len());
+    for i in order {
+        match kept.last_mut() {
+            Some(last) if names[*last] == names[i] => *last = i,
+            _ => kept.push(i),
+        }
+    }
+    let sorted: Arc<[String]> = kept.iter().map(|&i| names[i].to_string()).collect();
+    (sorted, kept)
+}
+
 /// The enforced alternative, as a robot controller acts on it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Enforce {
@@ -364,7 +458,7 @@ pub struct AlternativeOut {
     /// Predicted final robot position, m.
     pub robot_final: [f64; 2],
     /// Predicted final position of each human, by name.
-    pub humans_final: Map<String, Value>,
+    pub humans_final: ByName<[f64; 2]>,
     /// Humans predicted to be in danger.
     pub humans_in_danger: usize,
     /// Robot's value.
@@ -387,7 +481,7 @@ pub struct HumanOut {
     /// Gaze (tracked heading), radians.
     pub gaze: f64,
     /// Angle between the gaze and each location's bearing, radians.
-    pub angles: Map<String, Value>,
+    pub angles: ByName<f64>,
     /// Inferred goal.
     pub goal: String,
     /// Estimated velocity, m/s.
@@ -443,6 +537,7 @@ pub fn decision_out(
             AlternativeKind::PathPoint { .. } => None,
         },
     });
+    let location_keys = Keys::new(locations.iter().map(|l| l.name.as_str()));
     let humans = d
         .humans
         .iter()
@@ -451,11 +546,7 @@ pub fn decision_out(
             x: h.position.x,
             y: h.position.y,
             gaze: h.gaze,
-            angles: locations
-                .iter()
-                .zip(&h.angles)
-                .map(|(l, a)| (l.name.clone(), Value::from(*a)))
-                .collect(),
+            angles: location_keys.map(&h.angles, |a| *a),
             goal: locations[h.goal].name.clone(),
             vx: h.velocity.x,
             vy: h.velocity.y,
@@ -463,6 +554,7 @@ pub fn decision_out(
             moving: h.moving,
         })
         .collect();
+    let human_keys = Keys::new(d.humans.iter().map(|h| h.name.as_str()));
     let alternatives = d
         .alternatives
         .iter()
@@ -471,12 +563,7 @@ pub fn decision_out(
             x: a.candidate.target.x,
             y: a.candidate.target.y,
             robot_final: [a.robot_final.x, a.robot_final.y],
-            humans_final: d
-                .humans
-                .iter()
-                .zip(&a.humans_final)
-                .map(|(h, p)| (h.name.clone(), serde_json::json!([p.x, p.y])))
-                .collect(),
+            humans_final: human_keys.map(&a.humans_final, |p| [p.x, p.y]),
             humans_in_danger: a.score.humans_in_danger,
             q_e: a.score.q_e,
             q_h: a.score.q_h,

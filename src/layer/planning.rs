@@ -119,6 +119,7 @@ pub fn plans(
     let mut opened: Vec<Open> = Vec::new();
     let mut out = Vec::new();
     for depth in 1..=plan_length {
+        out.reserve(frontier.len());
         let mut next = Vec::new();
         let mut next_opened = Vec::new();
         for &(prefix, c) in &frontier {
@@ -156,19 +157,30 @@ pub fn plans(
                     });
                 }
             }
-            let mut candidate = candidates[c].clone();
-            let mut then = Vec::new();
-            if let Some(p) = prefix {
-                let steps = &opened[p].path;
-                candidate = candidates[steps[0]].clone();
-                let mut label = candidate.label.clone();
-                for &k in steps[1..].iter().chain([&c]) {
-                    label.push_str(" then ");
-                    label.push_str(&candidates[k].label);
-                    then.push(candidates[k].clone());
+            // A single target is its candidate; a longer plan is labelled "A then H@0.25" and
+            // lists the targets after its first.
+            let (candidate, then) = match prefix {
+                None => (candidates[c].clone(), Vec::new()),
+                Some(p) => {
+                    let steps = &opened[p].path;
+                    let rest = || steps[1..].iter().chain([&c]).map(|&k| &candidates[k]);
+                    let first = &candidates[steps[0]];
+                    let mut label = String::with_capacity(
+                        first.label.len() + rest().map(|k| k.label.len() + 6).sum::<usize>(),
+                    );
+                    label.push_str(&first.label);
+                    for k in rest() {
+                        label.push_str(" then ");
+                        label.push_str(&k.label);
+                    }
+                    let candidate = Candidate {
+                        label,
+                        kind: first.kind,
+                        target: first.target,
+                    };
+                    (candidate, rest().cloned().collect())
                 }
-                candidate.label = label;
-            }
+            };
             out.push(Alternative {
                 candidate,
                 robot_final,
