@@ -1,8 +1,8 @@
 //! Speed of the planner: one planning cycle (two humans, plans of 2 and 3) and `decide` lines
-//! with plans and many moving humans, the load the `humans` limit of docs/decide.md is set for.
+//! with plans and moving humans up to the limit docs/decide.md gives for plans of 2 (6 humans).
 //!
 //! Besides criterion's figures it prints the p50 and p99 latency of `decide` with plans of 2 over
-//! lines with 10 moving humans at random positions and headings (issue: p99 under 1 ms).
+//! 2,000 lines of moving humans at random positions and headings (issue: p99 under 1 ms).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -87,7 +87,7 @@ fn lines(n: usize, humans: usize) -> Vec<String> {
 
 fn decide_lines(c: &mut Criterion) {
     let s = scenario("two_humans_equal_plan");
-    for humans in [2, 5, 10] {
+    for humans in [2, 4, 6] {
         let input = lines(2000, humans);
         let mut session = Session::new(&s);
         let mut k = 0;

@@ -72,6 +72,8 @@ impl Session {
 
     fn decide(&mut self, line: &str) -> Result<DecisionOut, LineError> {
         let mut tagged = parse_observation(line, &self.scenario.arena)?;
+        let locations = self.scenario.arena.locations.len();
+        crate::wire::check_plan_humans(&tagged.observation, &self.scenario.layer, locations)?;
         let new_trial = tagged.trial.is_some() && tagged.trial != self.trial;
         let memory = if new_trial {
             // A new trial tag: a new run, so forget the previous one's humans.

@@ -192,7 +192,6 @@ fn simulate_in(
 ) {
     out.clear();
     st.clear();
-    let n = movers.len();
     for (i, m) in movers.iter().enumerate() {
         st.push(State {
             pos: m.position,
@@ -251,22 +250,34 @@ fn simulate_in(
     }
     loop {
         // Earliest event: (time from now, agent, the agent it meets or None for an arrival).
+        // Arrivals first, then pairs in (i, j) order; a later event replaces the earliest so far
+        // only if strictly earlier, so ties go to the first.
         let mut next: Option<(f64, usize, Option<usize>)> = None;
         for (i, a) in st.iter().enumerate() {
             if a.active && next.is_none_or(|(t, _, _)| a.left < t) {
                 next = Some((a.left, i, None));
             }
         }
-        for i in 0..n {
-            for j in i + 1..n {
-                if !(st[i].active || st[j].active) {
-                    continue;
-                }
-                let (r, w) = (st[j].pos - st[i].pos, st[j].vel - st[i].vel);
-                if let Some(tc) = contact_time(r, w, s2, contact.closing_within_stops)
+        let within = contact.closing_within_stops;
+        for (i, a) in st.iter().enumerate() {
+            let rest = &st[i + 1..];
+            // A pair of standing agents never meets: with `a` standing, only its walking
+            // partners count.
+            let mut consider = |j: usize, b: &State| {
+                let (r, w) = (b.pos - a.pos, b.vel - a.vel);
+                if let Some(tc) = contact_time(r, w, s2, within)
                     && next.is_none_or(|(t, _, _)| tc < t)
                 {
                     next = Some((tc, i, Some(j)));
+                }
+            };
+            if a.active {
+                for (k, b) in rest.iter().enumerate() {
+                    consider(i + 1 + k, b);
+                }
+            } else {
+                for (k, b) in rest.iter().enumerate().filter(|(_, b)| b.active) {
+                    consider(i + 1 + k, b);
                 }
             }
         }
@@ -302,12 +313,13 @@ fn simulate_in(
 /// Time until a pair at relative position `r` with relative velocity `w` closes to the stop
 /// distance (`s2` is its square), if it does while closing. A closing pair already within range
 /// stops at once with `within_stops`, and never without.
+#[inline]
 fn contact_time(r: Vector2<f64>, w: Vector2<f64>, s2: f64, within_stops: bool) -> Option<f64> {
-    let c = r.norm_squared() - s2;
     let b = 2.0 * r.dot(&w);
     if b >= 0.0 {
         return None; // not closing
     }
+    let c = r.norm_squared() - s2;
     if c < -EPS {
         return within_stops.then_some(0.0); // already within range
     }
