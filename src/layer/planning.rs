@@ -74,11 +74,43 @@ fn leg_start(
     movers[0].speed = robot_speed;
 }
 
-/// A plan to extend at the next depth: its targets (indices into the candidates) and where its
-/// last leg left everyone.
-struct Open {
-    path: Vec<usize>,
-    after: Vec<Final>,
+/// The plans of one depth to extend at the next: each one's targets (indices into the
+/// candidates, `depth` of them) and where its last leg left everyone (`agents` finals), one plan
+/// after another in two flat vectors, so that opening a plan allocates nothing of its own.
+struct Opened {
+    depth: usize,
+    agents: usize,
+    count: usize,
+    paths: Vec<usize>,
+    afters: Vec<Final>,
+}
+
+impl Opened {
+    fn new(depth: usize, agents: usize) -> Opened {
+        Opened {
+            depth,
+            agents,
+            count: 0,
+            paths: Vec::new(),
+            afters: Vec::new(),
+        }
+    }
+
+    fn path(&self, k: usize) -> &[usize] {
+        &self.paths[k * self.depth..(k + 1) * self.depth]
+    }
+
+    fn after(&self, k: usize) -> &[Final] {
+        &self.afters[k * self.agents..(k + 1) * self.agents]
+    }
+
+    /// Opens the plan `prefix` then `last`, which `leg` left as it is.
+    fn push(&mut self, prefix: &[usize], last: usize, leg: &[Final]) {
+        self.paths.extend_from_slice(prefix);
+        self.paths.push(last);
+        self.afters.extend_from_slice(leg);
+        self.count += 1;
+    }
 }
 
 /// The planning generation's alternatives: every single target, then plans grown from the
@@ -116,16 +148,16 @@ pub fn plans(
     // depth 1) and their last target.
     let mut frontier: Vec<(Option<usize>, usize)> =
         (0..candidates.len()).map(|c| (None, c)).collect();
-    let mut opened: Vec<Open> = Vec::new();
+    let mut opened = Opened::new(0, base.len());
     let mut out = Vec::new();
     for depth in 1..=plan_length {
         out.reserve(frontier.len());
         let mut next = Vec::new();
-        let mut next_opened = Vec::new();
+        let mut next_opened = Opened::new(depth, base.len());
         for &(prefix, c) in &frontier {
             let target = candidates[c].target;
             match prefix {
-                Some(p) => leg_start(base, robot_speed, &opened[p].after, target, &mut movers),
+                Some(p) => leg_start(base, robot_speed, opened.after(p), target, &mut movers),
                 None => {
                     movers[0].destination = Some(target);
                     movers[0].speed = robot_speed;
@@ -135,14 +167,9 @@ pub fn plans(
             let humans_final: Vec<Point2<f64>> = finals[1..].iter().map(|f| f.position).collect();
             let robot_final = finals[0].position;
             let score = score(robot_final, &humans_final);
-            let path = || {
-                let mut p = prefix.map_or_else(Vec::new, |p| opened[p].path.clone());
-                p.push(c);
-                p
-            };
             let saves_another = score.humans_in_danger < humans.len();
             if depth < plan_length && score.humans_in_danger > 0 && saves_another {
-                let me = next_opened.len();
+                let me = next_opened.count;
                 let mut extended = false;
                 for (j, q) in score.q_humans.iter().enumerate() {
                     if *q <= danger_q && humans[j].moving && leg[j + 1].ending == Ending::Walking {
@@ -151,10 +178,8 @@ pub fn plans(
                     }
                 }
                 if extended {
-                    next_opened.push(Open {
-                        path: path(),
-                        after: leg.clone(),
-                    });
+                    let prefix_path = prefix.map_or(&[][..], |p| opened.path(p));
+                    next_opened.push(prefix_path, c, &leg);
                 }
             }
             // A single target is its candidate; a longer plan is labelled "A then H@0.25" and
@@ -162,7 +187,7 @@ pub fn plans(
             let (candidate, then) = match prefix {
                 None => (candidates[c].clone(), Vec::new()),
                 Some(p) => {
-                    let steps = &opened[p].path;
+                    let steps = opened.path(p);
                     let rest = || steps[1..].iter().chain([&c]).map(|&k| &candidates[k]);
                     let first = &candidates[steps[0]];
                     let mut label = String::with_capacity(
