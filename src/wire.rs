@@ -7,13 +7,16 @@
 //! metres, times seconds. Parsing goes through [`serde_json::Value`] so that every error names the
 //! field it is about (`humans[0].x`).
 
+use std::sync::Arc;
+
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
+use serde::ser::{SerializeMap, Serializer};
 use serde_json::{Map, Value};
 
 use crate::layer::{AlternativeKind, Decision, HumanObservation, Observation, Pose};
 use crate::scenario::limits::{MAX_HUMANS, MAX_SPEED};
-use crate::scenario::{ArenaConfig, Location};
+use crate::scenario::{ArenaConfig, Generation, LayerConfig, Location};
 
 /// A line that could not be used: which field, and what was wrong.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -290,6 +293,65 @@ pub fn parse_observation(line: &str, arena: &ArenaConfig) -> Result<TaggedObserv
     })
 }
 
+/// The most planner work `decide` takes on for one observation, in agent³ × plans: a plan's
+/// prediction costs about (agents)³, and a line may grow up to [`plan_count`] plans. With the
+/// default plans (2 targets, 3 path fractions, 2 locations) it allows 6 humans: 380 plans of 7
+/// agents at most, about 0.4 ms; 7 humans would allow 506 plans of 8 agents, twice the work.
+pub const PLAN_WORK: u64 = 150_000;
+
+/// The most plans the planner can grow in one cycle with `humans` moving humans: every
+/// candidate (`locations` locations and each human's path points), each extended by every path
+/// point up to `plan_length` targets.
+pub fn plan_count(layer: &LayerConfig, locations: usize, humans: usize) -> u64 {
+    let points = (layer.path_fractions.len() as u64).saturating_mul(humans as u64);
+    let candidates = (locations as u64).saturating_add(points);
+    let mut per_candidate = 0u64;
+    let mut grown = 1u64;
+    for _ in 0..layer.plan_length.max(1) {
+        per_candidate = per_candidate.saturating_add(grown);
+        grown = grown.saturating_mul(points);
+        if grown == 0 || per_candidate == u64::MAX {
+            break; // nothing more to add, or no more to count
+        }
+    }
+    candidates.saturating_mul(per_candidate)
+}
+
+/// The most humans per observation `decide` accepts with `layer` and `locations` locations:
+/// [`MAX_HUMANS`] with single targets; with plans, the most whose planner work stays within
+/// [`PLAN_WORK`] (so that a line's cost stays bounded whatever the humans do).
+pub fn humans_limit(layer: &LayerConfig, locations: usize) -> usize {
+    if layer.generation != Generation::Plan {
+        return MAX_HUMANS;
+    }
+    let work = |h: usize| plan_count(layer, locations, h).saturating_mul(((h + 1) as u64).pow(3));
+    (0..=MAX_HUMANS)
+        .take_while(|&h| work(h) <= PLAN_WORK)
+        .last()
+        .unwrap_or(0)
+}
+
+/// An error naming `humans` when `obs` has more humans than [`humans_limit`] allows with plans.
+pub fn check_plan_humans(
+    obs: &Observation,
+    layer: &LayerConfig,
+    locations: usize,
+) -> Result<(), LineError> {
+    let limit = humans_limit(layer, locations);
+    if obs.humans.len() <= limit {
+        return Ok(());
+    }
+    Err(err(
+        "humans",
+        format!(
+            "at most {limit} humans per observation with this scenario's plans (generation = \"plan\", plan_length = {}, {} path fractions, {locations} locations: the planner's work grows steeply with the humans); found {}",
+            layer.plan_length,
+            layer.path_fractions.len(),
+            obs.humans.len()
+        ),
+    ))
+}
+
 /// An observation as one input line (the inverse of [`parse_observation`]).
 pub fn observation_line(
     obs: &Observation,
@@ -338,6 +400,97 @@ pub fn observation_value(
     Value::Object(m)
 }
 
+/// Values keyed by name, written as a JSON object with its keys in sorted order, exactly as a
+/// map keyed by name writes them (a name given twice keeps its last value). The names are
+/// shared: a decision's alternatives all key their humans' positions by the same names, so
+/// writing one costs one vector, not a map of strings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ByName<T> {
+    names: Arc<[String]>,
+    values: Vec<T>,
+}
+
+impl<T> ByName<T> {
+    /// The value for `name`.
+    pub fn get(&self, name: &str) -> Option<&T> {
+        let i = self.names.binary_search_by(|n| n.as_str().cmp(name)).ok()?;
+        self.values.get(i)
+    }
+
+    /// The names and values, in name order.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &T)> {
+        self.names.iter().map(String::as_str).zip(&self.values)
+    }
+}
+
+impl<T: Serialize> Serialize for ByName<T> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.values.len()))?;
+        for (n, v) in self.iter() {
+            m.serialize_entry(n, v)?;
+        }
+        m.end()
+    }
+}
+
+/// Names in the order [`ByName`] writes them, worked out once for every map of a decision
+/// keyed by the same names.
+struct Keys<'a> {
+    /// The names as given.
+    given: Vec<&'a str>,
+    /// Sorted, each once.
+    sorted: Arc<[String]>,
+    /// For each sorted name, the index of its last occurrence in `given`.
+    order: Vec<usize>,
+}
+
+impl<'a> Keys<'a> {
+    fn new(names: impl Iterator<Item = &'a str>) -> Keys<'a> {
+        let given: Vec<&str> = names.collect();
+        let (sorted, order) = name_order(&given);
+        Keys {
+            given,
+            sorted,
+            order,
+        }
+    }
+
+    /// `values` (the i-th for the i-th name given, as `f` turns it) keyed by name, as a map of
+    /// the pairs (name, value) holds them; names without a value are left out, as a zip leaves
+    /// them.
+    fn map<U, T>(&self, values: &[U], f: impl Fn(&U) -> T) -> ByName<T> {
+        if values.len() >= self.given.len() {
+            return ByName {
+                names: self.sorted.clone(),
+                values: self.order.iter().map(|&i| f(&values[i])).collect(),
+            };
+        }
+        // Fewer values than names (never in a decision the layer made): key the pairs anew.
+        let (names, order) = name_order(&self.given[..values.len()]);
+        ByName {
+            names,
+            values: order.iter().map(|&i| f(&values[i])).collect(),
+        }
+    }
+}
+
+/// The order in which [`ByName`] writes `names`: the names sorted, each once, and for each the
+/// index of its last occurrence.
+fn name_order(names: &[&str]) -> (Arc<[String]>, Vec<usize>) {
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    // Stable: equal names stay in input order, so the last of each run is the last given.
+    order.sort_by(|&a, &b| names[a].cmp(names[b]));
+    let mut kept: Vec<usize> = Vec::with_capacity(order.len());
+    for i in order {
+        match kept.last_mut() {
+            Some(last) if names[*last] == names[i] => *last = i,
+            _ => kept.push(i),
+        }
+    }
+    let sorted: Arc<[String]> = kept.iter().map(|&i| names[i].to_string()).collect();
+    (sorted, kept)
+}
+
 /// The enforced alternative, as a robot controller acts on it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Enforce {
@@ -364,7 +517,7 @@ pub struct AlternativeOut {
     /// Predicted final robot position, m.
     pub robot_final: [f64; 2],
     /// Predicted final position of each human, by name.
-    pub humans_final: Map<String, Value>,
+    pub humans_final: ByName<[f64; 2]>,
     /// Humans predicted to be in danger.
     pub humans_in_danger: usize,
     /// Robot's value.
@@ -387,7 +540,7 @@ pub struct HumanOut {
     /// Gaze (tracked heading), radians.
     pub gaze: f64,
     /// Angle between the gaze and each location's bearing, radians.
-    pub angles: Map<String, Value>,
+    pub angles: ByName<f64>,
     /// Inferred goal.
     pub goal: String,
     /// Estimated velocity, m/s.
@@ -443,6 +596,7 @@ pub fn decision_out(
             AlternativeKind::PathPoint { .. } => None,
         },
     });
+    let location_keys = Keys::new(locations.iter().map(|l| l.name.as_str()));
     let humans = d
         .humans
         .iter()
@@ -451,11 +605,7 @@ pub fn decision_out(
             x: h.position.x,
             y: h.position.y,
             gaze: h.gaze,
-            angles: locations
-                .iter()
-                .zip(&h.angles)
-                .map(|(l, a)| (l.name.clone(), Value::from(*a)))
-                .collect(),
+            angles: location_keys.map(&h.angles, |a| *a),
             goal: locations[h.goal].name.clone(),
             vx: h.velocity.x,
             vy: h.velocity.y,
@@ -463,6 +613,7 @@ pub fn decision_out(
             moving: h.moving,
         })
         .collect();
+    let human_keys = Keys::new(d.humans.iter().map(|h| h.name.as_str()));
     let alternatives = d
         .alternatives
         .iter()
@@ -471,12 +622,7 @@ pub fn decision_out(
             x: a.candidate.target.x,
             y: a.candidate.target.y,
             robot_final: [a.robot_final.x, a.robot_final.y],
-            humans_final: d
-                .humans
-                .iter()
-                .zip(&a.humans_final)
-                .map(|(h, p)| (h.name.clone(), serde_json::json!([p.x, p.y])))
-                .collect(),
+            humans_final: human_keys.map(&a.humans_final, |p| [p.x, p.y]),
             humans_in_danger: a.score.humans_in_danger,
             q_e: a.score.q_e,
             q_h: a.score.q_h,
@@ -494,5 +640,81 @@ pub fn decision_out(
         justification: d.justification.clone(),
         humans,
         alternatives,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::Session;
+    use crate::scenario::Scenario;
+
+    fn scenario(name: &str) -> Scenario {
+        let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        crate::scenario::load(path.as_ref()).unwrap().scenario
+    }
+
+    fn line(humans: usize) -> String {
+        let hs: Vec<String> = (0..humans)
+            .map(|k| {
+                format!(
+                    r#"{{"name": "H{k}", "x": 0.5, "y": {}, "heading": 0.0, "vx": 0.05, "vy": 0.0}}"#,
+                    0.2 + 0.2 * k as f64
+                )
+            })
+            .collect();
+        format!(
+            r#"{{"t": 1.0, "robot": {{"x": 0.3, "y": 1.25, "heading": 0.0}}, "humans": [{}]}}"#,
+            hs.join(", ")
+        )
+    }
+
+    #[test]
+    fn plans_take_at_most_the_humans_their_work_allows_with_an_error_line_beyond() {
+        let s = scenario("two_humans_equal_plan");
+        let limit = humans_limit(&s.layer, s.arena.locations.len());
+        assert_eq!(limit, 6, "the documented limit for the default plans");
+        let mut session = Session::new(&s);
+        assert!(session.handle(&line(limit)).contains("\"alternatives\""));
+        let out: serde_json::Value =
+            serde_json::from_str(&session.handle(&line(limit + 1))).unwrap();
+        assert_eq!(out["error"]["field"], "humans");
+        assert_eq!(out["error"]["line"], 2);
+        let message = out["error"]["message"].as_str().unwrap();
+        assert!(message.contains("at most 6 humans"), "{message}");
+        assert!(message.contains("found 7"), "{message}");
+        // The session goes on.
+        assert!(session.handle(&line(2)).contains("\"alternatives\""));
+    }
+
+    #[test]
+    fn single_targets_keep_the_general_humans_limit() {
+        let s = scenario("two_humans_equal");
+        assert_eq!(humans_limit(&s.layer, 2), MAX_HUMANS);
+        let mut session = Session::new(&s);
+        assert!(
+            session
+                .handle(&line(MAX_HUMANS))
+                .contains("\"alternatives\"")
+        );
+    }
+
+    #[test]
+    fn longer_plans_lower_the_limit_and_it_never_overflows() {
+        let mut layer = scenario("three_humans_plan").layer;
+        assert_eq!(layer.plan_length, 3);
+        assert_eq!(
+            humans_limit(&layer, 2),
+            3,
+            "the shipped three-human planner fits"
+        );
+        layer.plan_length = 4;
+        layer.path_fractions = vec![0.5; 8];
+        assert_eq!(plan_count(&layer, 10, 10), 90 * (1 + 80 + 6400 + 512_000));
+        assert!(
+            humans_limit(&layer, 10) < humans_limit(&scenario("two_humans_equal_plan").layer, 2)
+        );
+        layer.plan_length = usize::MAX;
+        assert_eq!(plan_count(&layer, 2, 10), u64::MAX);
     }
 }
