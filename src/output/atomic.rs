@@ -281,16 +281,27 @@ impl Lock {
             o.custom_flags(libc::O_NOFOLLOW);
         }
         let mut f = o.open(&path).map_err(write_err(&path))?;
-        match f.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => {
-                return Err(Error::Locked {
-                    dest: dest.to_path_buf(),
-                    pid: holder(&mut f),
-                    lock: path,
-                });
+        // The holder writes its pid just after taking the lock and empties the file just before
+        // letting it go: while the file names no live process, look again for a moment, and take
+        // the lock if it has been let go meanwhile.
+        let mut tries = 0;
+        loop {
+            match f.try_lock() {
+                Ok(()) => break,
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    let pid = holder(&mut f);
+                    tries += 1;
+                    if pid.is_some() || tries == 50 {
+                        return Err(Error::Locked {
+                            dest: dest.to_path_buf(),
+                            pid,
+                            lock: path,
+                        });
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&path)(e)),
             }
-            Err(std::fs::TryLockError::Error(e)) => return Err(write_err(&path)(e)),
         }
         f.set_len(0).map_err(write_err(&path))?;
         writeln!(f, "{}", std::process::id()).map_err(write_err(&path))?;
@@ -307,22 +318,13 @@ impl Drop for Lock {
     }
 }
 
-/// The pid in a lock file held by another process. The holder writes it just after taking the
-/// lock, so an empty file, or the pid of a writer that was killed holding the lock before, is
-/// read again for a moment.
+/// The live process a held lock file names, if it names one (a writer killed holding the lock
+/// before left its pid there).
 fn holder(f: &mut File) -> Option<u32> {
     use std::io::Seek;
-    for _ in 0..50 {
-        let mut s = String::new();
-        let read = f.rewind().and_then(|_| f.read_to_string(&mut s));
-        if let (Ok(_), Ok(pid)) = (read, s.trim().parse::<u32>())
-            && alive(pid)
-        {
-            return Some(pid);
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    None
+    let mut s = String::new();
+    f.rewind().and_then(|_| f.read_to_string(&mut s)).ok()?;
+    s.trim().parse::<u32>().ok().filter(|&pid| alive(pid))
 }
 
 /// Whether process `pid` exists (signal 0 checks without sending anything; EPERM means it
