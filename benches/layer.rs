@@ -3,33 +3,16 @@
 //! `make bench` runs these and prints, besides criterion's figures, the 99th-percentile latency
 //! of `decide` over 10,000 lines (issue: under 1 ms for one human and five alternatives).
 
-use std::hint::black_box;
-use std::time::Instant;
+mod common;
 
+use std::hint::black_box;
+
+use common::{human, print_latencies, scenario};
 use criterion::{Criterion, criterion_group};
 use ethical_layer::layer::{Decision, EthicalLayer, HumanObservation, Observation, Pose};
 use ethical_layer::protocol::Session;
-use ethical_layer::scenario::Scenario;
 use ethical_layer::trial::{self, NoRecord};
-use nalgebra::{Point2, Vector2};
-
-fn scenario(name: &str) -> Scenario {
-    let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-    ethical_layer::scenario::load(path.as_ref())
-        .unwrap()
-        .scenario
-}
-
-fn human(name: &str, x: f64, y: f64, vx: f64) -> HumanObservation {
-    HumanObservation {
-        name: name.into(),
-        pose: Pose {
-            position: Point2::new(x, y),
-            heading: 0.0,
-        },
-        velocity: Some(Vector2::new(vx, 0.0)),
-    }
-}
+use nalgebra::Point2;
 
 fn observation(humans: Vec<HumanObservation>) -> Observation {
     Observation {
@@ -123,25 +106,8 @@ fn decide_line(c: &mut Criterion) {
     );
 
     // The latency distribution over 10,000 lines, as a controller would see it in-process.
-    let mut session = Session::new(&s);
-    let mut times: Vec<f64> = (0..10_000)
-        .map(|i| {
-            let l = line(i as f64, 0.4 + 0.03 * (i % 40) as f64);
-            let start = Instant::now();
-            let out = session.handle(&l);
-            let dt = start.elapsed().as_secs_f64();
-            assert!(out.contains("\"alternatives\""), "{out}");
-            dt
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    let pct = |p: f64| times[((p * times.len() as f64) as usize).min(times.len() - 1)] * 1e6;
-    println!(
-        "decide over 10,000 lines (one human, 5 alternatives): p50 {:.1} µs, p99 {:.1} µs, max {:.1} µs",
-        pct(0.5),
-        pct(0.99),
-        times[times.len() - 1] * 1e6
-    );
+    let lines = (0..10_000).map(|i| line(i as f64, 0.4 + 0.03 * (i % 40) as f64));
+    print_latencies(&s, lines, "10,000 lines (one human, 5 alternatives)");
 }
 
 criterion_group!(benches, layer_cycle, whole_trial, decide_line);

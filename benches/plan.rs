@@ -4,34 +4,17 @@
 //! Besides criterion's figures it prints the p50 and p99 latency of `decide` with plans of 2 over
 //! 2,000 lines of moving humans at random positions and headings (issue: p99 under 1 ms).
 
-use std::hint::black_box;
-use std::time::Instant;
+mod common;
 
+use std::hint::black_box;
+
+use common::{human, print_latencies, scenario};
 use criterion::{Criterion, criterion_group};
-use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
+use ethical_layer::layer::{EthicalLayer, Observation, Pose};
 use ethical_layer::protocol::Session;
-use ethical_layer::scenario::Scenario;
-use nalgebra::{Point2, Vector2};
+use nalgebra::Point2;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn scenario(name: &str) -> Scenario {
-    let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-    ethical_layer::scenario::load(path.as_ref())
-        .unwrap()
-        .scenario
-}
-
-fn human(name: &str, x: f64, y: f64, vx: f64) -> HumanObservation {
-    HumanObservation {
-        name: name.into(),
-        pose: Pose {
-            position: Point2::new(x, y),
-            heading: 0.0,
-        },
-        velocity: Some(Vector2::new(vx, 0.0)),
-    }
-}
 
 fn planning_cycle(c: &mut Criterion) {
     // The same situation as benches/layer.rs's planning cycle.
@@ -100,24 +83,10 @@ fn decide_lines(c: &mut Criterion) {
                 })
             },
         );
-        let mut session = Session::new(&s);
-        let mut times: Vec<f64> = input
-            .iter()
-            .map(|l| {
-                let start = Instant::now();
-                let out = session.handle(l);
-                let dt = start.elapsed().as_secs_f64();
-                assert!(out.contains("\"alternatives\""), "{out}");
-                dt
-            })
-            .collect();
-        times.sort_by(f64::total_cmp);
-        let pct = |p: f64| times[((p * times.len() as f64) as usize).min(times.len() - 1)] * 1e6;
-        println!(
-            "decide over 2,000 lines (plans of 2, {humans} moving humans): p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs",
-            pct(0.5),
-            pct(0.99),
-            times[times.len() - 1] * 1e6
+        print_latencies(
+            &s,
+            input.iter().cloned(),
+            &format!("2,000 lines (plans of 2, {humans} moving humans)"),
         );
     }
 }
