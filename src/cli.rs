@@ -366,13 +366,23 @@ struct PlotArgs {
 
 #[derive(Debug, Args)]
 struct ReplayArgs {
-    /// A run folder (OUT/<name>/, as `run` wrote it).
-    #[arg(value_name = "RUN_DIR")]
+    /// A run folder (OUT/<name>/, as `run` wrote it), or a scenario file to run first.
+    #[arg(value_name = "RUN_DIR|SCENARIO")]
     dir: PathBuf,
+    /// With a scenario file: trials to run (default: the file's run.trials).
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(limits::MAX_TRIALS)))]
+    trials: Option<u32>,
+    /// With a scenario file: the seed (default: the file's run.seed).
+    #[arg(long, allow_negative_numbers = true, value_parser = seed_range())]
+    seed: Option<u64>,
+    /// With a scenario file: override a value, e.g. --set human.H.speed=0.06 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// The trial the page opens at.
     #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole::<usize>(0, None))]
     trial: usize,
-    /// The HTML file to write [default: RUN_DIR/replay.html].
+    /// The HTML file to write [default: RUN_DIR/replay.html; for a scenario file,
+    /// NAME.replay.html here].
     #[arg(long, value_name = "FILE.html")]
     out: Option<PathBuf>,
 }
@@ -421,7 +431,7 @@ pub fn main() -> i32 {
         Command::Explain(a) => cmd_explain(&a),
         Command::Decide(a) => cmd_decide(&a),
         Command::List(a) => cmd_list(&a),
-        Command::Replay(a) => cmd_replay(&a),
+        Command::Replay(a) => cmd_replay(&a, &args),
         Command::Completions(a) => cmd_completions(&a),
         Command::Man(a) => cmd_man(&a),
     };
@@ -579,12 +589,33 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
     Ok(0)
 }
 
-fn cmd_replay(a: &ReplayArgs) -> Result<i32> {
+fn cmd_replay(a: &ReplayArgs, command_line: &[String]) -> Result<i32> {
     let opts = crate::replay::ReplayOptions {
         trial: a.trial,
         out: a.out.clone(),
     };
-    let w = crate::replay::replay(&a.dir, &opts)?;
+    let w = if a.dir.is_file() {
+        let batch = BatchOptions {
+            trials: a.trials,
+            seed: a.seed,
+            threads: 0,
+            record: true,
+            observations: false,
+            progress: false,
+            trace_hz: None,
+        };
+        let settings = Setting::parse_all(&a.sets)?;
+        crate::replay::replay_scenario(&a.dir, &settings, &batch, &opts, command_line)?
+    } else {
+        if a.trials.is_some() || a.seed.is_some() || !a.sets.is_empty() {
+            return Err(crate::Error::Usage(format!(
+                "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
+                 what was run (run it again with them, or replay the scenario file)",
+                a.dir.display()
+            )));
+        }
+        crate::replay::replay(&a.dir, &opts)?
+    };
     println!(
         "{} trials, {:.0} kB -> {}",
         w.trials,

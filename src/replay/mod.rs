@@ -97,6 +97,61 @@ pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
     })
 }
 
+/// Runs one scenario file (with `settings`, and `trials`/`seed` when given) into a temporary run
+/// folder and writes its replay page: a trial watchable without keeping a run folder. The page
+/// goes to `opts.out`, by default `<name>.replay.html` in the current folder; the temporary
+/// folder is removed afterwards.
+pub fn replay_scenario(
+    path: &Path,
+    settings: &[crate::scenario::overrides::Setting],
+    batch: &crate::batch::BatchOptions,
+    opts: &ReplayOptions,
+    command_line: &[String],
+) -> Result<Written> {
+    let loaded = crate::scenario::overrides::load_all(&[path.to_path_buf()], settings)?;
+    let [one] = loaded.as_slice() else {
+        return Err(Error::Usage(format!(
+            "{}: replay plays one scenario; give a scenario file or a run folder",
+            path.display()
+        )));
+    };
+    let name = one.scenario.name.clone();
+    let out = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{name}.replay.html")));
+    // Refuse a bad destination before any trial runs.
+    let mut inputs = crate::output::Inputs::new();
+    inputs.add(path);
+    inputs.check_file(&out)?;
+    crate::output::atomic::check_out_file(&out, PAGE_KIND)?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".ethical-layer-replay-")
+        .tempdir()
+        .map_err(|source| Error::Write {
+            path: std::env::temp_dir(),
+            source,
+        })?;
+    let batch = crate::batch::BatchOptions {
+        record: true,
+        progress: false,
+        ..batch.clone()
+    };
+    crate::run::run_and_write(
+        &(loaded, settings.to_vec()),
+        &batch,
+        Some(tmp.path()),
+        command_line,
+    )?;
+    let (html, trials) = render(&tmp.path().join(&name), opts.trial)?;
+    write_whole(&out, html.as_bytes(), PAGE_KIND, &inputs)?;
+    Ok(Written {
+        path: out,
+        trials,
+        bytes: html.len(),
+    })
+}
+
 /// The replay page of the run folder `dir`, opening at `trial`, and the number of trials in it.
 pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
     if !dir.is_dir() {

@@ -582,3 +582,78 @@ fn browser_screenshot_renders() {
     assert_eq!((w, h), (1440, 900));
     assert!(bytes.len() > 50_000, "a drawn page, not a blank one");
 }
+
+/// A scenario file is replayed without keeping a run folder: it runs (with `--set`, `--trials`,
+/// `--seed`) into a temporary folder that is removed, and the page plays those trials; the run
+/// flags on a run folder are refused, since a folder replays what was run.
+#[test]
+fn a_scenario_file_is_run_then_replayed_with_its_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exp3 = crate::common::scenario("exp3_human_safety");
+    bin()
+        .current_dir(tmp.path())
+        .arg("replay")
+        .arg(&exp3)
+        .args([
+            "--trials",
+            "3",
+            "--seed",
+            "11",
+            "--set",
+            "human.H.speed=0.06",
+        ])
+        .assert()
+        .success()
+        .stdout(contains("3 trials"))
+        .stdout(contains("exp3_human_safety.replay.html"));
+    let page = std::fs::read_to_string(tmp.path().join("exp3_human_safety.replay.html")).unwrap();
+    assert!(
+        page.contains("\"speed\":0.06"),
+        "the setting is in the page's scenario"
+    );
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert_eq!(left.len(), 1, "only the page is written here");
+    // The same trials as run + replay of the folder.
+    let out = tmp.path().join("out");
+    bin()
+        .arg("run")
+        .arg(&exp3)
+        .args([
+            "--trials",
+            "3",
+            "--seed",
+            "11",
+            "--set",
+            "human.H.speed=0.06",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let data = |html: &str| -> Vec<String> {
+        (0..3)
+            .map(|k| {
+                let open = format!("<script type=\"application/json\" id=\"trial-{k}\">");
+                let from = html.find(&open).expect("every trial's data") + open.len();
+                let len = html[from..].find("</script>").unwrap();
+                html[from..from + len].to_string()
+            })
+            .collect()
+    };
+    bin()
+        .arg("replay")
+        .arg(out.join("exp3_human_safety"))
+        .assert()
+        .success();
+    let folder_page =
+        std::fs::read_to_string(out.join("exp3_human_safety").join("replay.html")).unwrap();
+    assert_eq!(data(&page), data(&folder_page));
+    bin()
+        .arg("replay")
+        .arg(out.join("exp3_human_safety"))
+        .args(["--set", "layer.beta=3"])
+        .assert()
+        .code(2)
+        .stderr(contains("apply to a scenario file"));
+}
