@@ -171,26 +171,38 @@ fn window(record: bool, threads: usize) -> usize {
 /// trials per scenario and per batch, and worker threads.
 pub fn check_limits(scenarios: &[Scenario], opts: &BatchOptions) -> Result<()> {
     if opts.threads > MAX_THREADS {
-        return Err(Error::Usage(format!(
-            "--threads {}: at most {MAX_THREADS} worker threads (0: one per core)",
-            opts.threads
-        )));
+        return Err(Error::Limit {
+            message: format!(
+                "--threads {}: at most {MAX_THREADS} worker threads (0: one per core)",
+                opts.threads
+            ),
+            asked: opts.threads as u64,
+            limit: MAX_THREADS as u64,
+        });
     }
     if let Some(s) = scenarios
         .iter()
         .find(|s| u64::from(s.run.trials) > MAX_TRIALS)
     {
-        return Err(Error::Usage(format!(
-            "{}: {} trials asked for; at most {MAX_TRIALS} trials per scenario",
-            s.name, s.run.trials
-        )));
+        return Err(Error::Limit {
+            message: format!(
+                "{}: {} trials asked for; at most {MAX_TRIALS} trials per scenario",
+                s.name, s.run.trials
+            ),
+            asked: u64::from(s.run.trials),
+            limit: MAX_TRIALS,
+        });
     }
     let total: u64 = scenarios.iter().map(|s| u64::from(s.run.trials)).sum();
     if total > MAX_BATCH_TRIALS {
-        return Err(Error::Usage(format!(
-            "{total} trials asked for in one batch ({} scenarios); at most {MAX_BATCH_TRIALS}",
-            scenarios.len()
-        )));
+        return Err(Error::Limit {
+            message: format!(
+                "{total} trials asked for in one batch ({} scenarios); at most {MAX_BATCH_TRIALS}",
+                scenarios.len()
+            ),
+            asked: total,
+            limit: MAX_BATCH_TRIALS,
+        });
     }
     Ok(())
 }
@@ -217,6 +229,45 @@ pub fn resolve_all(loaded: &[LoadedScenario], opts: &BatchOptions) -> Vec<Scenar
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn limits_are_told_apart_with_what_was_asked() {
+        let eleven: Vec<Scenario> = (0..11).map(|_| exp1(1_000_000)).collect();
+        let threads = BatchOptions {
+            threads: MAX_THREADS + 1,
+            ..BatchOptions::default()
+        };
+        for (scenarios, opts, asked, limit) in [
+            (
+                &eleven[..1],
+                &threads,
+                MAX_THREADS as u64 + 1,
+                MAX_THREADS as u64,
+            ),
+            (
+                &eleven[..],
+                &BatchOptions::default(),
+                11_000_000,
+                MAX_BATCH_TRIALS,
+            ),
+        ] {
+            match check_limits(scenarios, opts) {
+                Err(Error::Limit {
+                    asked: a, limit: l, ..
+                }) => assert_eq!((a, l), (asked, limit)),
+                other => panic!("expected a limit, got {other:?}"),
+            }
+        }
+        let mut big = exp1(1);
+        big.run.trials = MAX_TRIALS as u32 + 1;
+        assert!(matches!(
+            check_limits(&[big], &BatchOptions::default()),
+            Err(Error::Limit {
+                limit: MAX_TRIALS,
+                ..
+            })
+        ));
+    }
 
     fn exp1(trials: u32) -> Scenario {
         let path = concat!(
