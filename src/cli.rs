@@ -594,7 +594,11 @@ fn cmd_replay(a: &ReplayArgs, command_line: &[String]) -> Result<i32> {
         trial: a.trial,
         out: a.out.clone(),
     };
-    let w = if a.dir.is_file() {
+    // A file, or a missing path that names one, is a scenario (the loader then says what is
+    // wrong with it); a folder is a run folder.
+    let scenario_file =
+        a.dir.is_file() || (!a.dir.exists() && a.dir.extension().is_some_and(|e| e == "toml"));
+    let w = if scenario_file {
         let batch = BatchOptions {
             trials: a.trials,
             seed: a.seed,

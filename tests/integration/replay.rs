@@ -657,3 +657,14 @@ fn a_scenario_file_is_run_then_replayed_with_its_settings() {
         .code(2)
         .stderr(contains("apply to a scenario file"));
 }
+
+/// A missing scenario file is named as one, with the hint `run` gives, not as a missing folder.
+#[test]
+fn a_missing_scenario_file_is_named_as_a_file_with_a_hint() {
+    bin()
+        .current_dir(crate::common::root())
+        .args(["replay", "exp3_human_safety.toml"])
+        .assert()
+        .code(2)
+        .stderr(contains("did you mean scenarios/exp3_human_safety.toml"));
+}
