@@ -70,12 +70,13 @@ enum Command {
         after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg. Given a sweep's CSV instead, writes <sweep>_<outcome>.svg: the outcome's rate against --x, a line per value of the other swept keys.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/\n  ethical-layer plot results/sweeps/planner_reach.csv --x human.H2.speed --y humans_harmed.0"
     )]
     Plot(PlotArgs),
-    /// List scenarios: name, humans, dangerous locations, description.
+    /// List scenarios (name, humans, dangerous locations, description) and the rule sets.
     #[command(after_help = "Example:\n  ethical-layer list scenarios/")]
     List(ListArgs),
-    /// Write one self-contained HTML page that plays back the trials of a run folder in a browser.
+    /// Write one self-contained HTML page that plays back the trials of a run folder (or of a
+    /// scenario file, run first) in a browser.
     #[command(
-        after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html"
+        after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html\n  ethical-layer replay scenarios/exp3_human_safety.toml --trials 3 --set human.H.speed=0.06"
     )]
     Replay(ReplayArgs),
     /// Print the shell completion script for bash, zsh or fish.
@@ -594,32 +595,12 @@ fn cmd_replay(a: &ReplayArgs, command_line: &[String]) -> Result<i32> {
         trial: a.trial,
         out: a.out.clone(),
     };
-    // A file, or a missing path that names one, is a scenario (the loader then says what is
-    // wrong with it); a folder is a run folder.
-    let scenario_file =
-        a.dir.is_file() || (!a.dir.exists() && a.dir.extension().is_some_and(|e| e == "toml"));
-    let w = if scenario_file {
-        let batch = BatchOptions {
-            trials: a.trials,
-            seed: a.seed,
-            threads: 0,
-            record: true,
-            observations: false,
-            progress: false,
-            trace_hz: None,
-        };
-        let settings = Setting::parse_all(&a.sets)?;
-        crate::replay::replay_scenario(&a.dir, &settings, &batch, &opts, command_line)?
-    } else {
-        if a.trials.is_some() || a.seed.is_some() || !a.sets.is_empty() {
-            return Err(crate::Error::Usage(format!(
-                "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
-                 what was run (run it again with them, or replay the scenario file)",
-                a.dir.display()
-            )));
-        }
-        crate::replay::replay(&a.dir, &opts)?
+    let rerun = crate::replay::Rerun {
+        trials: a.trials,
+        seed: a.seed,
+        settings: Setting::parse_all(&a.sets)?,
     };
+    let w = crate::replay::replay_path(&a.dir, &rerun, &opts, command_line)?;
     println!(
         "{} trials, {:.0} kB -> {}",
         w.trials,

@@ -97,6 +97,52 @@ pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
     })
 }
 
+/// What to change when the path replayed is a scenario file that is run first.
+#[derive(Debug, Clone, Default)]
+pub struct Rerun {
+    /// Trials to run (default: the file's `run.trials`).
+    pub trials: Option<u32>,
+    /// The seed (default: the file's `run.seed`).
+    pub seed: Option<u64>,
+    /// `--set` overrides.
+    pub settings: Vec<crate::scenario::overrides::Setting>,
+}
+
+impl Rerun {
+    fn is_empty(&self) -> bool {
+        self.trials.is_none() && self.seed.is_none() && self.settings.is_empty()
+    }
+}
+
+/// Replays `path`: a run folder as [`replay`] does, or a scenario file (a file, or a missing path
+/// ending in `.toml`, so the loader says what is wrong with it) as [`replay_scenario`] does. The
+/// `rerun` changes apply to a scenario file only: a run folder replays what was run.
+pub fn replay_path(
+    path: &Path,
+    rerun: &Rerun,
+    opts: &ReplayOptions,
+    command_line: &[String],
+) -> Result<Written> {
+    let scenario_file =
+        path.is_file() || (!path.exists() && path.extension().is_some_and(|e| e == "toml"));
+    if scenario_file {
+        let batch = crate::batch::BatchOptions {
+            trials: rerun.trials,
+            seed: rerun.seed,
+            ..Default::default()
+        };
+        return replay_scenario(path, &rerun.settings, &batch, opts, command_line);
+    }
+    if !rerun.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
+             what was run (run it again with them, or replay the scenario file)",
+            path.display()
+        )));
+    }
+    replay(path, opts)
+}
+
 /// Runs one scenario file (with `settings`, and `trials`/`seed` when given) into a temporary run
 /// folder and writes its replay page: a trial watchable without keeping a run folder. The page
 /// goes to `opts.out`, by default `<name>.replay.html` in the current folder; the temporary
