@@ -12,9 +12,10 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::data::{RunData, ScenarioView};
+use super::data::RunData;
 use super::font;
 use crate::error::{Error, Result};
+use crate::scenario::Scenario;
 
 /// A drawing area of the SVG backend.
 pub type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
@@ -505,7 +506,7 @@ fn metres(x: &f64) -> String {
 
 /// A chart of the arena to scale, with the locations' danger zones and markers (their labels
 /// come last, from [`label_locations`], so that they can avoid what is drawn).
-pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &ScenarioView) -> Result<Chart<'a, 'b>> {
+pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
     let (w, h) = (s.arena.width, s.arena.height);
     let (pw, _) = area.dim_in_pixel();
     let ticks = if pw < COLUMN * 2 / 3 { 4 } else { 7 };
@@ -519,7 +520,7 @@ pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &ScenarioView) -> Result<Chart<'a, '
     )?;
     let r = s.world.collision_distance;
     for l in &s.arena.locations {
-        let [x, y] = l.position;
+        let (x, y) = (l.position.x, l.position.y);
         let c = if l.dangerous {
             colour::DANGER
         } else {
@@ -762,11 +763,11 @@ impl Placer {
 
 /// Labels the arena's locations: "A (dangerous)", or "A" alone where the chart is narrow (the
 /// legend says what the colours mean).
-pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &ScenarioView) -> Result<()> {
+pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) -> Result<()> {
     let (xr, _) = chart.plotting_area().get_pixel_range();
     let narrow = xr.end - xr.start < 1400;
     for l in &s.arena.locations {
-        let [x, y] = l.position;
+        let (x, y) = (l.position.x, l.position.y);
         let (c, kind) = if l.dangerous {
             (colour::DANGER, "dangerous")
         } else {
@@ -784,7 +785,7 @@ pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &ScenarioView) -> 
 }
 
 /// The legend entries for the arena's locations.
-pub fn location_entries(s: &ScenarioView) -> Vec<Entry> {
+pub fn location_entries(s: &Scenario) -> Vec<Entry> {
     let mut v = Vec::new();
     if s.arena.locations.iter().any(|l| l.dangerous) {
         v.push(entry(
@@ -803,7 +804,7 @@ pub fn location_entries(s: &ScenarioView) -> Vec<Entry> {
 
 /// The experiment's name for people: the scenario description up to its first colon outside
 /// brackets (e.g. "Experiment 3 (Law 1 over Law 3, paper figure 7)"), else the file's name.
-pub fn experiment_title(s: &ScenarioView) -> String {
+pub fn experiment_title(s: &Scenario) -> String {
     let d = s
         .description
         .split_whitespace()
@@ -827,7 +828,7 @@ pub fn experiment_title(s: &ScenarioView) -> String {
 
 /// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ,
 /// "H1: 0.06 m/s" when they are equal.
-pub fn human_label(s: &ScenarioView, i: usize) -> String {
+pub fn human_label(s: &Scenario, i: usize) -> String {
     let h = &s.humans[i];
     let speeds: Vec<f64> = s.humans.iter().map(|h| h.speed).collect();
     let (lo, hi) = speeds
@@ -849,9 +850,9 @@ pub fn human_label(s: &ScenarioView, i: usize) -> String {
 
 /// "5 trials · seed 3 · file exp3_human_safety": what a figure was drawn from.
 pub fn run_caption(run: &RunData) -> String {
-    let m = &run.manifest;
+    let s = &run.scenario;
     format!(
         "{} trials, seed {}, scenario file {}.toml",
-        m.trials, m.seed, m.scenario.name
+        s.run.trials, s.run.seed, s.name
     )
 }

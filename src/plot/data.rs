@@ -9,134 +9,6 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 
-/// What the figures need of the run's scenario (read from `scenario.toml`; in folders written
-/// before it existed, from the scenario `manifest.json` described in radians and indices).
-#[derive(Debug, Clone, Deserialize)]
-pub struct ManifestView {
-    /// The seed of the run.
-    pub seed: u64,
-    /// Trials run.
-    pub trials: u32,
-    /// The resolved scenario.
-    pub scenario: ScenarioView,
-}
-
-/// The resolved scenario, as far as the figures need it.
-#[derive(Debug, Clone, Deserialize)]
-pub struct ScenarioView {
-    /// Scenario name.
-    pub name: String,
-    /// What the experiment shows, for people (its first clause titles the figures).
-    #[serde(default)]
-    pub description: String,
-    /// Clock.
-    pub run: RunView,
-    /// Arena and locations.
-    pub arena: ArenaView,
-    /// The robot.
-    pub robot: AgentView,
-    /// The humans.
-    pub humans: Vec<AgentView>,
-    /// Layer parameters.
-    pub layer: LayerView,
-    /// Collision settings.
-    pub world: WorldView,
-}
-
-/// `[run]` as the figures need it.
-#[derive(Debug, Clone, Deserialize)]
-pub struct RunView {
-    /// Seconds per trial.
-    pub duration: f64,
-    /// World ticks per second.
-    pub tick_hz: f64,
-    /// Layer cycles per second.
-    pub layer_hz: f64,
-    /// Trace rows per agent per second (absent in manifests older than the setting: every tick).
-    #[serde(default)]
-    pub trace_hz: Option<f64>,
-}
-
-impl RunView {
-    /// Ticks between two trace rows.
-    pub fn trace_every(&self) -> usize {
-        self.trace_hz
-            .map_or(1, |hz| ((self.tick_hz / hz).round() as usize).max(1))
-    }
-
-    /// The ticks `traces.csv` holds: every `trace_every`-th and the last.
-    pub fn traced_ticks(&self) -> Vec<usize> {
-        let last = (self.duration * self.tick_hz).round() as usize;
-        let every = self.trace_every();
-        let mut v: Vec<usize> = (0..=last).step_by(every).collect();
-        if v.last() != Some(&last) {
-            v.push(last);
-        }
-        v
-    }
-}
-
-/// The arena.
-#[derive(Debug, Clone, Deserialize)]
-pub struct ArenaView {
-    /// Width, m.
-    pub width: f64,
-    /// Height, m.
-    pub height: f64,
-    /// Locations in file order.
-    pub locations: Vec<LocationView>,
-}
-
-/// One location.
-#[derive(Debug, Clone, Deserialize)]
-pub struct LocationView {
-    /// Name.
-    pub name: String,
-    /// Position, m.
-    pub position: [f64; 2],
-    /// Whether it is dangerous.
-    pub dangerous: bool,
-}
-
-/// An agent's name and nominal speed.
-#[derive(Debug, Clone, Deserialize)]
-pub struct AgentView {
-    /// Name.
-    pub name: String,
-    /// Nominal walking speed, m/s.
-    #[serde(default)]
-    pub speed: f64,
-}
-
-/// The layer's parameters the figures show.
-#[derive(Debug, Clone, Deserialize)]
-pub struct LayerView {
-    /// The rule set (absent in old manifests).
-    #[serde(default)]
-    pub rules: String,
-    /// The most targets in a plan (with `rules = "plan"`).
-    /// `single` or `plan` (older manifests: empty, and `rules = "plan"` meant plans).
-    #[serde(default)]
-    pub generation: String,
-    #[serde(default)]
-    pub plan_length: Option<usize>,
-    /// Sigmoid slope.
-    pub beta: f64,
-    /// Sigmoid midpoint.
-    pub t: f64,
-    /// Danger threshold on q.
-    pub danger_q: f64,
-    /// Enforcement threshold on Δq.
-    pub dq_threshold: f64,
-}
-
-/// Collision settings.
-#[derive(Debug, Clone, Deserialize)]
-pub struct WorldView {
-    /// Collision distance, m.
-    pub collision_distance: f64,
-}
-
 #[derive(Debug, Deserialize)]
 struct SummaryRec {
     trial: u32,
@@ -224,10 +96,11 @@ impl AltRec {
 pub struct RunData {
     /// The folder.
     pub dir: PathBuf,
-    /// Its manifest.
-    pub manifest: ManifestView,
+    /// The scenario it ran, resolved (its `scenario.toml`), with the run's seed and trial count.
+    pub scenario: Scenario,
     /// Per trial, per agent (robot first, then humans in file order): the position at every
-    /// traced tick (every tick unless the run thinned its traces; see [`RunView::traced_ticks`]).
+    /// traced tick (every tick unless the run thinned its traces; see
+    /// [`RunConfig::traced_ticks`](crate::scenario::RunConfig::traced_ticks)).
     pub traces: Vec<Vec<Vec<(f64, f64)>>>,
     /// Per trial: its Δq history.
     pub dq: Vec<Vec<DqRec>>,
@@ -240,21 +113,13 @@ pub struct RunData {
 impl RunData {
     /// The scenario's agent names, robot first.
     pub fn agents(&self) -> Vec<&str> {
-        let s = &self.manifest.scenario;
-        std::iter::once(s.robot.name.as_str())
-            .chain(s.humans.iter().map(|h| h.name.as_str()))
-            .collect()
-    }
-
-    /// Ticks per layer cycle.
-    pub fn ticks_per_cycle(&self) -> usize {
-        let r = &self.manifest.scenario.run;
-        ((r.tick_hz / r.layer_hz).round() as usize).max(1)
+        self.scenario.agent_names().collect()
     }
 
     /// The index into a trace of the row at layer cycle `cycle` (every cycle's tick is traced).
     pub fn trace_index(&self, cycle: usize) -> usize {
-        cycle * self.ticks_per_cycle() / self.manifest.scenario.run.trace_every()
+        let run = &self.scenario.run;
+        (cycle as u64 * run.ticks_per_cycle() / run.trace_every()) as usize
     }
 }
 
@@ -320,74 +185,64 @@ pub fn is_run_dir(dir: &Path) -> bool {
     dir.join("manifest.json").is_file()
 }
 
-impl From<&Scenario> for ManifestView {
-    fn from(s: &Scenario) -> ManifestView {
-        let agent = |a: &crate::scenario::AgentSpec| AgentView {
-            name: a.name.clone(),
-            speed: a.speed,
-        };
-        ManifestView {
-            seed: s.run.seed,
-            trials: s.run.trials,
-            scenario: ScenarioView {
-                name: s.name.clone(),
-                description: s.description.clone(),
-                run: RunView {
-                    duration: s.run.duration,
-                    tick_hz: s.run.tick_hz,
-                    layer_hz: s.run.layer_hz,
-                    trace_hz: Some(s.run.trace_hz),
-                },
-                arena: ArenaView {
-                    width: s.arena.width,
-                    height: s.arena.height,
-                    locations: s
-                        .arena
-                        .locations
-                        .iter()
-                        .map(|l| LocationView {
-                            name: l.name.clone(),
-                            position: [l.position.x, l.position.y],
-                            dangerous: l.dangerous,
-                        })
-                        .collect(),
-                },
-                robot: agent(&s.robot),
-                humans: s.humans.iter().map(agent).collect(),
-                layer: LayerView {
-                    rules: s.layer.rules.to_string(),
-                    generation: match s.layer.generation {
-                        crate::scenario::Generation::Single => "single".into(),
-                        crate::scenario::Generation::Plan => "plan".into(),
-                    },
-                    plan_length: Some(s.layer.plan_length),
-                    beta: s.layer.beta,
-                    t: s.layer.t,
-                    danger_q: s.layer.danger_q,
-                    dq_threshold: s.layer.dq_threshold,
-                },
-                world: WorldView {
-                    collision_distance: s.world.collision_distance,
-                },
-            },
-        }
-    }
-}
-
-/// The scenario a run folder ran: its `scenario.toml`, validated as any scenario file is, or in
-/// a folder written before `run` wrote one, the scenario described in `manifest.json`.
-fn read_scenario(dir: &Path) -> Result<ManifestView> {
+/// The scenario a run folder ran: its `scenario.toml`, validated as any scenario file is, or,
+/// where that file is gone, the same scenario as `manifest.json` records it (in the file's
+/// schema), validated the same way.
+fn read_scenario(dir: &Path) -> Result<Scenario> {
     let spath = dir.join("scenario.toml");
     if spath.is_file() {
-        return Ok(ManifestView::from(&crate::scenario::load(&spath)?.scenario));
+        return Ok(crate::scenario::load(&spath)?.scenario);
     }
     let mpath = dir.join("manifest.json");
     let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
         path: mpath.clone(),
         source,
     })?;
-    serde_json::from_slice(&bytes)
-        .map_err(|e| data_err(&mpath, Some(e.line() as u64), e.to_string()))
+    let manifest: serde_json::Value = serde_json::from_slice(&bytes)
+        .map_err(|e| data_err(&mpath, Some(e.line() as u64), e.to_string()))?;
+    let old = |why: String| {
+        data_err(
+            &mpath,
+            None,
+            format!(
+                "the folder has no scenario.toml and the manifest's scenario cannot be read \
+                 ({why}); was it written by an older version? Run its scenario file again"
+            ),
+        )
+    };
+    let table = manifest
+        .get("scenario")
+        .and_then(toml_value)
+        .ok_or_else(|| old("no `scenario` table".into()))?;
+    let text = toml::to_string(&table).map_err(|e| old(e.to_string()))?;
+    // The text is made here, so its lines and columns would mean nothing to the user: the key
+    // says where in the manifest's scenario the problem is.
+    Scenario::from_toml(&text, &mpath).map_err(|e| {
+        old(match e.key {
+            Some(key) => format!("its `scenario.{key}`: {}", e.message),
+            None => e.message,
+        })
+    })
+}
+
+/// A JSON value as TOML, its nulls (absent values) left out; `None` for a bare null.
+fn toml_value(v: &serde_json::Value) -> Option<toml::Value> {
+    use serde_json::Value as J;
+    Some(match v {
+        J::Null => return None,
+        J::Bool(b) => toml::Value::Boolean(*b),
+        J::Number(n) => match n.as_i64() {
+            Some(i) => toml::Value::Integer(i),
+            None => toml::Value::Float(n.as_f64()?),
+        },
+        J::String(s) => toml::Value::String(s.clone()),
+        J::Array(a) => toml::Value::Array(a.iter().filter_map(toml_value).collect()),
+        J::Object(o) => toml::Value::Table(
+            o.iter()
+                .filter_map(|(k, v)| Some((k.clone(), toml_value(v)?)))
+                .collect(),
+        ),
+    })
 }
 
 /// Reads one run folder.
@@ -400,13 +255,10 @@ pub fn read(dir: &Path) -> Result<RunData> {
             "no run files here (manifest.json is missing): give a folder that `ethical-layer run` wrote",
         ));
     }
-    let manifest = read_scenario(dir)?;
-    let s = &manifest.scenario;
-    let names: Vec<&str> = std::iter::once(s.robot.name.as_str())
-        .chain(s.humans.iter().map(|h| h.name.as_str()))
-        .collect();
-    let trials = manifest.trials as usize;
-    let traced = s.run.traced_ticks();
+    let scenario = read_scenario(dir)?;
+    let names: Vec<&str> = scenario.agent_names().collect();
+    let trials = scenario.run.trials as usize;
+    let traced = scenario.run.traced_ticks();
     let ticks = traced.len();
 
     let tpath = dir.join("traces.csv");
@@ -422,7 +274,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
         };
         let t = trial_slot(&mut traces, rec.trial, &tpath, row)?;
         let expected = traced.get(t[a].len()).copied();
-        if Some(rec.tick as usize) != expected {
+        if Some(rec.tick) != expected {
             return Err(data_err(
                 &tpath,
                 row,
@@ -496,7 +348,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
     }
     Ok(RunData {
         dir: dir.to_path_buf(),
-        manifest,
+        scenario,
         traces,
         dq,
         alternatives,

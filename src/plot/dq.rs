@@ -57,7 +57,7 @@ impl Panel for DqPanel<'_> {
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let cycles = self.run.dq[0].len() as f64;
         let x_desc = format!("layer cycle ({} per second)", s.run.layer_hz);
         let mut chart = chart::axes(
@@ -99,7 +99,7 @@ impl Panel for DqPanel<'_> {
     }
 
     fn legend(&self) -> Vec<Entry> {
-        let th = self.run.manifest.scenario.layer.dq_threshold;
+        let th = self.run.scenario.layer.dq_threshold;
         let n = self.run.dq.len();
         let mut v = vec![entry(
             Mark::Line(colour::INK, 7, self.alpha()),

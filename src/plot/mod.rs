@@ -185,8 +185,8 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         for run in &runs {
             let cycle = check_trial_cycle(run, trial, opts.cycle)?;
             let dir = folder_of(run);
-            let name = &run.manifest.scenario.name;
-            let title = chart::experiment_title(&run.manifest.scenario);
+            let name = &run.scenario.name;
+            let title = chart::experiment_title(&run.scenario);
             let footer = [chart::run_caption(run)];
             let b = state::StatePanel::new(run, trial, cycle);
             let c = traces::TracesPanel::new(run);
@@ -209,7 +209,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         }
         let panel = sigmoid::SigmoidPanel::new(&runs);
         let footer = match runs.as_slice() {
-            [one] => format!("Parameters of scenario {}.", one.manifest.scenario.name),
+            [one] => format!("Parameters of scenario {}.", one.scenario.name),
             many => format!("Parameters of {} scenarios.", many.len()),
         };
         figures.push((
@@ -228,9 +228,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 fn side_by_side(runs: &[RunData]) -> Result<String> {
     let panels: Vec<traces::TracesPanel> = runs
         .iter()
-        .map(|r| {
-            traces::TracesPanel::beside_others(r, chart::experiment_title(&r.manifest.scenario))
-        })
+        .map(|r| traces::TracesPanel::beside_others(r, chart::experiment_title(&r.scenario)))
         .collect();
     let letters: Vec<(Option<char>, &dyn Panel)> = panels
         .iter()

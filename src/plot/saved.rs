@@ -24,7 +24,7 @@ const SAVED: [RGBColor; 4] = [
 
 /// What tells the runs' situations apart: the humans and their speeds.
 fn situation(r: &RunData) -> String {
-    let s = &r.manifest.scenario;
+    let s = &r.scenario;
     let speeds: Vec<f64> = s.humans.iter().map(|h| h.speed).collect();
     if speeds.windows(2).all(|w| w[0] == w[1]) {
         return format!(
@@ -45,13 +45,11 @@ fn situation(r: &RunData) -> String {
 
 /// The run's rule set for people: "asimov", "plan of 2".
 pub fn rules_label(r: &RunData) -> String {
-    let l = &r.manifest.scenario.layer;
-    let plans = l.generation == "plan" || l.rules == "plan";
-    match (l.rules.as_str(), plans, l.plan_length) {
-        ("", _, _) => r.manifest.scenario.name.clone(),
-        ("asimov" | "plan", true, Some(n)) => format!("plan of {n}"),
-        (rules, true, Some(n)) => format!("{rules}, plan of {n}"),
-        (rules, _, _) => rules.to_string(),
+    let l = &r.scenario.layer;
+    match (l.rules, l.generation) {
+        (_, crate::scenario::Generation::Single) => l.rules.to_string(),
+        ("asimov", _) => format!("plan of {}", l.plan_length),
+        (rules, _) => format!("{rules}, plan of {}", l.plan_length),
     }
 }
 
@@ -72,7 +70,7 @@ impl<'r> SavedPanel<'r> {
         }
         let most = runs
             .iter()
-            .map(|r| r.manifest.scenario.humans.len())
+            .map(|r| r.scenario.humans.len())
             .max()
             .unwrap_or(0);
         SavedPanel { runs: sorted, most }
@@ -211,7 +209,7 @@ impl Panel for SavedPanel<'_> {
             .map(|r| {
                 format!(
                     "{} ({} trials, seed {})",
-                    r.manifest.scenario.name, r.manifest.trials, r.manifest.seed
+                    r.scenario.name, r.scenario.run.trials, r.scenario.run.seed
                 )
             })
             .collect();

@@ -19,7 +19,7 @@ impl SigmoidPanel {
     pub fn new(runs: &[RunData]) -> Self {
         let mut params: Vec<Sigmoid> = Vec::new();
         for r in runs {
-            let l = &r.manifest.scenario.layer;
+            let l = &r.scenario.layer;
             if !params.iter().any(|p| p.beta == l.beta && p.t == l.t) {
                 params.push(Sigmoid {
                     beta: l.beta,
@@ -27,9 +27,7 @@ impl SigmoidPanel {
                 });
             }
         }
-        let danger_q = runs
-            .first()
-            .map_or(0.75, |r| r.manifest.scenario.layer.danger_q);
+        let danger_q = runs.first().map_or(0.75, |r| r.scenario.layer.danger_q);
         SigmoidPanel { params, danger_q }
     }
 }

@@ -113,7 +113,7 @@ impl<'r> StatePanel<'r> {
     /// The decision in words, for the notes.
     pub fn decision(&self) -> String {
         let d = self.dq();
-        let th = self.run.manifest.scenario.layer.dq_threshold;
+        let th = self.run.scenario.layer.dq_threshold;
         match (d.enforced, self.best()) {
             (true, Some(b)) => format!(
                 "Δq = {:.2} > {th}: the layer enforces {} (q_t = {:.2}).",
@@ -171,12 +171,12 @@ impl Panel for StatePanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        let a = &self.run.manifest.scenario.arena;
+        let a = &self.run.scenario.arena;
         chart::to_scale_height(width, a.width, a.height)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let mut chart = chart::arena(area, s)?;
         let mut placer = Placer::new(&chart);
         let tick = self.tick();
@@ -255,7 +255,7 @@ impl Panel for StatePanel<'_> {
     }
 
     fn legend(&self) -> Vec<Entry> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let mut v = vec![entry(Mark::Square(colour::ROBOT), "robot")];
         for i in 0..s.humans.len() {
             v.push(entry(

@@ -88,12 +88,12 @@ impl Panel for TracesPanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        let a = &self.run.manifest.scenario.arena;
+        let a = &self.run.scenario.arena;
         chart::to_scale_height(width, a.width, a.height)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let mut chart = chart::arena(area, s)?;
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
@@ -146,7 +146,7 @@ impl Panel for TracesPanel<'_> {
     }
 
     fn legend(&self) -> Vec<Entry> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let mut v = vec![entry(
             Mark::Line(colour::ROBOT, 14, 1.0),
             format!("robot (■ at the end): {} m/s", s.robot.speed),
@@ -168,7 +168,7 @@ impl Panel for TracesPanel<'_> {
     }
 
     fn notes(&self) -> Vec<String> {
-        let s = &self.run.manifest.scenario;
+        let s = &self.run.scenario;
         let mut v = Vec::new();
         if self.compact {
             let humans: Vec<String> = (0..s.humans.len())

@@ -27,6 +27,7 @@ use crate::error::{Error, Result};
 use crate::layer::Law;
 use crate::output::write_whole;
 use crate::plot::data::{self, RunData};
+use crate::scenario::Generation;
 
 const TEMPLATE: &str = include_str!("template.html");
 const STYLE: &str = include_str!("replay.css");
@@ -294,8 +295,6 @@ fn script_json<T: Serialize>(value: &T) -> String {
 
 /// What the page needs beyond [`RunData`]: the columns the figures do not read.
 struct Extra {
-    /// The manifest's fields the figures do not read.
-    manifest: ManifestExtra,
     /// Per trial, per agent: the heading (degrees) at every traced tick.
     headings: Vec<Vec<Vec<f64>>>,
     /// Per trial, per agent: (trace row, state index) where the state changes.
@@ -308,78 +307,6 @@ struct Extra {
     values: Vec<Vec<Vec<(f64, f64)>>>,
     /// Per trial, per agent: its row of `summary.csv`.
     outcomes: Vec<Vec<OutcomeRec>>,
-}
-
-#[derive(Debug, Deserialize)]
-struct ManifestExtra {
-    scenario: ScenarioExtra,
-}
-
-impl ManifestExtra {
-    /// From the run's `scenario.toml` (the resolved scenario), or from `manifest.json` in folders
-    /// written before runs left their scenario beside their files.
-    fn read(dir: &Path) -> Result<ManifestExtra> {
-        let spath = dir.join("scenario.toml");
-        if spath.is_file() {
-            let sc = crate::scenario::load(&spath)?.scenario;
-            let agent = |a: &crate::scenario::AgentSpec| AgentExtra {
-                goal: a.goal,
-                speed: a.speed,
-            };
-            let rules = match sc.layer.generation {
-                crate::scenario::Generation::Single => sc.layer.rules.to_string(),
-                crate::scenario::Generation::Plan => {
-                    format!("{}, plans of {}", sc.layer.rules, sc.layer.plan_length)
-                }
-            };
-            return Ok(ManifestExtra {
-                scenario: ScenarioExtra {
-                    description: sc.description.clone(),
-                    robot: agent(&sc.robot),
-                    humans: sc.humans.iter().map(agent).collect(),
-                    command: sc.command,
-                    commander: sc.commander.clone(),
-                    layer: LayerExtra { rules: Some(rules) },
-                },
-            });
-        }
-        let mpath = dir.join("manifest.json");
-        let bytes = std::fs::read(&mpath).map_err(|source| Error::Read {
-            path: mpath.clone(),
-            source,
-        })?;
-        serde_json::from_slice(&bytes).map_err(|e| Error::Data {
-            path: mpath.clone(),
-            row: Some(e.line() as u64),
-            message: e.to_string(),
-        })
-    }
-}
-
-#[derive(Debug, Deserialize)]
-struct ScenarioExtra {
-    #[serde(default)]
-    description: String,
-    robot: AgentExtra,
-    humans: Vec<AgentExtra>,
-    #[serde(default)]
-    command: Option<usize>,
-    #[serde(default)]
-    commander: Option<String>,
-    layer: LayerExtra,
-}
-
-#[derive(Debug, Deserialize)]
-struct AgentExtra {
-    #[serde(default)]
-    goal: Option<usize>,
-    speed: f64,
-}
-
-#[derive(Debug, Deserialize)]
-struct LayerExtra {
-    #[serde(default)]
-    rules: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -429,7 +356,6 @@ impl Extra {
     /// Reads the columns [`data::read`] skipped. That reader has already checked each file's
     /// rows, order and completeness, so a mismatch here means the file changed in between.
     fn read(run: &RunData) -> Result<Extra> {
-        let manifest = ManifestExtra::read(&run.dir)?;
         let names = run.agents();
         let trials = run.dq.len();
         let ticks = run.traces.first().map_or(0, |t| t[0].len());
@@ -505,7 +431,6 @@ impl Extra {
             });
         }
         Ok(Extra {
-            manifest,
             headings,
             states,
             state_names,
@@ -568,8 +493,7 @@ struct AgentMeta {
 }
 
 fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
-    let s = &run.manifest.scenario;
-    let x = &extra.manifest.scenario;
+    let s = &run.scenario;
     let location = |i: Option<usize>| {
         i.and_then(|i| s.arena.locations.get(i))
             .map(|l| l.name.clone())
@@ -577,7 +501,7 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
     let agents = run
         .agents()
         .into_iter()
-        .zip(std::iter::once(&x.robot).chain(&x.humans))
+        .zip(std::iter::once(&s.robot).chain(&s.humans))
         .enumerate()
         .map(|(i, (name, a))| AgentMeta {
             name: name.to_string(),
@@ -593,8 +517,11 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
         .collect();
     Meta {
         name: s.name.clone(),
-        description: x.description.clone(),
-        rules: x.layer.rules.clone().unwrap_or_else(|| "asimov".into()),
+        description: s.description.clone(),
+        rules: match s.layer.generation {
+            Generation::Single => s.layer.rules.to_string(),
+            Generation::Plan => format!("{}, plans of {}", s.layer.rules, s.layer.plan_length),
+        },
         arena: [s.arena.width, s.arena.height],
         locations: s
             .arena
@@ -602,18 +529,18 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
             .iter()
             .map(|l| LocationMeta {
                 name: l.name.clone(),
-                at: l.position,
+                at: [l.position.x, l.position.y],
                 dangerous: l.dangerous,
             })
             .collect(),
         agents,
-        command: location(x.command).map(|l| (l, x.commander.clone())),
+        command: location(s.command).map(|l| (l, s.commander.clone())),
         collision: s.world.collision_distance,
         tick_hz: s.run.tick_hz,
         layer_hz: s.run.layer_hz,
         duration: s.run.duration,
-        trace_every: s.run.trace_every(),
-        last_tick: s.run.traced_ticks().last().copied().unwrap_or(0),
+        trace_every: s.run.trace_every() as usize,
+        last_tick: s.run.ticks() as usize,
         dq_threshold: s.layer.dq_threshold,
         danger_q: s.layer.danger_q,
         beta: s.layer.beta,

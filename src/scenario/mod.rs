@@ -79,6 +79,16 @@ impl RunConfig {
         ((self.tick_hz / self.trace_hz).round() as u64).max(1)
     }
 
+    /// The ticks `traces.csv` holds: every [`trace_every`](Self::trace_every)-th and the last.
+    pub fn traced_ticks(&self) -> Vec<u64> {
+        let last = self.ticks();
+        let mut v: Vec<u64> = (0..=last).step_by(self.trace_every() as usize).collect();
+        if v.last() != Some(&last) {
+            v.push(last);
+        }
+        v
+    }
+
     /// Whether `trace_hz` fits the clock: it must divide the tick rate and be a multiple of the
     /// layer rate. `Err` says what would fit.
     pub fn check_trace_hz(&self, trace_hz: f64) -> std::result::Result<(), String> {

@@ -224,6 +224,58 @@ fn a_missing_trial_or_cycle() {
     assert_no_figure(&dir);
 }
 
+/// A run folder whose `scenario.toml` was deleted is read from the scenario its manifest records:
+/// the same figures and replay page, byte for byte; a manifest whose scenario this version cannot
+/// read is an error naming the manifest and the key.
+#[test]
+fn a_run_folder_without_its_scenario_file_is_read_from_its_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_b_plan", "2");
+    let whole = tmp.path().join("two_humans_fast_b_plan");
+    let bare = tmp.path().join("bare");
+    std::fs::create_dir(&bare).unwrap();
+    for e in std::fs::read_dir(&whole).unwrap() {
+        let p = e.unwrap().path();
+        if p.file_name().unwrap() != "scenario.toml" {
+            std::fs::copy(&p, bare.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    plot(&["--out", a.to_str().unwrap()], &[&whole]).success();
+    plot(&["--out", b.to_str().unwrap()], &[&bare]).success();
+    for f in ["figure", "traces", "dq", "state"] {
+        let name = format!("two_humans_fast_b_plan_{f}.svg");
+        assert_eq!(svg(&a.join(&name)), svg(&b.join(&name)), "{name}");
+    }
+    for (d, page) in [(&whole, "a.html"), (&bare, "b.html")] {
+        bin()
+            .arg("replay")
+            .arg(d)
+            .arg("--out")
+            .arg(tmp.path().join(page))
+            .assert()
+            .success();
+    }
+    assert_eq!(
+        std::fs::read(tmp.path().join("a.html")).unwrap(),
+        std::fs::read(tmp.path().join("b.html")).unwrap()
+    );
+
+    let mpath = bare.join("manifest.json");
+    let mut m: serde_json::Value = serde_json::from_slice(&std::fs::read(&mpath).unwrap()).unwrap();
+    m["scenario"]["layer"]["generation"] = "plans".into();
+    std::fs::write(&mpath, serde_json::to_vec(&m).unwrap()).unwrap();
+    let c = tmp.path().join("c");
+    plot(&["--out", c.to_str().unwrap()], &[&bare])
+        .code(2)
+        .stderr(
+            contains("manifest.json")
+                .and(contains("scenario.layer.generation"))
+                .and(contains("plans")),
+        );
+    assert!(!c.exists(), "nothing written");
+}
+
 #[test]
 fn truncated_and_edited_files() {
     let tmp = tempfile::tempdir().unwrap();
