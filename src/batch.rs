@@ -56,10 +56,12 @@ impl BatchOptions {
     pub fn check(&self, scenarios: &[LoadedScenario]) -> Result<()> {
         if let Some(hz) = self.trace_hz {
             for l in scenarios {
-                l.scenario
-                    .run
-                    .check_trace_hz(hz)
-                    .map_err(|m| Error::Usage(format!("--trace-hz: {}: {m}", l.path.display())))?;
+                l.scenario.run.check_trace_hz(hz).map_err(|m| {
+                    Error::flag(
+                        "--trace-hz",
+                        format!("--trace-hz: {}: {m}", l.path.display()),
+                    )
+                })?;
             }
         }
         Ok(())
@@ -73,13 +75,18 @@ where
     F: FnMut(usize, Option<TrialRows>, &TrialResult) -> Result<()>,
 {
     if opts.trials == Some(0) {
-        return Err(Error::Usage("--trials must be at least 1".into()));
+        return Err(Error::flag("--trials", "--trials must be at least 1"));
     }
     check_limits(scenarios, opts)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
-        .map_err(|e| Error::Usage(format!("cannot start {} threads: {e}", opts.threads)))?;
+        .map_err(|e| {
+            Error::flag(
+                "--threads",
+                format!("--threads {}: cannot start them: {e}", opts.threads),
+            )
+        })?;
     let jobs: Vec<(usize, u32)> = scenarios
         .iter()
         .enumerate()

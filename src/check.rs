@@ -84,10 +84,13 @@ impl CheckOptions {
         if self.confidence > 0.0 && self.confidence < 1.0 {
             Ok(())
         } else {
-            Err(Error::Usage(format!(
-                "--confidence: expected a number strictly between 0 and 1, found {}",
-                self.confidence
-            )))
+            Err(Error::flag(
+                "--confidence",
+                format!(
+                    "--confidence: expected a number strictly between 0 and 1, found {}",
+                    self.confidence
+                ),
+            ))
         }
     }
 }

@@ -216,18 +216,22 @@ pub fn rewrite_block(path: &Path, body: &str) -> Result<()> {
     })?;
     let (start, end) = MARKERS;
     let (Some(a), Some(b)) = (text.find(start), text.find(end)) else {
-        return Err(Error::Usage(format!(
-            "{}: no block between `{}` and `{end}` to rewrite",
-            path.display(),
-            start.trim_end()
-        )));
+        return Err(Error::Data {
+            path: path.to_path_buf(),
+            row: None,
+            message: format!(
+                "no block between `{}` and `{end}` to rewrite",
+                start.trim_end()
+            ),
+        });
     };
     let a = a + start.len();
     if b < a {
-        return Err(Error::Usage(format!(
-            "{}: the compare markers are out of order",
-            path.display()
-        )));
+        return Err(Error::Data {
+            path: path.to_path_buf(),
+            row: None,
+            message: "the compare markers are out of order".into(),
+        });
     }
     let out = format!("{}{body}{}", &text[..a], &text[b..]);
     // The file is rewritten on purpose (only the marked block changes), so any kind goes.

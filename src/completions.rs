@@ -81,10 +81,10 @@ pub fn man_pages(cmd: clap::Command) -> Vec<(String, Vec<u8>)> {
 /// writer (an existing file that is not a manual page is refused); returns the paths written.
 pub fn write_man_pages(cmd: clap::Command, dir: &Path) -> Result<Vec<PathBuf>> {
     if dir.exists() && !dir.is_dir() {
-        return Err(Error::Usage(format!(
-            "{}: is not a folder; --out takes the folder to write the manual pages into",
-            dir.display()
-        )));
+        return Err(Error::Refused {
+            path: dir.to_path_buf(),
+            why: "is not a folder; --out takes the folder to write the manual pages into".into(),
+        });
     }
     std::fs::create_dir_all(dir).map_err(|source| Error::Write {
         path: dir.to_path_buf(),

@@ -122,12 +122,55 @@ pub enum Error {
         /// What it is not, and the names there are.
         message: String,
     },
-    /// A command-line value that parsed but makes no sense.
+    /// A `--set KEY=VALUE` or a swept key that does not apply: not a key path, no such key, not
+    /// a value of the key's type, or a value the scenario rejects.
+    #[error("{message}")]
+    Setting {
+        /// The key as given (the whole setting when it has no `=`).
+        key: String,
+        /// What is wrong, in words naming the key.
+        message: String,
+    },
+    /// A command-line flag whose value parsed but makes no sense here: `--trials 0`, `--trial 9`
+    /// of a run with three trials, `--out` a folder where a file is meant, flags that exclude
+    /// each other.
+    #[error("{message}")]
+    Flag {
+        /// The flag, `--trials`.
+        flag: &'static str,
+        /// What is wrong, in words naming the flag.
+        message: String,
+    },
+    /// The simulation gave a number that is not finite (a scenario value far outside the
+    /// documented ranges): the output that would hold it is not written.
+    #[error("{0}")]
+    NonFinite(String),
+    /// A figure could not be drawn or rendered: a fault of the program, not of the input.
+    #[error("{0}")]
+    Render(String),
+    /// A request that parsed but makes no sense and that no caller needs to tell apart from
+    /// the others (no scenario given, two scenarios with one name).
     #[error("{0}")]
     Usage(String),
 }
 
 impl Error {
+    /// A [`Error::Setting`] for `key`.
+    pub fn setting(key: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::Setting {
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A [`Error::Flag`] for `flag`.
+    pub fn flag(flag: &'static str, message: impl Into<String>) -> Error {
+        Error::Flag {
+            flag,
+            message: message.into(),
+        }
+    }
+
     /// The process exit code for this error.
     pub fn exit_code(&self) -> i32 {
         EXIT_BAD_INPUT
@@ -184,6 +227,51 @@ mod tests {
                 );
             }
             other => panic!("expected Unknown, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_bad_setting_a_bad_flag_and_a_bad_sweep_file_are_told_apart() {
+        match crate::scenario::overrides::Setting::parse("layer.beta=1,2") {
+            Err(Error::Setting { key, message }) => {
+                assert_eq!(key, "layer.beta");
+                assert!(message.contains("one value per key"), "{message}");
+            }
+            other => panic!("expected Setting, got {other:?}"),
+        }
+        match crate::sweep::Axis::parse("layer.beta") {
+            Err(Error::Setting { key, .. }) => assert_eq!(key, "layer.beta"),
+            other => panic!("expected Setting, got {other:?}"),
+        }
+        match crate::sweep::parse_shard("4/4") {
+            Err(Error::Flag { flag, message }) => {
+                assert_eq!(flag, "--shard");
+                assert!(message.contains("0 <= K < N"), "{message}");
+            }
+            other => panic!("expected Flag, got {other:?}"),
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let shard = dir.path().join("empty.csv");
+        std::fs::write(&shard, "").unwrap();
+        match crate::sweep::merge(std::slice::from_ref(&shard), &dir.path().join("all.csv")) {
+            Err(Error::Data { path, .. }) => assert_eq!(path, shard),
+            other => panic!("expected Data, got {other:?}"),
+        }
+        match (crate::check::CheckOptions {
+            confidence: 1.0,
+            ..Default::default()
+        })
+        .validate()
+        {
+            Err(
+                e @ Error::Flag {
+                    flag: "--confidence",
+                    ..
+                },
+            ) => {
+                assert_eq!(e.exit_code(), EXIT_BAD_INPUT)
+            }
+            other => panic!("expected Flag, got {other:?}"),
         }
     }
 }

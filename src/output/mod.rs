@@ -140,7 +140,7 @@ pub fn ser_opt_float<S: serde::Serializer>(
 
 /// The error for a row that held a non-finite number: nothing of the run is written.
 fn non_finite(file: &str, trial: u32, e: impl std::fmt::Display) -> Error {
-    Error::Usage(format!(
+    Error::NonFinite(format!(
         "{file}, trial {trial}: {e}; nothing was written (a scenario value outside the ranges in docs/scenarios.md?)"
     ))
 }

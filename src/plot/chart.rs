@@ -76,7 +76,7 @@ pub mod colour {
 
 /// A drawing error as the crate's error.
 pub fn draw_err<E: std::error::Error>(e: E) -> Error {
-    Error::Usage(format!("drawing a figure failed: {e}"))
+    Error::Render(format!("drawing a figure failed: {e}"))
 }
 
 /// A font of the embedded family at `size` (the SVG `font-size`: plotters divides by 1.24).

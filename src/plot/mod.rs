@@ -90,9 +90,12 @@ pub fn parse_filters(filters: &[String]) -> Result<Vec<(String, String)>> {
             f.split_once('=')
                 .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
                 .ok_or_else(|| {
-                    Error::Usage(format!(
-                        "--where `{f}`: expected KEY=VALUE, e.g. scenario=two_humans_equal"
-                    ))
+                    Error::flag(
+                        "--where",
+                        format!(
+                            "--where `{f}`: expected KEY=VALUE, e.g. scenario=two_humans_equal"
+                        ),
+                    )
                 })
         })
         .collect()
@@ -120,19 +123,25 @@ pub fn default_cycle(run: &RunData, trial: usize) -> usize {
 fn check_trial_cycle(run: &RunData, trial: usize, cycle: Option<usize>) -> Result<usize> {
     let trials = run.dq.len();
     if trial >= trials {
-        return Err(Error::Usage(format!(
-            "{}: there is no trial {trial}; the run has trials 0 to {}",
-            run.dir.display(),
-            trials - 1
-        )));
+        return Err(Error::flag(
+            "--trial",
+            format!(
+                "{}: there is no trial {trial}; the run has trials 0 to {}",
+                run.dir.display(),
+                trials - 1
+            ),
+        ));
     }
     let cycles = run.dq[trial].len();
     match cycle {
-        Some(c) if c >= cycles => Err(Error::Usage(format!(
-            "{}: there is no cycle {c}; trial {trial} has cycles 0 to {}",
-            run.dir.display(),
-            cycles - 1
-        ))),
+        Some(c) if c >= cycles => Err(Error::flag(
+            "--cycle",
+            format!(
+                "{}: there is no cycle {c}; trial {trial} has cycles 0 to {}",
+                run.dir.display(),
+                cycles - 1
+            ),
+        )),
         Some(c) => Ok(c),
         None => Ok(default_cycle(run, trial)),
     }
@@ -146,8 +155,9 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         return plot_sweeps(dirs, opts);
     }
     if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() || !opts.filters.is_empty() {
-        return Err(Error::Usage(
-            "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)".into(),
+        return Err(Error::flag(
+            "--x",
+            "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)",
         ));
     }
     let run_dirs = data::expand(dirs)?;
@@ -256,8 +266,9 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         )));
     }
     let Some(x) = &opts.x else {
-        return Err(Error::Usage(
-            "a sweep file needs --x KEY: the swept key for the x axis".into(),
+        return Err(Error::flag(
+            "--x",
+            "a sweep file needs --x KEY: the swept key for the x axis",
         ));
     };
     let y = opts.y.as_deref().unwrap_or("humans_harmed.0");

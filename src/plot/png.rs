@@ -20,7 +20,7 @@ pub fn render(svg: &str) -> Result<Vec<u8>> {
         fontdb: Arc::new(db),
         ..usvg::Options::default()
     };
-    let bad = |m: String| Error::Usage(format!("rendering a figure as PNG failed: {m}"));
+    let bad = |m: String| Error::Render(format!("rendering a figure as PNG failed: {m}"));
     let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| bad(e.to_string()))?;
     // The SVG's display size is a quarter of its drawing units (see `chart::render`).
     let scale = PIXELS_PER_UNIT * super::chart::DISPLAY_DIVISOR as f32;

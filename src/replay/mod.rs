@@ -73,11 +73,13 @@ const PAGE_KIND: &[u8] = b"<!DOCTYPE html>";
 pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
     let out = opts.out.clone().unwrap_or_else(|| dir.join("replay.html"));
     if out.is_dir() {
-        return Err(Error::Usage(format!(
-            "--out {}: is a folder; give the HTML file to write, e.g. {}",
-            out.display(),
-            out.join("replay.html").display()
-        )));
+        return Err(Error::Refused {
+            path: out.clone(),
+            why: format!(
+                "--out is a folder; give the HTML file to write, e.g. {}",
+                out.join("replay.html").display()
+            ),
+        });
     }
     // The page is never written onto a file of the run it plays, nor onto a file that is not
     // a page (see `output::atomic`).
@@ -135,11 +137,14 @@ pub fn replay_path(
         return replay_scenario(path, &rerun.settings, &batch, opts, command_line);
     }
     if !rerun.is_empty() {
-        return Err(Error::Usage(format!(
-            "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
-             what was run (run it again with them, or replay the scenario file)",
-            path.display()
-        )));
+        return Err(Error::flag(
+            "--set",
+            format!(
+                "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
+                 what was run (run it again with them, or replay the scenario file)",
+                path.display()
+            ),
+        ));
     }
     replay(path, opts)
 }
@@ -226,12 +231,15 @@ pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
     let run = data::read(dir)?;
     let trials = run.dq.len();
     if trial >= trials {
-        return Err(Error::Usage(format!(
-            "--trial {trial}: {} has {trials} trial{} (0 to {})",
-            dir.display(),
-            if trials == 1 { "" } else { "s" },
-            trials - 1
-        )));
+        return Err(Error::flag(
+            "--trial",
+            format!(
+                "--trial {trial}: {} has {trials} trial{} (0 to {})",
+                dir.display(),
+                if trials == 1 { "" } else { "s" },
+                trials - 1
+            ),
+        ));
     }
     let extra = Extra::read(&run)?;
     let meta = meta(&run, &extra, trial);

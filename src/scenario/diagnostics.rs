@@ -55,6 +55,12 @@ impl Cx<'_> {
     }
 }
 
+/// An error from the TOML parser or serde in any TOML file the program reads (a scenario, a
+/// sweep file), located and with its key, as in a scenario file.
+pub(crate) fn toml_error(text: &str, file: &Path, e: &toml::de::Error) -> ScenarioError {
+    Cx { text, file }.toml_error(e)
+}
+
 /// The key path a TOML or serde error is about (`arena.size`), empty when it has none (a syntax
 /// error). The parser keeps the path private but writes it as "in `a.b`" when the error is shown
 /// without its input. Tables in an array are not numbered there: `human.speed` for any human; the

@@ -32,11 +32,14 @@ impl Setting {
                 key: axis.key,
                 value,
             }),
-            Err(values) => Err(Error::Usage(format!(
-                "--set {}: takes one value per key here, found {}",
-                axis.key,
-                values.len()
-            ))),
+            Err(values) => Err(Error::setting(
+                &axis.key,
+                format!(
+                    "--set {}: takes one value per key here, found {}",
+                    axis.key,
+                    values.len()
+                ),
+            )),
         }
     }
 
@@ -56,7 +59,12 @@ impl std::fmt::Display for Setting {
 #[derive(Debug)]
 pub enum ApplyError {
     /// A key path names nothing in the file (e.g. a human it does not have).
-    Key(String),
+    Key {
+        /// The key path.
+        key: String,
+        /// What it does not name, and what there is.
+        message: String,
+    },
     /// The scenario with the settings applied does not validate.
     Invalid(ScenarioError),
 }
@@ -91,7 +99,10 @@ pub fn apply<'a>(
 ) -> std::result::Result<Applied, ApplyError> {
     let mut doc = doc.clone();
     for (key, value) in settings {
-        grid::set(&mut doc, key, value).map_err(ApplyError::Key)?;
+        grid::set(&mut doc, key, value).map_err(|message| ApplyError::Key {
+            key: key.to_string(),
+            message,
+        })?;
     }
     let text = toml::to_string(&doc).expect("a TOML table serialises");
     let scenario = Scenario::from_toml(&text, file).map_err(ApplyError::Invalid)?;
@@ -112,16 +123,21 @@ pub fn apply_settings(doc: &Table, settings: &[Setting], file: &Path) -> Result<
     )
     .map_err(|e| {
         let all: Vec<String> = settings.iter().map(Setting::to_string).collect();
-        Error::Usage(match e {
-            ApplyError::Key(m) => format!("--set {m} (in {})", file.display()),
-            ApplyError::Invalid(e) => format!(
-                "{}: with --set {}: {}{}",
-                file.display(),
-                all.join(", "),
-                e.key.map(|k| format!("key `{k}`: ")).unwrap_or_default(),
-                e.message
+        match e {
+            ApplyError::Key { key, message } => {
+                Error::setting(key, format!("--set {message} (in {})", file.display()))
+            }
+            ApplyError::Invalid(e) => Error::setting(
+                e.key.clone().unwrap_or_else(|| all.join(", ")),
+                format!(
+                    "{}: with --set {}: {}{}",
+                    file.display(),
+                    all.join(", "),
+                    e.key.map(|k| format!("key `{k}`: ")).unwrap_or_default(),
+                    e.message
+                ),
             ),
-        })
+        }
     })
 }
 
@@ -149,11 +165,13 @@ fn missing_hint(path: &Path) -> Result<()> {
     let with_toml = path.with_extension("toml");
     let guesses = [with_toml.clone(), Path::new("scenarios").join(&with_toml)];
     match guesses.iter().find(|g| g.is_file()) {
-        Some(g) => Err(Error::Usage(format!(
-            "{}: no such file or folder; did you mean {}?",
-            path.display(),
-            g.display()
-        ))),
+        Some(g) => Err(Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("no such file or folder; did you mean {}?", g.display()),
+            ),
+        }),
         None => Ok(()),
     }
 }
@@ -164,7 +182,7 @@ fn read_doc(path: &Path) -> Result<Table> {
         path: path.to_path_buf(),
         source,
     })?;
-    toml::from_str(&text).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))
+    toml::from_str(&text).map_err(|e| Error::Scenario(super::toml_error(&text, path, &e)))
 }
 
 #[cfg(test)]

@@ -71,12 +71,14 @@ pub(crate) fn to_raw(sc: &Scenario) -> Result<RawScenario> {
             None => angle(a.heading, key).map(|d| Some(s(d))),
         }
     };
-    let seed = i64::try_from(sc.run.seed).map_err(|_| {
-        Error::Usage(format!(
+    let seed = i64::try_from(sc.run.seed).map_err(|_| Error::Limit {
+        message: format!(
             "seed {} does not fit a scenario file (at most {})",
             sc.run.seed,
             i64::MAX
-        ))
+        ),
+        asked: sc.run.seed,
+        limit: i64::MAX as u64,
     })?;
     let mut humans = Vec::new();
     for h in &sc.humans {

@@ -26,10 +26,10 @@ pub(super) fn csv_line(fields: &[String]) -> Vec<u8> {
 fn resume_from(path: &Path, bytes: &[u8], header: &[u8], id: &str) -> Result<(Vec<usize>, usize)> {
     let whole = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
     if !bytes.starts_with(header) {
-        return Err(usage(format!(
-            "--resume: {} was written by a different sweep (its header differs); nothing was changed",
-            path.display()
-        )));
+        return Err(refused(
+            path,
+            "written by a different sweep (its header differs), so --resume does not continue it; nothing was changed",
+        ));
     }
     let mut done = Vec::new();
     for (i, line) in bytes[header.len()..whole]
@@ -43,18 +43,18 @@ fn resume_from(path: &Path, bytes: &[u8], header: &[u8], id: &str) -> Result<(Ve
         let mut fields = text.split(',');
         let (row_id, cell) = (fields.next().unwrap_or(""), fields.next().unwrap_or(""));
         if row_id != id {
-            return Err(usage(format!(
-                "--resume: {} row {} is from a different sweep (sweep_id {row_id}, this sweep {id}); nothing was changed",
-                path.display(),
-                i + 2
-            )));
+            return Err(refused(
+                path,
+                format!(
+                    "row {} is from a different sweep (sweep_id {row_id}, this sweep {id}), so --resume does not continue it; nothing was changed",
+                    i + 2
+                ),
+            ));
         }
-        done.push(cell.parse().map_err(|_| {
-            usage(format!(
-                "--resume: {} row {}: bad cell index",
-                path.display(),
-                i + 2
-            ))
+        done.push(cell.parse().map_err(|_| Error::Data {
+            path: path.to_path_buf(),
+            row: Some(i as u64 + 2),
+            message: "bad cell index; --resume changed nothing".into(),
         })?);
     }
     Ok((done, whole))
@@ -97,10 +97,10 @@ impl RowSink {
         inputs.check_file(&partial)?;
         if atomic::check_out_file(out, SWEEP_KIND)? == atomic::Existing::Stream {
             if resume {
-                return Err(usage(format!(
-                    "--resume: {} is a device, FIFO or socket, not a file a sweep can continue",
-                    out.display()
-                )));
+                return Err(refused(
+                    out,
+                    "a device, FIFO or socket, not a file --resume can continue",
+                ));
             }
             let mut f = OutFile::create(out, SWEEP_KIND, inputs, false)?;
             f.write(header)?;
@@ -108,10 +108,12 @@ impl RowSink {
         }
         let lock = Lock::take(out)?;
         let not_ours = |p: &Path, e: std::io::Error| {
-            usage(format!(
-                "--resume: {}: cannot open it as a regular file without following links ({e}); nothing was changed",
-                p.display()
-            ))
+            refused(
+                p,
+                format!(
+                    "--resume cannot open it as a regular file without following links ({e}); nothing was changed"
+                ),
+            )
         };
         // The file to continue: OUT.partial, or a finished OUT (moved back to OUT.partial).
         let from = if !resume {
@@ -186,16 +188,33 @@ impl RowSink {
                     let ours = file.metadata().map_err(io_write(&path))?;
                     let now = std::fs::symlink_metadata(&path).map_err(io_write(&path))?;
                     if (ours.dev(), ours.ino()) != (now.dev(), now.ino()) {
-                        return Err(usage(format!(
-                            "{}: replaced by something else while the sweep ran; not renaming it to {}",
-                            path.display(),
-                            out.display()
-                        )));
+                        return Err(refused(
+                            &path,
+                            format!(
+                                "replaced by something else while the sweep ran; not renaming it to {}",
+                                out.display()
+                            ),
+                        ));
                     }
                 }
                 std::fs::rename(&path, out).map_err(io_write(out))
             }
         }
+    }
+}
+
+fn refused(path: &Path, why: impl Into<String>) -> Error {
+    Error::Refused {
+        path: path.to_path_buf(),
+        why: why.into(),
+    }
+}
+
+fn data(path: &Path, row: Option<usize>, message: impl Into<String>) -> Error {
+    Error::Data {
+        path: path.to_path_buf(),
+        row: row.map(|r| r as u64),
+        message: message.into(),
     }
 }
 
@@ -224,20 +243,20 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<usize> {
         let h = match lines.next() {
             Some(Ok(h)) => h,
             _ => {
-                return Err(usage(format!(
-                    "{}: empty, not a sweep file",
-                    path.display()
-                )));
+                return Err(data(path, None, "empty, not a sweep file"));
             }
         };
         match &header {
             None => header = Some(h),
             Some(prev) if *prev != h => {
-                return Err(usage(format!(
-                    "{}: its columns differ from {}: shards of different sweeps",
-                    path.display(),
-                    shards[0].display()
-                )));
+                return Err(data(
+                    path,
+                    Some(1),
+                    format!(
+                        "its columns differ from {}: shards of different sweeps",
+                        shards[0].display()
+                    ),
+                ));
             }
             _ => {}
         }
@@ -253,15 +272,18 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<usize> {
                 fields.next().unwrap_or(""),
                 fields.next().unwrap_or(""),
             );
-            let bad = |what: &str| usage(format!("{}: row {row}: {what}", path.display()));
+            let bad = |what: &str| data(path, Some(row), what);
             match &id {
                 None => id = Some(row_id.to_string()),
                 Some(prev) if prev != row_id => {
-                    return Err(usage(format!(
-                        "{}: row {row} is from sweep {row_id}, but {} is from sweep {prev}: shards of different sweeps",
-                        path.display(),
-                        shards[0].display()
-                    )));
+                    return Err(data(
+                        path,
+                        Some(row),
+                        format!(
+                            "from sweep {row_id}, but {} is from sweep {prev}: shards of different sweeps",
+                            shards[0].display()
+                        ),
+                    ));
                 }
                 _ => {}
             }
@@ -279,7 +301,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<usize> {
             rows[cell] = Some(line);
         }
     }
-    let header = header.ok_or_else(|| usage("no shard files given"))?;
+    let header = header.ok_or_else(|| Error::flag("--merge", "--merge: no shard files given"))?;
     let missing: Vec<String> = rows
         .iter()
         .enumerate()

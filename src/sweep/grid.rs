@@ -64,17 +64,16 @@ impl Site {
             Some(_) => Error::Scenario(e),
             None => {
                 let col = self.position.1;
-                usage(format!(
-                    "{}: key `{key}`: {}\n |\n | {}\n | {:>col$}",
-                    self.line, e.message, self.line, "^"
-                ))
+                Error::setting(
+                    key,
+                    format!(
+                        "{}: key `{key}`: {}\n |\n | {}\n | {:>col$}",
+                        self.line, e.message, self.line, "^"
+                    ),
+                )
             }
         }
     }
-}
-
-fn usage(msg: impl Into<String>) -> Error {
-    Error::Usage(msg.into())
 }
 
 /// Parses one value as TOML (`0.03`, `5`, `true`, `"B"`, `[2.6, 0.6]`).
@@ -86,10 +85,10 @@ fn value(key: &str, text: &str) -> Result<Value> {
     match toml::from_str::<Table>(&format!("v = {text}")) {
         Ok(t) => Ok(t["v"].clone()),
         Err(_) if is_bare_word(text) => Ok(Value::String(text.to_string())),
-        Err(e) => Err(usage(format!(
-            "--set {key}: `{text}` is not a TOML value: {}",
-            e.message()
-        ))),
+        Err(e) => Err(Error::setting(
+            key,
+            format!("--set {key}: `{text}` is not a TOML value: {}", e.message()),
+        )),
     }
 }
 
@@ -128,10 +127,13 @@ fn number(key: &str, text: &str) -> Result<f64> {
         .ok()
         .filter(|x| x.is_finite())
         .ok_or_else(|| {
-            usage(format!(
-                "--set {key}: range bound `{}` is not a finite number",
-                text.trim()
-            ))
+            Error::setting(
+                key,
+                format!(
+                    "--set {key}: range bound `{}` is not a finite number",
+                    text.trim()
+                ),
+            )
         })
 }
 
@@ -139,20 +141,23 @@ fn number(key: &str, text: &str) -> Result<f64> {
 pub fn range(key: &str, spec: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = spec.split(':').collect();
     let [a, b, step] = parts[..] else {
-        return Err(usage(format!(
-            "--set {key}: a range is start:end:step, found `{spec}`"
-        )));
+        return Err(Error::setting(
+            key,
+            format!("--set {key}: a range is start:end:step, found `{spec}`"),
+        ));
     };
     let (a, b, step) = (number(key, a)?, number(key, b)?, number(key, step)?);
     if step <= 0.0 {
-        return Err(usage(format!(
-            "--set {key}: the step of `{spec}` must be > 0"
-        )));
+        return Err(Error::setting(
+            key,
+            format!("--set {key}: the step of `{spec}` must be > 0"),
+        ));
     }
     if b < a {
-        return Err(usage(format!(
-            "--set {key}: the range `{spec}` is inverted (end < start)"
-        )));
+        return Err(Error::setting(
+            key,
+            format!("--set {key}: the range `{spec}` is inverted (end < start)"),
+        ));
     }
     let n = ((b - a) / step + 1e-9).floor() as usize + 1;
     if n > 1_000_000 {
@@ -176,19 +181,21 @@ impl Axis {
     /// Parses `KEY=VALUES`.
     pub fn parse(setting: &str) -> Result<Axis> {
         let Some((key, values)) = setting.split_once('=') else {
-            return Err(usage(format!(
-                "--set `{setting}`: expected KEY=VALUES, e.g. layer.beta=5,10,20"
-            )));
+            return Err(Error::setting(
+                setting,
+                format!("--set `{setting}`: expected KEY=VALUES, e.g. layer.beta=5,10,20"),
+            ));
         };
         let key = key.trim().to_string();
         if key.is_empty() || key.split('.').any(str::is_empty) {
-            return Err(usage(format!(
-                "--set `{setting}`: `{key}` is not a key path (e.g. human.H.speed)"
-            )));
+            return Err(Error::setting(
+                setting,
+                format!("--set `{setting}`: `{key}` is not a key path (e.g. human.H.speed)"),
+            ));
         }
         let text = values.trim();
         if text.is_empty() {
-            return Err(usage(format!("--set {key}: no values")));
+            return Err(Error::setting(&key, format!("--set {key}: no values")));
         }
         let is_range = !text.starts_with('[') && !text.starts_with('"') && text.contains(':');
         let values: Vec<Value> = if is_range {

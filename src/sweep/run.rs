@@ -11,8 +11,7 @@ use super::file::{RowSink, SWEEP_KIND, csv_line};
 use super::grid;
 use super::spec::{Cell, SweepSpec};
 use super::tally::{OUTCOMES, Tally, stat_fields};
-use super::usage;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::output::atomic;
 use crate::output::{Inputs, OutFile};
 use crate::trial::{self, NoRecord, TrialResult};
@@ -39,9 +38,10 @@ pub struct SweepOptions {
 /// Parses a `--shard K/N` value.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     let bad = || {
-        usage(format!(
-            "--shard `{s}`: expected K/N with 0 <= K < N, e.g. 0/4"
-        ))
+        Error::flag(
+            "--shard",
+            format!("--shard `{s}`: expected K/N with 0 <= K < N, e.g. 0/4"),
+        )
     };
     let (k, n) = s.split_once('/').ok_or_else(bad)?;
     let (k, n): (usize, usize) = (
@@ -60,14 +60,18 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
 pub fn slurm_shard(env: impl Fn(&str) -> Option<String>) -> Result<(usize, usize)> {
     let var = |name: &str| -> Result<usize> {
         let v = env(name).ok_or_else(|| {
-            usage(format!(
-                "--shard slurm: {name} is not set; run inside a Slurm job array (sbatch --array=0-3) or give --shard K/N"
-            ))
+            Error::flag(
+                "--shard",
+                format!(
+                    "--shard slurm: {name} is not set; run inside a Slurm job array (sbatch --array=0-3) or give --shard K/N"
+                ),
+            )
         })?;
         v.trim().parse().map_err(|_| {
-            usage(format!(
-                "--shard slurm: {name} = `{v}` is not a whole number >= 0"
-            ))
+            Error::flag(
+                "--shard",
+                format!("--shard slurm: {name} = `{v}` is not a whole number >= 0"),
+            )
         })
     };
     let (id, count, min) = (
@@ -76,15 +80,21 @@ pub fn slurm_shard(env: impl Fn(&str) -> Option<String>) -> Result<(usize, usize
         var("SLURM_ARRAY_TASK_MIN")?,
     );
     if let Some(step) = env("SLURM_ARRAY_TASK_STEP").filter(|s| s.trim() != "1") {
-        return Err(usage(format!(
-            "--shard slurm: the array's step is {step}; shards need consecutive task ids (--array=MIN-MAX)"
-        )));
+        return Err(Error::flag(
+            "--shard",
+            format!(
+                "--shard slurm: the array's step is {step}; shards need consecutive task ids (--array=MIN-MAX)"
+            ),
+        ));
     }
     match id.checked_sub(min) {
         Some(k) if k < count => Ok((k, count)),
-        _ => Err(usage(format!(
-            "--shard slurm: task {id} is not among the {count} tasks from {min} (SLURM_ARRAY_TASK_ID, _COUNT, _MIN); shards need consecutive task ids (--array=MIN-MAX)"
-        ))),
+        _ => Err(Error::flag(
+            "--shard",
+            format!(
+                "--shard slurm: task {id} is not among the {count} tasks from {min} (SLURM_ARRAY_TASK_ID, _COUNT, _MIN); shards need consecutive task ids (--array=MIN-MAX)"
+            ),
+        )),
     }
 }
 
@@ -113,7 +123,10 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         .filter(|c| opts.shard.is_none_or(|(k, n)| c.index % n == k))
         .collect();
     if opts.resume && opts.per_trial {
-        return Err(usage("--resume cannot be combined with --per-trial"));
+        return Err(Error::flag(
+            "--resume",
+            "--resume cannot be combined with --per-trial",
+        ));
     }
     let mut inputs = Inputs::of(spec.bases.iter().map(|b| b.path.as_path()));
     for p in &opts.sources {
@@ -153,7 +166,12 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()
-        .map_err(|e| usage(format!("cannot start {} threads: {e}", opts.threads)))?;
+        .map_err(|e| {
+            Error::flag(
+                "--threads",
+                format!("--threads {}: cannot start them: {e}", opts.threads),
+            )
+        })?;
     let total_trials = todo.len() as u64 * u64::from(spec.trials);
     let bar = opts
         .progress

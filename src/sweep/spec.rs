@@ -10,7 +10,6 @@ use toml::{Table, Value};
 
 use super::grid::{self, Axis};
 use super::tally::OUTCOMES;
-use super::usage;
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
 use crate::scenario::overrides::{self, ApplyError};
@@ -111,7 +110,7 @@ impl SweepSpec {
             None => crate::scenario::load(source)?.scenario.run.trials,
         };
         if sets.is_empty() {
-            return Err(Error::Usage("give at least one --set KEY=VALUES".into()));
+            return Err(Error::flag("--set", "give at least one --set KEY=VALUES"));
         }
         SweepSpec::from_args(source, sets, trials, seed)
     }
@@ -146,18 +145,8 @@ impl SweepSpec {
             path: path.to_path_buf(),
             source,
         })?;
-        let f: SweepFile = toml::from_str(&text).map_err(|e| {
-            let at = e.span().map(|s| {
-                let line = text[..s.start].matches('\n').count() + 1;
-                format!(":{line}")
-            });
-            usage(format!(
-                "{}{}: {}",
-                path.display(),
-                at.unwrap_or_default(),
-                e.message()
-            ))
-        })?;
+        let f: SweepFile =
+            toml::from_str(&text).map_err(|e| crate::scenario::toml_error(&text, path, &e))?;
         let _ = f.description;
         let dir = path.parent().unwrap_or(Path::new("."));
         let bases: Vec<Base> = f
@@ -174,10 +163,13 @@ impl SweepSpec {
                     grid::range(key, r)?.into_iter().map(Value::Float).collect()
                 }
                 _ => {
-                    return Err(usage(format!(
-                        "{}: grid key `{key}`: expected a non-empty list of values or a range \"start:end:step\"",
-                        path.display()
-                    )));
+                    return Err(Error::setting(
+                        key,
+                        format!(
+                            "{}: grid key `{key}`: expected a non-empty list of values or a range \"start:end:step\"",
+                            path.display()
+                        ),
+                    ));
                 }
             };
             axes.push(Axis {
@@ -195,10 +187,13 @@ impl SweepSpec {
         }
         let trials = trials.unwrap_or(f.trials);
         if trials == 0 {
-            return Err(usage(format!(
-                "{}: trials must be at least 1",
-                path.display()
-            )));
+            return Err(Error::Scenario(crate::error::ScenarioError {
+                file: path.to_path_buf(),
+                position: None,
+                key: Some("trials".into()),
+                message: "must be at least 1".into(),
+                snippet: None,
+            }));
         }
         Ok(SweepSpec {
             name: f.name,
@@ -212,7 +207,7 @@ impl SweepSpec {
     /// Every cell, validated. Fails on the first value a scenario does not accept.
     pub fn cells(&self) -> Result<Vec<Cell>> {
         if self.trials == 0 {
-            return Err(usage("--trials must be at least 1"));
+            return Err(Error::flag("--trials", "--trials must be at least 1"));
         }
         grid::check_size(&self.axes, self.bases.len())?;
         let grid = grid::cells(&self.axes)?;
@@ -222,8 +217,11 @@ impl SweepSpec {
                 let settings = self.axes.iter().map(|a| a.key.as_str()).zip(values);
                 let applied = overrides::apply(&b.doc, settings, &b.path).map_err(|e| {
                     let e = match e {
-                        ApplyError::Key(e) => {
-                            return usage(format!("--set {e} (in {})", b.path.display()));
+                        ApplyError::Key { key, message } => {
+                            return Error::setting(
+                                key,
+                                format!("--set {message} (in {})", b.path.display()),
+                            );
                         }
                         ApplyError::Invalid(e) => e,
                     };
@@ -256,13 +254,16 @@ impl SweepSpec {
                             ),
                         );
                     }
-                    usage(format!(
-                        "{}: with {}: {}{}",
-                        b.path.display(),
-                        cell.join(", "),
-                        e.key.map(|k| format!("key `{k}`: ")).unwrap_or_default(),
-                        e.message
-                    ))
+                    Error::setting(
+                        e.key.clone().unwrap_or_else(|| cell.join(", ")),
+                        format!(
+                            "{}: with {}: {}{}",
+                            b.path.display(),
+                            cell.join(", "),
+                            e.key.map(|k| format!("key `{k}`: ")).unwrap_or_default(),
+                            e.message
+                        ),
+                    )
                 })?;
                 let mut scenario = applied.scenario;
                 scenario.run.trials = self.trials;

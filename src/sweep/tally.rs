@@ -2,8 +2,7 @@
 //! Wilson interval ([`super::stats::wilson`]).
 
 use super::stats;
-use super::usage;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::trial::{Outcome, TrialResult};
 
 /// The outcomes counted per agent, in the order of the file's columns.
@@ -66,7 +65,7 @@ pub(super) fn stat_fields(out: &mut Vec<String>, k: Option<u64>, n: u64) -> Resu
             // The one float format of every CSV (crate::output::float); never NaN or inf.
             for x in [k as f64 / n as f64, lo, hi] {
                 out.push(crate::output::float(x).ok_or_else(|| {
-                    usage(format!(
+                    Error::NonFinite(format!(
                         "refusing to write the non-finite rate {x} ({k} of {n}); nothing was written"
                     ))
                 })?);

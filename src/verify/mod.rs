@@ -174,7 +174,7 @@ impl Subject {
             ("layer.generation", Value::String(generation.into())),
             ("layer.plan_length", Value::Integer(self.plan_length as i64)),
         ] {
-            settings::set(doc, k, &v).map_err(Error::Usage)?;
+            set(doc, k, &v)?;
         }
         Ok(())
     }
@@ -189,7 +189,7 @@ fn configure(
 ) -> Result<Table> {
     let mut doc = base.doc.clone();
     for (k, v) in changes {
-        settings::set(&mut doc, k, v).map_err(Error::Usage)?;
+        set(&mut doc, k, v)?;
     }
     for k in [
         "noise.speed",
@@ -198,19 +198,24 @@ fn configure(
         "noise.tracking",
         "noise.tracking_heading",
     ] {
-        settings::set(&mut doc, k, &Value::Float(0.0)).map_err(Error::Usage)?;
+        set(&mut doc, k, &Value::Float(0.0))?;
     }
     subject.apply(&mut doc)?;
-    settings::set(&mut doc, "run.trials", &Value::Integer(1)).map_err(Error::Usage)?;
+    set(&mut doc, "run.trials", &Value::Integer(1))?;
     doc.remove("expect");
     Ok(doc)
+}
+
+/// Sets `key` in a configuration's TOML (an error is a key the base scenario lacks).
+pub(crate) fn set(doc: &mut Table, key: &str, value: &Value) -> Result<()> {
+    settings::set(doc, key, value).map_err(|m| Error::setting(key, m))
 }
 
 /// The TOML text of `doc` and its validated scenario.
 fn finish(doc: &Table, base: &crate::sweep::Base) -> Result<(String, Scenario)> {
     use crate::scenario::overrides::{ApplyError, apply};
     let a = apply(doc, std::iter::empty(), &base.path).map_err(|e| match e {
-        ApplyError::Key(m) => Error::Usage(m),
+        ApplyError::Key { key, message } => Error::setting(key, message),
         ApplyError::Invalid(e) => Error::Usage(format!("verify: a configuration is invalid: {e}")),
     })?;
     Ok((a.text, a.scenario))

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use toml::{Table, Value};
 
 use super::grid::{Grid, Situation, enforced_target, human_name, is_tie, observation};
-use super::{PropertyResult, REPLAYS, Replay, Subject, configure, finish, settings};
+use super::{PropertyResult, REPLAYS, Replay, Subject, configure, finish};
 use crate::error::{Error, Result};
 use crate::layer::EthicalLayer;
 use crate::scenario::Location;
@@ -32,9 +32,10 @@ pub fn decision_properties(
         )));
     }
     if !(1..=2).contains(&humans) {
-        return Err(Error::Usage(format!(
-            "verify: --humans {humans}: the decision grid has one or two humans"
-        )));
+        return Err(Error::flag(
+            "--humans",
+            format!("verify: --humans {humans}: the decision grid has one or two humans"),
+        ));
     }
     let grid = Grid::new(
         scenario.arena.width,
@@ -192,18 +193,17 @@ fn replay(
     let mut doc = configure(base, subject, &[])?;
     let locs = &base.scenario.arena.locations;
     for (l, dangerous) in locs.iter().zip(s.danger) {
-        settings::set(
+        super::set(
             &mut doc,
             &format!("location.{}.dangerous", l.name),
             &Value::Boolean(dangerous),
-        )
-        .map_err(Error::Usage)?;
+        )?;
     }
     let point = |p: Point2<f64>| Value::Array(vec![Value::Float(p.x), Value::Float(p.y)]);
     if let Some(Value::Table(robot)) = doc.get_mut("robot") {
         robot.remove("goal");
     }
-    settings::set(&mut doc, "robot.start", &point(s.robot)).map_err(Error::Usage)?;
+    super::set(&mut doc, "robot.start", &point(s.robot))?;
     let n = s.humans.len();
     let humans: Vec<Value> = s
         .humans
