@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 1000
 
-.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach install
+.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach docs install
 
 all: build
 
@@ -113,16 +113,16 @@ bench: build
 ## generation (results/figures/rules_reach_humans_harmed_0.svg, 100 trials a point, speed factor off).
 COMPARE_TRIALS ?= 500
 compare: build
-	$(CARGO) run --release --locked --example compare -- --trials $(COMPARE_TRIALS) --out results/compare
-	$(MAKE) --no-print-directory rules-reach
+	$(CARGO) run --release --locked --example compare -- --trials $(COMPARE_TRIALS) --out results/compare --figures results/figures
 
-## Every rule set and generation against H2's speed (noise off): results/figures/rules_reach_*.svg.
+## Every rule set of the registry and both generations against H2's speed (noise off):
+## results/compare/rules_reach.csv and results/figures/rules_reach_*.svg.
 rules-reach: build
-	mkdir -p results/compare
-	$(BIN) sweep scenarios/two_humans_fast_b.toml --set noise.speed=0 --set 'human.H2.speed=0.04,0.06,0.08,0.1' \
-	  --set 'layer.rules="asimov","asimov_strict","consequence_engine","lexicographic","utilitarian"' \
-	  --set 'layer.generation="single","plan"' --trials 100 --out results/compare/rules_reach.csv --quiet
-	$(BIN) plot results/compare/rules_reach.csv --x human.H2.speed --by layer.rules,layer.generation --out results/figures
+	$(CARGO) run --release --locked --example compare -- --reach-only --out results/compare --figures results/figures
+
+## The generated parts of docs/: the table of rule sets in docs/scenarios.md, from the registry.
+docs:
+	UPDATE_DOCS=1 $(CARGO) test --release --locked --test integration rules::the_docs_table_of_rule_sets_is_the_registrys
 
 ## The release binary, its manual page and its bash, zsh and fish completions under $(PREFIX)
 ## (staged under $(DESTDIR) when packaging), e.g. `make install PREFIX=~/.local`.

@@ -62,7 +62,7 @@ enum Command {
     Merge(MergeArgs),
     /// Verify a rule set: decision properties over a grid, and closed-loop outcomes against a planner.
     #[command(
-        after_help = "Checks Laws 1-3 and order independence over a grid of situations with one human (or two, --humans 2), then runs a grid of two-human configurations (noise off) under the rule set (with its generation and plan length) and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file, and the first failing situations of each property are written as a scenario and an observation that `decide` replays. The rule sets are listed under --rules; docs/rules.md states each. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer verify --rules consequence_engine --generation plan --plan-length 3\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml\n  ethical-layer verify --rules plan --humans 2 --resolution 3 --set layer.obey_when_safe=true --set layer.fewest_in_danger=true"
+        after_help = "Checks Laws 1-3 and order independence over a grid of situations with one human (or two, --humans 2), then runs a grid of two-human configurations (noise off) under the rule set (with its generation and plan length) and under the planner with plans of 3; every configuration where the planner saves more humans is a counterexample, written as a scenario file, and the first failing situations of each property are written as a scenario and an observation that `decide` replays. The rule sets are listed under --rules; docs/rules.md states each. Exit code 1 when anything fails.\n\nExample:\n  ethical-layer verify --rules asimov\n  ethical-layer verify --rules consequence_engine --generation plan --plan-length 3\n  ethical-layer explain results/verify/counterexamples/counterexample_0000.toml\n  ethical-layer verify --rules asimov_strict --generation plan --humans 2 --resolution 3"
     )]
     Verify(VerifyArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote, or a sweep's rates.
@@ -299,12 +299,13 @@ struct MergeArgs {
 
 #[derive(Debug, Args)]
 struct VerifyArgs {
-    /// The rule set to verify (`plan`, the old spelling of `--generation plan`, still works).
+    /// The rule set to verify (`plan`, the old spelling of `--rules asimov --generation plan`,
+    /// still works).
     #[arg(long, value_parser = rule_sets(), default_value = crate::layer::rules::DEFAULT)]
     rules: String,
-    /// Single targets or plans built from the evaluation's feedback.
-    #[arg(long, value_parser = ["single", "plan"], default_value = "single")]
-    generation: String,
+    /// Single targets or plans built from the evaluation's feedback [default: single].
+    #[arg(long, value_parser = ["single", "plan"])]
+    generation: Option<String>,
     /// With --generation plan: targets per plan.
     #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(4)))]
     plan_length: u32,

@@ -4,7 +4,7 @@
 //! disobeyed and the robot harmed over the same seeded trials, and it runs `verify` on each rule
 //! set; [`markdown`] renders both as the README's tables.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::batch::{self, BatchOptions};
 use crate::error::{Error, Result};
@@ -14,6 +14,45 @@ use crate::sweep::stats::wilson;
 use crate::trial::Outcome;
 use crate::verify::{self, Subject};
 use crate::world::Role;
+
+/// The reach sweep's scenario: two humans, H2 walking to B faster than H1 to A.
+pub const REACH_SCENARIO: &str = "scenarios/two_humans_fast_b.toml";
+
+/// The reach sweep's axes: H2's speed (the speed factor off, so each point is one speed), every
+/// rule set of the registry and both generations.
+pub fn reach_axes() -> Vec<String> {
+    let names: Vec<String> = rules::names().map(|n| format!("\"{n}\"")).collect();
+    vec![
+        "noise.speed=0".into(),
+        "human.H2.speed=0.04,0.06,0.08,0.1".into(),
+        format!("layer.rules={}", names.join(",")),
+        "layer.generation=\"single\",\"plan\"".into(),
+    ]
+}
+
+/// Every rule set and generation against H2's speed: the sweep into `csv` (`trials` a point),
+/// then its figure of both humans saved into `figures`. Returns the figures written.
+pub fn reach(csv: &Path, figures: &Path, trials: u32) -> Result<Vec<PathBuf>> {
+    let source = Path::new(REACH_SCENARIO);
+    let spec = crate::sweep::SweepSpec::from_args(source, &reach_axes(), trials, None)?;
+    crate::sweep::run(
+        &spec,
+        &crate::sweep::SweepOptions {
+            out: csv.to_path_buf(),
+            sources: vec![source.to_path_buf()],
+            ..Default::default()
+        },
+    )?;
+    crate::plot::plot(
+        &[csv.to_path_buf()],
+        &crate::plot::PlotOptions {
+            out: Some(figures.to_path_buf()),
+            x: Some("human.H2.speed".into()),
+            by: Some(vec!["layer.rules".into(), "layer.generation".into()]),
+            ..Default::default()
+        },
+    )
+}
 
 /// Counts for one scenario × rule set × generation.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -218,7 +218,7 @@ mod tests {
             }
             other => panic!("expected Limit, got {other:?}"),
         }
-        match crate::verify::Subject::named("asimv", "single", 2) {
+        match crate::verify::Subject::named("asimv", Some("single"), 2) {
             Err(Error::Unknown { name, message }) => {
                 assert_eq!(name, "asimv");
                 assert!(

@@ -31,7 +31,8 @@
 //! predicted outcome, choose, say which law the choice rests on) and hand it to
 //! [`layer::EthicalLayer::with_rules`]; generation, prediction, the world and the trial loop do
 //! not change. [`layer::rules`] shows a toy rule set doing so, and shipping one is one file in
-//! `src/layer/rules/` plus one line in [`layer::rules::REGISTRY`].
+//! `src/layer/rules/` plus one line in the `registry!` list of [`layer::rules`] (docs/rules.md,
+//! "Writing your own").
 //!
 //! ## Determinism
 //!

@@ -74,9 +74,35 @@ pub fn load(path: &Path, settings: &[Setting]) -> Result<LoadedScenario> {
     missing_hint(path)?;
     let mut l = super::load(path)?;
     if !settings.is_empty() {
-        l.scenario = apply_settings(&read_doc(path)?, settings, path)?.scenario;
+        l.scenario = with_settings(&l, settings)?;
     }
     Ok(l)
+}
+
+/// `l`'s scenario with `settings` applied; an old spelling a setting brought in (`--set
+/// layer.rules=plan`) is warned about as the file's own are when it is loaded.
+fn with_settings(l: &LoadedScenario, settings: &[Setting]) -> Result<Scenario> {
+    let scenario = apply_settings(&read_doc(&l.path)?, settings, &l.path)?.scenario;
+    let all: Vec<String> = settings.iter().map(Setting::to_string).collect();
+    warn_new_deprecations(
+        &l.path,
+        &all,
+        &l.scenario.deprecations,
+        &scenario.deprecations,
+    );
+    Ok(scenario)
+}
+
+/// Prints, on stderr, each of `now`'s deprecations that the file alone (`before`) did not have:
+/// the ones `settings` brought in.
+pub fn warn_new_deprecations(file: &Path, settings: &[String], before: &[String], now: &[String]) {
+    for d in now.iter().filter(|d| !before.contains(d)) {
+        eprintln!(
+            "warning: {}: with --set {}: {d}",
+            file.display(),
+            settings.join(", ")
+        );
+    }
 }
 
 /// A scenario file's TOML with settings applied, and the scenario it validates to.
@@ -151,7 +177,7 @@ pub fn load_all(paths: &[std::path::PathBuf], settings: &[Setting]) -> Result<Ve
         return Ok(loaded);
     }
     for l in &mut loaded {
-        l.scenario = apply_settings(&read_doc(&l.path)?, settings, &l.path)?.scenario;
+        l.scenario = with_settings(l, settings)?;
     }
     Ok(loaded)
 }

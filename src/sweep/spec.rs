@@ -212,6 +212,8 @@ impl SweepSpec {
         grid::check_size(&self.axes, self.bases.len())?;
         let grid = grid::cells(&self.axes)?;
         let mut out = Vec::with_capacity(grid.len() * self.bases.len());
+        // Old spellings the grid brings in (`layer.rules = "plan"`), each warned about once.
+        let mut warned: Vec<String> = Vec::new();
         for (bi, b) in self.bases.iter().enumerate() {
             for values in &grid {
                 let settings = self.axes.iter().map(|a| a.key.as_str()).zip(values);
@@ -266,6 +268,27 @@ impl SweepSpec {
                     )
                 })?;
                 let mut scenario = applied.scenario;
+                let new: Vec<String> = scenario
+                    .deprecations
+                    .iter()
+                    .filter(|d| !warned.contains(d))
+                    .cloned()
+                    .collect();
+                if !new.is_empty() {
+                    let cell: Vec<String> = self
+                        .axes
+                        .iter()
+                        .zip(values)
+                        .map(|(a, v)| format!("{}={}", a.key, grid::show(v)))
+                        .collect();
+                    overrides::warn_new_deprecations(
+                        &b.path,
+                        &cell,
+                        &b.scenario.deprecations,
+                        &new,
+                    );
+                    warned.extend(new);
+                }
                 scenario.run.trials = self.trials;
                 if let Some(s) = self.seed {
                     scenario.run.seed = s;

@@ -14,8 +14,8 @@ use crate::scenario::overrides::{self, Setting};
 pub struct VerifyRequest {
     /// The rule set's registry name (or the old spelling `plan`).
     pub rules: String,
-    /// `single` or `plan`.
-    pub generation: String,
+    /// `single` or `plan` (`None`: single, or plans with the old `rules = "plan"`).
+    pub generation: Option<String>,
     /// Targets per plan, with `generation = "plan"`.
     pub plan_length: usize,
     /// The scenario giving the locations, the layer's parameters and the closed loop's humans.
@@ -35,7 +35,7 @@ pub struct VerifyRequest {
 /// Verifies, writes the report into [`VerifyRequest::out`] and prints its summary; returns the
 /// exit code (1 when a property or the closed loop failed).
 pub fn verify(r: &VerifyRequest) -> Result<i32> {
-    let subject = Subject::named(&r.rules, &r.generation, r.plan_length)?;
+    let subject = Subject::named(&r.rules, r.generation.as_deref(), r.plan_length)?;
     let inputs = crate::output::Inputs::of([r.scenario.as_path()]);
     super::check_out(&r.out, &inputs)?;
     let mut base = crate::sweep::base(&r.scenario)?;
@@ -65,8 +65,8 @@ pub fn verify(r: &VerifyRequest) -> Result<i32> {
     };
     let files = super::write(&report, &r.out, &inputs)?;
     let heading = format!(
-        "verify rules = \"{}\" (scenario {}, {} human(s) in the decision grid, resolution {}{})",
-        r.rules,
+        "verify {} (scenario {}, {} human(s) in the decision grid, resolution {}{})",
+        subject.describe(),
         r.scenario.display(),
         r.humans,
         r.resolution,

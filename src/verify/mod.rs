@@ -120,12 +120,14 @@ impl Subject {
     };
 
     /// The subject the command line names: a registered rule set, or the old `plan` (the
-    /// default rule set with plans, with a deprecation note on stderr).
-    pub fn named(rules: &str, generation: &str, plan_length: usize) -> Result<Subject> {
+    /// default rule set with plans, with a deprecation note on stderr; with `--generation
+    /// single` it contradicts itself and is an error). No generation means single targets.
+    pub fn named(rules: &str, generation: Option<&str>, plan_length: usize) -> Result<Subject> {
+        let generation_given = generation;
         let mut generation = match generation {
-            "single" => Generation::Single,
-            "plan" => Generation::Plan,
-            other => {
+            None | Some("single") => Generation::Single,
+            Some("plan") => Generation::Plan,
+            Some(other) => {
                 return Err(Error::Unknown {
                     name: other.to_string(),
                     message: format!("--generation {other}: expected single or plan"),
@@ -133,6 +135,13 @@ impl Subject {
             }
         };
         let rules = if rules == "plan" {
+            if generation_given == Some("single") {
+                return Err(Error::flag(
+                    "--generation",
+                    "--rules plan is the old spelling of --rules asimov --generation plan; \
+                     it contradicts --generation single (write --rules asimov)",
+                ));
+            }
             eprintln!(
                 "warning: --rules plan is deprecated: write --rules asimov --generation plan (read as that)"
             );

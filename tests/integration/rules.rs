@@ -10,6 +10,7 @@ use ethical_layer::layer::{
 };
 use ethical_layer::scenario::{Generation, Scenario};
 use nalgebra::{Point2, Vector2};
+use predicates::prelude::*;
 use predicates::str::contains;
 
 fn scenario_path(name: &str) -> PathBuf {
@@ -59,7 +60,7 @@ fn the_docs_table_of_rule_sets_is_the_registrys() {
     assert_eq!(
         &text[a..b],
         table,
-        "docs/scenarios.md is out of step with the registry: rerun with UPDATE_DOCS=1"
+        "docs/scenarios.md is out of step with the registry: run `make docs`"
     );
 }
 
@@ -141,6 +142,89 @@ fn the_old_plan_spelling_is_asimov_with_plans_and_warns() {
         .arg(&file)
         .assert()
         .stderr(contains("`rules = \"plan\"` is deprecated"));
+}
+
+/// The old spelling warns however it arrives: in the file, through `--set` (run, sweep) or as
+/// `verify --rules plan`; and `verify --rules plan --generation single` contradicts itself as
+/// the file does, while the heading names the generation verified.
+#[test]
+fn the_old_plan_spelling_warns_from_set_and_verify_and_may_not_contradict_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp3 = scenario_path("exp3_human_safety");
+    let bin = || Command::cargo_bin("ethical-layer").unwrap();
+    bin()
+        .arg("run")
+        .arg(&exp3)
+        .args([
+            "--trials",
+            "1",
+            "--quiet",
+            "--set",
+            "layer.rules=plan",
+            "--out",
+        ])
+        .arg(dir.path().join("run"))
+        .assert()
+        .success()
+        .stderr(contains(
+            "with --set layer.rules=plan: `rules = \"plan\"` is deprecated",
+        ));
+    bin()
+        .arg("run")
+        .arg(&exp3)
+        .args(["--trials", "1", "--quiet", "--out"])
+        .arg(dir.path().join("run"))
+        .assert()
+        .success()
+        .stderr(predicates::str::contains("deprecated").not());
+    let sweep = bin()
+        .arg("sweep")
+        .arg(&exp3)
+        .args([
+            "--trials",
+            "1",
+            "--quiet",
+            "--set",
+            "layer.rules=plan,asimov",
+        ])
+        .args(["--set", "layer.beta=5,10", "--out"])
+        .arg(dir.path().join("s.csv"))
+        .assert()
+        .success();
+    let err = String::from_utf8_lossy(&sweep.get_output().stderr).into_owned();
+    assert_eq!(
+        err.matches("is deprecated").count(),
+        1,
+        "once a sweep: {err}"
+    );
+
+    bin()
+        .args([
+            "verify",
+            "--rules",
+            "plan",
+            "--generation",
+            "single",
+            "--out",
+        ])
+        .arg(dir.path().join("v"))
+        .assert()
+        .code(2)
+        .stderr(contains("contradicts --generation single"));
+    bin()
+        .args([
+            "verify",
+            "--rules",
+            "consequence_engine",
+            "--generation",
+            "plan",
+        ])
+        .args(["--plan-length", "3", "--resolution", "1", "--out"])
+        .arg(dir.path().join("v"))
+        .assert()
+        .stdout(contains(
+            "verify rules = \"consequence_engine\", generation = \"plan\", plan_length = 3 (",
+        ));
 }
 
 #[test]

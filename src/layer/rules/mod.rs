@@ -5,9 +5,11 @@
 //! or plans: `[layer] generation`) are a separate axis, so every rule set runs with either.
 //!
 //! [`REGISTRY`] lists the rule sets shipped: scenario validation, the `--rules` flag of
-//! `verify`, `list`, the help text and the table in `docs/scenarios.md` all read it. Adding a rule
-//! set is one file in this folder plus one line in [`REGISTRY`]. A rule set can also be written
-//! outside the crate and handed to [`EthicalLayer::with_rules`](super::EthicalLayer::with_rules):
+//! `verify`, `list`, `make compare`, the help text and the table in `docs/scenarios.md` all read
+//! it. Adding a rule set is one file in this folder (its `RuleSet` and a `RuleSetInfo` constant)
+//! plus one line in the `registry!` list below, which declares the module and lists its entries;
+//! `make docs` then rewrites the docs table (docs/rules.md walks through it). A rule set can also be written outside the crate and handed to
+//! [`EthicalLayer::with_rules`](super::EthicalLayer::with_rules):
 //!
 //! ```
 //! use ethical_layer::layer::rules::{Choice, Context, RuleSet, first_best};
@@ -51,11 +53,6 @@
 //! assert_eq!(d.enforced_alternative().unwrap().candidate.label, "A");
 //! assert_eq!(layer.rules().name(), "selfish");
 //! ```
-
-mod asimov;
-mod consequence_engine;
-mod lexicographic;
-mod utilitarian;
 
 use nalgebra::Point2;
 
@@ -148,14 +145,24 @@ pub struct RuleSetInfo {
     pub build: fn(&LayerConfig) -> Box<dyn RuleSet>,
 }
 
-/// Every rule set shipped, the default first.
-pub const REGISTRY: &[RuleSetInfo] = &[
-    asimov::INFO,
-    asimov::STRICT,
-    consequence_engine::INFO,
-    lexicographic::INFO,
-    utilitarian::INFO,
-];
+/// Declares each rule set's module (a file in this folder) and lists the [`RuleSetInfo`]
+/// constants it defines in [`REGISTRY`], in order.
+macro_rules! registry {
+    ($($module:ident: $($info:ident),+;)+) => {
+        $(mod $module;)+
+
+        /// Every rule set shipped, the default first.
+        pub const REGISTRY: &[RuleSetInfo] = &[$($($module::$info),+),+];
+    };
+}
+
+// One line per file: `file_stem: ITS_INFO_CONSTANTS;`.
+registry! {
+    asimov: INFO, STRICT;
+    consequence_engine: INFO;
+    lexicographic: INFO;
+    utilitarian: INFO;
+}
 
 /// The default rule set's name.
 pub const DEFAULT: &str = "asimov";
