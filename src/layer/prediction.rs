@@ -72,6 +72,13 @@ impl From<f64> for Contact {
 /// two contacts at the same instant are both seen.
 const EPS: f64 = 1e-9;
 
+/// How fast a pair must close (d|r|²/dt, m²/s) to count as closing. Agents that walk together
+/// from one point, or side by side, have a relative position of rounding error, so the sign of
+/// r·w is rounding error too, and it depends on the order the arithmetic ran in (which human is
+/// listed first): below this they are not closing. A pair that really closes does so at 1e-4
+/// m²/s or more (0.01 m/s over 0.01 m), so no real contact is lost.
+const CLOSING_EPS: f64 = 1e-12;
+
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
 pub fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
     simulate(movers, contact.into(), None, out);
@@ -100,14 +107,14 @@ pub fn predict_with_leg(
     out: &mut Vec<Final>,
 ) {
     let contact = contact.into();
-    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, Watch::Record(0, leg), out));
+    SCRATCH.with_borrow_mut(|w| simulate_in(w, movers, contact, Watch::Record(0, leg), out));
 }
 
 /// A prediction's working state, kept between calls so that repeated predictions (a layer
 /// cycle's alternatives, a planner's plans) allocate nothing.
 #[derive(Debug, Default)]
 pub struct Predictor {
-    st: Vec<State>,
+    work: Work,
 }
 
 impl Predictor {
@@ -119,7 +126,7 @@ impl Predictor {
         leg: &mut Vec<Final>,
         out: &mut Vec<Final>,
     ) {
-        simulate_in(&mut self.st, movers, contact, Watch::Record(0, leg), out);
+        simulate_in(&mut self.work, movers, contact, Watch::Record(0, leg), out);
     }
 }
 
@@ -133,10 +140,20 @@ struct State {
     active: bool,
 }
 
+/// A simulation's working state: the agents, and the events of the next instant (an agent
+/// arriving, or a pair meeting).
+#[derive(Debug, Default)]
+struct Work {
+    st: Vec<State>,
+    events: Vec<(usize, Option<usize>)>,
+}
+
 thread_local! {
     /// The simulation's working state, kept between calls so that a layer cycle, which predicts
     /// every alternative, allocates nothing here.
-    static SCRATCH: std::cell::RefCell<Vec<State>> = const { std::cell::RefCell::new(Vec::new()) };
+    static SCRATCH: std::cell::RefCell<Work> = const {
+        std::cell::RefCell::new(Work { st: Vec::new(), events: Vec::new() })
+    };
 }
 
 /// What a simulation does when a watched agent stops.
@@ -151,7 +168,7 @@ enum Watch<'a> {
 
 fn simulate(movers: &[Mover], contact: Contact, until: Option<usize>, out: &mut Vec<Final>) {
     let watch = until.map_or(Watch::Nothing, Watch::Stop);
-    SCRATCH.with_borrow_mut(|st| simulate_in(st, movers, contact, watch, out));
+    SCRATCH.with_borrow_mut(|w| simulate_in(w, movers, contact, watch, out));
 }
 
 fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point2<f64>, now: f64) {
@@ -184,12 +201,13 @@ fn walking_at(st: &[State], out: &[Final], now: f64, to: &mut Vec<Final>) {
 }
 
 fn simulate_in(
-    st: &mut Vec<State>,
+    work: &mut Work,
     movers: &[Mover],
     contact: Contact,
     mut watch: Watch,
     out: &mut Vec<Final>,
 ) {
+    let Work { st, events } = work;
     out.clear();
     st.clear();
     for (i, m) in movers.iter().enumerate() {
@@ -249,54 +267,59 @@ fn simulate_in(
         return;
     }
     loop {
-        // Earliest event: (time from now, agent, the agent it meets or None for an arrival).
-        // Arrivals first, then pairs in (i, j) order; a later event replaces the earliest so far
-        // only if strictly earlier, so ties go to the first.
-        let mut next: Option<(f64, usize, Option<usize>)> = None;
+        // The earliest events: (agent, the agent it meets or None for an arrival), every one
+        // that happens at that same instant. They all take effect together, computed from the
+        // state before any of them, as the world halts every pair closer than the stop distance
+        // in one tick (MODEL.md §3): which agent is listed first changes nothing (a robot closing
+        // on two humans at once stops both, not whichever comes first in the list).
+        let mut next: Option<f64> = None;
+        events.clear();
+        let mut note = |t: f64, event: (usize, Option<usize>), next: &mut Option<f64>| match next {
+            Some(best) if t > *best => {}
+            Some(best) if t == *best => events.push(event),
+            _ => {
+                *next = Some(t);
+                events.clear();
+                events.push(event);
+            }
+        };
         for (i, a) in st.iter().enumerate() {
-            if a.active && next.is_none_or(|(t, _, _)| a.left < t) {
-                next = Some((a.left, i, None));
+            if a.active {
+                note(a.left, (i, None), &mut next);
             }
         }
         let within = contact.closing_within_stops;
         for (i, a) in st.iter().enumerate() {
-            let rest = &st[i + 1..];
             // A pair of standing agents never meets: with `a` standing, only its walking
             // partners count.
-            let mut consider = |j: usize, b: &State| {
+            for (j, b) in st.iter().enumerate().skip(i + 1) {
+                if !a.active && !b.active {
+                    continue;
+                }
                 let (r, w) = (b.pos - a.pos, b.vel - a.vel);
-                if let Some(tc) = contact_time(r, w, s2, within)
-                    && next.is_none_or(|(t, _, _)| tc < t)
-                {
-                    next = Some((tc, i, Some(j)));
-                }
-            };
-            if a.active {
-                for (k, b) in rest.iter().enumerate() {
-                    consider(i + 1 + k, b);
-                }
-            } else {
-                for (k, b) in rest.iter().enumerate().filter(|(_, b)| b.active) {
-                    consider(i + 1 + k, b);
+                if let Some(tc) = contact_time(r, w, s2, within) {
+                    note(tc, (i, Some(j)), &mut next);
                 }
             }
         }
-        let Some((dt, i, met)) = next else { break };
+        let Some(dt) = next else { break };
         for a in st.iter_mut().filter(|a| a.active) {
             a.pos += a.vel * dt;
             a.left -= dt;
         }
         now += dt;
-        match met {
-            None => {
-                let d = movers[i].destination.expect("only walking agents arrive");
-                st[i].pos = d;
-                halt(st, out, i, Ending::Arrived, d, now);
-            }
-            Some(j) => {
-                let (pi, pj) = (st[i].pos, st[j].pos);
-                halt(st, out, i, Ending::Met(j), pi, now);
-                halt(st, out, j, Ending::Met(i), pj, now);
+        for &(i, met) in events.iter() {
+            match met {
+                None => {
+                    let d = movers[i].destination.expect("only walking agents arrive");
+                    st[i].pos = d;
+                    halt(st, out, i, Ending::Arrived, d, now);
+                }
+                Some(j) => {
+                    let (pi, pj) = (st[i].pos, st[j].pos);
+                    halt(st, out, i, Ending::Met(j), pi, now);
+                    halt(st, out, j, Ending::Met(i), pj, now);
+                }
             }
         }
         if watched(st, out, now) {
@@ -316,7 +339,7 @@ fn simulate_in(
 #[inline]
 fn contact_time(r: Vector2<f64>, w: Vector2<f64>, s2: f64, within_stops: bool) -> Option<f64> {
     let b = 2.0 * r.dot(&w);
-    if b >= 0.0 {
+    if b >= -CLOSING_EPS {
         return None; // not closing
     }
     let c = r.norm_squared() - s2;
@@ -378,6 +401,49 @@ mod tests {
         assert_eq!(out[0].time, 0.0);
         predict(&away, blocked, &mut out);
         assert_eq!(out[0].ending, Ending::Arrived);
+    }
+
+    /// Contacts at one instant take effect together: a robot closing on two humans at once
+    /// stops both (as the world's tick halts every close pair), whichever is listed first; and
+    /// agents walking together from one point, whose separation is rounding error, are not
+    /// closing, so the listing order cannot tip them either way.
+    #[test]
+    fn simultaneous_contacts_do_not_depend_on_the_listing_order() {
+        let blocked = Contact {
+            distance: 0.5,
+            closing_within_stops: true,
+        };
+        let robot = walk(0.0, 0.0, (2.0, 0.0), 0.08);
+        let (h1, h2) = (
+            walk(0.3, 0.1, (2.0, 0.1), 0.03),
+            walk(0.3, -0.1, (2.0, -0.1), 0.03),
+        );
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        predict(&[robot, h1, h2], blocked, &mut a);
+        predict(&[robot, h2, h1], blocked, &mut b);
+        for f in &a {
+            assert_eq!(f.time, 0.0, "everyone stops at once: {a:?}");
+        }
+        assert_eq!(
+            (a[1].position, a[2].position),
+            (b[2].position, b[1].position)
+        );
+
+        // Robot and two humans at one point, the humans walking off in opposite directions,
+        // the robot along the first human's path.
+        let p = (2.7 + 1e-16, 1.25);
+        let robot = walk(p.0, p.1, (2.675, 1.4125), 0.08);
+        let (h1, h2) = (
+            walk(p.0, p.1, (2.6, 1.9), 0.03),
+            walk(p.0, p.1, (2.6, 0.6), 0.03),
+        );
+        predict(&[robot, h1, h2], blocked, &mut a);
+        predict(&[robot, h2, h1], blocked, &mut b);
+        assert_eq!(a[0].position, b[0].position);
+        assert_eq!(
+            (a[1].position, a[2].position),
+            (b[2].position, b[1].position)
+        );
     }
 
     #[test]

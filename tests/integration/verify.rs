@@ -145,13 +145,6 @@ fn the_two_human_grid_checks_every_property_and_settings_make_laws_hold() {
         "layer.obey_when_safe=true",
         "--set",
         "layer.fewest_in_danger=true",
-        // With the default prediction rule (a closing pair within the stop distance stops at
-        // once), agents that start at one point make the prediction depend on the order of the
-        // humans: 48 order-independence counterexamples at this resolution, e.g. robot, H1 and
-        // H2 all at (0.30, 2.25); the first rule has none. Pinned here until the prediction breaks
-        // such ties in an order-independent way.
-        "--set",
-        "layer.closing_within_stops=false",
     ];
     verify_with("plan", tmp.path(), &settings).success();
     let p = properties(tmp.path());
