@@ -85,8 +85,7 @@ fn side_by_side(
     readme: &std::path::Path,
 ) -> ethical_layer::Result<()> {
     let loaded = ethical_layer::scenario::load_all(paths)?;
-    let compared = compare::twins_removed(&loaded);
-    let scenarios: Vec<_> = compared.iter().map(|l| &l.scenario).collect();
+    let scenarios = compare::compared(&loaded);
     let start = std::time::Instant::now();
     let cells = compare::outcomes(&scenarios, trials, 0)?;
     let verified = compare::verified("scenarios/two_humans_equal.toml".as_ref())?;

@@ -89,22 +89,58 @@ pub struct Verified {
     pub closed_loop: (u64, usize),
 }
 
-/// The scenarios compared: every loaded one that predicts single targets (a `generation =
-/// "plan"` file is its single-target twin with plans, which the plan column already covers).
-pub fn twins_removed(loaded: &[LoadedScenario]) -> Vec<&LoadedScenario> {
+/// The scenarios compared, each with the generations it runs with. A single-target file runs
+/// with both (plans of its own `plan_length`). A `generation = "plan"` file that is a
+/// single-target file with plans of the same length is left out, as that file's plan rows cover
+/// it; one with another plan length (`three_humans_plan2`) runs with plans only, and one with no
+/// single-target twin with both.
+pub fn compared(loaded: &[LoadedScenario]) -> Vec<(&Scenario, Vec<Generation>)> {
+    // A scenario as the comparison sees it: everything but its name, words, generation, trial
+    // count (the comparison sets it) and expectations (a twin differs in those), and with or
+    // without its plan length.
+    let key = |s: &Scenario, with_length: bool| {
+        let mut s = s.clone();
+        (s.name, s.description) = (String::new(), String::new());
+        s.run.trials = 1;
+        s.layer.generation = Generation::Single;
+        s.expects.clear();
+        if !with_length {
+            s.layer.plan_length = 1;
+        }
+        crate::scenario::resolved::to_toml(&s).ok()
+    };
+    let singles: Vec<&Scenario> = loaded
+        .iter()
+        .map(|l| &l.scenario)
+        .filter(|s| s.layer.generation == Generation::Single)
+        .collect();
+    let twin = |s: &Scenario, with_length: bool| {
+        let k = key(s, with_length);
+        k.is_some() && singles.iter().any(|t| key(t, with_length) == k)
+    };
     loaded
         .iter()
-        .filter(|l| l.scenario.layer.generation == Generation::Single)
+        .map(|l| &l.scenario)
+        .filter_map(|s| match s.layer.generation {
+            Generation::Single => Some((s, vec![Generation::Single, Generation::Plan])),
+            Generation::Plan if twin(s, true) => None,
+            Generation::Plan if twin(s, false) => Some((s, vec![Generation::Plan])),
+            Generation::Plan => Some((s, vec![Generation::Single, Generation::Plan])),
+        })
         .collect()
 }
 
-/// Runs every scenario under every rule set with both generations, `trials` trials each (the
-/// scenario's seed; the same trials for every rule set).
-pub fn outcomes(scenarios: &[&Scenario], trials: u32, threads: usize) -> Result<Vec<Cell>> {
+/// Runs every scenario under every rule set with the generations given for it, `trials` trials
+/// each (the scenario's seed; the same trials for every rule set).
+pub fn outcomes(
+    scenarios: &[(&Scenario, Vec<Generation>)],
+    trials: u32,
+    threads: usize,
+) -> Result<Vec<Cell>> {
     let mut variants = Vec::new();
-    for s in scenarios {
+    for (s, generations) in scenarios {
         for name in rules::names() {
-            for generation in [Generation::Single, Generation::Plan] {
+            for &generation in generations {
                 let mut v = (*s).clone();
                 v.layer.rules = name;
                 v.layer.generation = generation;
@@ -320,6 +356,28 @@ pub fn csv(cells: &[Cell]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_plan_file_is_left_out_only_where_a_single_target_file_covers_it() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios");
+        let loaded = crate::scenario::load_all(&[dir.into()]).unwrap();
+        let runs: Vec<(String, Vec<Generation>)> = compared(&loaded)
+            .into_iter()
+            .map(|(s, g)| (s.name.clone(), g))
+            .collect();
+        let find = |n: &str| runs.iter().find(|(m, _)| m == n).map(|(_, g)| g.clone());
+        for twin in [
+            "two_humans_equal_plan",
+            "two_humans_fast_b_plan",
+            "three_humans_plan",
+        ] {
+            assert_eq!(find(twin), None, "{twin}: {runs:?}");
+        }
+        let both = vec![Generation::Single, Generation::Plan];
+        assert_eq!(find("two_humans_equal"), Some(both.clone()));
+        assert_eq!(find("three_humans"), Some(both));
+        assert_eq!(find("three_humans_plan2"), Some(vec![Generation::Plan]));
+    }
 
     #[test]
     fn the_block_between_the_markers_is_rewritten_and_nothing_else() {
