@@ -42,7 +42,7 @@ impl Cx<'_> {
 
     /// An error from the TOML parser or serde, with a suggestion for a misspelt key.
     pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
-        let mut message = e.message().trim().to_string();
+        let mut message = plain_types(e.message().trim());
         if let Some(hint) = suggest_unknown_field(&message) {
             message.push_str(&format!("; did you mean `{hint}`?"));
         }
@@ -108,6 +108,21 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     (line, text[line_start..offset].chars().count() + 1)
+}
+
+/// A serde message in the file's words: `expected i64` is "expected a whole number", `expected
+/// f64` "expected a number", and an integer TOML cannot hold says so.
+pub(crate) fn plain_types(message: &str) -> String {
+    let mut m = message.to_string();
+    for t in ["i64", "u64", "i32", "u32", "usize"] {
+        m = m.replace(&format!("expected {t}"), "expected a whole number");
+    }
+    m = m.replace("expected f64", "expected a number");
+    if let Some(i) = m.find(" as i128, expected any valid TOML value") {
+        let n = m[..i].trim_start_matches("invalid type: ");
+        m = format!("{n} is beyond TOML's whole numbers (at most 9223372036854775807)");
+    }
+    m
 }
 
 /// A number for a message: as written for ordinary magnitudes, in exponent form for huge and

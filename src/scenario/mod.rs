@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Point2;
 use serde::Serialize;
 
-pub(crate) use diagnostics::{edit_distance, line_col, toml_error};
+pub(crate) use diagnostics::{edit_distance, line_col, plain_types, toml_error};
 pub use expect::{ExpectKind, Expectation, OutcomeFilter};
 
 use crate::error::{Error, Result, ScenarioError};

@@ -113,8 +113,8 @@ pub(crate) struct RawLayer {
     pub path_fractions: Option<S<Vec<f64>>>,
     pub stop_distance: Option<S<f64>>,
     pub plan_length: Option<S<i64>>,
-    pub obey_when_safe: Option<bool>,
-    pub fewest_in_danger: Option<bool>,
+    pub obey_when_safe: Option<S<bool>>,
+    pub fewest_in_danger: Option<S<bool>>,
     pub closing_within_stops: Option<bool>,
 }
 

@@ -191,8 +191,8 @@ pub(crate) fn to_raw(sc: &Scenario) -> Result<RawScenario> {
             stop_distance: Some(s(l.stop_distance)),
             plan_length: Some(s(l.plan_length as i64)),
             // Parameters of the default rule set only: another rule set refuses them.
-            obey_when_safe: asimov.then_some(l.obey_when_safe),
-            fewest_in_danger: asimov.then_some(l.fewest_in_danger),
+            obey_when_safe: asimov.then(|| s(l.obey_when_safe)),
+            fewest_in_danger: asimov.then(|| s(l.fewest_in_danger)),
             closing_within_stops: Some(l.closing_within_stops),
         },
         expects,

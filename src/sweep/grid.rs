@@ -87,7 +87,10 @@ fn value(key: &str, text: &str) -> Result<Value> {
         Err(_) if is_bare_word(text) => Ok(Value::String(text.to_string())),
         Err(e) => Err(Error::setting(
             key,
-            format!("--set {key}: `{text}` is not a TOML value: {}", e.message()),
+            format!(
+                "--set {key}: `{text}` is not a TOML value: {}",
+                crate::scenario::plain_types(e.message())
+            ),
         )),
     }
 }
@@ -135,6 +138,23 @@ fn number(key: &str, text: &str) -> Result<f64> {
                 ),
             )
         })
+}
+
+/// [`range`] as TOML values: whole numbers when start, end and step are all written as whole
+/// numbers (`layer.plan_length=1:4:1`, a key that takes only whole numbers), floats otherwise.
+pub fn range_values(key: &str, spec: &str) -> Result<Vec<Value>> {
+    let values = range(key, spec)?;
+    let whole = spec.split(':').all(|p| p.trim().parse::<i64>().is_ok());
+    Ok(values
+        .into_iter()
+        .map(|v| {
+            if whole && v.fract() == 0.0 && v.abs() < 9.0e15 {
+                Value::Integer(v as i64)
+            } else {
+                Value::Float(v)
+            }
+        })
+        .collect())
 }
 
 /// Expands `start:end:step` (inclusive of `end` within rounding) into its values.
@@ -199,7 +219,7 @@ impl Axis {
         }
         let is_range = !text.starts_with('[') && !text.starts_with('"') && text.contains(':');
         let values: Vec<Value> = if is_range {
-            range(&key, text)?.into_iter().map(Value::Float).collect()
+            range_values(&key, text)?
         } else {
             split_list(text)
                 .into_iter()
@@ -329,9 +349,14 @@ fn set_in(
 }
 
 /// A value as written in the sweep's CSV (TOML's own representation: `0.03`, `[2.6, 0.6]`).
+/// Floats too large or too small to read written out (1e308 is not three hundred digits) are in
+/// exponent form, which TOML reads back; every other value as TOML writes it.
 pub fn show(v: &Value) -> String {
     match v {
         Value::String(s) => s.clone(),
+        Value::Float(x) if x.is_finite() && *x != 0.0 && !(1e-6..1e15).contains(&x.abs()) => {
+            format!("{x:e}")
+        }
         other => other.to_string(),
     }
 }
@@ -339,6 +364,27 @@ pub fn show(v: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_range_of_whole_numbers_is_whole_numbers_and_huge_floats_show_short() {
+        let a = Axis::parse("layer.plan_length=1:3:1").unwrap();
+        assert_eq!(
+            a.values,
+            vec![Value::Integer(1), Value::Integer(2), Value::Integer(3)]
+        );
+        let f = Axis::parse("layer.beta=1:2:0.5").unwrap();
+        assert_eq!(f.values[0], Value::Float(1.0));
+        assert_eq!(show(&Value::Float(1e308)), "1e308");
+        assert_eq!(show(&Value::Float(0.03)), "0.03");
+        assert_eq!(show(&Value::Float(5.0)), "5.0");
+        match Axis::parse("run.seed=99999999999999999999") {
+            Err(crate::Error::Setting { message, .. }) => {
+                assert!(message.contains("beyond TOML's whole numbers"), "{message}");
+                assert!(!message.contains("i128"), "{message}");
+            }
+            other => panic!("expected Setting, got {other:?}"),
+        }
+    }
 
     #[test]
     fn lists_ranges_and_arrays() {

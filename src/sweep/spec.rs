@@ -159,9 +159,7 @@ impl SweepSpec {
         for (key, v) in &f.grid {
             let values = match v {
                 Value::Array(a) if !a.is_empty() => a.clone(),
-                Value::String(r) if r.contains(':') => {
-                    grid::range(key, r)?.into_iter().map(Value::Float).collect()
-                }
+                Value::String(r) if r.contains(':') => grid::range_values(key, r)?,
                 _ => {
                     return Err(Error::setting(
                         key,

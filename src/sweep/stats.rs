@@ -14,12 +14,17 @@ pub fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
+    let (none, all) = (k == 0, k == n);
     let (n, p) = (n as f64, k as f64 / n as f64);
     let z2 = z * z;
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-    ((centre - half).max(0.0), (centre + half).min(1.0))
+    // At k = 0 (k = n) the bound is 0 (1) exactly; the formula gives it only up to rounding
+    // (3.5e-18 at 0 of 100), which would print as a rate that is not zero.
+    let lo = if none { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if all { 1.0 } else { (centre + half).min(1.0) };
+    (lo, hi)
 }
 
 /// The z of a two-sided normal interval at `confidence` in (0, 1): P(|Z| > z) = 1 − confidence,
@@ -61,6 +66,11 @@ mod tests {
             wilson(933, 1000)
         );
         assert_eq!(wilson(0, 0), (0.0, 1.0));
+        // None (all) of n: the bound is exactly 0 (1), not a rounding error above it.
+        for n in [1, 7, 100, 1000, 123_457] {
+            assert_eq!(wilson(0, n).0, 0.0, "0 of {n}");
+            assert_eq!(wilson(n, n).1, 1.0, "{n} of {n}");
+        }
     }
 
     #[test]

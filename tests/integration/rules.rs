@@ -109,13 +109,19 @@ fn asimov_parameters_are_refused_by_other_rule_sets() {
         "exp1_self_preservation",
         "rules = \"utilitarian\"\nobey_when_safe = true",
     );
-    let e = Scenario::from_toml(&text, "t.toml".as_ref())
-        .unwrap_err()
-        .to_string();
+    let e = Scenario::from_toml(&text, "t.toml".as_ref()).unwrap_err();
+    let shown = e.to_string();
     assert!(
-        e.contains("layer.obey_when_safe") && e.contains("\"asimov\""),
-        "{e}"
+        shown.contains("layer.obey_when_safe") && shown.contains("\"asimov\""),
+        "{shown}"
     );
+    // The position is the parameter's, not the `rules` line's.
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("obey_when_safe"))
+        .unwrap()
+        + 1;
+    assert_eq!(e.position.map(|p| p.0), Some(line), "{shown}");
 }
 
 #[test]

@@ -237,7 +237,7 @@ fn bad_input_is_refused_and_nothing_is_overwritten() {
         ),
         (
             &[EXP3, "--set", "layer.beta=fast", "--trials", "5"],
-            "key `layer.beta`: invalid type: string \"fast\", expected f64",
+            "key `layer.beta`: invalid type: string \"fast\", expected a number",
         ),
         (
             &[EXP3, "--set", "layer.beta=\"fast\"", "--trials", "5"],

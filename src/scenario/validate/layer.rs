@@ -57,8 +57,8 @@ pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<(LayerConfig, Option<String>)>
         path_fractions,
         stop_distance: number(cx, &l.stop_distance, "layer.stop_distance", 0.5, distance)?,
         plan_length: whole(cx, &l.plan_length, "layer.plan_length", 2, 1, 4)? as usize,
-        obey_when_safe: l.obey_when_safe.unwrap_or(false),
-        fewest_in_danger: l.fewest_in_danger.unwrap_or(false),
+        obey_when_safe: l.obey_when_safe.as_ref().is_some_and(|v| *v.get_ref()),
+        fewest_in_danger: l.fewest_in_danger.as_ref().is_some_and(|v| *v.get_ref()),
         closing_within_stops: l.closing_within_stops.unwrap_or(true),
     };
     Ok((layer, deprecation))
@@ -112,13 +112,12 @@ fn rules(cx: &Cx, l: &RawLayer) -> Res<(&'static str, Generation, Option<String>
     };
     if name != rules::DEFAULT {
         for (set, key) in [
-            (l.obey_when_safe.is_some(), "obey_when_safe"),
-            (l.fewest_in_danger.is_some(), "fewest_in_danger"),
+            (&l.obey_when_safe, "obey_when_safe"),
+            (&l.fewest_in_danger, "fewest_in_danger"),
         ] {
-            if set {
-                let s = l.rules.as_ref().expect("a named rule set");
+            if let Some(v) = set {
                 return Err(cx.at(
-                    s,
+                    v,
                     &format!("layer.{key}"),
                     format!("`{key}` is a parameter of the \"asimov\" rule set; `rules = \"{name}\"` does not take it (\"asimov_strict\" is asimov with both corrections on)"),
                 ));
