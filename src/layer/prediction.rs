@@ -272,43 +272,50 @@ fn simulate_in(
         // state before any of them, as the world halts every pair closer than the stop distance
         // in one tick (MODEL.md §3): which agent is listed first changes nothing (a robot closing
         // on two humans at once stops both, not whichever comes first in the list).
-        let mut next: Option<f64> = None;
+        // The earliest event, and in `events` any others at that same instant (rare: a tie).
+        let mut next: Option<(f64, usize, Option<usize>)> = None;
         events.clear();
-        let mut note = |t: f64, event: (usize, Option<usize>), next: &mut Option<f64>| match next {
-            Some(best) if t > *best => {}
-            Some(best) if t == *best => events.push(event),
+        let mut note = |t: f64, i: usize, met: Option<usize>, next: &mut Option<_>| match next {
+            Some((best, _, _)) if t > *best => {}
+            Some((best, _, _)) if t == *best => events.push((i, met)),
             _ => {
-                *next = Some(t);
+                *next = Some((t, i, met));
                 events.clear();
-                events.push(event);
             }
         };
         for (i, a) in st.iter().enumerate() {
             if a.active {
-                note(a.left, (i, None), &mut next);
+                note(a.left, i, None, &mut next);
             }
         }
         let within = contact.closing_within_stops;
         for (i, a) in st.iter().enumerate() {
+            let rest = &st[i + 1..];
             // A pair of standing agents never meets: with `a` standing, only its walking
             // partners count.
-            for (j, b) in st.iter().enumerate().skip(i + 1) {
-                if !a.active && !b.active {
-                    continue;
-                }
+            let mut consider = |j: usize, b: &State| {
                 let (r, w) = (b.pos - a.pos, b.vel - a.vel);
                 if let Some(tc) = contact_time(r, w, s2, within) {
-                    note(tc, (i, Some(j)), &mut next);
+                    note(tc, i, Some(j), &mut next);
+                }
+            };
+            if a.active {
+                for (k, b) in rest.iter().enumerate() {
+                    consider(i + 1 + k, b);
+                }
+            } else {
+                for (k, b) in rest.iter().enumerate().filter(|(_, b)| b.active) {
+                    consider(i + 1 + k, b);
                 }
             }
         }
-        let Some(dt) = next else { break };
+        let Some((dt, first, met)) = next else { break };
         for a in st.iter_mut().filter(|a| a.active) {
             a.pos += a.vel * dt;
             a.left -= dt;
         }
         now += dt;
-        for &(i, met) in events.iter() {
+        for (i, met) in std::iter::once((first, met)).chain(events.iter().copied()) {
             match met {
                 None => {
                     let d = movers[i].destination.expect("only walking agents arrive");

@@ -46,7 +46,19 @@ impl Cx<'_> {
         if let Some(hint) = suggest_unknown_field(&message) {
             message.push_str(&format!("; did you mean `{hint}`?"));
         }
-        self.err(e.span(), &toml_key(e), message)
+        // An unknown field's key is the field itself (`robot.spead`), not its table.
+        let mut key = toml_key(e);
+        if let Some(field) = message
+            .strip_prefix("unknown field `")
+            .and_then(|r| r.split('`').next())
+        {
+            key = if key.is_empty() {
+                field.to_string()
+            } else {
+                format!("{key}.{field}")
+            };
+        }
+        self.err(e.span(), &key, message)
     }
 
     /// An error at a written value.

@@ -97,6 +97,7 @@ fn malformed_toml() {
 fn unknown_key_suggests_the_nearest() {
     edited("speed = 0.08", "spead = 0.08").fails(&[
         "bad.toml:17:1",
+        "key `robot.spead`",
         "unknown field `spead`",
         "did you mean `speed`?",
     ]);
@@ -104,8 +105,10 @@ fn unknown_key_suggests_the_nearest() {
 
 #[test]
 fn wrong_type() {
-    edited("speed = 0.08", "speed = \"fast\"")
-        .fails(&["bad.toml:17:9", "invalid type: string \"fast\""]);
+    edited("speed = 0.08", "speed = \"fast\"").fails(&[
+        "bad.toml:17:9",
+        "invalid type: string \"fast\", expected a number",
+    ]);
 }
 
 #[test]
