@@ -71,7 +71,9 @@ enum Command {
     )]
     Plot(PlotArgs),
     /// List scenarios (name, humans, dangerous locations, description) and the rule sets.
-    #[command(after_help = "Example:\n  ethical-layer list scenarios/")]
+    #[command(
+        after_help = "Example:\n  ethical-layer list scenarios/\n  ethical-layer list            # the rule sets only"
+    )]
     List(ListArgs),
     /// Write one self-contained HTML page that plays back the trials of a run folder (or of a
     /// scenario file, run first) in a browser.
@@ -391,8 +393,8 @@ struct ReplayArgs {
 
 #[derive(Debug, Args)]
 struct ListArgs {
-    /// Scenario files, or folders of them (*.toml).
-    #[arg(required = true, value_name = "PATH")]
+    /// Scenario files, or folders of them (*.toml); without any, only the rule sets.
+    #[arg(value_name = "PATH")]
     paths: Vec<PathBuf>,
 }
 

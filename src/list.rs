@@ -10,8 +10,12 @@ use crate::error::Result;
 use crate::layer::rules::{DEFAULT, REGISTRY};
 use crate::scenario::{self, Generation, LoadedScenario};
 
-/// Loads the scenario files and folders in `paths` and returns the listing `list` prints.
+/// Loads the scenario files and folders in `paths` and returns the listing `list` prints; with
+/// no paths, the rule sets alone.
 pub fn list(paths: &[PathBuf]) -> Result<String> {
+    if paths.is_empty() {
+        return Ok(rule_sets().trim_start().to_string());
+    }
     let loaded = scenario::load_all(paths)?;
     Ok(format!("{}{}", scenarios(&loaded), rule_sets()))
 }

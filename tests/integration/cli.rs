@@ -43,6 +43,11 @@ fn list_names_humans_and_dangers() {
         .stdout(contains("humans: 1   dangerous: B"))
         .stdout(contains("\nrule sets ("))
         .stdout(contains("  utilitarian  "));
+    // Without a path: the rule sets alone.
+    let out = bin().arg("list").assert().success();
+    let text = String::from_utf8_lossy(&out.get_output().stdout).into_owned();
+    assert!(text.starts_with("rule sets ("), "{text}");
+    assert!(!text.contains("humans:"), "{text}");
 }
 
 #[test]
