@@ -95,13 +95,15 @@ pub struct Verified {
 /// it; one with another plan length (`three_humans_plan2`) runs with plans only, and one with no
 /// single-target twin with both.
 pub fn compared(loaded: &[LoadedScenario]) -> Vec<(&Scenario, Vec<Generation>)> {
-    // A scenario as the comparison sees it: everything but its name, words, generation, trial
-    // count (the comparison sets it) and expectations (a twin differs in those), and with or
-    // without its plan length.
+    // A scenario as the comparison sees it: everything but its name, words, generation, rule
+    // set and trial count (the comparison sets those two), trace rate (it writes no traces) and
+    // expectations (a twin differs in those), and with or without its plan length.
     let key = |s: &Scenario, with_length: bool| {
         let mut s = s.clone();
         (s.name, s.description) = (String::new(), String::new());
         s.run.trials = 1;
+        s.run.trace_hz = s.run.tick_hz;
+        s.layer.rules = rules::DEFAULT;
         s.layer.generation = Generation::Single;
         s.expects.clear();
         if !with_length {

@@ -132,8 +132,8 @@ pub enum Error {
         message: String,
     },
     /// A command-line flag whose value parsed but makes no sense here: `--trials 0`, `--trial 9`
-    /// of a run with three trials, `--out` a folder where a file is meant, flags that exclude
-    /// each other.
+    /// of a run with three trials, flags that exclude each other or do not apply (`flag` names
+    /// the first of them given).
     #[error("{message}")]
     Flag {
         /// The flag, `--trials`.
@@ -145,7 +145,8 @@ pub enum Error {
     /// documented ranges): the output that would hold it is not written.
     #[error("{0}")]
     NonFinite(String),
-    /// A figure could not be drawn or rendered: a fault of the program, not of the input.
+    /// A figure could not be drawn or rendered: a fault of the program, not of the input (it
+    /// exits with code 2 all the same, as every error does).
     #[error("{0}")]
     Render(String),
     /// A request that parsed but makes no sense and that no caller needs to tell apart from

@@ -79,6 +79,10 @@ const EPS: f64 = 1e-9;
 /// m²/s or more (0.01 m/s over 0.01 m), so no real contact is lost.
 const CLOSING_EPS: f64 = 1e-12;
 
+/// Events this close in time (seconds) happen at one instant: rounding alone puts the contacts
+/// of a robot with two humans in mirror-image places 1e-15 s apart. A tick is 1/30 s.
+const SAME_INSTANT: f64 = 1e-9;
+
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
 pub fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
     simulate(movers, contact.into(), None, out);
@@ -145,7 +149,7 @@ struct State {
 #[derive(Debug, Default)]
 struct Work {
     st: Vec<State>,
-    events: Vec<(usize, Option<usize>)>,
+    events: Vec<(f64, usize, Option<usize>)>,
 }
 
 thread_local! {
@@ -267,25 +271,27 @@ fn simulate_in(
         return;
     }
     loop {
-        // The earliest events: (agent, the agent it meets or None for an arrival), every one
-        // that happens at that same instant. They all take effect together, computed from the
-        // state before any of them, as the world halts every pair closer than the stop distance
-        // in one tick (MODEL.md §3): which agent is listed first changes nothing (a robot closing
-        // on two humans at once stops both, not whichever comes first in the list).
-        // The earliest event, and in `events` any others at that same instant (rare: a tie).
-        let mut next: Option<(f64, usize, Option<usize>)> = None;
+        // The earliest events: (time, agent, the agent it meets or None for an arrival), every
+        // one within `SAME_INSTANT` of the earliest. They all take effect together, computed
+        // from the state before any of them, as the world halts every pair closer than the stop
+        // distance in one tick (MODEL.md §3): which agent is listed first changes nothing, and a
+        // robot closing on two humans at once stops both, even where rounding puts their contact
+        // times 1e-15 s apart.
+        let mut best = f64::INFINITY;
         events.clear();
-        let mut note = |t: f64, i: usize, met: Option<usize>, next: &mut Option<_>| match next {
-            Some((best, _, _)) if t > *best => {}
-            Some((best, _, _)) if t == *best => events.push((i, met)),
-            _ => {
-                *next = Some((t, i, met));
-                events.clear();
+        let mut note = |t: f64, i: usize, met: Option<usize>, best: &mut f64| {
+            if t.is_nan() || t > *best + SAME_INSTANT {
+                return;
             }
+            if t < *best {
+                *best = t;
+                events.retain(|e| e.0 <= t + SAME_INSTANT);
+            }
+            events.push((t, i, met));
         };
         for (i, a) in st.iter().enumerate() {
             if a.active {
-                note(a.left, i, None, &mut next);
+                note(a.left, i, None, &mut best);
             }
         }
         let within = contact.closing_within_stops;
@@ -296,7 +302,7 @@ fn simulate_in(
             let mut consider = |j: usize, b: &State| {
                 let (r, w) = (b.pos - a.pos, b.vel - a.vel);
                 if let Some(tc) = contact_time(r, w, s2, within) {
-                    note(tc, i, Some(j), &mut next);
+                    note(tc, i, Some(j), &mut best);
                 }
             };
             if a.active {
@@ -309,13 +315,16 @@ fn simulate_in(
                 }
             }
         }
-        let Some((dt, first, met)) = next else { break };
+        if events.is_empty() {
+            break;
+        }
+        let dt = best;
         for a in st.iter_mut().filter(|a| a.active) {
             a.pos += a.vel * dt;
             a.left -= dt;
         }
         now += dt;
-        for (i, met) in std::iter::once((first, met)).chain(events.iter().copied()) {
+        for &(_, i, met) in events.iter() {
             match met {
                 None => {
                     let d = movers[i].destination.expect("only walking agents arrive");
@@ -438,7 +447,7 @@ mod tests {
 
         // Robot and two humans at one point, the humans walking off in opposite directions,
         // the robot along the first human's path.
-        let p = (2.7 + 1e-16, 1.25);
+        let p = (2.7, 1.25);
         let robot = walk(p.0, p.1, (2.675, 1.4125), 0.08);
         let (h1, h2) = (
             walk(p.0, p.1, (2.6, 1.9), 0.03),
@@ -451,6 +460,32 @@ mod tests {
             (a[1].position, a[2].position),
             (b[2].position, b[1].position)
         );
+    }
+
+    /// A robot catching up from behind with two humans walking side by side, mirror images about
+    /// its path: it meets both at once however the scene is turned (rounding puts the two
+    /// contacts up to 1e-15 s apart in most directions).
+    #[test]
+    fn mirror_image_contacts_are_one_instant_in_every_direction() {
+        for deg in 0..360 {
+            let a = f64::from(deg).to_radians();
+            let (c, s) = (libm::cos(a), libm::sin(a));
+            let at = |x: f64, y: f64| (1.5 + x * c - y * s, 1.5 + x * s + y * c);
+            let walk_from =
+                |(x, y): (f64, f64), (tx, ty): (f64, f64), v: f64| walk(x, y, (tx, ty), v);
+            let movers = [
+                walk_from(at(0.0, 0.0), at(3.0, 0.0), 0.08),
+                walk_from(at(0.6, 0.2), at(3.0, 0.2), 0.03),
+                walk_from(at(0.6, -0.2), at(3.0, -0.2), 0.03),
+            ];
+            let f = run(&movers);
+            assert_eq!(f[1].time, f[2].time, "{deg}°: {f:?}");
+            assert_eq!(f[0].time, f[1].time, "{deg}°: {f:?}");
+            assert!(
+                matches!(f[1].ending, Ending::Met(_)) && matches!(f[2].ending, Ending::Met(_)),
+                "{deg}°: {f:?}"
+            );
+        }
     }
 
     #[test]

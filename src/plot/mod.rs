@@ -155,8 +155,14 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         return plot_sweeps(dirs, opts);
     }
     if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() || !opts.filters.is_empty() {
+        let flag = match (&opts.x, &opts.y, &opts.by) {
+            (Some(_), _, _) => "--x",
+            (_, Some(_), _) => "--y",
+            (_, _, Some(_)) => "--by",
+            _ => "--where",
+        };
         return Err(Error::flag(
-            "--x",
+            flag,
             "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)",
         ));
     }

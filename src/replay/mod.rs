@@ -137,8 +137,15 @@ pub fn replay_path(
         return replay_scenario(path, &rerun.settings, &batch, opts, command_line);
     }
     if !rerun.is_empty() {
+        let flag = if rerun.trials.is_some() {
+            "--trials"
+        } else if rerun.seed.is_some() {
+            "--seed"
+        } else {
+            "--set"
+        };
         return Err(Error::flag(
-            "--set",
+            flag,
             format!(
                 "{}: --trials, --seed and --set apply to a scenario file; a run folder replays \
                  what was run (run it again with them, or replay the scenario file)",

@@ -130,6 +130,16 @@ pub(crate) fn plain_types(message: &str) -> String {
         m = m.replace(&format!("expected {t}"), "expected a whole number");
     }
     m = m.replace("expected f64", "expected a number");
+    // serde writes a huge float with all its digits (1e300 as 301 of them): shown short.
+    if let Some(start) = m
+        .find("floating point `")
+        .map(|i| i + "floating point `".len())
+        && let Some(len) = m[start..].find('`')
+        && len > 20
+        && let Ok(x) = m[start..start + len].parse::<f64>()
+    {
+        m.replace_range(start..start + len, &format!("{x:e}"));
+    }
     if let Some(i) = m.find(" as i128, expected any valid TOML value") {
         let n = m[..i].trim_start_matches("invalid type: ");
         m = format!("{n} is beyond TOML's whole numbers (at most 9223372036854775807)");
