@@ -78,15 +78,7 @@ where
         return Err(Error::flag("--trials", "--trials must be at least 1"));
     }
     check_limits(scenarios, opts)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()
-        .map_err(|e| {
-            Error::flag(
-                "--threads",
-                format!("--threads {}: cannot start them: {e}", opts.threads),
-            )
-        })?;
+    let pool = thread_pool(opts.threads)?;
     let jobs: Vec<(usize, u32)> = scenarios
         .iter()
         .enumerate()
@@ -231,6 +223,19 @@ pub fn results(scenarios: &[Scenario], opts: &BatchOptions) -> Result<Vec<Vec<Tr
 /// Loaded scenarios resolved with `opts`.
 pub fn resolve_all(loaded: &[LoadedScenario], opts: &BatchOptions) -> Vec<Scenario> {
     loaded.iter().map(|l| opts.resolve(&l.scenario)).collect()
+}
+
+/// The worker pool of `threads` threads (0: one per core), or an error naming `--threads`.
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            Error::flag(
+                "--threads",
+                format!("--threads {threads}: cannot start them: {e}"),
+            )
+        })
 }
 
 #[cfg(test)]

@@ -163,15 +163,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
     } else {
         None
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads)
-        .build()
-        .map_err(|e| {
-            Error::flag(
-                "--threads",
-                format!("--threads {}: cannot start them: {e}", opts.threads),
-            )
-        })?;
+    let pool = crate::batch::thread_pool(opts.threads)?;
     let total_trials = todo.len() as u64 * u64::from(spec.trials);
     let bar = opts
         .progress

@@ -225,12 +225,7 @@ impl SweepSpec {
                         }
                         ApplyError::Invalid(e) => e,
                     };
-                    let cell: Vec<String> = self
-                        .axes
-                        .iter()
-                        .zip(values)
-                        .map(|(a, v)| format!("{} = {}", a.key, grid::show(v)))
-                        .collect();
+                    let cell = settings_of(&self.axes, values, " = ");
                     // The value the scenario rejected, where it was written: the axis whose key
                     // the error is about (the last one, as the last setting wins).
                     let at = e.key.as_deref().and_then(|k| {
@@ -273,12 +268,7 @@ impl SweepSpec {
                     .cloned()
                     .collect();
                 if !new.is_empty() {
-                    let cell: Vec<String> = self
-                        .axes
-                        .iter()
-                        .zip(values)
-                        .map(|(a, v)| format!("{}={}", a.key, grid::show(v)))
-                        .collect();
+                    let cell = settings_of(&self.axes, values, "=");
                     overrides::warn_new_deprecations(
                         &b.path,
                         &cell,
@@ -397,5 +387,13 @@ fn grid_sites(text: &str, path: &Path) -> Vec<(String, Vec<grid::Site>)> {
             };
             (k.get_ref().to_string(), sites)
         })
+        .collect()
+}
+
+/// A cell's settings for a message, `KEY<sep>VALUE` each.
+fn settings_of(axes: &[Axis], values: &[Value], sep: &str) -> Vec<String> {
+    axes.iter()
+        .zip(values)
+        .map(|(a, v)| format!("{}{sep}{}", a.key, grid::show(v)))
         .collect()
 }
