@@ -281,17 +281,19 @@ impl Lock {
             o.custom_flags(libc::O_NOFOLLOW);
         }
         let mut f = o.open(&path).map_err(write_err(&path))?;
-        // The holder writes its pid just after taking the lock and empties the file just before
-        // letting it go: while the file names no live process, look again for a moment, and take
-        // the lock if it has been let go meanwhile.
+        // A held lock may be about to be let go: its writer finishing, or a copy of the
+        // descriptor that a process forked at that moment holds until it execs. Look again for
+        // up to 100 ms, and take the lock if it has been let go meanwhile; then name the live
+        // process the file names, if any (the holder writes its pid just after taking the lock
+        // and empties the file just before letting it go).
         let mut tries = 0;
         loop {
             match f.try_lock() {
                 Ok(()) => break,
                 Err(std::fs::TryLockError::WouldBlock) => {
-                    let pid = holder(&mut f);
                     tries += 1;
-                    if pid.is_some() || tries == 50 {
+                    if tries == 50 {
+                        let pid = holder(&mut f);
                         return Err(Error::Locked {
                             dest: dest.to_path_buf(),
                             pid,
