@@ -17,6 +17,7 @@ pub mod data;
 pub mod dq;
 pub mod font;
 pub mod labels;
+pub mod palette;
 pub mod png;
 pub mod saved;
 pub mod sigmoid;
