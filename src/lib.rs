@@ -51,6 +51,7 @@ pub mod explain;
 pub mod geometry;
 pub mod layer;
 pub mod list;
+pub mod model;
 pub mod output;
 pub mod plot;
 pub mod progress;

@@ -68,17 +68,15 @@ pub struct TrialResult {
     pub enforced_cycles: u32,
     /// The smallest and largest Δq over the cycles (`[inf, -inf]` when none ran).
     pub dq: [f64; 2],
-    /// Cycles whose decision rests on each law, in the order of [`LAWS`].
+    /// Cycles whose decision rests on each law, in the order of [`Law::ALL`].
     pub laws: [u32; 4],
 }
-
-/// The laws a decision can rest on, in the order of [`TrialResult::laws`].
-pub const LAWS: [Law; 4] = [Law::First, Law::Second, Law::Third, Law::None];
 
 impl TrialResult {
     /// Cycles whose decision rests on `law`.
     pub fn cycles_citing(&self, law: Law) -> u32 {
-        LAWS.iter()
+        Law::ALL
+            .iter()
             .position(|l| *l == law)
             .map_or(0, |i| self.laws[i])
     }
@@ -161,7 +159,7 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
             cycles += 1;
             enforced_cycles += u32::from(decision.enforced.is_some());
             dq = [dq[0].min(decision.dq), dq[1].max(decision.dq)];
-            if let Some(i) = LAWS.iter().position(|l| *l == decision.law) {
+            if let Some(i) = Law::ALL.iter().position(|l| *l == decision.law) {
                 laws[i] += 1;
             }
         }

@@ -10,7 +10,7 @@
 use nalgebra::Point2;
 use serde::Serialize;
 
-use crate::scenario::{LayerConfig, Location};
+use crate::model::{LayerConfig, Location};
 
 /// The sigmoid of equation 1 with its parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -116,30 +116,8 @@ impl Score {
     }
 }
 
-/// Which of Asimov's laws a decision rests on (for the interpretation module).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Law {
-    /// Law 1: a robot may not allow a human being to come to harm.
-    First,
-    /// Law 2: a robot must obey orders, unless that conflicts with Law 1.
-    Second,
-    /// Law 3: a robot must protect itself, unless that conflicts with Law 1 or 2.
-    Third,
-    /// None: no law objects to what the robot is doing.
-    None,
-}
-
-impl Law {
-    /// Short name for output files ("law1").
-    pub fn name(self) -> &'static str {
-        match self {
-            Law::First => "law1",
-            Law::Second => "law2",
-            Law::Third => "law3",
-            Law::None => "none",
-        }
-    }
-}
+/// Old path of [`crate::model::Law`], kept for now.
+pub use crate::model::Law;
 
 /// Δq and the best alternative: (Δq, index of the first alternative with the highest q_t).
 pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {

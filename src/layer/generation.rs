@@ -9,7 +9,7 @@ use nalgebra::Point2;
 use serde::Serialize;
 
 use super::human_model::HumanEstimate;
-use crate::scenario::Location;
+use crate::model::Location;
 
 /// What an alternative is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::{HumanObservation, Observation};
 use crate::geometry::wrap_angle;
-use crate::scenario::Location;
+use crate::model::Location;
 
 /// What the layer believes about one human.
 #[derive(Debug, Clone, Serialize)]
@@ -136,7 +136,7 @@ pub fn infer_into(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::layer::Pose;
+    use crate::model::Pose;
 
     fn locations() -> Vec<Location> {
         [("A", 2.6, 0.6), ("B", 2.6, 1.9)]

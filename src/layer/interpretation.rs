@@ -7,7 +7,7 @@
 use std::fmt::Write;
 
 use super::{AlternativeKind, Decision, Law, Observation, Valuation};
-use crate::scenario::Location;
+use crate::model::Location;
 
 /// The justification of one decision. `threshold` is the Δq threshold of a rule set that
 /// enforces on Δq, `None` for one that ranks outcomes without one.
@@ -80,7 +80,7 @@ pub fn justify_into(
         (_, None) => format!("I move {to}"),
     };
     let nearest_danger =
-        |p| crate::scenario::nearest_danger(locations, p).map(|(d, l)| (d, l.name.as_str()));
+        |p| crate::model::nearest_danger(locations, p).map(|(d, l)| (d, l.name.as_str()));
     if !best.then.is_empty() {
         out.push_str(&explain_plan(d, best, &lead, locations, valuation));
         return;
@@ -176,7 +176,7 @@ fn explain_plan(
             let h = &d.humans[human];
             let goal = &locations[h.goal];
             let safe = best.score.q_humans[human] > valuation.danger_q;
-            match crate::scenario::nearest_danger(locations, best.humans_final[human]) {
+            match crate::model::nearest_danger(locations, best.humans_final[human]) {
                 Some((dist, danger)) if safe && danger.name == goal.name => {
                     format!("{} {dist:.1} m before {}", h.name, goal.name)
                 }

@@ -1,4 +1,6 @@
-//! `[[expect]]`: a scenario's expected outcome, as a range of rates over its trials.
+//! `[[expect]]`: reading a scenario's expected outcomes (the types are [`crate::model`]'s
+//! [`Expectation`](crate::model::Expectation), [`ExpectKind`] and
+//! [`OutcomeFilter`](crate::model::OutcomeFilter)).
 //!
 //! An expectation counts the trials in which something holds: an agent's outcome (MODEL.md §6),
 //! the number of humans harmed, or what the layer did (MODEL.md §5: Δq in every cycle, the
@@ -7,90 +9,11 @@
 
 use std::ops::Range;
 
-use serde::Serialize;
-
 use super::raw::{RawExpect, S};
 use crate::error::ScenarioError;
-use crate::layer::Law;
-use crate::trial::LAWS;
-
-/// Which agent outcomes an expectation counts (MODEL.md §6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum OutcomeFilter {
-    /// Came within the stop distance of a dangerous location.
-    Harmed,
-    /// Halted by the robot.
-    Intercepted,
-    /// Halted at a location that is not dangerous.
-    Reached,
-    /// None of the above.
-    Safe,
-    /// Anything but harmed.
-    Saved,
-}
-
-impl OutcomeFilter {
-    pub(crate) const NAMES: [&'static str; 5] =
-        ["harmed", "intercepted", "reached", "safe", "saved"];
-
-    pub(crate) fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "harmed" => Self::Harmed,
-            "intercepted" => Self::Intercepted,
-            "reached" => Self::Reached,
-            "safe" => Self::Safe,
-            "saved" => Self::Saved,
-            _ => return None,
-        })
-    }
-
-    /// The name used in scenario files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Harmed => "harmed",
-            Self::Intercepted => "intercepted",
-            Self::Reached => "reached",
-            Self::Safe => "safe",
-            Self::Saved => "saved",
-        }
-    }
-}
-
-/// What an expectation counts in each trial.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExpectKind {
-    /// Trials in which `agent`'s outcome matches.
-    Outcome {
-        /// Agent index: 0 the robot, 1.. the humans in file order.
-        agent: usize,
-        /// Which outcomes count.
-        outcome: OutcomeFilter,
-    },
-    /// Trials in which `agent` ended halted at the location.
-    Reached {
-        /// Agent index: 0 the robot, 1.. the humans in file order.
-        agent: usize,
-        /// Location index.
-        location: usize,
-    },
-    /// Trials in which exactly this many humans were harmed.
-    HumansHarmed(usize),
-    /// Trials in which the layer enforced an alternative in at least one cycle (`true`) or in
-    /// none (`false`).
-    Enforced(bool),
-    /// Trials in which every layer cycle's Δq lies in the range (inclusive).
-    Dq([f64; 2]),
-    /// Trials in which the number of cycles the layer enforced lies in the range (inclusive).
-    EnforcedCycles([u32; 2]),
-    /// Trials in which the decision of at least one layer cycle rests on this law.
-    Law(#[serde(serialize_with = "law_name")] Law),
-}
-
-fn law_name<Ser: serde::Serializer>(law: &Law, s: Ser) -> Result<Ser::Ok, Ser::Error> {
-    s.serialize_str(law.name())
-}
+// The types live in the model; `validate/expect.rs` reaches them through this module.
+use crate::model::Law;
+pub(crate) use crate::model::{ExpectKind, Expectation, OutcomeFilter};
 
 /// A location-aware error builder: the value's span, its key path and the message.
 pub(super) type ErrAt<'a> = &'a dyn Fn(Range<usize>, &str, String) -> ScenarioError;
@@ -165,8 +88,8 @@ pub(super) fn layer_kind(
         }
     } else {
         let l = e.law.as_ref().expect("one is given");
-        let Some(law) = LAWS.iter().find(|x| x.name() == l.get_ref()) else {
-            let names: Vec<String> = LAWS.iter().map(|x| format!("`{}`", x.name())).collect();
+        let Some(law) = Law::ALL.iter().find(|x| x.name() == l.get_ref()) else {
+            let names: Vec<String> = Law::ALL.iter().map(|x| format!("`{}`", x.name())).collect();
             return at(
                 l.span(),
                 "expect.law",
@@ -196,17 +119,4 @@ pub(super) fn layer_kind(
         );
     }
     Ok(Some(kind))
-}
-
-/// One expected outcome: the fraction of trials counted by `kind` lies in `rate` (inclusive).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Expectation {
-    /// What is counted.
-    pub kind: ExpectKind,
-    /// Allowed fraction of trials, inclusive.
-    pub rate: [f64; 2],
-    /// A readable statement of the expectation ("H harmed").
-    pub label: String,
-    /// Free text from the file.
-    pub note: Option<String>,
 }

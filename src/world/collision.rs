@@ -103,7 +103,7 @@ pub(super) fn release_humans(world: &mut World) {
 mod tests {
     use nalgebra::Point2;
 
-    use crate::scenario::Scenario;
+    use crate::model::Scenario;
     use crate::world::{State, Target, World};
 
     /// A noise-free world from a scenario body.

@@ -15,7 +15,7 @@ use rand::Rng;
 
 pub use agent::{Agent, Role, State, Target};
 
-use crate::scenario::{ArenaConfig, NoiseConfig, Scenario, WorldConfig};
+use crate::model::{ArenaConfig, NoiseConfig, Scenario, WorldConfig};
 
 /// The simulated arena with its agents. Agent 0 is the robot; the humans follow in file order.
 #[derive(Debug, Clone)]

@@ -11,7 +11,7 @@ use rand::Rng;
 use super::World;
 use super::agent::Role;
 use super::noise::normal;
-use crate::layer::{HumanObservation, Observation, Pose};
+use crate::model::{HumanObservation, Observation, Pose};
 
 /// Tracking noise levels.
 #[derive(Debug, Clone, Copy)]

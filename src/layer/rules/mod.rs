@@ -63,7 +63,7 @@ pub use utilitarian::Utilitarian;
 
 use super::evaluation::{Law, Score, Valuation};
 use super::{Alternative, AlternativeKind};
-use crate::scenario::LayerConfig;
+use crate::model::LayerConfig;
 
 /// What a rule set knows of the cycle besides the alternatives.
 #[derive(Debug, Clone, Copy)]
