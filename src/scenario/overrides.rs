@@ -2,16 +2,16 @@
 //!
 //! `run`, `check`, `explain`, `verify` and every cell of a `sweep` change a scenario the same way:
 //! set key paths in the file's TOML (`layer.beta`, `human.H.speed`, `human.*.speed`,
-//! `location.A.position`; see [`crate::sweep::grid::set`]), serialise it and validate the result
+//! `location.A.position`; see [`super::keys::set`]), serialise it and validate the result
 //! as if it had been written so, so a setting obeys every rule a file obeys.
 
 use std::path::Path;
 
 use toml::{Table, Value};
 
+use super::keys;
 use super::{LoadedScenario, Scenario};
 use crate::error::{Error, Result, ScenarioError};
-use crate::sweep::grid;
 
 /// One `KEY=VALUE` setting.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +26,7 @@ impl Setting {
     /// Parses `KEY=VALUE` with the syntax of `sweep --set` (a bare word is the string it means),
     /// but exactly one value.
     pub fn parse(setting: &str) -> Result<Setting> {
-        let axis = grid::Axis::parse(setting)?;
+        let axis = keys::Axis::parse(setting)?;
         match <[Value; 1]>::try_from(axis.values) {
             Ok([value]) => Ok(Setting {
                 key: axis.key,
@@ -51,7 +51,7 @@ impl Setting {
 
 impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}={}", self.key, grid::show(&self.value))
+        write!(f, "{}={}", self.key, keys::show(&self.value))
     }
 }
 
@@ -125,7 +125,7 @@ pub fn apply<'a>(
 ) -> std::result::Result<Applied, ApplyError> {
     let mut doc = doc.clone();
     for (key, value) in settings {
-        grid::set(&mut doc, key, value).map_err(|message| ApplyError::Key {
+        keys::set(&mut doc, key, value).map_err(|message| ApplyError::Key {
             key: key.to_string(),
             message,
         })?;

@@ -11,6 +11,7 @@ mod check;
 mod cli;
 mod decide;
 mod determinism;
+mod errors;
 mod explain;
 mod golden;
 mod planner;
