@@ -14,6 +14,7 @@ mod determinism;
 mod errors;
 mod explain;
 mod golden;
+mod layering;
 mod planner;
 mod plot;
 mod prediction;
