@@ -38,14 +38,50 @@ impl ScenarioError {
         }
         s.push_str(&self.message);
         if let (Some((line, col)), Some(snippet)) = (self.position, &self.snippet) {
+            let (shown, caret) = snippet_window(snippet, col);
             let gutter = line.to_string().len();
+            let pad = " ".repeat(gutter);
             s.push_str(&format!(
-                "\n{:gutter$} |\n{line} | {snippet}\n{:gutter$} | {:>col$}",
-                "", "", "^"
+                "\n{pad} |\n{line} | {shown}\n{pad} | {}^",
+                " ".repeat(caret)
             ));
         }
         s
     }
+}
+
+/// Most characters of the offending line an error shows: a longer line is cut to this many
+/// around the column, with `…` where it was cut.
+pub const SNIPPET_CHARS: usize = 80;
+
+/// The part of `line` an error shows and the caret's offset in it (0-based, in characters), for
+/// the 1-based character column `col`. Control characters (a tab, a stray carriage return) are
+/// shown as spaces, so that the caret stays under its character.
+fn snippet_window(line: &str, col: usize) -> (String, usize) {
+    let len = line.chars().count();
+    let at = col.saturating_sub(1).min(len);
+    let (start, end) = if len <= SNIPPET_CHARS {
+        (0, len)
+    } else {
+        let start = at
+            .saturating_sub(SNIPPET_CHARS / 2)
+            .min(len - SNIPPET_CHARS);
+        (start, start + SNIPPET_CHARS)
+    };
+    let mut shown = String::new();
+    if start > 0 {
+        shown.push('…');
+    }
+    shown.extend(
+        line.chars()
+            .skip(start)
+            .take(end - start)
+            .map(|c| if c.is_control() { ' ' } else { c }),
+    );
+    if end < len {
+        shown.push('…');
+    }
+    (shown, at - start + usize::from(start > 0))
 }
 
 /// Every error the library reports. Each maps to an exit code with [`Error::exit_code`].

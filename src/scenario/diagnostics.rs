@@ -9,6 +9,7 @@
 use std::ops::Range;
 use std::path::Path;
 
+use super::limits::MAX_FILE_BYTES;
 use super::raw::S;
 use crate::error::ScenarioError;
 
@@ -107,6 +108,21 @@ pub fn not_utf8(file: &Path, bytes: &[u8], e: &std::str::Utf8Error) -> ScenarioE
             e.valid_up_to()
         ),
         snippet: line_text,
+    }
+}
+
+/// An error for a file longer than [`MAX_FILE_BYTES`], at its first byte past the limit (`text`
+/// holds at least that many bytes).
+pub fn too_long_file(file: &Path, text: &str) -> ScenarioError {
+    let (line, col) = line_col(text, MAX_FILE_BYTES);
+    ScenarioError {
+        file: file.to_path_buf(),
+        position: Some((line, col)),
+        key: None,
+        message: format!(
+            "the file is longer than {MAX_FILE_BYTES} bytes (1 MiB), the most a scenario file may be"
+        ),
+        snippet: text.lines().nth(line - 1).map(str::to_string),
     }
 }
 

@@ -42,3 +42,30 @@ pub const MAX_TRACKING: f64 = 10.0;
 pub const MAX_BETA: f64 = 1000.0;
 /// Largest `layer.dq_threshold` and `layer.v_min`.
 pub const MAX_THRESHOLD: f64 = 100.0;
+/// Largest scenario file, bytes (the shipped ones are under 2 KB). Read no further than this, so
+/// that a huge file or an endless stream costs no memory.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+/// Longest name (the scenario's, a human's, a location's), characters. A name is copied into
+/// every alternative's label and every output row, so its length is bounded tightly.
+pub const MAX_NAME_CHARS: usize = 64;
+/// Longest `description`, characters.
+pub const MAX_DESCRIPTION_CHARS: usize = 4096;
+
+/// The bytes of a scenario file, reading no more than [`MAX_FILE_BYTES`] and one byte beyond (to
+/// know that there is more); a longer file is an error located at its first byte past the limit.
+pub fn read_scenario_file(path: &std::path::Path) -> crate::error::Result<Vec<u8>> {
+    use std::io::Read;
+    let read_error = |source| crate::error::Error::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FILE_BYTES as u64 + 1).read_to_end(&mut bytes))
+        .map_err(read_error)?;
+    if bytes.len() > MAX_FILE_BYTES {
+        let text = String::from_utf8_lossy(&bytes);
+        return Err(super::diagnostics::too_long_file(path, &text).into());
+    }
+    Ok(bytes)
+}

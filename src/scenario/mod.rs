@@ -342,10 +342,7 @@ impl Scenario {
 /// Reads and validates one scenario file.
 pub fn load(path: &Path) -> Result<LoadedScenario> {
     use sha2::Digest;
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = limits::read_scenario_file(path)?;
     let text = std::str::from_utf8(&bytes).map_err(|e| diagnostics::not_utf8(path, &bytes, &e))?;
     let scenario = Scenario::from_toml(text, path)?;
     for d in &scenario.deprecations {

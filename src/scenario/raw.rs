@@ -16,7 +16,7 @@ pub(crate) type S<T> = Spanned<T>;
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScenario {
     pub name: S<String>,
-    pub description: String,
+    pub description: S<String>,
     #[serde(default)]
     pub run: RawRun,
     #[serde(default)]

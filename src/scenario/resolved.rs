@@ -135,7 +135,7 @@ pub(crate) fn to_raw(sc: &Scenario) -> Result<RawScenario> {
     let asimov = l.rules == crate::layer::rules::DEFAULT;
     Ok(RawScenario {
         name: s(sc.name.clone()),
-        description: sc.description.clone(),
+        description: s(sc.description.clone()),
         run: RawRun {
             trials: Some(s(i64::from(r.trials))),
             seed: Some(s(seed)),

@@ -20,6 +20,7 @@ use std::path::Path;
 use nalgebra::Point2;
 
 use super::diagnostics::{Cx, num, quoted};
+use super::limits::{MAX_DESCRIPTION_CHARS, MAX_FILE_BYTES, MAX_NAME_CHARS};
 use super::raw::{RawScenario, S};
 use super::{ArenaConfig, Scenario};
 use crate::error::ScenarioError;
@@ -27,23 +28,36 @@ use crate::error::ScenarioError;
 pub(super) type Res<T> = Result<T, ScenarioError>;
 
 pub(super) fn parse(text: &str, file: &Path) -> Res<Scenario> {
+    if text.len() > MAX_FILE_BYTES {
+        return Err(super::diagnostics::too_long_file(file, text));
+    }
     let cx = Cx { text, file };
     let raw: RawScenario = toml::from_str(text).map_err(|e| cx.toml_error(&e))?;
     build(&cx, raw)
 }
 
 fn build(cx: &Cx, raw: RawScenario) -> Res<Scenario> {
-    let name = raw.name.get_ref().trim().to_string();
-    let name_ok = !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    let name = name(cx, &raw.name, "name")?;
+    let name_ok = name
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
         && !name.starts_with('.');
     if !name_ok {
         return Err(cx.at(
             &raw.name,
             "name",
             "expected a non-empty name of letters, digits, `_`, `-` or `.` (it names the output folder)",
+        ));
+    }
+    let description = raw.description.get_ref().trim();
+    let chars = description.chars().count();
+    if chars > MAX_DESCRIPTION_CHARS {
+        return Err(cx.at(
+            &raw.description,
+            "description",
+            format!(
+                "a description is at most {MAX_DESCRIPTION_CHARS} characters; this one has {chars}"
+            ),
         ));
     }
     let run = run::run(cx, &raw.run)?;
@@ -54,7 +68,7 @@ fn build(cx: &Cx, raw: RawScenario) -> Res<Scenario> {
     let (layer, deprecation) = layer::layer(cx, &raw.layer)?;
     let mut scenario = Scenario {
         name,
-        description: raw.description.trim().to_string(),
+        description: description.to_string(),
         run,
         arena: arena.config,
         robot: agents.robot,
@@ -246,6 +260,43 @@ pub(super) fn point(
     })
 }
 
+/// A name (`key` says whose): trimmed, not empty, at most [`MAX_NAME_CHARS`] characters, no
+/// control characters (a name is printed in terminals and written in every output row).
+pub(super) fn name(cx: &Cx, v: &S<String>, key: &str) -> Res<String> {
+    let n = v.get_ref().trim();
+    if n.is_empty() {
+        return Err(cx.at(v, key, "expected a non-empty name"));
+    }
+    let chars = n.chars().count();
+    if chars > MAX_NAME_CHARS {
+        return Err(cx.at(
+            v,
+            key,
+            format!("a name is at most {MAX_NAME_CHARS} characters; this one has {chars}"),
+        ));
+    }
+    if let Some(c) = n.chars().find(|c| c.is_control()) {
+        return Err(cx.at(
+            v,
+            key,
+            format!(
+                "a name may not hold control characters; this one has U+{:04X}",
+                u32::from(c)
+            ),
+        ));
+    }
+    Ok(n.to_string())
+}
+
+/// A name as a message quotes it: cut after [`MAX_NAME_CHARS`] characters, so that a long
+/// reference does not make a long message.
+pub(super) fn shown(name: &str) -> String {
+    match name.char_indices().nth(MAX_NAME_CHARS) {
+        Some((i, _)) => format!("{}…", &name[..i]),
+        None => name.to_string(),
+    }
+}
+
 /// The index of the location named by `v`.
 pub(super) fn location_ref(cx: &Cx, arena: &ArenaConfig, v: &S<String>, key: &str) -> Res<usize> {
     arena.location_index(v.get_ref()).ok_or_else(|| {
@@ -255,7 +306,7 @@ pub(super) fn location_ref(cx: &Cx, arena: &ArenaConfig, v: &S<String>, key: &st
             key,
             format!(
                 "no location named `{}`; expected one of {}",
-                v.get_ref(),
+                shown(v.get_ref()),
                 quoted(&names)
             ),
         )

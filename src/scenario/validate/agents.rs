@@ -3,7 +3,7 @@
 
 use nalgebra::Point2;
 
-use super::{Arena, Bounds, Res, location_ref, number, point};
+use super::{Arena, Bounds, Res, location_ref, name, number, point};
 use crate::scenario::AgentSpec;
 use crate::scenario::diagnostics::Cx;
 use crate::scenario::limits::{MAX_HEADING_DEG, MAX_HUMANS, MAX_SPEED};
@@ -98,10 +98,7 @@ pub(super) fn agents(cx: &Cx, raw: &RawScenario, arena: &Arena) -> Res<Agents> {
 }
 
 fn human(cx: &Cx, h: &RawHuman, i: usize, all: &[RawHuman], arena: &Arena) -> Res<AgentSpec> {
-    let name = h.name.get_ref().trim().to_string();
-    if name.is_empty() {
-        return Err(cx.at(&h.name, "human.name", "expected a non-empty name"));
-    }
+    let name = name(cx, &h.name, "human.name")?;
     if all[..i].iter().any(|o| o.name.get_ref().trim() == name) {
         return Err(cx.at(
             &h.name,

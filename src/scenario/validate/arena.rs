@@ -2,7 +2,7 @@
 
 use nalgebra::Point2;
 
-use super::{Arena, Bounds, Res, pair, point};
+use super::{Arena, Bounds, Res, name, pair, point};
 use crate::scenario::diagnostics::{Cx, num};
 use crate::scenario::limits::{MAX_ARENA, MAX_LOCATIONS};
 use crate::scenario::raw::RawScenario;
@@ -62,11 +62,9 @@ pub(super) fn arena(cx: &Cx, raw: &RawScenario) -> Res<Arena> {
         }
     }
     for l in &raw.locations {
-        let n = l.name.get_ref().trim();
+        let n = name(cx, &l.name, "location.name")?;
+        let n = n.as_str();
         let key = format!("location.{n}");
-        if n.is_empty() {
-            return Err(cx.at(&l.name, "location.name", "expected a non-empty name"));
-        }
         if locations.iter().any(|x: &Location| x.name == n) {
             return Err(cx.at(&l.name, &key, format!("duplicate location name `{n}`")));
         }
