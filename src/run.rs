@@ -80,7 +80,9 @@ pub fn run(
     Ok(0)
 }
 
-/// "robot: reached A 5/5 · H: intercepted 5/5"
+/// "robot: reached B 5/5 | H1: intercepted 3/5; harmed, reached A 2/5": agents apart by `|`,
+/// one agent's outcomes by `;`, and a comma only inside an outcome ("harmed, reached A", the
+/// words `explain` and `replay` use).
 fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
     let n = results.len();
     let mut parts = Vec::new();
@@ -100,7 +102,7 @@ fn outcome_tally(s: &Scenario, results: &[TrialResult]) -> String {
             }
         }
         let c: Vec<String> = counts.iter().map(|(l, k)| format!("{l} {k}/{n}")).collect();
-        parts.push(format!("{name}: {}", c.join(", ")));
+        parts.push(format!("{name}: {}", c.join("; ")));
     }
     parts.join(" | ")
 }

@@ -3,7 +3,7 @@
 //! and one row per cell written as soon as it is done.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
@@ -109,7 +109,44 @@ pub struct SweepReport {
     pub trials_run: u64,
     /// The file written.
     pub out: PathBuf,
+    /// Whether Ctrl-C stopped the sweep after the cell it was running: the rows written so far
+    /// are in `OUT.partial`, and `--resume` continues from them.
+    pub interrupted: bool,
 }
+
+/// Set by the first Ctrl-C (SIGINT) during [`sweep`]: the cell in progress finishes and its row
+/// is written, then the sweep stops before the next, keeping `OUT.partial` for `--resume`.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Catches the first Ctrl-C for [`INTERRUPTED`]. The handler is reset once it has run
+/// (`SA_RESETHAND`), so a second Ctrl-C ends the process at once, as without it; the rows already
+/// written stay in `OUT.partial` either way (each is one write).
+#[cfg(unix)]
+fn catch_interrupt() {
+    extern "C" fn on_sigint(_: libc::c_int) {
+        INTERRUPTED.store(true, Ordering::SeqCst);
+        const SAY: &[u8] = b"\ninterrupted: finishing the cell in progress, then stopping (Ctrl-C again stops at once)\n";
+        // SAFETY: write(2) is async-signal-safe, and the buffer is static.
+        unsafe {
+            libc::write(2, SAY.as_ptr().cast(), SAY.len());
+        }
+    }
+    // SAFETY: the handler only stores to an atomic and calls write(2); the sigaction struct is
+    // zeroed (a valid empty mask and no flags) before the fields set here.
+    unsafe {
+        let mut sa: libc::sigaction = std::mem::zeroed();
+        sa.sa_sigaction = on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        sa.sa_flags = libc::SA_RESETHAND;
+        libc::sigemptyset(&mut sa.sa_mask);
+        libc::sigaction(libc::SIGINT, &sa, std::ptr::null_mut());
+    }
+}
+
+#[cfg(not(unix))]
+fn catch_interrupt() {}
+
+/// Exit code of a sweep stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
+pub const EXIT_INTERRUPTED: i32 = 130;
 
 /// Runs a sweep.
 pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
@@ -145,6 +182,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             cells_skipped: done.len(),
             trials_run: 0,
             out: opts.out.clone(),
+            interrupted: false,
         });
     }
     let todo: Vec<&Cell> = mine
@@ -170,7 +208,12 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
         .then(|| crate::progress::bar(total_trials, "trials"));
     let counter = AtomicU64::new(0);
     let started = std::time::Instant::now();
+    let mut cells_run = 0;
     for (n_done, cell) in todo.iter().enumerate() {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            break;
+        }
+        cells_run += 1;
         let s = &cell.scenario;
         let slots: Vec<usize> = s
             .agent_names()
@@ -257,15 +300,23 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    if let Some(f) = trials_file {
-        f.commit()?;
+    let interrupted = cells_run < todo.len();
+    if interrupted {
+        // Neither renamed nor removed: OUT.partial keeps every finished cell's row (the per-trial
+        // file, which --resume cannot continue, is dropped unwritten).
+        drop(file);
+    } else {
+        if let Some(f) = trials_file {
+            f.commit()?;
+        }
+        file.finish(&opts.out)?;
     }
-    file.finish(&opts.out)?;
     Ok(SweepReport {
-        cells_run: todo.len(),
+        cells_run,
         cells_skipped: done.len(),
         trials_run: counter.load(Ordering::Relaxed),
         out: opts.out.clone(),
+        interrupted,
     })
 }
 
@@ -319,8 +370,39 @@ pub fn sweep(a: &SweepRequest) -> Result<i32> {
         sources: vec![a.source.clone()],
     };
     let start = std::time::Instant::now();
+    catch_interrupt();
     let r = run(&spec, &opts)?;
     let secs = start.elapsed().as_secs_f64();
+    if r.interrupted {
+        // The same command line with --resume, each argument quoted where a shell would split
+        // or expand it.
+        let mut again: Vec<String> = std::env::args_os()
+            .skip(1)
+            .map(|a| {
+                let a = a.to_string_lossy().into_owned();
+                let plain = !a.is_empty()
+                    && a.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_-./=:,+@%".contains(c));
+                if plain {
+                    a
+                } else {
+                    format!("'{}'", a.replace('\'', "'\\''"))
+                }
+            })
+            .collect();
+        if !again.iter().any(|a| a == "--resume") {
+            again.push("--resume".into());
+        }
+        eprintln!(
+            "sweep {}: interrupted after {} cell(s) this run ({} done before); {}.partial keeps every finished cell. Continue with:\n  ethical-layer {}",
+            spec.name,
+            r.cells_run,
+            r.cells_skipped,
+            r.out.display(),
+            again.join(" ")
+        );
+        return Ok(EXIT_INTERRUPTED);
+    }
     println!(
         "sweep {}: {} cells run, {} already done, {} trials in {:.1} s ({:.0} trials/s) -> {}",
         spec.name,

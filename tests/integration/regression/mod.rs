@@ -6,3 +6,4 @@ mod collisions;
 mod files;
 mod fuzz;
 mod input;
+mod small;
