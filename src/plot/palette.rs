@@ -23,6 +23,13 @@ pub enum Role {
     Ink,
     /// Predicted paths, thresholds, intervals.
     Grey,
+    /// The law a layer cycle rests on (MODEL.md §5.6), 1 to 3, or 0 for none: greys from dark
+    /// (Law 1) to light (none), so that no law shares a colour with a role; a strip of laws
+    /// also names each law in words.
+    Law(u8),
+    /// Series `i` of a rate figure (sweeps, q(d)): black, sky blue, grey, then again; series
+    /// also differ by marker shape and size.
+    Series(usize),
 }
 
 const ROBOT: [u8; 3] = [0x00, 0x72, 0xB2];
@@ -33,6 +40,14 @@ const SAFE: [u8; 3] = [0x00, 0x9E, 0x73];
 const ALTERNATIVE: [u8; 3] = [0xF0, 0xE4, 0x42];
 const INK: [u8; 3] = [0x00, 0x00, 0x00];
 const GREY: [u8; 3] = [0x6E, 0x6E, 0x6E];
+const SERIES: [[u8; 3]; 3] = [[0x00, 0x00, 0x00], [0x56, 0xB4, 0xE9], [0x8C, 0x8C, 0x8C]];
+/// No law, Law 1, Law 2, Law 3.
+const LAWS: [[u8; 3]; 4] = [
+    [0xEE, 0xEE, 0xEE],
+    [0x30, 0x30, 0x30],
+    [0x80, 0x80, 0x80],
+    [0xC0, 0xC0, 0xC0],
+];
 
 impl Role {
     /// The role's colour as red, green, blue.
@@ -46,6 +61,8 @@ impl Role {
             Role::Alternative => ALTERNATIVE,
             Role::Ink => INK,
             Role::Grey => GREY,
+            Role::Law(n) => LAWS[usize::from(n.min(3))],
+            Role::Series(i) => SERIES[i % SERIES.len()],
         }
     }
 
@@ -57,7 +74,8 @@ impl Role {
 }
 
 /// The scheme as CSS custom properties (`--robot`, `--human-0` … `--human-{n-1}`,
-/// `--dangerous`, `--safe`, `--alternative`, `--ink`, `--grey`), for a page with `humans` humans.
+/// `--dangerous`, `--safe`, `--alternative`, `--ink`, `--grey`, `--law0` (none) … `--law3`), for a
+/// page with `humans` humans.
 pub fn css_variables(humans: usize) -> String {
     let mut s = String::from(":root {");
     let mut push = |name: &str, role: Role| s.push_str(&format!(" --{name}: {};", role.hex()));
@@ -70,6 +88,9 @@ pub fn css_variables(humans: usize) -> String {
     push("alternative", Role::Alternative);
     push("ink", Role::Ink);
     push("grey", Role::Grey);
+    for n in 0..=3 {
+        push(&format!("law{n}"), Role::Law(n));
+    }
     s.push_str(" }");
     s
 }
@@ -95,5 +116,15 @@ mod tests {
             }
         }
         assert!(css_variables(2).contains("--human-1: #CC79A7;"));
+        // The laws' greys differ from each other and from every role's colour.
+        let laws: Vec<[u8; 3]> = (0..=3).map(|n| Role::Law(n).rgb()).collect();
+        for (i, l) in laws.iter().enumerate() {
+            assert!(laws[i + 1..].iter().all(|m| m != l));
+            assert!(
+                roles.iter().all(|r| r.rgb() != *l),
+                "law {i} shares a colour"
+            );
+        }
+        assert!(css_variables(1).contains("--law1: #303030;"));
     }
 }
