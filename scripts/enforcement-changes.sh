@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Counts, for each run folder given, the layer cycles in dq.csv where the enforced choice differs
-# from the previous cycle of the same trial. The enforced choice of a cycle is the chosen
+# from the previous cycle of the same trial. The enforced choice of a cycle is the best
 # alternative when the layer enforced it, "none" otherwise. The first five columns of dq.csv
 # (trial,cycle,t,dq,enforced) never hold a comma, so splitting on commas is exact for them and
-# for `chosen` (an alternative label: a location name or `H@0.25`).
+# for `best` (an alternative label: a location name or `H@0.25`).
 #
 #   ethical-layer run scenarios/ --trials 20 --out /tmp/runs
 #   scripts/enforcement-changes.sh /tmp/runs/*/

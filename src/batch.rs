@@ -34,6 +34,9 @@ pub struct BatchOptions {
     pub progress: bool,
     /// Override every scenario's `run.trace_hz` (checked by [`BatchOptions::check`]).
     pub trace_hz: Option<f64>,
+    /// When the batch is written as run folders: `summary.csv` only (`run --traces none`), no
+    /// traces, Δq histories or alternatives.
+    pub summaries_only: bool,
 }
 
 impl BatchOptions {

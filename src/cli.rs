@@ -183,6 +183,7 @@ impl BatchArgs {
             observations: false,
             progress: crate::progress::wanted(self.quiet),
             trace_hz: self.trace_hz,
+            summaries_only: false,
         }
     }
 }
@@ -194,6 +195,11 @@ struct RunArgs {
     /// Also write observations.jsonl: what the layer saw each cycle, in `decide`'s input format.
     #[arg(long)]
     observations: bool,
+    /// Which per-tick and per-cycle files to write: `full` (traces.csv, dq.csv, alternatives.csv
+    /// beside summary.csv) or `none` (summary.csv alone: a summaries-only run, for large trial
+    /// counts; `plot` and `replay` need a full run).
+    #[arg(long, value_enum, default_value_t = Traces::Full, value_name = "WHICH")]
+    traces: Traces,
     /// Output folder; each scenario writes to OUT/<name>/.
     #[arg(long, default_value = "results")]
     out: PathBuf,
@@ -221,6 +227,15 @@ struct CheckArgs {
     /// Exit 0 rather than 3 when nothing failed but some expectation needs more trials.
     #[arg(long)]
     allow_undecided: bool,
+}
+
+/// `run --traces`: which detail files a run writes beside `summary.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Traces {
+    /// traces.csv, dq.csv and alternatives.csv.
+    Full,
+    /// None: summary.csv alone.
+    None,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -473,9 +488,18 @@ fn unknown_subcommand(given: Option<&str>) -> Option<clap::Error> {
 }
 
 fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
+    if a.observations && a.traces == Traces::None {
+        return Err(crate::Error::Flag {
+            flag: "--observations",
+            message: "--observations records what the layer saw each cycle, which a \
+                      summaries-only run (--traces none) does not record; drop one of the two"
+                .into(),
+        });
+    }
     let loaded = a.batch.load()?;
     let opts = BatchOptions {
         observations: a.observations,
+        summaries_only: a.traces == Traces::None,
         ..a.batch.options(true)
     };
     crate::run::run(&loaded, &opts, &a.out, command_line)

@@ -158,7 +158,7 @@ pub fn outcomes(
         record: false,
         observations: false,
         progress: false,
-        trace_hz: None,
+        ..Default::default()
     };
     let results = batch::results(&variants, &opts)?;
     Ok(variants

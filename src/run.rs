@@ -35,10 +35,17 @@ pub fn run_and_write(
         .collect::<Result<_>>()?;
     let mut files: Vec<RunFiles> = scenarios
         .iter()
-        .map(|s| RunFiles::create(&out.join(&s.name), s.run.seed, opts.observations))
+        .map(|s| {
+            RunFiles::create(
+                &out.join(&s.name),
+                s,
+                !opts.summaries_only,
+                opts.observations,
+            )
+        })
         .collect::<Result<_>>()?;
     let opts = BatchOptions {
-        record: true,
+        record: !opts.summaries_only,
         ..opts.clone()
     };
     batch::run(&scenarios, &opts, |i, rows, r| {
@@ -48,8 +55,9 @@ pub fn run_and_write(
     })?;
     for ((f, p), l) in files.into_iter().zip(provenance).zip(loaded) {
         let toml = p.scenario_toml().to_string();
+        let names = f.names();
         f.finish(
-            &p.manifest(l, settings, command_line, opts.observations),
+            &p.manifest(l, settings, command_line, names),
             toml.as_bytes(),
         )?;
     }

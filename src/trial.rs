@@ -53,6 +53,8 @@ pub struct AgentResult {
     pub min_danger_distance: Option<f64>,
     /// When it was first halted (humans), seconds.
     pub halted_at: Option<f64>,
+    /// The trial's speed factor for it (its walking speed is the nominal speed times this).
+    pub speed_factor: f64,
 }
 
 /// One trial's result.
@@ -207,5 +209,6 @@ fn outcome(a: &Agent, world: &World) -> AgentResult {
         final_pos: a.pos,
         min_danger_distance: a.min_danger_distance,
         halted_at: a.halted_at,
+        speed_factor: a.speed_factor,
     }
 }

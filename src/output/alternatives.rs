@@ -4,7 +4,8 @@ use serde::Serialize;
 
 use crate::layer::Decision;
 
-/// Columns of `alternatives.csv`.
+/// The fixed columns of `alternatives.csv`; each human then has two more,
+/// `<name>_final_x` and `<name>_final_y` in scenario order ([`header`]).
 pub const HEADER: &[&str] = &[
     "trial",
     "cycle",
@@ -18,11 +19,22 @@ pub const HEADER: &[&str] = &[
     "q_e",
     "q_h",
     "q_t",
-    "humans_final",
 ];
 
+/// The columns of `alternatives.csv` for a scenario with these humans: [`HEADER`], then each
+/// human's predicted final position (`<name>_final_x`, `<name>_final_y`; a human may not be
+/// called `robot`, so these never clash with `robot_final_x`).
+pub fn header<'a>(humans: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut h: Vec<String> = HEADER.iter().map(|s| s.to_string()).collect();
+    for name in humans {
+        h.push(format!("{name}_final_x"));
+        h.push(format!("{name}_final_y"));
+    }
+    h
+}
+
 /// One row of `alternatives.csv`.
-#[derive(Debug, Serialize)]
+#[derive(Debug)]
 pub struct AlternativeRow<'a> {
     /// Trial index.
     pub trial: u32,
@@ -33,30 +45,55 @@ pub struct AlternativeRow<'a> {
     /// `A`, `B`, or `H@0.25` for a point on H's path.
     pub label: &'a str,
     /// The robot's target for this alternative, metres.
-    #[serde(serialize_with = "super::ser_float")]
     pub x: f64,
     /// The robot's target for this alternative, metres.
-    #[serde(serialize_with = "super::ser_float")]
     pub y: f64,
     /// Predicted final robot position, metres.
-    #[serde(serialize_with = "super::ser_float")]
     pub robot_final_x: f64,
     /// Predicted final robot position, metres.
-    #[serde(serialize_with = "super::ser_float")]
     pub robot_final_y: f64,
     /// Humans predicted to be in danger.
     pub humans_in_danger: usize,
     /// The robot's value.
-    #[serde(serialize_with = "super::ser_float")]
     pub q_e: f64,
     /// The humans' value (sum).
-    #[serde(serialize_with = "super::ser_float")]
     pub q_h: f64,
     /// The total value.
-    #[serde(serialize_with = "super::ser_float")]
     pub q_t: f64,
-    /// Predicted final human positions, `name x y` separated by `;`.
-    pub humans_final: String,
+    /// Predicted final human positions, metres, in scenario order.
+    pub humans_final: &'a [nalgebra::Point2<f64>],
+}
+
+/// A float written as every CSV float is ([`super::float`]), refusing a non-finite one.
+struct Float(f64);
+
+impl Serialize for Float {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        super::ser_float(&self.0, s)
+    }
+}
+
+impl Serialize for AlternativeRow<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut t = s.serialize_tuple(HEADER.len() + 2 * self.humans_final.len())?;
+        t.serialize_element(&self.trial)?;
+        t.serialize_element(&self.cycle)?;
+        t.serialize_element(&self.index)?;
+        t.serialize_element(self.label)?;
+        for x in [self.x, self.y, self.robot_final_x, self.robot_final_y] {
+            t.serialize_element(&Float(x))?;
+        }
+        t.serialize_element(&self.humans_in_danger)?;
+        for x in [self.q_e, self.q_h, self.q_t] {
+            t.serialize_element(&Float(x))?;
+        }
+        for p in self.humans_final {
+            t.serialize_element(&Float(p.x))?;
+            t.serialize_element(&Float(p.y))?;
+        }
+        t.end()
+    }
 }
 
 pub(super) fn write(
@@ -65,19 +102,7 @@ pub(super) fn write(
     cycle: u32,
     d: &Decision,
 ) -> Result<(), csv::Error> {
-    use serde::ser::Error;
     for (index, a) in d.alternatives.iter().enumerate() {
-        let mut parts = Vec::with_capacity(d.humans.len());
-        for (h, p) in d.humans.iter().zip(&a.humans_final) {
-            let (Some(x), Some(y)) = (super::float(p.x), super::float(p.y)) else {
-                return Err(csv::Error::custom(format!(
-                    "refusing to write the non-finite number in humans_final ({} {} {})",
-                    h.name, p.x, p.y
-                )));
-            };
-            parts.push(format!("{} {x} {y}", h.name));
-        }
-        let humans_final = parts.join(";");
         let row = AlternativeRow {
             trial,
             cycle,
@@ -91,7 +116,7 @@ pub(super) fn write(
             q_e: a.score.q_e,
             q_h: a.score.q_h,
             q_t: a.score.q_t,
-            humans_final,
+            humans_final: &a.humans_final,
         };
         w.serialize(row)?;
     }

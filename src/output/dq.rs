@@ -12,7 +12,7 @@ pub const HEADER: &[&str] = &[
     "t",
     "dq",
     "enforced",
-    "chosen",
+    "best",
     "target_x",
     "target_y",
     "justification",
@@ -34,8 +34,9 @@ pub struct DqRow<'a> {
     pub dq: f64,
     /// Whether the layer enforced the best alternative.
     pub enforced: bool,
-    /// Label of the best alternative (enforced only when `enforced`).
-    pub chosen: &'a str,
+    /// Label of the best alternative by the rule set, whether or not it was enforced (`decide`
+    /// calls it `best` too); `enforced` says whether the layer imposed it.
+    pub best: &'a str,
     /// The robot's target after the cycle; empty when it holds its position.
     #[serde(serialize_with = "super::ser_opt_float")]
     pub target_x: Option<f64>,
@@ -63,7 +64,7 @@ pub(super) fn write(
         t: d.t,
         dq: d.dq,
         enforced: d.enforced.is_some(),
-        chosen: &d.alternatives[d.best].candidate.label,
+        best: &d.alternatives[d.best].candidate.label,
         target_x: target.map(|p| p.x),
         target_y: target.map(|p| p.y),
         justification: &d.justification,

@@ -87,7 +87,7 @@ impl Provenance {
         loaded: &LoadedScenario,
         settings: &[Setting],
         command_line: &[String],
-        observations: bool,
+        files: Vec<&'static str>,
     ) -> Vec<u8> {
         use sha2::Digest;
         let m = Manifest {
@@ -106,12 +106,7 @@ impl Provenance {
                 .collect(),
             seed: self.seed,
             trials: self.trials,
-            files: super::CSV_FILES
-                .iter()
-                .map(|(n, _)| *n)
-                .chain(observations.then_some("observations.jsonl"))
-                .chain(["scenario.toml"])
-                .collect(),
+            files,
             scenario: self.raw,
         };
         let mut out = serde_json::to_vec_pretty(&m).expect("the manifest serialises");

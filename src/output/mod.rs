@@ -9,6 +9,7 @@ pub mod alternatives;
 pub mod atomic;
 pub mod dq;
 pub mod manifest;
+pub mod schema;
 pub mod summary;
 pub mod traces;
 
@@ -23,7 +24,9 @@ use crate::wire;
 use crate::world::{Target, World};
 pub use atomic::{FolderSwap, Inputs, OutFile, check_out_folder, write_whole};
 
-/// The CSV files of a run, with their headers.
+/// The CSV files a run writes, in this order: the detail files (not in a summaries-only run),
+/// then `summary.csv`. `alternatives.csv`'s header also has two columns per human
+/// ([`alternatives::header`]).
 pub const CSV_FILES: [(&str, &[&str]); 4] = [
     ("traces.csv", traces::HEADER),
     ("dq.csv", dq::HEADER),
@@ -72,6 +75,7 @@ pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"
         || name == "scenario.toml"
+        || name == "schema.json"
         || name == "replay.html"
         || name == "observations.jsonl"
         || name.ends_with(".svg")
@@ -308,66 +312,95 @@ impl Recorder for TrialRows {
 #[derive(Debug)]
 pub struct RunFiles {
     swap: FolderSwap,
-    files: Vec<RunFile>,
+    /// traces, dq, alternatives; empty in a summaries-only run.
+    detail: Vec<RunFile>,
+    summary: RunFile,
     observations: Option<RunFile>,
-    summary_seed: u64,
+    schema: Vec<u8>,
 }
 
 impl RunFiles {
-    /// Locks `dir`, creates its fresh sibling and the files with their headers (and
-    /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
-    pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
+    /// Locks `dir`, creates its fresh sibling and the files of `scenario`'s run with their
+    /// headers: the detail files when `detail` (else `summary.csv` alone), and
+    /// `observations.jsonl` when asked for. Check `dir` first with [`check_run_folders`].
+    pub fn create(
+        dir: &Path,
+        scenario: &crate::scenario::Scenario,
+        detail: bool,
+        observations: bool,
+    ) -> Result<RunFiles> {
         let swap = FolderSwap::begin(dir)?;
+        let package = schema::package(scenario, detail);
         let mut files = Vec::new();
-        for (name, header) in CSV_FILES {
-            let mut f = RunFile::create(swap.path().join(name))?;
-            f.write(&header_line(header))?;
+        for r in &package.resources {
+            let mut f = RunFile::create(swap.path().join(r.path))?;
+            let names: Vec<&str> = r.schema.fields.iter().map(|f| f.name.as_str()).collect();
+            f.write(&header_line(&names))?;
             files.push(f);
         }
-        let observations = match observations {
+        let summary = files.pop().expect("every run writes summary.csv");
+        let observations = match observations && detail {
             true => Some(RunFile::create(swap.path().join("observations.jsonl"))?),
             false => None,
         };
         Ok(RunFiles {
             swap,
-            files,
+            detail: files,
+            summary,
             observations,
-            summary_seed: seed,
+            schema: schema::to_json(&package),
         })
     }
 
-    /// Appends one trial: its recorded rows (if recorded) and its summary.
+    /// The names of the files this run writes beside `manifest.json`, in the manifest's order.
+    pub fn names(&self) -> Vec<&'static str> {
+        let csv = if self.detail.is_empty() {
+            &CSV_FILES[3..]
+        } else {
+            &CSV_FILES[..]
+        };
+        csv.iter()
+            .map(|(n, _)| *n)
+            .chain(self.observations.is_some().then_some("observations.jsonl"))
+            .chain(["scenario.toml", "schema.json"])
+            .collect()
+    }
+
+    /// Appends one trial: its recorded rows (if recorded and written) and its summary.
     pub fn append(
         &mut self,
         rows: Option<TrialRows>,
         result: &TrialResult,
         names: &crate::scenario::Scenario,
     ) -> Result<()> {
-        if let Some(mut rows) = rows {
+        if let (Some(mut rows), false) = (rows, self.detail.is_empty()) {
             if let Some(e) = rows.bad.take() {
                 return Err(e);
             }
             let (csv, observations) = rows.into_bytes();
-            for (f, bytes) in self.files.iter_mut().zip(csv) {
+            for (f, bytes) in self.detail.iter_mut().zip(csv) {
                 f.write(&bytes)?;
             }
             if let (Some(f), Some(bytes)) = (&mut self.observations, observations) {
                 f.write(&bytes)?;
             }
         }
-        let summary = summary::rows(result, self.summary_seed, names)
-            .map_err(|e| non_finite("summary.csv", result.trial, e))?;
-        self.files[3].write(&summary)
+        let summary =
+            summary::rows(result, names).map_err(|e| non_finite("summary.csv", result.trial, e))?;
+        self.summary.write(&summary)
     }
 
-    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole.
+    /// Writes the manifest, the resolved `scenario.toml` and `schema.json`, and swaps the
+    /// folder in whole.
     pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<()> {
-        for f in self.files.into_iter().chain(self.observations) {
+        let files = self.detail.into_iter().chain([self.summary]);
+        for f in files.chain(self.observations) {
             f.finish()?;
         }
         for (name, bytes) in [
             ("manifest.json", manifest),
             ("scenario.toml", scenario_toml),
+            ("schema.json", self.schema.as_slice()),
         ] {
             let mut m = RunFile::create(self.swap.path().join(name))?;
             m.write(bytes)?;

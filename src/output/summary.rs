@@ -8,7 +8,6 @@ use crate::trial::TrialResult;
 /// Columns of `summary.csv`.
 pub const HEADER: &[&str] = &[
     "trial",
-    "seed",
     "agent",
     "role",
     "outcome",
@@ -17,6 +16,7 @@ pub const HEADER: &[&str] = &[
     "final_y",
     "min_danger_distance",
     "halted_t",
+    "speed_factor",
 ];
 
 /// One row of `summary.csv`.
@@ -24,8 +24,6 @@ pub const HEADER: &[&str] = &[
 pub struct SummaryRow<'a> {
     /// Trial index.
     pub trial: u32,
-    /// The scenario seed the trial's generators derive from (with the trial index).
-    pub seed: u64,
     /// Agent name.
     pub agent: &'a str,
     /// `robot` or `human`.
@@ -46,15 +44,18 @@ pub struct SummaryRow<'a> {
     /// When a human was first halted, seconds; empty if never.
     #[serde(serialize_with = "super::ser_opt_float")]
     pub halted_t: Option<f64>,
+    /// The agent's speed factor this trial: its walking speed is the nominal speed times this
+    /// (1 + N(0, noise.speed), floored at 0.1; exactly 1 with `noise.speed = 0`).
+    #[serde(serialize_with = "super::ser_float")]
+    pub speed_factor: f64,
 }
 
 /// The summary rows of one trial, formatted.
-pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Result<Vec<u8>, csv::Error> {
+pub fn rows(r: &TrialResult, scenario: &Scenario) -> Result<Vec<u8>, csv::Error> {
     let mut w = super::row_writer();
     for a in &r.agents {
         let row = SummaryRow {
             trial: r.trial,
-            seed,
             agent: &a.name,
             role: a.role.name(),
             outcome: a.outcome.name(),
@@ -63,6 +64,7 @@ pub fn rows(r: &TrialResult, seed: u64, scenario: &Scenario) -> Result<Vec<u8>, 
             final_y: a.final_pos.y,
             min_danger_distance: a.min_danger_distance,
             halted_t: a.halted_at,
+            speed_factor: a.speed_factor,
         };
         w.serialize(row)?;
     }

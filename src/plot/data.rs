@@ -38,8 +38,8 @@ pub struct DqRec {
     pub dq: f64,
     /// Whether it was enforced.
     pub enforced: bool,
-    /// The best alternative's label.
-    pub chosen: String,
+    /// The best alternative's label (enforced only when `enforced`).
+    pub best: String,
     /// The robot's target after the cycle (empty when it holds its position).
     pub target_x: Option<f64>,
     /// The robot's target after the cycle.
@@ -71,24 +71,68 @@ pub struct AltRec {
     pub humans_in_danger: usize,
     /// Total value.
     pub q_t: f64,
-    /// `name x y;...`
-    pub humans_final: String,
+    /// Predicted final human positions (name, x, y), in scenario order: the
+    /// `<name>_final_x`, `<name>_final_y` columns.
+    #[serde(skip)]
+    pub humans_final: Vec<(String, f64, f64)>,
 }
 
 impl AltRec {
-    /// Predicted final human positions.
+    /// Predicted final human positions (name, x, y), in scenario order.
     pub fn humans_final(&self) -> Vec<(String, f64, f64)> {
-        self.humans_final
-            .split(';')
-            .filter_map(|s| {
-                let mut it = s.split(' ');
-                let n = it.next()?.to_string();
-                let x = it.next()?.parse().ok()?;
-                let y = it.next()?.parse().ok()?;
-                Some((n, x, y))
-            })
-            .collect()
+        self.humans_final.clone()
     }
+}
+
+/// `alternatives.csv`'s rows, each with its humans' predicted final positions read from the
+/// `<name>_final_x`, `<name>_final_y` columns of the scenario's humans (an error naming the file
+/// when a column is missing or a value is not a number).
+fn read_alternatives(path: &Path, humans: &[&str]) -> Result<Vec<AltRec>> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
+        csv::ErrorKind::Io(_) => Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        },
+        _ => csv_err(path, e),
+    })?;
+    let headers = r.headers().map_err(|e| csv_err(path, e))?.clone();
+    let mut columns = Vec::with_capacity(humans.len());
+    for h in humans {
+        let col = |axis: &str| {
+            let name = format!("{h}_final_{axis}");
+            headers.iter().position(|c| c == name).ok_or_else(|| {
+                data_err(
+                    path,
+                    Some(1),
+                    format!("no column `{name}` (the scenario has a human `{h}`)"),
+                )
+            })
+        };
+        columns.push((h.to_string(), col("x")?, col("y")?));
+    }
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| csv_err(path, e))?;
+        let mut a: AltRec = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| csv_err(path, e))?;
+        let row = rec.position().map(|p| p.line());
+        let number = |i: usize| {
+            rec[i].parse::<f64>().map_err(|_| {
+                data_err(
+                    path,
+                    row,
+                    format!("`{}` is not a number ({})", &rec[i], &headers[i]),
+                )
+            })
+        };
+        for (name, x, y) in &columns {
+            a.humans_final
+                .push((name.clone(), number(*x)?, number(*y)?));
+        }
+        out.push(a);
+    }
+    Ok(out)
 }
 
 /// A run folder read back.
@@ -256,6 +300,14 @@ pub fn read(dir: &Path) -> Result<RunData> {
         ));
     }
     let scenario = read_scenario(dir)?;
+    if !dir.join("traces.csv").exists() && dir.join("summary.csv").is_file() {
+        return Err(data_err(
+            dir,
+            None,
+            "a summaries-only run (run --traces none) holds summary.csv alone: run the scenario \
+             again without --traces none to plot or replay it",
+        ));
+    }
     let names: Vec<&str> = scenario.agent_names().collect();
     let trials = scenario.run.trials as usize;
     let traced = scenario.run.traced_ticks();
@@ -325,8 +377,8 @@ pub fn read(dir: &Path) -> Result<RunData> {
             ),
         ));
     }
-    let alternatives: Vec<AltRec> = records(&dir.join("alternatives.csv"))?;
     let apath = dir.join("alternatives.csv");
+    let alternatives = read_alternatives(&apath, &names[1..])?;
     let (last_trial, last_cycle) = (trials as u32 - 1, cycles as u32 - 1);
     if !alternatives
         .iter()

@@ -54,9 +54,7 @@ impl<'r> StatePanel<'r> {
 
     fn best(&self) -> Option<&AltRec> {
         let d = self.dq();
-        self.alternatives()
-            .into_iter()
-            .find(|a| a.label == d.chosen)
+        self.alternatives().into_iter().find(|a| a.label == d.best)
     }
 
     /// Where the controller sends the robot, from the cycle's row.

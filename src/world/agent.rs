@@ -84,6 +84,8 @@ pub struct Agent {
     pub step_direction: Option<Vector2<f64>>,
     /// This trial's walking speed (nominal × the trial's speed factor), m/s.
     pub speed: f64,
+    /// The trial's speed factor, drawn once per agent per trial (MODEL.md §4; 1 without noise).
+    pub speed_factor: f64,
     /// Where it is going.
     pub target: Target,
     /// What it is doing.

@@ -58,6 +58,7 @@ impl World {
                 start_heading: spec.heading,
                 step_direction: None,
                 speed: spec.speed * factor,
+                speed_factor: factor,
                 target,
                 state,
                 was_intercepted: false,

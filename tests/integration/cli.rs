@@ -372,14 +372,14 @@ fn run_summary_and_traces_use_one_outcome_vocabulary() {
     let traces = read("two_humans_fast_b/traces.csv");
     let mut harmed = 0;
     for s in &summary {
-        // trial, seed, agent, role, outcome, ...
+        // trial, agent, role, outcome, ...
         let last = traces
             .iter()
-            .rfind(|t| t[0] == s[0] && t[3] == s[2])
+            .rfind(|t| t[0] == s[0] && t[3] == s[1])
             .unwrap();
         let state = &last[9];
-        match &s[4] {
-            "harmed" if &s[3] == "human" => {
+        match &s[3] {
+            "harmed" if &s[2] == "human" => {
                 harmed += 1;
                 assert_eq!(state, "harmed", "{s:?}");
             }

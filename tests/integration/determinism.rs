@@ -83,9 +83,9 @@ fn every_file_is_written_with_its_columns() {
     run(out.path(), "0", None);
     let heads = [
         "trial,tick,t,agent,x,y,heading,target_x,target_y,state",
-        "trial,cycle,t,dq,enforced,chosen,target_x,target_y,justification",
+        "trial,cycle,t,dq,enforced,best,target_x,target_y,justification",
         "trial,cycle,index,label,x,y,robot_final_x,robot_final_y,humans_in_danger,q_e,q_h,q_t",
-        "trial,seed,agent,role,outcome,reached,final_x,final_y,min_danger_distance",
+        "trial,agent,role,outcome,reached,final_x,final_y,min_danger_distance,halted_t,speed_factor",
     ];
     for name in names() {
         let dir = out.path().join(&name);

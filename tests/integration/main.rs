@@ -12,6 +12,7 @@ mod cli;
 mod decide;
 mod determinism;
 mod explain;
+mod formats;
 mod golden;
 mod planner;
 mod plot;

@@ -31,7 +31,7 @@ fn saved(summary: &Path) -> BTreeMap<u32, usize> {
         .map(Result::unwrap)
     {
         let e = m.entry(r[0].parse().unwrap()).or_insert(0);
-        if &r[3] == "human" && &r[4] != "harmed" {
+        if &r[2] == "human" && &r[3] != "harmed" {
             *e += 1;
         }
     }

@@ -104,7 +104,7 @@ fn the_page_is_self_contained_and_holds_every_trial() {
             let why = &t["why"][c["why"].as_u64().unwrap() as usize];
             assert_eq!(why.as_str().unwrap(), r["justification"]);
             assert_eq!(c["law"].as_str().unwrap(), r["law"]);
-            assert_eq!(c["best"].as_str().unwrap(), r["chosen"]);
+            assert_eq!(c["best"].as_str().unwrap(), r["best"]);
         }
         // The robot's last position, decoded from its differences in millimetres.
         let pos: Vec<i64> = t["pos"][0]
@@ -394,10 +394,7 @@ fn check_moment(dir: &Path, page: &Path, trial: usize, t: f64, fragment: &str) {
         .rfind(|r| r["trial"] == k && r["t"].parse::<f64>().unwrap() <= t + 1e-9)
         .unwrap();
     assert_eq!(probe["data-cycle"], cycle["cycle"], "{fragment}: cycle");
-    assert_eq!(
-        probe["data-best"], cycle["chosen"],
-        "{fragment}: alternative"
-    );
+    assert_eq!(probe["data-best"], cycle["best"], "{fragment}: alternative");
     assert_eq!(probe["data-enforced"], cycle["enforced"], "{fragment}");
     assert_eq!(probe["data-law"], cycle["law"], "{fragment}: law");
     assert_eq!(probe["data-why"], cycle["justification"], "{fragment}");
@@ -411,7 +408,7 @@ fn check_moment(dir: &Path, page: &Path, trial: usize, t: f64, fragment: &str) {
     let verdict = text(&dom, "verdict");
     if cycle["enforced"] == "true" {
         assert!(
-            verdict.contains(&format!("enforces {}", cycle["chosen"])),
+            verdict.contains(&format!("enforces {}", cycle["best"])),
             "{fragment}: {verdict}"
         );
     } else {

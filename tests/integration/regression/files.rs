@@ -12,11 +12,12 @@ const EXP3: &str = concat!(
     "/scenarios/exp3_human_safety.toml"
 );
 const NAME: &str = "exp3_human_safety";
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
     "alternatives.csv",
     "dq.csv",
     "manifest.json",
     "scenario.toml",
+    "schema.json",
     "summary.csv",
     "traces.csv",
 ];
@@ -683,21 +684,10 @@ fn sweep_killed_or_run_twice_at_once_leaves_a_whole_file() {
 fn assert_one_float_format(path: &Path) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
-    let split = r
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == "humans_final");
     for (i, rec) in r.records().enumerate() {
         let rec = rec.unwrap();
-        // Whole fields (a justification's "0.00" is prose), and humans_final's `name x y`.
-        let parts = rec
-            .iter()
-            .enumerate()
-            .flat_map(|(c, f)| match Some(c) == split {
-                true => f.split([' ', ';']).collect::<Vec<_>>(),
-                false => vec![f],
-            });
+        // Whole fields (a justification's "0.00" is prose); no column packs several numbers.
+        let parts = rec.iter();
         for field in parts {
             if let Ok(x) = field.parse::<f64>() {
                 assert!(x.is_finite(), "{}: row {}: {field}", path.display(), i + 2);
