@@ -13,6 +13,7 @@ mod decide;
 mod determinism;
 mod errors;
 mod explain;
+mod formats;
 mod golden;
 mod layering;
 mod planner;
