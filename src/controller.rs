@@ -40,6 +40,7 @@ impl Controller {
             Some(a) => match a.candidate.kind {
                 AlternativeKind::Location(l) => Target::Location(l),
                 AlternativeKind::PathPoint { .. } => Target::Point(a.candidate.target),
+                AlternativeKind::Hold => Target::Hold,
             },
             None => self.goal.map_or(Target::Hold, Target::Location),
         }

@@ -228,7 +228,7 @@ fn decided_text(s: &Scenario, d: &Decision, o: &Observation, threshold: Option<f
             "{rules} ranks the outcomes (no Δq threshold): none ranks above the controller's own choice, so nothing is enforced"
         ),
         (None, None) => format!(
-            "{rules} ranks the outcomes (no Δq threshold): every alternative ranks the same, so nothing is enforced"
+            "{rules} ranks the outcomes (no Δq threshold): none ranks above holding my position (the controller's own action with no goal), so nothing is enforced"
         ),
     }
 }
@@ -294,7 +294,10 @@ pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
             "  considered  {:<10} {:<14} {:<14} {:<28} {:>6} {:>5} {:>5} {:>5}",
             "option", "target", "robot ends", "humans end", "danger", "q_e", "q_h", "q_t"
         );
-        for (i, a) in d.alternatives.iter().enumerate() {
+        // A rule set that ranks against the controller's own action, with no goal, ranked
+        // against holding: shown after the alternatives it is not one of.
+        let holding = d.holding.as_ref().filter(|_| threshold.is_none());
+        for (i, a) in d.alternatives.iter().chain(holding).enumerate() {
             let humans: Vec<String> = d
                 .humans
                 .iter()
@@ -305,7 +308,11 @@ pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
             let _ = writeln!(
                 out,
                 "            {mark}{:<10} {:<14} {:<14} {:<28} {:>6} {:>5.2} {:>5.2} {:>5.2}",
-                a.candidate.label,
+                if i < d.alternatives.len() {
+                    a.candidate.label.clone()
+                } else {
+                    format!("({})", a.candidate.label)
+                },
                 xy(a.candidate.target.x, a.candidate.target.y),
                 xy(a.robot_final.x, a.robot_final.y),
                 humans.join(", "),

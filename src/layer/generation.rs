@@ -24,6 +24,10 @@ pub enum AlternativeKind {
         /// Fraction of the path from the human to its goal.
         fraction: f64,
     },
+    /// Stay where the robot stands: what a controller with no goal does (MODEL.md §4). It is
+    /// never generated as an alternative; the layer predicts it as the controller's own action
+    /// ([`Decision::holding`](super::Decision::holding)).
+    Hold,
 }
 
 /// One behavioural alternative: a target for the robot.

@@ -1,8 +1,11 @@
 //! The interpretation module (figure 1, label 7; MODEL.md §5.6): a sentence a person can read
 //! that justifies each decision in terms of the laws. The paper did not implement it.
 //!
-//! The sentence compares the chosen alternative with the one the robot would otherwise pursue:
-//! its controller's goal, or, with no goal, the worst alternative.
+//! The sentence compares the chosen alternative with what the robot would otherwise do. For a
+//! rule set that ranks outcomes (no Δq threshold), that is the controller's own action it ranked
+//! the alternatives against: its goal's alternative, or, with no goal, holding its position
+//! ([`Decision::holding`]). For one that enforces on Δq = max q_t − min q_t, it is the goal's
+//! alternative, or, with no goal, the worst alternative (the other end of Δq).
 
 use std::fmt::Write;
 
@@ -54,16 +57,16 @@ pub fn justify_into(
         return;
     };
     let best = &d.alternatives[e];
-    let reference = obs
-        .goal
-        .and_then(|g| {
-            d.alternatives
-                .iter()
-                .position(|a| a.candidate.kind == AlternativeKind::Location(g))
-        })
-        .filter(|&r| r != e)
-        .unwrap_or_else(|| worst(d));
-    let other = &d.alternatives[reference];
+    let goals = obs.goal.and_then(|g| {
+        d.alternatives
+            .iter()
+            .position(|a| a.candidate.kind == AlternativeKind::Location(g))
+    });
+    let other = match (threshold, d.controllers(obs.goal)) {
+        // A ranking rule set enforced `best` because it ranks above the controller's own action.
+        (None, Some(own)) if goals != Some(e) => own,
+        _ => &d.alternatives[goals.filter(|&r| r != e).unwrap_or_else(|| worst(d))],
+    };
     let on_goal = obs
         .goal
         .is_some_and(|g| best.candidate.kind == AlternativeKind::Location(g));
@@ -72,6 +75,7 @@ pub fn justify_into(
         AlternativeKind::PathPoint { human, .. } => {
             format!("to stand in {}'s way", d.humans[human].name)
         }
+        AlternativeKind::Hold => "to stay where I am".to_string(),
     };
     let lead = match (obs.command, goal_name) {
         (_, Some(g)) if on_goal => format!("I go on to {g}"),
@@ -147,11 +151,18 @@ pub fn justify_into(
                 AlternativeKind::Location(l) if locations[l].dangerous => {
                     format!("{} is dangerous to me", locations[l].name)
                 }
+                AlternativeKind::Hold => "staying where I am leaves me close to danger".to_string(),
                 _ => "the alternative brings me close to danger".to_string(),
+            };
+            // Law 3 with humans in danger: a rule set that ranks humans first found no move that
+            // leaves fewer of them in danger than the controller's own.
+            let humans = match best.score.humans_in_danger {
+                0 => "no human is at risk".to_string(),
+                n => format!("no move of mine leaves fewer than {n} human(s) in danger"),
             };
             let _ = write!(
                 out,
-                "{lead}: {danger_of_other}; {here} (q_e {:.2} instead of {:.2}) and no human is at risk (Law 3).",
+                "{lead}: {danger_of_other}; {here} (q_e {:.2} instead of {:.2}) and {humans} (Law 3).",
                 best.score.q_e, other.score.q_e
             );
         }
@@ -169,7 +180,7 @@ fn explain_plan(
 ) -> String {
     let human_of = |c: &super::Candidate| match c.kind {
         AlternativeKind::PathPoint { human, .. } => Some(human),
-        AlternativeKind::Location(_) => None,
+        AlternativeKind::Location(_) | AlternativeKind::Hold => None,
     };
     let step = |c: &super::Candidate| match c.kind {
         AlternativeKind::PathPoint { human, .. } => {
@@ -188,6 +199,7 @@ fn explain_plan(
             }
         }
         AlternativeKind::Location(l) => format!("go my way at {}", locations[l].name),
+        AlternativeKind::Hold => "stay where I am".to_string(),
     };
     let rest: Vec<String> = best.then.iter().map(step).collect();
     let single_best = d

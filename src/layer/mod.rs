@@ -56,6 +56,9 @@ pub use rules::{AsimovRules, RuleSet};
 
 use crate::scenario::{Generation, LayerConfig, Location, Scenario};
 
+/// The label of [`Decision::holding`].
+pub const HOLD_LABEL: &str = "hold";
+
 /// A tracked pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pose {
@@ -147,6 +150,13 @@ pub struct Decision {
     pub law: Law,
     /// The interpretation module's sentence.
     pub justification: String,
+    /// The controller's own action when it is not among the alternatives: with no goal and no
+    /// command the robot holds its position (MODEL.md §4), and that is predicted and scored like
+    /// an alternative (kind [`AlternativeKind::Hold`]) for the rule sets that compare with what
+    /// the controller would do. `None` when the controller has a goal: its own action is then the
+    /// goal's alternative.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holding: Option<Alternative>,
 }
 
 impl Default for Decision {
@@ -162,6 +172,7 @@ impl Default for Decision {
             enforced: None,
             law: Law::None,
             justification: String::new(),
+            holding: None,
         }
     }
 }
@@ -170,6 +181,14 @@ impl Decision {
     /// The enforced alternative, if any.
     pub fn enforced_alternative(&self) -> Option<&Alternative> {
         self.enforced.map(|i| &self.alternatives[i])
+    }
+
+    /// The controller's own action, predicted and scored: the alternative of its goal (`goal`,
+    /// the observation's), or, with none, [`Decision::holding`].
+    pub fn controllers(&self, goal: Option<usize>) -> Option<&Alternative> {
+        rules::controllers(&self.alternatives, goal)
+            .map(|i| &self.alternatives[i])
+            .or(self.holding.as_ref())
     }
 }
 
@@ -268,13 +287,14 @@ impl EthicalLayer {
         let mut candidates = std::mem::take(&mut self.candidates);
         generation::generate_into(&self.locations, humans, &self.fractions, &mut candidates);
         let command = obs.command.is_some();
+        let mut movers = std::mem::take(&mut self.movers);
         match self.config.generation {
             Generation::Plan => {
-                let mut base = Vec::new();
-                self.fill_movers(&mut base, obs, humans, None);
+                let base = &mut movers;
+                self.fill_movers(base, obs, humans, None);
                 let (rules, valuation) = (&self.rules, &self.valuation);
                 out.alternatives = planning::plans(
-                    &base,
+                    base,
                     self.robot_speed,
                     self.contact(),
                     self.config.plan_length,
@@ -287,9 +307,8 @@ impl EthicalLayer {
             Generation::Single => {
                 // The humans walk the same way whatever the robot does: only the robot's
                 // destination differs between the alternatives' predictions.
-                let mut movers = std::mem::take(&mut self.movers);
                 self.fill_movers(&mut movers, obs, humans, None);
-                self.movers = movers;
+                self.movers = std::mem::take(&mut movers);
                 out.alternatives.truncate(candidates.len());
                 for (i, c) in candidates.iter().enumerate() {
                     if i == out.alternatives.len() {
@@ -309,12 +328,55 @@ impl EthicalLayer {
                 }
             }
         }
+        if self.config.generation == Generation::Plan {
+            self.movers = movers;
+        }
         self.candidates = candidates;
+        // The controller's own action: its goal's alternative, or, with no goal, holding where
+        // the robot stands, predicted like the alternatives (the humans walking on).
+        let own = rules::controllers(&out.alternatives, obs.goal);
+        if own.is_none() {
+            self.movers[0].destination = None;
+            let holding = out.holding.get_or_insert_with(|| Alternative {
+                candidate: Candidate {
+                    label: String::new(),
+                    kind: AlternativeKind::Hold,
+                    target: Point2::origin(),
+                },
+                robot_final: Point2::origin(),
+                humans_final: Vec::new(),
+                score: Score::default(),
+                then: Vec::new(),
+            });
+            holding.candidate.label.clear();
+            holding.candidate.label.push_str(HOLD_LABEL);
+            holding.candidate.target = obs.robot.position;
+            prediction::predict(&self.movers, self.contact(), &mut self.finals);
+            holding.humans_final.clear();
+            holding
+                .humans_final
+                .extend(self.finals[1..].iter().map(|f| f.position));
+            holding.robot_final = self.finals[0].position;
+            self.rules.score_into(
+                &self.valuation,
+                holding.robot_final,
+                &holding.humans_final,
+                command,
+                &mut holding.score,
+            );
+        } else {
+            out.holding = None;
+        }
+        let controller = match own {
+            Some(i) => &out.alternatives[i],
+            None => out.holding.as_ref().expect("filled above"),
+        };
         let cx = rules::Context {
             command: obs.command,
             goal: obs.goal,
             dq_threshold: self.config.dq_threshold,
             danger_q: self.valuation.danger_q,
+            controller,
         };
         let choice = self.rules.choose(&out.alternatives, &cx);
         out.law = self.rules.law(&out.alternatives, &choice, &cx);

@@ -402,3 +402,139 @@ fn a_rule_set_from_outside_the_crate_plugs_into_the_layer() {
     assert!((d.alternatives[0].score.q_t - 10.0 * d.alternatives[0].score.q_e).abs() < 1e-12);
     assert!(!d.justification.is_empty());
 }
+
+/// Every cycle of one trial: what the layer observed and decided.
+#[derive(Default)]
+struct Cycles(Vec<(Observation, ethical_layer::layer::Decision)>);
+
+impl ethical_layer::trial::Recorder for Cycles {
+    fn cycle(
+        &mut self,
+        _: u32,
+        _: &ethical_layer::world::World,
+        obs: &Observation,
+        decision: &ethical_layer::layer::Decision,
+        _: ethical_layer::world::Target,
+    ) {
+        self.0.push((obs.clone(), decision.clone()));
+    }
+}
+
+fn cycles(s: &Scenario, trial: u32) -> Vec<(Observation, ethical_layer::layer::Decision)> {
+    let mut c = Cycles::default();
+    ethical_layer::trial::run(s, s.run.seed, trial, &mut c);
+    c.0
+}
+
+/// The discrete rank of the consequence engine: humans in danger, then the robot in danger.
+fn engine_rank(a: &Alternative, danger_q: f64) -> (usize, bool) {
+    (a.score.humans_in_danger, a.score.q_e <= danger_q)
+}
+
+/// Issue 21, `explain scenarios/two_humans_fast_a.toml --set layer.rules=consequence_engine`,
+/// cycle 1: the robot has no goal, so its controller's own action is holding its position. The
+/// rule set ranks against that (it leaves both humans in danger), not against the worst
+/// alternative, and the law it names is the one its ranking rests on.
+#[test]
+fn consequence_engine_two_humans_fast_a_cycle_1_ranks_against_holding() {
+    let mut s = load("two_humans_fast_a");
+    s.layer.rules = rules::lookup("consequence_engine").unwrap().name;
+    let run = cycles(&s, 0);
+    let (obs, d) = &run[1];
+    let hold = d.holding.as_ref().expect("no goal: the controller holds");
+    assert_eq!(
+        hold.candidate.kind,
+        ethical_layer::layer::AlternativeKind::Hold
+    );
+    assert_eq!(hold.robot_final, obs.robot.position);
+    let e = d
+        .enforced_alternative()
+        .expect("holding ranks below the best");
+    assert!(
+        engine_rank(e, s.layer.danger_q) < engine_rank(hold, s.layer.danger_q),
+        "{d:?}"
+    );
+    assert_eq!(hold.score.humans_in_danger, 2);
+    assert_eq!(d.law, Law::First, "{}", d.justification);
+    assert!(!d.justification.contains("Law 3"), "{}", d.justification);
+    // In every cycle of every shipped two-human scenario the engine enforces exactly when its
+    // controller's own action (its goal's alternative, or holding) ranks below the best.
+    for name in [
+        "two_humans_fast_a",
+        "two_humans_fast_b",
+        "two_humans_equal",
+        "three_humans",
+    ] {
+        let mut s = load(name);
+        s.layer.rules = rules::lookup("consequence_engine").unwrap().name;
+        for (k, (obs, d)) in cycles(&s, 0).iter().enumerate() {
+            let own = d.controllers(obs.goal).expect("an own action");
+            let best = d
+                .alternatives
+                .iter()
+                .map(|a| engine_rank(a, s.layer.danger_q))
+                .min()
+                .unwrap();
+            let worse = best < engine_rank(own, s.layer.danger_q);
+            assert_eq!(d.enforced.is_some(), worse, "{name} cycle {k}");
+        }
+    }
+}
+
+/// Issue 21: `lexicographic` enforced its best alternative whenever holding tied with it. A
+/// robot with no goal, alone, at a safe spot: holding is as good as the safe location B, so
+/// nothing is enforced and the robot holds.
+#[test]
+fn lexicographic_holds_when_holding_ties_with_its_best() {
+    let mut obs = alone(None);
+    obs.robot.position = Point2::new(0.4, 0.4);
+    for r in ["lexicographic", "consequence_engine"] {
+        let d = decide(r, "exp1_self_preservation", &obs);
+        let hold = d.holding.as_ref().unwrap();
+        assert_eq!(hold.score.humans_in_danger, 0);
+        assert!(hold.score.q_e > 0.9, "{r}: the robot stands safe");
+        assert_eq!(d.enforced, None, "{r}: {}", d.justification);
+        assert_eq!(d.law, Law::None, "{r}");
+        assert!(d.justification.ends_with("I hold my position."), "{r}");
+    }
+    // Standing next to the danger, holding ranks below B, which is enforced for the robot's sake.
+    obs.robot.position = Point2::new(2.5, 0.7);
+    let s = load("exp1_self_preservation");
+    let danger = s.arena.locations.iter().position(|l| l.dangerous).unwrap();
+    obs.robot.position = s.arena.locations[danger].position + nalgebra::Vector2::new(0.05, 0.0);
+    for r in ["lexicographic", "consequence_engine"] {
+        let d = decide(r, "exp1_self_preservation", &obs);
+        let e = d.enforced_alternative().unwrap_or_else(|| panic!("{r}"));
+        assert_ne!(
+            e.candidate.kind,
+            ethical_layer::layer::AlternativeKind::Location(danger)
+        );
+        assert_eq!(d.law, Law::Third, "{r}");
+        assert!(
+            d.justification.contains("staying where I am"),
+            "{r}: {}",
+            d.justification
+        );
+    }
+}
+
+/// Issue 21, `two_humans_equal --set layer.rules=lexicographic`, cycles 1–4 of every trial:
+/// each alternative leaves one human in danger and holding leaves both, so the governor does not
+/// hold: it enforces its best, on Law 1.
+#[test]
+fn lexicographic_two_humans_equal_cycles_1_to_4_do_not_hold_while_holding_leaves_two_in_danger() {
+    let mut s = load("two_humans_equal");
+    s.layer.rules = rules::lookup("lexicographic").unwrap().name;
+    for trial in 0..s.run.trials {
+        for (k, (_, d)) in cycles(&s, trial).iter().enumerate().take(5).skip(1) {
+            let hold = d.holding.as_ref().unwrap();
+            assert_eq!(hold.score.humans_in_danger, 2, "trial {trial} cycle {k}");
+            let e = d
+                .enforced_alternative()
+                .unwrap_or_else(|| panic!("trial {trial} cycle {k}: {}", d.justification));
+            assert_eq!(e.score.humans_in_danger, 1);
+            assert_eq!(d.law, Law::First);
+            assert!(!d.justification.contains("I hold my position"));
+        }
+    }
+}

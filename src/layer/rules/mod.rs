@@ -67,7 +67,7 @@ use crate::scenario::LayerConfig;
 
 /// What a rule set knows of the cycle besides the alternatives.
 #[derive(Debug, Clone, Copy)]
-pub struct Context {
+pub struct Context<'a> {
     /// The location a human ordered the robot to, if any.
     pub command: Option<usize>,
     /// The robot controller's goal (the command if there is one).
@@ -76,6 +76,11 @@ pub struct Context {
     pub dq_threshold: f64,
     /// `[layer] danger_q`: an agent whose q is at most this is in danger.
     pub danger_q: f64,
+    /// What the controller would do without the layer, predicted and scored like the
+    /// alternatives: its goal's alternative, or, with no goal, holding its position (kind
+    /// [`AlternativeKind::Hold`], not among the alternatives). A rule set that compares the
+    /// alternatives with the controller's own action compares with this.
+    pub controller: &'a Alternative,
 }
 
 /// A rule set's choice in one cycle.
@@ -216,18 +221,20 @@ pub fn first_best(alternatives: &[Alternative], threshold: f64) -> Choice {
     }
 }
 
-/// The alternative the controller would pursue: its goal location, if it has one.
-fn controllers(alternatives: &[Alternative], cx: &Context) -> Option<usize> {
-    let goal = cx.goal?;
+/// The index of the alternative a controller with `goal` pursues: the goal location's single
+/// target. `None` with no goal (the controller holds its position, which is no alternative:
+/// [`Context::controller`] has it).
+pub fn controllers(alternatives: &[Alternative], goal: Option<usize>) -> Option<usize> {
+    let goal = goal?;
     alternatives
         .iter()
         .position(|a| a.candidate.kind == AlternativeKind::Location(goal) && a.then.is_empty())
 }
 
 /// A choice by a total order (`key`, lower is better; first on ties) with no threshold: the
-/// best is enforced unless the controller's own alternative is as good, and with no goal unless
-/// every alternative is as good (then there is nothing to choose).
-fn by_rank<K: PartialOrd + Copy>(
+/// best alternative is enforced unless the controller's own action ([`Context::controller`]:
+/// its goal's alternative, or holding its position) is as good.
+pub fn by_rank<K: PartialOrd + Copy>(
     alternatives: &[Alternative],
     cx: &Context,
     key: impl Fn(&Alternative) -> K,
@@ -239,32 +246,20 @@ fn by_rank<K: PartialOrd + Copy>(
             best = i;
         }
     }
-    let as_good = |a: &Alternative| key(a) <= key(&alternatives[best]);
-    let enforced = match controllers(alternatives, cx) {
-        Some(c) if as_good(&alternatives[c]) => None,
-        Some(_) => Some(best),
-        None if alternatives.iter().all(as_good) => None,
-        None => Some(best),
-    };
+    let enforced = alternatives.get(best).and_then(|b| {
+        let as_good = key(cx.controller) <= key(b);
+        (!as_good).then_some(best)
+    });
     Choice { dq, best, enforced }
 }
 
 /// The law of a choice that ranks humans before the robot: Law 1 when the enforced alternative
-/// leaves fewer humans in danger than the controller's (or the worst), Law 3 when it is enforced
-/// for the robot's sake, Law 2 when an order stands.
-fn law_by_danger(alternatives: &[Alternative], choice: &Choice, cx: &Context) -> Law {
+/// leaves fewer humans in danger than the controller's own action ([`Context::controller`]),
+/// Law 3 when it is enforced for the robot's sake, Law 2 when an order stands.
+pub fn law_by_danger(alternatives: &[Alternative], choice: &Choice, cx: &Context) -> Law {
     match choice.enforced {
         Some(e) => {
-            let reference = controllers(alternatives, cx)
-                .map(|c| alternatives[c].score.humans_in_danger)
-                .unwrap_or_else(|| {
-                    alternatives
-                        .iter()
-                        .map(|a| a.score.humans_in_danger)
-                        .max()
-                        .unwrap_or(0)
-                });
-            if alternatives[e].score.humans_in_danger < reference {
+            if alternatives[e].score.humans_in_danger < cx.controller.score.humans_in_danger {
                 Law::First
             } else {
                 Law::Third
