@@ -46,12 +46,25 @@ pub fn run_and_write(
         results[i].push(r.clone());
         Ok(())
     })?;
-    for ((f, p), l) in files.into_iter().zip(provenance).zip(loaded) {
+    for (((f, p), l), s) in files
+        .into_iter()
+        .zip(provenance)
+        .zip(loaded)
+        .zip(&scenarios)
+    {
         let toml = p.scenario_toml().to_string();
-        f.finish(
+        let kept = f.finish(
             &p.manifest(l, settings, command_line, opts.observations),
             toml.as_bytes(),
         )?;
+        if !kept.is_empty() {
+            // Said, since a replay page or a figure kept there shows the previous run.
+            eprintln!(
+                "note: {}: kept {}, which a run does not write (a replay page or figure among them shows the previous run until made again)",
+                out.join(&s.name).display(),
+                kept.join(", ")
+            );
+        }
     }
     Ok((scenarios, results))
 }

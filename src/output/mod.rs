@@ -67,18 +67,23 @@ impl RunFile {
     }
 }
 
-/// Whether `name` is a file this tool writes into a run folder (so the folder may be replaced).
+/// Whether `name` is a file `run` writes into a run folder, so that the next run may drop it. A
+/// `replay.html`, figures and anything else are carried over (see [`atomic::swap`]).
 pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"
         || name == "scenario.toml"
-        || name == "replay.html"
         || name == "observations.jsonl"
-        || name.ends_with(".svg")
 }
 
+/// What `run` owns in a run folder: its files, and the manifest every run folder holds.
+pub const RUN_FOLDER: atomic::swap::Owned = atomic::swap::Owned {
+    ours: is_run_file,
+    marker: "manifest.json",
+};
+
 /// Checks, before anything runs, that each scenario's folder `out/<name>/` may be replaced: not
-/// an input, nor holding one, and nothing in it that this tool did not write.
+/// an input, nor holding one, nor a folder that `run` did not write.
 pub fn check_run_folders<'a>(
     out: &Path,
     names: impl IntoIterator<Item = &'a str>,
@@ -94,7 +99,7 @@ pub fn check_run_folders<'a>(
         });
     }
     for name in names {
-        check_out_folder(&out.join(name), inputs, is_run_file)?;
+        check_out_folder(&out.join(name), inputs, RUN_FOLDER)?;
     }
     Ok(())
 }
@@ -317,7 +322,7 @@ impl RunFiles {
     /// Locks `dir`, creates its fresh sibling and the files with their headers (and
     /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
     pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
-        let swap = FolderSwap::begin(dir)?;
+        let swap = FolderSwap::begin(dir, RUN_FOLDER)?;
         let mut files = Vec::new();
         for (name, header) in CSV_FILES {
             let mut f = RunFile::create(swap.path().join(name))?;
@@ -360,8 +365,9 @@ impl RunFiles {
         self.files[3].write(&summary)
     }
 
-    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole.
-    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<()> {
+    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole,
+    /// carrying over what the old folder held that a run does not write; returns those names.
+    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<Vec<String>> {
         for f in self.files.into_iter().chain(self.observations) {
             f.finish()?;
         }

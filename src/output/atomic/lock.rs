@@ -112,6 +112,19 @@ fn is_leftover(entry: &str, name: &str) -> bool {
         .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
 }
 
+/// Whether `entry` is a temporary name this tool makes for some destination (a temporary file
+/// left inside a run folder by a writer killed there, e.g. a `replay.html` being written).
+pub(super) fn is_temporary(entry: &str) -> bool {
+    let Some(rest) = entry.strip_prefix('.') else {
+        return false;
+    };
+    let name = match rest.strip_suffix(TMP_SUFFIX) {
+        Some(r) => r.rsplit_once('.').map(|(name, _)| name),
+        None => rest.rsplit_once(".partial-").map(|(name, _)| name),
+    };
+    name.is_some_and(|n| !n.is_empty() && is_leftover(entry, n))
+}
+
 /// Removes the leftovers of dead writers of `name` in `dir` (the caller holds `name`'s lock).
 fn clean_leftovers(dir: &Path, name: &str) {
     let Ok(entries) = std::fs::read_dir(dir) else {
@@ -150,5 +163,11 @@ mod tests {
         assert!(!is_leftover(".exp3x.aB3x9Z.tmp", "exp3"));
         assert!(!is_leftover("exp3.aB3x9Z.tmp", "exp3"));
         assert!(!is_leftover(".exp3.partial-", "exp3"));
+        assert!(is_temporary(".replay.html.aB3x9Z.tmp"));
+        assert!(is_temporary(".traces.csv.partial-12"));
+        assert!(!is_temporary(".notes.tmp"));
+        assert!(!is_temporary(".exp3.lock"));
+        assert!(!is_temporary("..aB3x9Z.tmp"));
+        assert!(!is_temporary("notes.aB3x9Z.tmp"));
     }
 }

@@ -4,3 +4,4 @@
 mod files;
 mod fuzz;
 mod input;
+mod swap;
