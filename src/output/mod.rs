@@ -70,19 +70,28 @@ impl RunFile {
     }
 }
 
-/// Whether `name` is a file this tool writes into a run folder (so the folder may be replaced).
+/// Whether `name` is a file `run` writes into a run folder, so that the next run may drop it. A
+/// `replay.html`, figures and anything else are carried over (see [`atomic::swap`]).
 pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"
         || name == "scenario.toml"
+<<<<<<< HEAD
         || name == "schema.json"
         || name == "replay.html"
+=======
+>>>>>>> h-replay
         || name == "observations.jsonl"
-        || name.ends_with(".svg")
 }
 
+/// What `run` owns in a run folder: its files, and the manifest every run folder holds.
+pub const RUN_FOLDER: atomic::swap::Owned = atomic::swap::Owned {
+    ours: is_run_file,
+    marker: "manifest.json",
+};
+
 /// Checks, before anything runs, that each scenario's folder `out/<name>/` may be replaced: not
-/// an input, nor holding one, and nothing in it that this tool did not write.
+/// an input, nor holding one, nor a folder that `run` did not write.
 pub fn check_run_folders<'a>(
     out: &Path,
     names: impl IntoIterator<Item = &'a str>,
@@ -98,7 +107,7 @@ pub fn check_run_folders<'a>(
         });
     }
     for name in names {
-        check_out_folder(&out.join(name), inputs, is_run_file)?;
+        check_out_folder(&out.join(name), inputs, RUN_FOLDER)?;
     }
     Ok(())
 }
@@ -320,6 +329,7 @@ pub struct RunFiles {
 }
 
 impl RunFiles {
+<<<<<<< HEAD
     /// Locks `dir`, creates its fresh sibling and the files of `scenario`'s run with their
     /// headers: the detail files when `detail` (else `summary.csv` alone), and
     /// `observations.jsonl` when asked for. Check `dir` first with [`check_run_folders`].
@@ -331,6 +341,12 @@ impl RunFiles {
     ) -> Result<RunFiles> {
         let swap = FolderSwap::begin(dir)?;
         let package = schema::package(scenario, detail);
+=======
+    /// Locks `dir`, creates its fresh sibling and the files with their headers (and
+    /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
+    pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
+        let swap = FolderSwap::begin(dir, RUN_FOLDER)?;
+>>>>>>> h-replay
         let mut files = Vec::new();
         for r in &package.resources {
             let mut f = RunFile::create(swap.path().join(r.path))?;
@@ -390,11 +406,18 @@ impl RunFiles {
         self.summary.write(&summary)
     }
 
+<<<<<<< HEAD
     /// Writes the manifest, the resolved `scenario.toml` and `schema.json`, and swaps the
     /// folder in whole.
     pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<()> {
         let files = self.detail.into_iter().chain([self.summary]);
         for f in files.chain(self.observations) {
+=======
+    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole,
+    /// carrying over what the old folder held that a run does not write; returns those names.
+    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<Vec<String>> {
+        for f in self.files.into_iter().chain(self.observations) {
+>>>>>>> h-replay
             f.finish()?;
         }
         for (name, bytes) in [

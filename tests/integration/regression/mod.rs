@@ -7,3 +7,4 @@ mod files;
 mod fuzz;
 mod input;
 mod small;
+mod swap;
