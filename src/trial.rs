@@ -180,7 +180,9 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
     }
 }
 
-fn outcome(a: &Agent, world: &World) -> AgentResult {
+/// How `a` stands by MODEL.md §6 in `world` as it is now: at the end of a trial, its outcome
+/// (the stepping API of [`crate::episode`] also reads it mid-trial, for rewards).
+pub fn outcome(a: &Agent, world: &World) -> AgentResult {
     let cd = world.config.collision_distance;
     let reached = match (a.role, a.state, a.target) {
         (Role::Human, State::Reached(l), _) => Some(l),
