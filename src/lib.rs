@@ -12,7 +12,8 @@
 //! - [`layer`]: the Ethical Layer, with its human model, generation, prediction, evaluation,
 //!   planning and interpretation modules; [`layer::rules`] holds the rule sets behind the
 //!   [`layer::RuleSet`] trait and their registry;
-//! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world;
+//! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world; [`episode`]: one
+//!   trial stepped a cycle at a time by a caller that chooses the target (the Gymnasium env);
 //! - [`batch`]: many trials across cores; [`run`]: a batch written as run folders;
 //!   [`check`]: expected outcomes; [`list`]: the scenarios and rule sets there are;
 //! - [`output`]: one writer per file; [`plot`]: the paper's figures from those files;
@@ -46,6 +47,7 @@ pub mod cli;
 pub mod compare;
 pub mod completions;
 pub mod controller;
+pub mod episode;
 pub mod error;
 pub mod explain;
 pub mod geometry;
