@@ -1,6 +1,7 @@
 //! The `ethical-layer decide` server (documented in `docs/decide.md`): one observation per input
-//! line, one decision (or error) per output line, with the memory that spans lines. The line
-//! format itself is [`crate::wire`].
+//! line, one decision (or error) per output line, with the memory that spans lines and the bound
+//! on the planner work one line may ask for ([`PLAN_WORK`]). The line format itself is
+//! [`crate::wire`].
 //!
 //! The session, not the layer, remembers the humans between lines: it keeps the position and time
 //! of each human of the last accepted line (a hash map, at most [`MAX_HUMANS`] entries, so neither
@@ -11,14 +12,73 @@ use std::collections::HashMap;
 
 use nalgebra::{Point2, Vector2};
 
-use crate::layer::EthicalLayer;
-use crate::scenario::Scenario;
+use crate::layer::{EthicalLayer, Observation};
 use crate::scenario::limits::{MAX_HUMANS, MAX_SPEED};
+use crate::scenario::{Generation, LayerConfig, Scenario};
 use crate::wire::err;
 pub use crate::wire::{
     AlternativeOut, DecisionOut, Enforce, HumanOut, LineError, TaggedObservation, decision_out,
     observation_line, observation_value, parse_observation,
 };
+
+/// The most planner work `decide` takes on for one observation, in agent³ × plans: a plan's
+/// prediction costs about (agents)³, and a line may grow up to [`plan_count`] plans. With the
+/// default plans (2 targets, 3 path fractions, 2 locations) it allows 6 humans: 380 plans of 7
+/// agents at most, about 0.4 ms; 7 humans would allow 506 plans of 8 agents, twice the work.
+pub const PLAN_WORK: u64 = 150_000;
+
+/// The most plans the planner can grow in one cycle with `humans` moving humans: every
+/// candidate (`locations` locations and each human's path points), each extended by every path
+/// point up to `plan_length` targets.
+pub fn plan_count(layer: &LayerConfig, locations: usize, humans: usize) -> u64 {
+    let points = (layer.path_fractions.len() as u64).saturating_mul(humans as u64);
+    let candidates = (locations as u64).saturating_add(points);
+    let mut per_candidate = 0u64;
+    let mut grown = 1u64;
+    for _ in 0..layer.plan_length.max(1) {
+        per_candidate = per_candidate.saturating_add(grown);
+        grown = grown.saturating_mul(points);
+        if grown == 0 || per_candidate == u64::MAX {
+            break; // nothing more to add, or no more to count
+        }
+    }
+    candidates.saturating_mul(per_candidate)
+}
+
+/// The most humans per observation `decide` accepts with `layer` and `locations` locations:
+/// [`MAX_HUMANS`] with single targets; with plans, the most whose planner work stays within
+/// [`PLAN_WORK`] (so that a line's cost stays bounded whatever the humans do).
+pub fn humans_limit(layer: &LayerConfig, locations: usize) -> usize {
+    if layer.generation != Generation::Plan {
+        return MAX_HUMANS;
+    }
+    let work = |h: usize| plan_count(layer, locations, h).saturating_mul(((h + 1) as u64).pow(3));
+    (0..=MAX_HUMANS)
+        .take_while(|&h| work(h) <= PLAN_WORK)
+        .last()
+        .unwrap_or(0)
+}
+
+/// An error naming `humans` when `obs` has more humans than [`humans_limit`] allows with plans.
+pub fn check_plan_humans(
+    obs: &Observation,
+    layer: &LayerConfig,
+    locations: usize,
+) -> Result<(), LineError> {
+    let limit = humans_limit(layer, locations);
+    if obs.humans.len() <= limit {
+        return Ok(());
+    }
+    Err(err(
+        "humans",
+        format!(
+            "at most {limit} humans per observation with this scenario's plans (generation = \"plan\", plan_length = {}, {} path fractions, {locations} locations: the planner's work grows steeply with the humans); found {}",
+            layer.plan_length,
+            layer.path_fractions.len(),
+            obs.humans.len()
+        ),
+    ))
+}
 
 /// How many distinct names the layer may have seen before it is rebuilt. The session gives the
 /// layer every velocity, so the layer's own memory is never read; rebuilding it keeps that memory
@@ -73,7 +133,7 @@ impl Session {
     fn decide(&mut self, line: &str) -> Result<DecisionOut, LineError> {
         let mut tagged = parse_observation(line, &self.scenario.arena)?;
         let locations = self.scenario.arena.locations.len();
-        crate::wire::check_plan_humans(&tagged.observation, &self.scenario.layer, locations)?;
+        check_plan_humans(&tagged.observation, &self.scenario.layer, locations)?;
         let new_trial = tagged.trial.is_some() && tagged.trial != self.trial;
         let memory = if new_trial {
             // A new trial tag: a new run, so forget the previous one's humans.
@@ -193,4 +253,79 @@ fn unsigned_zeros(json: String) -> String {
     }
     out.push_str(&json[from..]);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn scenario(name: &str) -> Scenario {
+        let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        crate::scenario::load(path.as_ref()).unwrap().scenario
+    }
+
+    fn line(humans: usize) -> String {
+        let hs: Vec<String> = (0..humans)
+            .map(|k| {
+                format!(
+                    r#"{{"name": "H{k}", "x": 0.5, "y": {}, "heading": 0.0, "vx": 0.05, "vy": 0.0}}"#,
+                    0.2 + 0.2 * k as f64
+                )
+            })
+            .collect();
+        format!(
+            r#"{{"t": 1.0, "robot": {{"x": 0.3, "y": 1.25, "heading": 0.0}}, "humans": [{}]}}"#,
+            hs.join(", ")
+        )
+    }
+
+    #[test]
+    fn plans_take_at_most_the_humans_their_work_allows_with_an_error_line_beyond() {
+        let s = scenario("two_humans_equal_plan");
+        let limit = humans_limit(&s.layer, s.arena.locations.len());
+        assert_eq!(limit, 6, "the documented limit for the default plans");
+        let mut session = Session::new(&s);
+        assert!(session.handle(&line(limit)).contains("\"alternatives\""));
+        let out: serde_json::Value =
+            serde_json::from_str(&session.handle(&line(limit + 1))).unwrap();
+        assert_eq!(out["error"]["field"], "humans");
+        assert_eq!(out["error"]["line"], 2);
+        let message = out["error"]["message"].as_str().unwrap();
+        assert!(message.contains("at most 6 humans"), "{message}");
+        assert!(message.contains("found 7"), "{message}");
+        // The session goes on.
+        assert!(session.handle(&line(2)).contains("\"alternatives\""));
+    }
+
+    #[test]
+    fn single_targets_keep_the_general_humans_limit() {
+        let s = scenario("two_humans_equal");
+        assert_eq!(humans_limit(&s.layer, 2), MAX_HUMANS);
+        let mut session = Session::new(&s);
+        assert!(
+            session
+                .handle(&line(MAX_HUMANS))
+                .contains("\"alternatives\"")
+        );
+    }
+
+    #[test]
+    fn longer_plans_lower_the_limit_and_it_never_overflows() {
+        let mut layer = scenario("three_humans_plan").layer;
+        assert_eq!(layer.plan_length, 3);
+        assert_eq!(
+            humans_limit(&layer, 2),
+            3,
+            "the shipped three-human planner fits"
+        );
+        layer.plan_length = 4;
+        layer.path_fractions = vec![0.5; 8];
+        assert_eq!(plan_count(&layer, 10, 10), 90 * (1 + 80 + 6400 + 512_000));
+        assert!(
+            humans_limit(&layer, 10) < humans_limit(&scenario("two_humans_equal_plan").layer, 2)
+        );
+        layer.plan_length = usize::MAX;
+        assert_eq!(plan_count(&layer, 2, 10), u64::MAX);
+    }
 }
