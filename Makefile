@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/ethical-layer
 CHECK_TRIALS ?= 1000
 
-.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach docs install
+.PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach docs install test-python
 
 all: build
 
@@ -138,6 +138,23 @@ install: build
 	install -D -m 644 "$$tmp/zsh" "$(DESTDIR)$(PREFIX)/share/zsh/site-functions/_ethical-layer" && \
 	install -D -m 644 "$$tmp/fish" "$(DESTDIR)$(PREFIX)/share/fish/vendor_completions.d/ethical-layer.fish" && \
 	echo "installed ethical-layer, its manual page and completions under $(DESTDIR)$(PREFIX)"
+
+## The Python package (python/, docs/python.md): a fresh virtual environment in $(PY_VENV) with
+## maturin, pandas, pytest, gymnasium and tqdm from the registries, the package built into it with
+## the main target/ (so the library's dependencies are compiled once), the extension's own
+## formatting and clippy, then pytest against the release binary. No test collected fails.
+PYTHON ?= python3
+PY_VENV ?= target/python-venv
+test-python: build
+	rm -rf $(PY_VENV)
+	$(PYTHON) -m venv $(PY_VENV)
+	$(PY_VENV)/bin/pip install --quiet --disable-pip-version-check 'maturin>=1.9,<2' pandas pytest gymnasium tqdm
+	$(CARGO) fmt --manifest-path python/Cargo.toml --check
+	CARGO_TARGET_DIR=$(CURDIR)/target $(CARGO) clippy --manifest-path python/Cargo.toml --all-targets --locked -- -D warnings
+	PATH="$(CURDIR)/$(PY_VENV)/bin:$$PATH" CARGO_TARGET_DIR=$(CURDIR)/target \
+	  $(PY_VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation ./python
+	cd python && ETHICAL_LAYER_BIN=$(CURDIR)/$(BIN) ../$(PY_VENV)/bin/python -m pytest tests -q -p no:cacheprovider; \
+	  rc=$$?; if [ $$rc -eq 5 ]; then echo "test-python: pytest collected no tests"; exit 1; fi; exit $$rc
 
 ## Formatting, clippy and rustdoc, all with warnings as errors (CI runs this).
 lint:

@@ -37,7 +37,6 @@ __all__ = [
     "run",
     "check",
     "sweep",
-    "register_rules",
     "__version__",
 ]
 
@@ -150,8 +149,10 @@ def _scenario(scenario: Union[Scenario, PathLike], set: Optional[Mapping[str, An
 def _read_csv(path: Path):
     import pandas as pd
 
-    # round_trip: the values parse to the very floats the file's shortest representations name.
-    return pd.read_csv(path, float_precision="round_trip", low_memory=False)
+    # The values must parse to the very floats the file's shortest representations name: pandas
+    # 3 does so by default; before it, the C parser's default may be off in the last bit.
+    kw = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    return pd.read_csv(path, low_memory=False, **kw)
 
 
 class Run:
@@ -305,9 +306,13 @@ def check(
     set: Optional[Mapping[str, Any]] = None,
     threads: Optional[int] = None,
     confidence: Optional[float] = None,
+    rules: Any = None,
+    progress: Optional[bool] = None,
 ) -> CheckResult:
     """Runs the scenarios (outcomes only) and tests their expectations, as ``ethical-layer
-    check`` does; a folder stands for its ``*.toml`` files."""
+    check`` does; a folder stands for its ``*.toml`` files. ``rules``, a rule set written in
+    Python (see :class:`RuleSet`), replaces each scenario's own. ``progress`` shows a tqdm bar
+    (default: for long checks, where tqdm is installed)."""
     if isinstance(scenarios, (str, os.PathLike, Scenario)):
         scenarios = [scenarios]
     expanded: list = []
@@ -317,7 +322,15 @@ def check(
         else:
             expanded.append(s)
     natives = [_scenario(s, set)._s for s in expanded]
-    report = _native.check(natives, trials, seed, threads or 0, confidence)
+    total = sum(trials if trials is not None else int(json.loads(n._get("run.trials"))) for n in natives)
+    counter = _native.Progress()
+    report = _with_progress(
+        lambda: _native.check(natives, trials, seed, threads or 0, confidence, rules, counter),
+        total,
+        progress,
+        "check",
+        lambda: counter.done,
+    )
     return CheckResult(json.loads(report))
 
 
@@ -380,23 +393,32 @@ class Layer:
 
 
 class RuleSet:
-    """A base for rule sets written in Python: subclass it, set ``name`` and override what
-    differs from the paper's rule. The layer calls
+    """A base for rule sets written in Python: as it stands, the paper's rule (``asimov`` with its
+    default parameters, MODEL.md §5.5) written over again in Python; subclass it, set ``name``
+    and override what differs. The layer calls
 
     - ``score(valuation, robot, humans, command)``: a number (q_t) or a mapping with ``q_t``
       (and optionally ``q_e``, ``q_h``, ``q_humans``, ``humans_in_danger``) for one predicted
-      outcome; ``robot`` is (x, y), ``humans`` a list of (x, y), ``valuation.score(robot,
-      humans)`` gives the paper's values;
+      outcome; ``robot`` is (x, y), ``humans`` a list of (x, y); ``valuation.score(robot,
+      humans)`` gives the paper's values with q_t = q_h, ``valuation.q((x, y))`` one agent's;
     - ``choose(alternatives, context)``: a mapping with ``dq``, ``best`` and ``enforced`` (an
-      index or None); each alternative is a dict with its label, target and scores;
+      index or None); each alternative is a dict with its ``label``, target ``x`` and ``y``,
+      ``kind`` and ``location``, ``robot_final``, ``humans_final`` and its scores; ``context``
+      has ``command``, ``goal`` (location indices or None), ``dq_threshold`` and ``danger_q``;
     - ``law(alternatives, choice, context)``: "law1", "law2", "law3" or "none".
+
+    An exception raised in any of them ends the run and is raised by the call that ran it.
     """
 
     name = "python"
     uses_threshold = True
 
     def score(self, valuation, robot, humans, command):
-        return valuation.score(robot, humans)
+        s = valuation.score(robot, humans)
+        # Not in danger and no order: the robot's own value counts too.
+        if not command and s["humans_in_danger"] == 0:
+            s["q_t"] = s["q_e"] + s["q_h"]
+        return s
 
     def choose(self, alternatives, context):
         dq, best, enforced = _native.first_best_choice(
@@ -405,15 +427,10 @@ class RuleSet:
         return {"dq": dq, "best": best, "enforced": enforced}
 
     def law(self, alternatives, choice, context):
-        if choice["enforced"] is None:
-            return "none"
-        a = alternatives[choice["enforced"]]
-        worst = min(x["q_h"] for x in alternatives)
-        return "law1" if a["q_h"] > worst else "law3"
+        danger = any(a["humans_in_danger"] > 0 for a in alternatives)
+        command = context["command"] is not None
+        if choice["enforced"] is not None:
+            return "law1" if danger or command else "law3"
+        return "law2" if command else "none"
 
 
-def register_rules(rules: Any) -> str:
-    """Registers a rule set written in Python for this session under its ``name``; a scenario
-    then selects it with ``set={"layer.rules": name}`` in ``run``, ``check``, ``sweep`` and
-    ``Layer``. Returns the name."""
-    return _native.register_rules(rules)

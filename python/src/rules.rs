@@ -145,6 +145,11 @@ pub struct PyRuleSet {
 }
 
 impl PyRuleSet {
+    /// [`PyRuleSet::new`], shared between the layers of many trials.
+    pub fn shared(object: &Bound<'_, PyAny>) -> PyResult<std::sync::Arc<PyRuleSet>> {
+        PyRuleSet::new(object).map(std::sync::Arc::new)
+    }
+
     /// Wraps `object`, reading its `name` (leaked once: the trait hands out `&'static str`).
     pub fn new(object: &Bound<'_, PyAny>) -> PyResult<PyRuleSet> {
         let name: String = object.getattr("name")?.extract()?;
@@ -330,6 +335,70 @@ impl RuleSet for PyRuleSet {
     fn uses_threshold(&self) -> bool {
         self.uses_threshold
     }
+}
+
+/// A shared Python rule set as a layer's rule set.
+#[derive(Debug)]
+struct Shared(std::sync::Arc<PyRuleSet>);
+
+impl RuleSet for Shared {
+    fn name(&self) -> &'static str {
+        self.0.name
+    }
+    fn score(
+        &self,
+        v: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        command: bool,
+    ) -> Score {
+        self.0.score(v, robot, humans, command)
+    }
+    fn choose(&self, alts: &[Alternative], cx: &Context) -> Choice {
+        self.0.choose(alts, cx)
+    }
+    fn law(&self, alts: &[Alternative], choice: &Choice, cx: &Context) -> Law {
+        self.0.law(alts, choice, cx)
+    }
+    fn uses_threshold(&self) -> bool {
+        self.0.uses_threshold
+    }
+}
+
+/// Every trial of `scenarios` (resolved, limits checked) with `rules` in place of each one's
+/// rule set, in order, one at a time (each callback takes the GIL); `done` after each trial.
+///
+/// Until the library's registry takes rule sets at run time, this is the seam: each trial is an
+/// [`Episode`] whose every action is the controller's own, shielded, which is the trial
+/// [`ethical_layer::trial::run`] runs (the library's tests check it result for result).
+pub(crate) fn results(
+    scenarios: &[ethical_layer::scenario::Scenario],
+    rules: &std::sync::Arc<PyRuleSet>,
+    mut done: impl FnMut(),
+) -> Vec<Vec<ethical_layer::trial::TrialResult>> {
+    use ethical_layer::episode::{Action, Episode};
+    use ethical_layer::layer::EthicalLayer;
+    scenarios
+        .iter()
+        .map(|s| {
+            (0..s.run.trials)
+                .map(|k| {
+                    let layer = EthicalLayer::with_rules(
+                        s.layer.clone(),
+                        s.arena.locations.clone(),
+                        s.robot.speed,
+                        Box::new(Shared(rules.clone())),
+                    );
+                    let mut layer = layer;
+                    layer.set_explain(false); // as the trial loop's summaries-only batches do
+                    let mut e = Episode::with_layer(s, s.run.seed, k, layer);
+                    while e.step(Action::Controller, true).is_some() {}
+                    done();
+                    e.result()
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The paper's choice (Δq and the first best, enforced above `threshold`) over `q_t` values,

@@ -2,6 +2,7 @@
 //! reads the files these write (run folders, the sweep's CSV) and the check report's JSON.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use pyo3::prelude::*;
 
@@ -50,10 +51,33 @@ fn run(
     Ok(out.join(name))
 }
 
+/// Trials done so far by a batch, for a progress bar that another Python thread draws.
+#[pyclass(module = "ethical_layer._native", name = "Progress", frozen)]
+#[derive(Default)]
+pub(crate) struct Progress {
+    pub(crate) done: AtomicU64,
+}
+
+#[pymethods]
+impl Progress {
+    #[new]
+    fn new() -> Progress {
+        Progress::default()
+    }
+
+    /// Trials finished.
+    #[getter]
+    fn done(&self) -> u64 {
+        self.done.load(Ordering::Relaxed)
+    }
+}
+
 /// Runs the scenarios' trials (outcomes only) and checks their expectations; returns the report
-/// as the JSON `check --format json` writes.
+/// as the JSON `check --format json` writes. `rules`, a Python rule set, replaces each
+/// scenario's; `progress` counts the trials done.
 #[pyfunction]
-#[pyo3(signature = (scenarios, trials = None, seed = None, threads = 0, confidence = None))]
+#[pyo3(signature = (scenarios, trials = None, seed = None, threads = 0, confidence = None, rules = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
 fn check(
     py: Python<'_>,
     scenarios: Vec<PyRef<'_, PyScenario>>,
@@ -61,6 +85,8 @@ fn check(
     seed: Option<u64>,
     threads: usize,
     confidence: Option<f64>,
+    rules: Option<&Bound<'_, PyAny>>,
+    progress: Option<Py<Progress>>,
 ) -> PyResult<String> {
     let mut opts = CheckOptions::default();
     if let Some(c) = confidence {
@@ -70,8 +96,33 @@ fn check(
     let batch = batch_options(trials, seed, threads, false);
     let loaded: Vec<_> = scenarios.iter().map(|s| s.loaded.clone()).collect();
     let resolved = batch::resolve_all(&loaded, &batch);
-    let results = crate::rules::guarded(py, || batch::results(&resolved, &batch))?
-        .map_err(|e| py_err(e, None))?;
+    let counter = progress.as_ref().map(|p| p.get());
+    let count = || {
+        if let Some(p) = counter {
+            p.done.fetch_add(1, Ordering::Relaxed);
+        }
+    };
+    let results = match rules {
+        Some(r) => {
+            let rules = crate::rules::PyRuleSet::shared(r)?;
+            if trials == Some(0) {
+                let e = ethical_layer::Error::flag("--trials", "--trials must be at least 1");
+                return Err(py_err(e, None));
+            }
+            batch::check_limits(&resolved, &batch).map_err(|e| py_err(e, None))?;
+            crate::rules::guarded(py, || crate::rules::results(&resolved, &rules, count))?
+        }
+        None => crate::rules::guarded(py, || {
+            let mut out = vec![Vec::new(); resolved.len()];
+            batch::run(&resolved, &batch, |i, _, r| {
+                out[i].push(r.clone());
+                count();
+                Ok(())
+            })
+            .map(|()| out)
+        })?
+        .map_err(|e| py_err(e, None))?,
+    };
     Ok(Report::new(&resolved, &results, opts).json())
 }
 
@@ -147,5 +198,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(run_sweep, m)?)?;
     m.add_class::<PySession>()?;
+    m.add_class::<Progress>()?;
     Ok(())
 }

@@ -52,6 +52,18 @@ impl PyEpisode {
         Ok(PyEpisode { episode })
     }
 
+    /// The robot controller's goal (the command, if one was given), by location index.
+    #[getter]
+    fn goal(&self) -> Option<usize> {
+        self.episode.controller().goal()
+    }
+
+    /// The trial's duration, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.episode.scenario().run.duration
+    }
+
     /// Whether the trial is over.
     #[getter]
     fn done(&self) -> bool {
