@@ -99,6 +99,7 @@ pub mod cli;
 pub mod compare;
 pub mod completions;
 pub mod controller;
+pub mod episode;
 pub mod error;
 pub mod explain;
 pub mod geometry;
