@@ -36,8 +36,14 @@ fn planning_cycle(c: &mut Criterion) {
         let name = format!("planning cycle, two humans, plans of up to {length} ({n} plans)");
         c.bench_function(&name, |b| b.iter(|| layer.decide(black_box(&obs))));
         layer.set_explain(false);
-        let name = format!("{name}, summaries only");
-        c.bench_function(&name, |b| b.iter(|| layer.decide(black_box(&obs))));
+        let summaries = format!("{name}, summaries only");
+        c.bench_function(&summaries, |b| b.iter(|| layer.decide(black_box(&obs))));
+        // As the trial loop decides: one decision refilled, its alternatives reused.
+        let mut decision = layer.decide(&obs);
+        let reused = format!("{name}, decide_into, summaries only");
+        c.bench_function(&reused, |b| {
+            b.iter(|| layer.decide_into(black_box(&obs), &mut decision))
+        });
     }
 }
 

@@ -186,6 +186,7 @@ pub struct EthicalLayer {
     movers: Vec<Mover>,
     finals: Vec<Final>,
     candidates: Vec<Candidate>,
+    planner: planning::Planner,
     fractions: generation::Fractions,
     explain: bool,
 }
@@ -216,6 +217,7 @@ impl EthicalLayer {
             movers: Vec::new(),
             finals: Vec::new(),
             candidates: Vec::new(),
+            planner: planning::Planner::default(),
             explain: true,
         }
     }
@@ -270,19 +272,22 @@ impl EthicalLayer {
         let command = obs.command.is_some();
         match self.config.generation {
             Generation::Plan => {
-                let mut base = Vec::new();
-                self.fill_movers(&mut base, obs, humans, None);
+                let mut movers = std::mem::take(&mut self.movers);
+                self.fill_movers(&mut movers, obs, humans, None);
+                let contact = self.contact();
                 let (rules, valuation) = (&self.rules, &self.valuation);
-                out.alternatives = planning::plans(
-                    &base,
+                self.planner.plans_into(
+                    &movers,
                     self.robot_speed,
-                    self.contact(),
+                    contact,
                     self.config.plan_length,
                     humans,
-                    candidates.clone(),
+                    &candidates,
                     valuation.danger_q,
-                    |robot, humans| rules.score(valuation, robot, humans, command),
+                    |robot, humans, s| rules.score_into(valuation, robot, humans, command, s),
+                    &mut out.alternatives,
                 );
+                self.movers = movers;
             }
             Generation::Single => {
                 // The humans walk the same way whatever the robot does: only the robot's
@@ -435,7 +440,8 @@ mod tests {
 
     /// One decision refilled cycle after cycle is, field for field, the decision `decide` builds,
     /// as the humans come and go and start and stop (stale vectors or labels would show), with
-    /// and without the justification.
+    /// and without the justification, for single targets and for plans (whose search reuses the
+    /// alternatives, their plan labels and their targets).
     #[test]
     fn decide_into_refills_what_decide_builds() {
         let seen = |name: &str, x: f64, vx: f64| HumanObservation {
@@ -453,12 +459,24 @@ mod tests {
             vec![seen("H", 0.3, 0.0), seen("H2", 0.6, 0.05)],
             vec![seen("A long name", 0.3, 0.02)],
         ];
-        for explain in [true, false] {
+        let generations = [
+            (crate::scenario::Generation::Single, 1),
+            (crate::scenario::Generation::Plan, 2),
+            (crate::scenario::Generation::Plan, 3),
+        ];
+        for ((generation, length), explain) in generations
+            .into_iter()
+            .flat_map(|g| [(g, true), (g, false)])
+        {
             let (mut fresh, mut obs) = layer_with_gap(0.5);
             let (mut refilled, _) = layer_with_gap(0.5);
-            fresh.set_explain(explain);
-            refilled.set_explain(explain);
+            for layer in [&mut fresh, &mut refilled] {
+                layer.config.generation = generation;
+                layer.config.plan_length = length;
+                layer.set_explain(explain);
+            }
             let mut d = Decision::default();
+            let mut longest = 0;
             for (k, h) in humans.iter().chain(humans.iter().rev()).enumerate() {
                 (obs.t, obs.humans) = (k as f64, h.clone());
                 refilled.decide_into(&obs, &mut d);
@@ -468,7 +486,18 @@ mod tests {
                     "cycle {k}"
                 );
                 assert_eq!(d.justification.is_empty(), !explain);
+                longest = longest.max(
+                    d.alternatives
+                        .iter()
+                        .map(|a| a.then.len() + 1)
+                        .max()
+                        .unwrap_or(0),
+                );
             }
+            assert_eq!(
+                longest, length,
+                "{generation:?}: plans grew to {longest} targets"
+            );
         }
     }
 

@@ -77,6 +77,7 @@ fn leg_start(
 /// The plans of one depth to extend at the next: each one's targets (indices into the
 /// candidates, `depth` of them) and where its last leg left everyone (`agents` finals), one plan
 /// after another in two flat vectors, so that opening a plan allocates nothing of its own.
+#[derive(Debug, Default)]
 struct Opened {
     depth: usize,
     agents: usize,
@@ -86,14 +87,11 @@ struct Opened {
 }
 
 impl Opened {
-    fn new(depth: usize, agents: usize) -> Opened {
-        Opened {
-            depth,
-            agents,
-            count: 0,
-            paths: Vec::new(),
-            afters: Vec::new(),
-        }
+    /// Empties it for plans of `depth` targets over `agents` agents, keeping its vectors.
+    fn reset(&mut self, depth: usize, agents: usize) {
+        (self.depth, self.agents, self.count) = (depth, agents, 0);
+        self.paths.clear();
+        self.afters.clear();
     }
 
     fn path(&self, k: usize) -> &[usize] {
@@ -119,7 +117,8 @@ impl Opened {
 /// state; `danger_q` says which humans a plan leaves in danger, so that it grows to save them.
 ///
 /// Each plan costs one simulation: its last leg, started from where its prefix's last leg left
-/// everyone (kept from the prefix's own evaluation) and run on to the end.
+/// everyone (kept from the prefix's own evaluation) and run on to the end. A fresh
+/// [`Planner`]'s [`Planner::plans_into`] with a fresh vector.
 #[allow(clippy::too_many_arguments)]
 pub fn plans(
     base: &[Mover],
@@ -131,93 +130,166 @@ pub fn plans(
     danger_q: f64,
     mut score: impl FnMut(Point2<f64>, &[Point2<f64>]) -> Score,
 ) -> Vec<Alternative> {
-    // Each human's path points, in candidate order.
-    let mut on_path: Vec<Vec<usize>> = vec![Vec::new(); humans.len()];
-    for (i, c) in candidates.iter().enumerate() {
-        if let AlternativeKind::PathPoint { human, .. } = c.kind {
-            on_path[human].push(i);
-        }
-    }
-    let mut predictor = Predictor::default();
-    let mut movers = base.to_vec();
-    let (mut leg, mut finals) = (
-        Vec::with_capacity(base.len()),
-        Vec::with_capacity(base.len()),
-    );
-    // The plans of the current depth: the prefix they extend (an index into `opened`, none at
-    // depth 1) and their last target.
-    let mut frontier: Vec<(Option<usize>, usize)> =
-        (0..candidates.len()).map(|c| (None, c)).collect();
-    let mut opened = Opened::new(0, base.len());
     let mut out = Vec::new();
-    for depth in 1..=plan_length {
-        out.reserve(frontier.len());
-        let mut next = Vec::new();
-        let mut next_opened = Opened::new(depth, base.len());
-        for &(prefix, c) in &frontier {
-            let target = candidates[c].target;
-            match prefix {
-                Some(p) => leg_start(base, robot_speed, opened.after(p), target, &mut movers),
-                None => {
-                    movers[0].destination = Some(target);
-                    movers[0].speed = robot_speed;
-                }
-            }
-            predictor.predict_with_leg(&movers, stop, &mut leg, &mut finals);
-            let humans_final: Vec<Point2<f64>> = finals[1..].iter().map(|f| f.position).collect();
-            let robot_final = finals[0].position;
-            let score = score(robot_final, &humans_final);
-            let saves_another = score.humans_in_danger < humans.len();
-            if depth < plan_length && score.humans_in_danger > 0 && saves_another {
-                let me = next_opened.count;
-                let mut extended = false;
-                for (j, q) in score.q_humans.iter().enumerate() {
-                    if *q <= danger_q && humans[j].moving && leg[j + 1].ending == Ending::Walking {
-                        next.extend(on_path[j].iter().map(|&c| (Some(me), c)));
-                        extended |= !on_path[j].is_empty();
-                    }
-                }
-                if extended {
-                    let prefix_path = prefix.map_or(&[][..], |p| opened.path(p));
-                    next_opened.push(prefix_path, c, &leg);
-                }
-            }
-            // A single target is its candidate; a longer plan is labelled "A then H@0.25" and
-            // lists the targets after its first.
-            let (candidate, then) = match prefix {
-                None => (candidates[c].clone(), Vec::new()),
-                Some(p) => {
-                    let steps = opened.path(p);
-                    let rest = || steps[1..].iter().chain([&c]).map(|&k| &candidates[k]);
-                    let first = &candidates[steps[0]];
-                    let mut label = String::with_capacity(
-                        first.label.len() + rest().map(|k| k.label.len() + 6).sum::<usize>(),
-                    );
-                    label.push_str(&first.label);
-                    for k in rest() {
-                        label.push_str(" then ");
-                        label.push_str(&k.label);
-                    }
-                    let candidate = Candidate {
-                        label,
-                        kind: first.kind,
-                        target: first.target,
-                    };
-                    (candidate, rest().cloned().collect())
-                }
-            };
-            out.push(Alternative {
-                candidate,
-                robot_final,
-                humans_final,
-                score,
-                then,
-            });
-        }
-        frontier = next;
-        opened = next_opened;
-    }
+    Planner::default().plans_into(
+        base,
+        robot_speed,
+        stop,
+        plan_length,
+        humans,
+        &candidates,
+        danger_q,
+        |robot, humans, s| *s = score(robot, humans),
+        &mut out,
+    );
     out
+}
+
+/// The plan search's working state, kept between cycles (in the layer) so that a planning cycle
+/// allocates nothing once it has met one as large: the prediction's state, the plans of the
+/// current and the next depth, and each human's path points.
+#[derive(Debug, Default)]
+pub struct Planner {
+    predictor: Predictor,
+    movers: Vec<Mover>,
+    leg: Vec<Final>,
+    finals: Vec<Final>,
+    on_path: Vec<Vec<usize>>,
+    frontier: Vec<(Option<usize>, usize)>,
+    next: Vec<(Option<usize>, usize)>,
+    opened: Opened,
+    next_opened: Opened,
+}
+
+impl Planner {
+    /// [`plans`] into `out`, reusing the alternatives it held (their labels, vectors and scores)
+    /// and this planner's working state: the same alternatives, field for field. `score` fills
+    /// the score it is given, as [`super::rules::RuleSet::score_into`] does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn plans_into(
+        &mut self,
+        base: &[Mover],
+        robot_speed: f64,
+        stop: Contact,
+        plan_length: usize,
+        humans: &[HumanEstimate],
+        candidates: &[Candidate],
+        danger_q: f64,
+        mut score: impl FnMut(Point2<f64>, &[Point2<f64>], &mut Score),
+        out: &mut Vec<Alternative>,
+    ) {
+        let Planner {
+            predictor,
+            movers,
+            leg,
+            finals,
+            on_path,
+            frontier,
+            next,
+            opened,
+            next_opened,
+        } = self;
+        // Each human's path points, in candidate order.
+        on_path.resize_with(humans.len(), Vec::new);
+        on_path.iter_mut().for_each(Vec::clear);
+        for (i, c) in candidates.iter().enumerate() {
+            if let AlternativeKind::PathPoint { human, .. } = c.kind {
+                on_path[human].push(i);
+            }
+        }
+        movers.clear();
+        movers.extend_from_slice(base);
+        // The plans of the current depth: the prefix they extend (an index into `opened`, none
+        // at depth 1) and their last target.
+        frontier.clear();
+        frontier.extend((0..candidates.len()).map(|c| (None, c)));
+        opened.reset(0, base.len());
+        let mut n = 0;
+        for depth in 1..=plan_length {
+            next.clear();
+            next_opened.reset(depth, base.len());
+            for &(prefix, c) in frontier.iter() {
+                let target = candidates[c].target;
+                match prefix {
+                    Some(p) => leg_start(base, robot_speed, opened.after(p), target, movers),
+                    None => {
+                        movers[0].destination = Some(target);
+                        movers[0].speed = robot_speed;
+                    }
+                }
+                predictor.predict_with_leg(movers, stop, leg, finals);
+                if n == out.len() {
+                    out.push(Alternative {
+                        candidate: candidates[c].clone(),
+                        robot_final: Point2::origin(),
+                        humans_final: Vec::new(),
+                        score: Score::default(),
+                        then: Vec::new(),
+                    });
+                }
+                let a = &mut out[n];
+                n += 1;
+                a.humans_final.clear();
+                a.humans_final
+                    .extend(finals[1..].iter().map(|f| f.position));
+                a.robot_final = finals[0].position;
+                score(a.robot_final, &a.humans_final, &mut a.score);
+                let s = &a.score;
+                let saves_another = s.humans_in_danger < humans.len();
+                if depth < plan_length && s.humans_in_danger > 0 && saves_another {
+                    let me = next_opened.count;
+                    let mut extended = false;
+                    for (j, q) in s.q_humans.iter().enumerate() {
+                        if *q <= danger_q
+                            && humans[j].moving
+                            && leg[j + 1].ending == Ending::Walking
+                        {
+                            next.extend(on_path[j].iter().map(|&c| (Some(me), c)));
+                            extended |= !on_path[j].is_empty();
+                        }
+                    }
+                    if extended {
+                        let prefix_path = prefix.map_or(&[][..], |p| opened.path(p));
+                        next_opened.push(prefix_path, c, leg);
+                    }
+                }
+                // A single target is its candidate; a longer plan is labelled "A then H@0.25"
+                // and lists the targets after its first.
+                match prefix {
+                    None => {
+                        let k = &candidates[c];
+                        a.candidate.label.clone_from(&k.label);
+                        (a.candidate.kind, a.candidate.target) = (k.kind, k.target);
+                        a.then.clear();
+                    }
+                    Some(p) => {
+                        let steps = opened.path(p);
+                        let first = &candidates[steps[0]];
+                        let rest = steps[1..].iter().chain([&c]).map(|&k| &candidates[k]);
+                        let label = &mut a.candidate.label;
+                        label.clear();
+                        label.push_str(&first.label);
+                        a.then.truncate(steps.len());
+                        for (j, k) in rest.enumerate() {
+                            label.push_str(" then ");
+                            label.push_str(&k.label);
+                            match a.then.get_mut(j) {
+                                Some(t) => {
+                                    t.label.clone_from(&k.label);
+                                    (t.kind, t.target) = (k.kind, k.target);
+                                }
+                                None => a.then.push(k.clone()),
+                            }
+                        }
+                        (a.candidate.kind, a.candidate.target) = (first.kind, first.target);
+                    }
+                }
+            }
+            std::mem::swap(frontier, next);
+            std::mem::swap(opened, next_opened);
+        }
+        out.truncate(n);
+    }
 }
 
 #[cfg(test)]

@@ -32,7 +32,8 @@ pub enum Ending {
     Arrived,
     /// It stopped on meeting the agent with this index.
     Met(usize),
-    /// It was still walking when a prediction that stops early ([`predict_until`]) stopped.
+    /// It was still walking when the robot stopped (the record of a plan's leg,
+    /// [`Predictor::predict_with_leg`]).
     Walking,
 }
 
@@ -85,33 +86,7 @@ const SAME_INSTANT: f64 = 1e-9;
 
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
 pub fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
-    simulate(movers, contact.into(), None, out);
-}
-
-/// Like [`predict`], but stops as soon as agent `until` stops (meets someone or arrives): every
-/// other agent is then where it is at that moment, [`Ending::Walking`] if it still walks. This is
-/// one leg of a plan: the robot's next target starts from here.
-pub fn predict_until(
-    movers: &[Mover],
-    contact: impl Into<Contact>,
-    until: usize,
-    out: &mut Vec<Final>,
-) {
-    simulate(movers, contact.into(), Some(until), out);
-}
-
-/// Predicts the final positions of `movers` into `out`, as [`predict`] does, and records in
-/// `leg` where everyone is when agent 0 (the robot) stops, as [`predict_until`] with `until` 0
-/// does. The two come from one simulation: the prediction that stops early is the first part of
-/// the one that runs to the end, so a plan's leg costs one simulation instead of two.
-pub fn predict_with_leg(
-    movers: &[Mover],
-    contact: impl Into<Contact>,
-    leg: &mut Vec<Final>,
-    out: &mut Vec<Final>,
-) {
-    let contact = contact.into();
-    SCRATCH.with_borrow_mut(|w| simulate_in(w, movers, contact, Watch::Record(0, leg), out));
+    simulate(movers, contact.into(), out);
 }
 
 /// A prediction's working state, kept between calls so that repeated predictions (a layer
@@ -122,7 +97,10 @@ pub struct Predictor {
 }
 
 impl Predictor {
-    /// [`predict_with_leg`] with this predictor's working state.
+    /// Predicts the final positions of `movers` into `out`, as [`predict`] does, and records in
+    /// `leg` where everyone is when agent 0 (the robot) stops (the agents still walking then
+    /// [`Ending::Walking`]). The two come from one simulation: the leg is the first part of the
+    /// prediction that runs to the end, so a plan's leg costs one simulation instead of two.
     pub fn predict_with_leg(
         &mut self,
         movers: &[Mover],
@@ -164,15 +142,12 @@ thread_local! {
 enum Watch<'a> {
     /// Nothing: run to the end.
     Nothing,
-    /// Stop there ([`predict_until`]).
-    Stop(usize),
     /// Record everyone's state there into the vector and run on to the end.
     Record(usize, &'a mut Vec<Final>),
 }
 
-fn simulate(movers: &[Mover], contact: Contact, until: Option<usize>, out: &mut Vec<Final>) {
-    let watch = until.map_or(Watch::Nothing, Watch::Stop);
-    SCRATCH.with_borrow_mut(|w| simulate_in(w, movers, contact, watch, out));
+fn simulate(movers: &[Mover], contact: Contact, out: &mut Vec<Final>) {
+    SCRATCH.with_borrow_mut(|w| simulate_in(w, movers, contact, Watch::Nothing, out));
 }
 
 fn halt(st: &mut [State], out: &mut [Final], k: usize, ending: Ending, at: Point2<f64>, now: f64) {
@@ -240,36 +215,17 @@ fn simulate_in(
     }
     let s2 = contact.distance * contact.distance;
     let mut now = 0.0;
-    // Whether the watched agent has stopped: checked before the first event (it may stand from
-    // the start) and after each.
-    let mut watched = |st: &[State], out: &mut Vec<Final>, now: f64| -> bool {
-        match &mut watch {
-            Watch::Nothing => false,
-            Watch::Stop(u) => {
-                if st[*u].active {
-                    return false;
-                }
-                for (a, f) in st.iter().zip(out.iter_mut()).filter(|(a, _)| a.active) {
-                    *f = Final {
-                        position: a.pos,
-                        ending: Ending::Walking,
-                        time: now,
-                    };
-                }
-                true
-            }
-            Watch::Record(u, leg) => {
-                if !st[*u].active {
-                    walking_at(st, out, now, leg);
-                    watch = Watch::Nothing;
-                }
-                false
-            }
+    // Records everyone once the watched agent has stopped: checked before the first event (it
+    // may stand from the start) and after each.
+    let mut watched = |st: &[State], out: &[Final], now: f64| {
+        if let Watch::Record(u, leg) = &mut watch
+            && !st[*u].active
+        {
+            walking_at(st, out, now, leg);
+            watch = Watch::Nothing;
         }
     };
-    if watched(st, out, now) {
-        return;
-    }
+    watched(st, out, now);
     loop {
         // The earliest events: (time, agent, the agent it meets or None for an arrival), every
         // one within `SAME_INSTANT` of the earliest. They all take effect together, computed
@@ -338,9 +294,7 @@ fn simulate_in(
                 }
             }
         }
-        if watched(st, out, now) {
-            return;
-        }
+        watched(st, out, now);
     }
     // The watched agent never stopped (it cannot: a walking agent arrives at the latest), so
     // the record is the end state.
