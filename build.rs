@@ -1,7 +1,11 @@
 //! Records the crate's git revision (`git describe --always --dirty`) for `manifest.json`, when
 //! the crate is built from a git checkout and git is installed; otherwise records nothing and
-//! the build goes on. The script reruns only when HEAD, the branch it points to, the index or
-//! the sources change, not on every build.
+//! the build goes on. The script reruns only when HEAD, the branch it points to or the sources
+//! change, not on every build. Not on a change of git's index either: `git status`, `git add` and
+//! every commit rewrite the index, and a rerun rebuilds the crate and everything that links it
+//! (minutes with this crate's release profile) for the same revision. What the index alone can
+//! change (staging, unstaging) leaves `git describe --dirty` as it was; a commit moves the
+//! branch, and an edit touches a source.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -46,7 +50,6 @@ fn main() {
         })
         .unwrap_or_else(|| git_dir.clone());
     watch(&git_dir.join("HEAD"));
-    watch(&git_dir.join("index"));
     watch(&common.join("packed-refs"));
     if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
         watch(&common.join(branch));
