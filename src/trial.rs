@@ -124,9 +124,9 @@ impl Recorder for NoRecord {
 
 /// Runs trial `trial` of `scenario` with `seed`.
 pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) -> TrialResult {
-    let mut world_rng = trial_rng(seed, trial, Stream::World);
-    let mut tracking_rng = trial_rng(seed, trial, Stream::Tracking);
-    let mut world = World::new(scenario, &mut world_rng);
+    let mut world_noise = trial_rng(seed, trial, Stream::World);
+    let mut tracking_noise = trial_rng(seed, trial, Stream::Tracking);
+    let mut world = World::new(scenario, &mut world_noise);
     let mut layer = EthicalLayer::from_scenario(scenario);
     layer.set_explain(rec.wants_justifications());
     let controller = Controller::new(scenario.robot.goal, scenario.command);
@@ -144,12 +144,14 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
     let mut decision = Decision::default();
     // Ticks until the next cycle (a counter, not `k % period`: a division every tick).
     let mut until_cycle = 0;
-    for _ in 0..ticks {
+    let mut left = ticks;
+    while left > 0 {
         if until_cycle == 0 {
             until_cycle = period;
             tracker.observe_into(
                 &world,
-                &mut tracking_rng,
+                &mut tracking_noise,
+                u64::from(cycles),
                 controller.command(),
                 controller.goal(),
                 &mut obs,
@@ -165,9 +167,22 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
                 laws[i] += 1;
             }
         }
+        if world.is_still() {
+            // Nobody can move before the next cycle: the span passes in one step (the recorder
+            // still sees every tick, each with the world as it is).
+            let span = until_cycle.min(left);
+            for _ in 0..span {
+                rec.tick(&world);
+                world.pass(1);
+            }
+            until_cycle -= span;
+            left -= span;
+            continue;
+        }
         until_cycle -= 1;
+        left -= 1;
         rec.tick(&world);
-        world.step(&mut world_rng);
+        world.step(&mut world_noise);
     }
     rec.tick(&world);
     TrialResult {

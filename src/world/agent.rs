@@ -74,6 +74,9 @@ pub struct Agent {
     pub name: String,
     /// Robot or human.
     pub role: Role,
+    /// The number of its noise stream ([`super::noise::agent_key`]): its draws follow it, not its
+    /// place among the agents.
+    pub stream: u64,
     /// True position, metres.
     pub pos: Point2<f64>,
     /// True heading, radians, as the scenario gives it (kept until the agent first steps).

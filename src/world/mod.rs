@@ -11,9 +11,9 @@ pub mod tracking;
 mod ziggurat_tables;
 
 use nalgebra::{Point2, Vector2};
-use rand::Rng;
 
 pub use agent::{Agent, Role, State, Target};
+use noise::{Purpose, TrialNoise};
 
 use crate::scenario::{ArenaConfig, NoiseConfig, Scenario, WorldConfig};
 
@@ -38,14 +38,15 @@ pub struct World {
 }
 
 impl World {
-    /// Sets up a trial: agents at their starts, each with its speed factor drawn from `rng`
-    /// (robot first, then the humans in file order).
-    pub fn new<R: Rng + ?Sized>(scenario: &Scenario, rng: &mut R) -> World {
+    /// Sets up a trial: agents at their starts (robot first, then the humans in file order), each
+    /// with its speed factor drawn from `noise` (the trial's [`noise::Stream::World`] source).
+    pub fn new(scenario: &Scenario, noise: &mut TrialNoise) -> World {
         let mut agents = Vec::with_capacity(scenario.humans.len() + 1);
         let specs = std::iter::once((&scenario.robot, Role::Robot))
             .chain(scenario.humans.iter().map(|h| (h, Role::Human)));
-        for (spec, role) in specs {
-            let factor = noise::speed_factor(rng, scenario.noise.speed);
+        for (slot, (spec, role)) in specs.enumerate() {
+            let stream = noise::agent_key(role, &spec.name);
+            let factor = noise::speed_factor(noise, slot, stream, scenario.noise.speed);
             let (target, state) = match (role, spec.goal) {
                 (Role::Human, Some(g)) => (Target::Location(g), State::Walking),
                 (Role::Human, None) => (Target::Hold, State::Standing),
@@ -54,6 +55,7 @@ impl World {
             agents.push(Agent {
                 name: spec.name.clone(),
                 role,
+                stream,
                 pos: spec.start,
                 start_heading: spec.heading,
                 step_direction: None,
@@ -110,29 +112,35 @@ impl World {
         }
     }
 
-    /// Advances the world by one tick.
+    /// Advances the world by one tick, drawing the noise of the agents that step from `noise`
+    /// (the trial's [`noise::Stream::World`] source).
     #[inline]
-    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        if self.still() {
-            // Nobody can move this tick: the tick draws what every tick draws, and only time
-            // passes (most of a trial's second half, once the robot has arrived and the human is
-            // halted).
-            for _ in 0..self.agents.len() {
-                noise::normal(rng);
-                noise::normal(rng);
-            }
+    pub fn step(&mut self, noise: &mut TrialNoise) {
+        if self.is_still() {
+            // Nobody can move this tick: only time passes (most of a trial's second half, once
+            // the robot has arrived and the human is halted). Nobody draws either: each draw has
+            // its own place in its agent's stream, so skipping one shifts no other.
             self.tick += 1;
             return;
         }
-        self.step_agents(rng);
+        self.step_agents(noise);
     }
 
-    /// Whether a full step would change nothing but the stream of draws: no human walks (and
+    /// Lets `ticks` ticks pass in one step while [`World::is_still`]: what as many calls of
+    /// [`World::step`] would do, since a still tick changes nothing but the clock and draws
+    /// nothing.
+    pub fn pass(&mut self, ticks: u64) {
+        debug_assert!(self.is_still());
+        self.tick += ticks;
+    }
+
+    /// Whether a full step would change nothing but the clock: no human walks (and
     /// none can be released), and the robot holds or has arrived where a full step last found it
     /// so, at the same position with the same target (the step's decision depends on nothing
-    /// else).
+    /// else). It stays so until something outside the world changes (the robot's target, at the
+    /// next layer cycle): every tick until then can be [`World::pass`]ed.
     #[inline]
-    fn still(&self) -> bool {
+    pub fn is_still(&self) -> bool {
         !self.config.resume
             && self.agents.iter().all(|a| match a.role {
                 Role::Human => a.state != State::Walking,
@@ -142,15 +150,12 @@ impl World {
 
     /// One tick in full: every agent steps, then collision detection.
     #[inline(never)]
-    fn step_agents<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+    fn step_agents(&mut self, noise: &mut TrialNoise) {
         if self.config.resume {
             collision::release_humans(self);
         }
         self.settled = None;
         for i in 0..self.agents.len() {
-            // Two draws per agent per tick, always, so the stream does not depend on the trial.
-            let wobble = self.noise.wobble * noise::normal(rng);
-            let jitter = (1.0 + self.noise.step * noise::normal(rng)).max(0.0);
             let a = &self.agents[i];
             self.old[i] = a.pos;
             let moves = match a.role {
@@ -175,7 +180,12 @@ impl World {
                 }
                 continue;
             }
-            let step = a.speed * self.dt * jitter;
+            // Only an agent that steps draws: its wobble and jitter are draws 2k and 2k + 1 of
+            // its stream's step region at tick k (docs/noise.md).
+            let k = 2 * self.tick;
+            let wobble = noise.scaled(i, a.stream, Purpose::Step, k, self.noise.wobble);
+            let jitter = 1.0 + noise.scaled(i, a.stream, Purpose::Step, k + 1, self.noise.step);
+            let step = a.speed * self.dt * jitter.max(0.0);
             // The bearing to the goal turned by the wobble: the unit vector rotated, instead of
             // atan2, an addition and sin/cos of the sum (the same direction, to the last bits).
             let (s, c) = libm::sincos(wobble);
@@ -216,20 +226,25 @@ impl World {
 mod tests {
     use super::*;
     use crate::world::noise::{Stream, trial_rng};
+    use crate::world::tracking::Tracker;
 
     /// Everything a tick can change, to compare two worlds.
     fn state(w: &World) -> String {
         format!("{} {:?}", w.tick, w.agents)
     }
 
-    /// A tick taken by the idle shortcut changes what a full step changes: nothing but the time
-    /// and the stream of draws. Checked on experiment 3 through a whole trial, as the robot walks,
-    /// arrives, and is sent elsewhere.
+    fn load(name: &str) -> Scenario {
+        crate::scenario::load(format!("scenarios/{name}.toml").as_ref())
+            .unwrap()
+            .scenario
+    }
+
+    /// A tick taken by the idle shortcut changes what a full step changes: nothing but the time.
+    /// Checked on experiment 3 through a whole trial, as the robot walks, arrives, and is sent
+    /// elsewhere; and a still span passed in one step ends where the ticks one by one end.
     #[test]
     fn an_idle_tick_is_a_full_tick() {
-        let s = crate::scenario::load("scenarios/exp3_human_safety.toml".as_ref())
-            .unwrap()
-            .scenario;
+        let s = load("exp3_human_safety");
         let mut rng = trial_rng(3, 1, Stream::World);
         let mut w = World::new(&s, &mut rng);
         w.set_robot_target(Target::Location(1));
@@ -241,12 +256,123 @@ mod tests {
             }
             let (mut full, mut full_rng) = (w.clone(), rng.clone());
             full.step_agents(&mut full_rng);
-            idle += usize::from(w.still());
+            if w.is_still() {
+                idle += 1;
+                let mut passed = w.clone();
+                passed.pass(7);
+                let mut one_by_one = w.clone();
+                for _ in 0..7 {
+                    one_by_one.step(&mut rng.clone());
+                }
+                assert_eq!(state(&passed), state(&one_by_one), "tick {k}");
+            }
             w.step(&mut rng);
             assert_eq!(state(&w), state(&full), "tick {k}");
-            assert_eq!(rng.get_word_pos(), full_rng.get_word_pos(), "tick {k}");
         }
         assert!(idle > 1000, "the shortcut was taken {idle} times");
         assert!(w.agents.iter().all(|a| a.state != State::Walking));
+    }
+
+    /// Steps `w` for `ticks` ticks, the robot held where it stands, recording every agent's
+    /// position and heading at every tick and the tracker's report of each at every 30th.
+    fn walk(s: &Scenario, trial: u32, ticks: u64) -> Vec<Vec<(String, [f64; 3])>> {
+        let mut noise = trial_rng(s.run.seed, trial, Stream::World);
+        let mut tracking = trial_rng(s.run.seed, trial, Stream::Tracking);
+        let mut w = World::new(s, &mut noise);
+        let tracker = Tracker {
+            position_sd: s.noise.tracking,
+            heading_sd: s.noise.tracking_heading,
+        };
+        let mut rows = Vec::new();
+        for k in 0..ticks {
+            let mut row: Vec<(String, [f64; 3])> = w
+                .agents
+                .iter()
+                .map(|a| (a.name.clone(), [a.pos.x, a.pos.y, a.heading()]))
+                .collect();
+            if k % 30 == 0 {
+                let obs = tracker.observe(&w, &mut tracking, k / 30, None, None);
+                let p = obs.robot;
+                row.push(("seen robot".into(), [p.position.x, p.position.y, p.heading]));
+                for h in &obs.humans {
+                    let p = h.pose;
+                    row.push((
+                        format!("seen {}", h.name),
+                        [p.position.x, p.position.y, p.heading],
+                    ));
+                }
+            }
+            rows.push(row);
+            w.step(&mut noise);
+        }
+        rows
+    }
+
+    /// The rows of the agents `keep` names, in the order of `keep`.
+    fn only(rows: &[Vec<(String, [f64; 3])>], keep: &[&str]) -> Vec<Vec<(String, [f64; 3])>> {
+        rows.iter()
+            .map(|row| {
+                let mut r: Vec<_> = row
+                    .iter()
+                    .filter(|(n, _)| keep.iter().any(|k| n == k || *n == format!("seen {k}")))
+                    .cloned()
+                    .collect();
+                r.sort_by_key(|(n, _)| keep.iter().position(|k| n.ends_with(k)));
+                r
+            })
+            .collect()
+    }
+
+    /// Two scenarios that differ only in one human give the other agents identical noise: with
+    /// every noise on, H1 walks the same path to the last bit and the tracker reports the robot
+    /// and H1 the same, whether H2 walks, stands or is not there (H2 never comes near them).
+    #[test]
+    fn another_human_leaves_an_agents_noise_alone() {
+        let base = load("two_humans_equal");
+        assert!(base.noise.step > 0.0 && base.noise.wobble > 0.0 && base.noise.tracking > 0.0);
+        let keep = ["robot", "H1"];
+        for trial in 0..3 {
+            let want = only(&walk(&base, trial, 1200), &keep);
+            let mut without = base.clone();
+            without.humans.remove(1);
+            assert_eq!(
+                only(&walk(&without, trial, 1200), &keep),
+                want,
+                "trial {trial}"
+            );
+            let mut standing = base.clone();
+            standing.humans[1].goal = None;
+            assert_eq!(
+                only(&walk(&standing, trial, 1200), &keep),
+                want,
+                "trial {trial}"
+            );
+            let mut slower = base.clone();
+            slower.humans[1].speed *= 0.5;
+            let rows = walk(&slower, trial, 1200);
+            assert_eq!(only(&rows, &keep), want, "trial {trial}");
+            // ... while H2's own path did change.
+            assert_ne!(
+                only(&rows, &["H2"]),
+                only(&walk(&base, trial, 1200), &["H2"])
+            );
+        }
+    }
+
+    /// Permuting the humans permutes their noise: each human walks the same path, to the last
+    /// bit, whichever place it has in the file.
+    #[test]
+    fn permuted_humans_keep_their_noise() {
+        let base = load("two_humans_equal");
+        let mut swapped = base.clone();
+        swapped.humans.swap(0, 1);
+        let keep = ["robot", "H1", "H2"];
+        for trial in 0..3 {
+            assert_eq!(
+                only(&walk(&swapped, trial, 1200), &keep),
+                only(&walk(&base, trial, 1200), &keep),
+                "trial {trial}"
+            );
+        }
     }
 }

@@ -3,14 +3,14 @@
 //! It reports each agent's position with N(0, σ) noise per axis and its heading with N(0, σ_h)
 //! noise (MODEL.md §2). It never reports velocities or goals: the layer's human model has to
 //! estimate those from what it sees. Only the samples the layer reads are drawn, which are the
-//! ones at its cycles.
+//! ones at its cycles: the report of an agent at cycle `c` reads draws `3c`, `3c + 1` and
+//! `3c + 2` of its stream's tracking region (docs/noise.md).
 
 use nalgebra::Point2;
-use rand::Rng;
 
 use super::World;
 use super::agent::Role;
-use super::noise::normal;
+use super::noise::{Purpose, TrialNoise};
 use crate::layer::{HumanObservation, Observation, Pose};
 
 /// Tracking noise levels.
@@ -23,41 +23,46 @@ pub struct Tracker {
 }
 
 impl Tracker {
-    /// Samples the world as the layer sees it at time `t`. `command` and `goal` come from the
+    /// Samples the world as the layer sees it at layer cycle `cycle`, drawing from `noise` (the
+    /// trial's [`super::noise::Stream::Tracking`] source). `command` and `goal` come from the
     /// robot controller.
-    pub fn observe<R: Rng + ?Sized>(
+    pub fn observe(
         &self,
         world: &World,
-        rng: &mut R,
+        noise: &mut TrialNoise,
+        cycle: u64,
         command: Option<usize>,
         goal: Option<usize>,
     ) -> Observation {
         let mut obs = Observation::default();
-        self.observe_into(world, rng, command, goal, &mut obs);
+        self.observe_into(world, noise, cycle, command, goal, &mut obs);
         obs
     }
 
     /// [`Tracker::observe`] into `obs`, reusing its humans and their names (the trial loop
-    /// observes 120 times a trial; the same draws in the same order).
-    pub fn observe_into<R: Rng + ?Sized>(
+    /// observes 120 times a trial; the same draws).
+    pub fn observe_into(
         &self,
         world: &World,
-        rng: &mut R,
+        noise: &mut TrialNoise,
+        cycle: u64,
         command: Option<usize>,
         goal: Option<usize>,
         obs: &mut Observation,
     ) {
-        let mut pose = |p: Point2<f64>, h: f64| Pose {
-            position: Point2::new(
-                p.x + self.position_sd * normal(rng),
-                p.y + self.position_sd * normal(rng),
-            ),
-            heading: crate::geometry::wrap_angle(h + self.heading_sd * normal(rng)),
-        };
+        let k = 3 * cycle;
         let mut robot = None;
         let mut seen = 0;
-        for a in &world.agents {
-            let p = pose(a.pos, a.heading());
+        for (slot, a) in world.agents.iter().enumerate() {
+            let mut draw =
+                |j: u64, sd: f64| noise.scaled(slot, a.stream, Purpose::Tracking, k + j, sd);
+            let p = Pose {
+                position: Point2::new(
+                    a.pos.x + draw(0, self.position_sd),
+                    a.pos.y + draw(1, self.position_sd),
+                ),
+                heading: crate::geometry::wrap_angle(a.heading() + draw(2, self.heading_sd)),
+            };
             match a.role {
                 Role::Robot => robot = Some(p),
                 Role::Human => {
@@ -91,7 +96,8 @@ mod tests {
     use crate::world::noise::{Stream, trial_rng};
 
     /// `observe_into` over an observation of another world (more humans, other names) gives what
-    /// `observe` gives, from the same draws.
+    /// `observe` gives, from the same draws; and a report is the same whatever was observed
+    /// before it.
     #[test]
     fn observe_into_reuses_without_leftovers() {
         let load = |name: &str| {
@@ -107,11 +113,23 @@ mod tests {
         let small = load("exp3_human_safety");
         let mut rng = trial_rng(1, 0, Stream::World);
         let (big, small) = (World::new(&big, &mut rng), World::new(&small, &mut rng));
-        let mut obs = tracker.observe(&big, &mut rng, Some(1), Some(0));
+        let mut seen = trial_rng(1, 0, Stream::Tracking);
+        let mut obs = tracker.observe(&big, &mut seen, 4, Some(1), Some(0));
         assert_eq!(obs.humans.len(), 3);
         let mut again = trial_rng(1, 1, Stream::Tracking);
-        let expected = tracker.observe(&small, &mut again.clone(), None, Some(1));
-        tracker.observe_into(&small, &mut again, None, Some(1), &mut obs);
+        let expected = tracker.observe(&small, &mut again.clone(), 5, None, Some(1));
+        tracker.observe_into(&small, &mut again, 5, None, Some(1), &mut obs);
         assert_eq!(obs, expected);
+        // Other cycles in between, in another order, change nothing.
+        let mut other = trial_rng(1, 1, Stream::Tracking);
+        for c in [9, 2, 5, 0] {
+            tracker.observe_into(&small, &mut other, c, None, Some(1), &mut obs);
+        }
+        tracker.observe_into(&small, &mut other, 5, None, Some(1), &mut obs);
+        assert_eq!(obs, expected);
+        assert_ne!(
+            tracker.observe(&small, &mut other, 6, None, Some(1)),
+            expected
+        );
     }
 }

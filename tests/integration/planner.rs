@@ -80,7 +80,7 @@ fn the_planner_never_saves_fewer_humans_than_the_single_action_rule() {
 }
 
 /// The interpretation module explains a plan: the order, where each human is stopped, and what
-/// the other order would cost (trial 0 of the equal-speed case: stopping H1 first loses H2; the
+/// the other order would cost (trial 2 of the equal-speed case: stopping H1 first loses H2; the
 /// sentence quoted in the README).
 #[test]
 fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
@@ -88,7 +88,7 @@ fn a_plan_is_explained_with_its_order_and_the_cost_of_the_other_order() {
         .unwrap()
         .arg("explain")
         .arg(scenario("two_humans_equal_plan"))
-        .args(["--trial", "0"])
+        .args(["--trial", "2"])
         .assert()
         .success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
