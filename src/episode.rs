@@ -14,7 +14,8 @@ use nalgebra::Point2;
 use crate::controller::Controller;
 use crate::layer::{Decision, EthicalLayer, Observation};
 use crate::scenario::Scenario;
-use crate::trial::{AgentResult, LAWS, TrialResult, outcome};
+use crate::model::Law;
+use crate::trial::{AgentResult, TrialResult, outcome};
 use rand_chacha::ChaCha8Rng;
 
 use crate::world::noise::{Stream, trial_rng};
@@ -176,7 +177,7 @@ impl Episode {
             let d = self.layer.decide(&self.obs);
             self.enforced_cycles += u32::from(d.enforced.is_some());
             self.dq = [self.dq[0].min(d.dq), self.dq[1].max(d.dq)];
-            if let Some(i) = LAWS.iter().position(|l| *l == d.law) {
+            if let Some(i) = Law::ALL.iter().position(|l| *l == d.law) {
                 self.laws[i] += 1;
             }
             let target = match d.enforced {

@@ -60,14 +60,9 @@ pub fn run_and_write(
         .zip(&scenarios)
     {
         let toml = p.scenario_toml().to_string();
-<<<<<<< HEAD
         let names = f.names();
-        f.finish(
-            &p.manifest(l, settings, command_line, names),
-=======
         let kept = f.finish(
-            &p.manifest(l, settings, command_line, opts.observations),
->>>>>>> h-replay
+            &p.manifest(l, settings, command_line, names),
             toml.as_bytes(),
         )?;
         if !kept.is_empty() {

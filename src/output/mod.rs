@@ -76,11 +76,7 @@ pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"
         || name == "scenario.toml"
-<<<<<<< HEAD
         || name == "schema.json"
-        || name == "replay.html"
-=======
->>>>>>> h-replay
         || name == "observations.jsonl"
 }
 
@@ -329,7 +325,6 @@ pub struct RunFiles {
 }
 
 impl RunFiles {
-<<<<<<< HEAD
     /// Locks `dir`, creates its fresh sibling and the files of `scenario`'s run with their
     /// headers: the detail files when `detail` (else `summary.csv` alone), and
     /// `observations.jsonl` when asked for. Check `dir` first with [`check_run_folders`].
@@ -339,14 +334,8 @@ impl RunFiles {
         detail: bool,
         observations: bool,
     ) -> Result<RunFiles> {
-        let swap = FolderSwap::begin(dir)?;
-        let package = schema::package(scenario, detail);
-=======
-    /// Locks `dir`, creates its fresh sibling and the files with their headers (and
-    /// `observations.jsonl` when asked for). Check `dir` first with [`check_run_folders`].
-    pub fn create(dir: &Path, seed: u64, observations: bool) -> Result<RunFiles> {
         let swap = FolderSwap::begin(dir, RUN_FOLDER)?;
->>>>>>> h-replay
+        let package = schema::package(scenario, detail);
         let mut files = Vec::new();
         for r in &package.resources {
             let mut f = RunFile::create(swap.path().join(r.path))?;
@@ -406,18 +395,12 @@ impl RunFiles {
         self.summary.write(&summary)
     }
 
-<<<<<<< HEAD
     /// Writes the manifest, the resolved `scenario.toml` and `schema.json`, and swaps the
-    /// folder in whole.
-    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<()> {
+    /// folder in whole, carrying over what the old folder held that a run does not write;
+    /// returns those names.
+    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<Vec<String>> {
         let files = self.detail.into_iter().chain([self.summary]);
         for f in files.chain(self.observations) {
-=======
-    /// Writes the manifest and the resolved `scenario.toml`, and swaps the folder in whole,
-    /// carrying over what the old folder held that a run does not write; returns those names.
-    pub fn finish(self, manifest: &[u8], scenario_toml: &[u8]) -> Result<Vec<String>> {
-        for f in self.files.into_iter().chain(self.observations) {
->>>>>>> h-replay
             f.finish()?;
         }
         for (name, bytes) in [

@@ -202,7 +202,7 @@ pub fn decision_out(
         y: a.candidate.target.y,
         location: match a.candidate.kind {
             AlternativeKind::Location(l) => Some(locations[l].name.clone()),
-            AlternativeKind::PathPoint { .. } => None,
+            AlternativeKind::PathPoint { .. } | AlternativeKind::Hold => None,
         },
     });
     let location_keys = Keys::new(locations.iter().map(|l| l.name.as_str()));
