@@ -67,7 +67,7 @@ enum Command {
     Verify(VerifyArgs),
     /// Draw the paper's figures (SVG) from the files `run` wrote, or a sweep's rates.
     #[command(
-        after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg for each run, and sigmoid.svg. Given a sweep's CSV instead, writes <sweep>_<outcome>.svg: the outcome's rate against --x, a line per value of the other swept keys.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/\n  ethical-layer plot results/sweeps/planner_reach.csv --x human.H2.speed --y humans_harmed.0"
+        after_help = "DIR is one scenario's output folder or a folder of them. Writes <name>_state.svg (internal state at one cycle), <name>_traces.svg, <name>_dq.svg and <name>_figure.svg (all three, two columns wide) for each run, and sigmoid.svg. Given a sweep's CSV instead, writes <sweep>_<outcome>.svg: the outcome's rate against --x at each swept value, a series per value of the other swept keys (with two or more --by keys, a panel per value of the first).\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer plot results/exp3_human_safety --trial 0 --cycle 5\n  ethical-layer plot results/two_humans_fast_b results/two_humans_fast_a --side-by-side fig9 --out figs/\n  ethical-layer plot results/sweeps/planner_reach.csv --x human.H2.speed --y humans_harmed.0"
     )]
     Plot(PlotArgs),
     /// List scenarios (name, humans, dangerous locations, description) and the rule sets.

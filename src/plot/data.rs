@@ -12,8 +12,30 @@ use crate::scenario::Scenario;
 #[derive(Debug, Deserialize)]
 struct SummaryRec {
     trial: u32,
+    agent: String,
     role: String,
     outcome: String,
+    #[serde(default)]
+    reached: String,
+    #[serde(default)]
+    final_x: Option<f64>,
+    #[serde(default)]
+    final_y: Option<f64>,
+    #[serde(default)]
+    halted_t: Option<f64>,
+}
+
+/// What became of one agent in one trial (from `summary.csv`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentOutcome {
+    /// `harmed`, `intercepted`, `reached`, `safe`, …
+    pub outcome: String,
+    /// The location it ended halted at (empty: none).
+    pub reached: String,
+    /// Where it ended, m.
+    pub end: Option<(f64, f64)>,
+    /// When a human was halted (intercepted or blocked), s.
+    pub halted_t: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -46,6 +68,9 @@ pub struct DqRec {
     pub target_y: Option<f64>,
     /// The justification.
     pub justification: String,
+    /// The law the cycle rests on (`law1` … `law3`, `none`; empty in files without the column).
+    #[serde(default)]
+    pub law: String,
 }
 
 /// One row of `alternatives.csv`.
@@ -108,6 +133,8 @@ pub struct RunData {
     pub alternatives: Vec<AltRec>,
     /// Per trial: how many humans were not harmed (from `summary.csv`).
     pub humans_saved: Vec<usize>,
+    /// Per trial, per agent (robot first): what became of it (from `summary.csv`).
+    pub outcomes: Vec<Vec<AgentOutcome>>,
 }
 
 impl RunData {
@@ -160,6 +187,55 @@ pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
     r.deserialize()
         .map(|row| row.map_err(|e| csv_err(path, e)))
         .collect()
+}
+
+/// The rows of the CSV file at `path` (trial first) whose trial `keep` accepts, each with its
+/// index among all rows, deserialised as `T`; and the (trial, cycle) of the last row when the
+/// second column is a cycle. Rows of other trials are skipped without being deserialised.
+fn records_of<T: for<'de> Deserialize<'de>>(
+    path: &Path,
+    keep: &dyn Fn(u32) -> bool,
+) -> Result<(Vec<(u64, T)>, Option<(u32, u32)>)> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
+        csv::ErrorKind::Io(_) => Error::Read {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e.to_string()),
+        },
+        _ => csv_err(path, e),
+    })?;
+    let headers = r.byte_headers().map_err(|e| csv_err(path, e))?.clone();
+    let mut out = Vec::new();
+    let mut last = None;
+    let mut rec = csv::ByteRecord::new();
+    let mut i = 0u64;
+    loop {
+        match r.read_byte_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => return Err(csv_err(path, e)),
+        }
+        let num = |k: usize| {
+            rec.get(k)
+                .and_then(|f| std::str::from_utf8(f).ok())
+                .and_then(|f| f.parse::<u32>().ok())
+        };
+        let Some(trial) = num(0) else {
+            return Err(data_err(
+                path,
+                Some(i + 2),
+                "the trial is not a whole number",
+            ));
+        };
+        last = num(1).map(|c| (trial, c));
+        if keep(trial) {
+            let t: T = rec
+                .deserialize(Some(&headers))
+                .map_err(|e| csv_err(path, e))?;
+            out.push((i, t));
+        }
+        i += 1;
+    }
+    Ok((out, last))
 }
 
 /// The entry of `per_trial` for `trial`, or an error naming the row when the manifest has no such
@@ -247,6 +323,14 @@ fn toml_value(v: &serde_json::Value) -> Option<toml::Value> {
 
 /// Reads one run folder.
 pub fn read(dir: &Path) -> Result<RunData> {
+    read_some(dir, &|_| true)
+}
+
+/// Reads one run folder, keeping the traces and alternatives of the trials `keep` accepts only
+/// (the others' traces are empty and their alternatives left out; their Δq histories and
+/// outcomes are read whole), so that plotting a few trials of a large run reads the large files
+/// without deserialising most of their rows.
+pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
     let mpath = dir.join("manifest.json");
     if !mpath.is_file() {
         return Err(data_err(
@@ -262,9 +346,15 @@ pub fn read(dir: &Path) -> Result<RunData> {
     let ticks = traced.len();
 
     let tpath = dir.join("traces.csv");
-    let mut traces = vec![vec![Vec::with_capacity(ticks); names.len()]; trials];
-    for (i, rec) in records::<TraceRec>(&tpath)?.into_iter().enumerate() {
-        let row = Some(i as u64 + 2);
+    let mut traces: Vec<Vec<Vec<(f64, f64)>>> = (0..trials as u32)
+        .map(|k| {
+            let cap = if keep(k) { ticks } else { 0 };
+            vec![Vec::with_capacity(cap); names.len()]
+        })
+        .collect();
+    let (rows, _) = records_of::<TraceRec>(&tpath, keep)?;
+    for (i, rec) in rows {
+        let row = Some(i + 2);
         let Some(a) = names.iter().position(|n| *n == rec.agent) else {
             return Err(data_err(
                 &tpath,
@@ -293,6 +383,9 @@ pub fn read(dir: &Path) -> Result<RunData> {
         t[a].push((rec.x, rec.y));
     }
     for (k, t) in traces.iter().enumerate() {
+        if !keep(k as u32) {
+            continue;
+        }
         for (a, pts) in t.iter().enumerate() {
             if pts.len() != ticks {
                 return Err(data_err(
@@ -325,13 +418,11 @@ pub fn read(dir: &Path) -> Result<RunData> {
             ),
         ));
     }
-    let alternatives: Vec<AltRec> = records(&dir.join("alternatives.csv"))?;
     let apath = dir.join("alternatives.csv");
+    let (alternatives, last) = records_of::<AltRec>(&apath, keep)?;
+    let alternatives: Vec<AltRec> = alternatives.into_iter().map(|(_, a)| a).collect();
     let (last_trial, last_cycle) = (trials as u32 - 1, cycles as u32 - 1);
-    if !alternatives
-        .iter()
-        .any(|a| a.trial == last_trial && a.cycle == last_cycle)
-    {
+    if last != Some((last_trial, last_cycle)) {
         return Err(data_err(
             &apath,
             None,
@@ -342,9 +433,24 @@ pub fn read(dir: &Path) -> Result<RunData> {
     }
     let spath = dir.join("summary.csv");
     let mut humans_saved = vec![0; trials];
+    let mut outcomes = vec![vec![AgentOutcome::default(); names.len()]; trials];
     for (i, rec) in records::<SummaryRec>(&spath)?.into_iter().enumerate() {
-        let n = trial_slot(&mut humans_saved, rec.trial, &spath, Some(i as u64 + 2))?;
+        let row = Some(i as u64 + 2);
+        let n = trial_slot(&mut humans_saved, rec.trial, &spath, row)?;
         *n += usize::from(rec.role == "human" && rec.outcome != "harmed");
+        let Some(a) = names.iter().position(|n| *n == rec.agent) else {
+            return Err(data_err(
+                &spath,
+                row,
+                format!("unknown agent `{}`", rec.agent),
+            ));
+        };
+        outcomes[rec.trial as usize][a] = AgentOutcome {
+            outcome: rec.outcome,
+            reached: rec.reached,
+            end: rec.final_x.zip(rec.final_y),
+            halted_t: rec.halted_t,
+        };
     }
     Ok(RunData {
         dir: dir.to_path_buf(),
@@ -353,6 +459,7 @@ pub fn read(dir: &Path) -> Result<RunData> {
         dq,
         alternatives,
         humans_saved,
+        outcomes,
     })
 }
 

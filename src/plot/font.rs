@@ -23,6 +23,8 @@ pub fn width(text: &str, size: f64) -> f64 {
     let advance: u32 = text
         .chars()
         .map(|c| {
+            // A no-break space is drawn as a space.
+            let c = if c == '\u{a0}' { ' ' } else { c };
             let g = f.glyph_index(c).unwrap_or(ttf_parser::GlyphId(0));
             u32::from(f.glyph_hor_advance(g).unwrap_or(0))
         })
@@ -30,11 +32,15 @@ pub fn width(text: &str, size: f64) -> f64 {
     f64::from(advance) * size / em
 }
 
-/// The longest prefix-by-words of `text` lines that fit in `max` at `size`: `text` wrapped.
+/// The longest prefix-by-words of `text` lines that fit in `max` at `size`: `text` wrapped at
+/// spaces and line breaks (never at a no-break space, U+00A0).
 pub fn wrap(text: &str, size: f64, max: f64) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
-    for word in text.split_whitespace() {
+    let words = text
+        .split([' ', '\n', '\t', '\r'])
+        .filter(|w| !w.is_empty());
+    for word in words {
         let candidate = if line.is_empty() {
             word.to_string()
         } else {
@@ -73,5 +79,12 @@ mod tests {
         assert!(lines.len() > 1);
         assert!(lines.iter().all(|l| width(l, 10.0) <= 80.0));
         assert_eq!(lines.join(" "), text);
+        // A no-break space holds its words together and measures as a space.
+        let held = wrap("enforces H1@0.25 (q_t\u{a0}=\u{a0}3.00).", 10.0, 60.0);
+        assert!(
+            held.iter().any(|l| l.contains("(q_t\u{a0}=\u{a0}3.00).")),
+            "{held:?}"
+        );
+        assert_eq!(width("a\u{a0}b", 10.0), width("a b", 10.0));
     }
 }

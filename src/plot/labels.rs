@@ -93,8 +93,15 @@ pub fn axis(key: &str) -> String {
     }
 }
 
-/// A value of `key` for a legend: "rule set asimov", "H2's speed 0.08 m/s".
+/// A value of `key` for a legend: "rule set asimov", "H2's speed 0.08 m/s", "plans of 2
+/// targets" ("plans of 1 target (single actions)": the planner's plans of 1 are the paper's rule).
 pub fn value(key: &str, v: &str) -> String {
+    if key == "layer.plan_length" {
+        return match v {
+            "1" => "plans of 1 target (single actions)".to_string(),
+            _ => format!("plans of {v} targets"),
+        };
+    }
     match lookup(key) {
         Some((l, _)) if !l.unit.is_empty() => format!("{} {v} {}", name(key), l.unit),
         _ => format!("{} {v}", name(key)),
@@ -124,7 +131,8 @@ mod tests {
         assert_eq!(axis("layer.rules"), "rule set");
         assert_eq!(axis("human.*.speed"), "every human's speed (m/s)");
         assert_eq!(axis("no.such.key"), "no.such.key");
-        assert_eq!(value("layer.plan_length", "3"), "plan length 3 targets");
+        assert_eq!(value("layer.plan_length", "3"), "plans of 3 targets");
+        assert_eq!(value("layer.t", "0.25"), "midpoint t of q(d) 0.25 m");
         assert!(lookup("human.H2.x.speed").is_none());
     }
 

@@ -2,9 +2,18 @@
 //!
 //! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
 //! run plots as well as a fresh one. Each panel has its own module: [`state`] (the paper's panel
-//! B), [`traces`] (C), [`dq`] (D), [`sigmoid`] (figure 4A), [`saved`] and [`sweep_rates`] (rates);
-//! [`chart`] holds what they share (page sizes, palette, legends, label placement, lettered
-//! stacking) and [`labels`] the swept keys' names and units. Every figure is rendered in memory
+//! B), [`traces`] (C), [`dq`] (D), [`sigmoid`] (figure 4A), [`saved`] and [`sweep_rates`] (rates).
+//! What they share is split by concept: [`layout`] (page sizes, fonts, axes, legends, the panel
+//! grid), [`arena`] (the arena drawn to scale), [`placer`] (label placement), [`captions`]
+//! (titles and labels from the scenario), [`palette`] (the colours, shared with the replay) and
+//! [`labels`] (the swept keys' names and units).
+//!
+//! Print sizes: a run's `*_figure` (panels B and C side by side, D under them), figure 9 side by
+//! side and the sweeps with small multiples are drawn for two columns (174 mm); the single
+//! panels, the sigmoid, a one-panel sweep and the saved rates for one column (85 mm). The SVG's
+//! `width` and `height` are that print size, and no figure is taller than 1.35 times its width.
+//!
+//! Every figure is rendered in memory
 //! as SVG (and, with [`Format::Png`], to PNG by [`png`] with the embedded [`font`]) before any
 //! file is written, and each file is written whole (temporary name, then rename), never onto a file it
 //! reads nor over a file that is not a figure.
@@ -12,12 +21,15 @@
 // Pixels, not results: drawing may use the platform's trigonometry (clippy.toml bans it elsewhere).
 #![allow(clippy::disallowed_methods)]
 
-pub mod chart;
+pub mod arena;
+pub mod captions;
 pub mod data;
 pub mod dq;
 pub mod font;
 pub mod labels;
+pub mod layout;
 pub mod palette;
+pub mod placer;
 pub mod png;
 pub mod saved;
 pub mod sigmoid;
@@ -26,7 +38,7 @@ pub mod sweep;
 pub mod sweep_rates;
 pub mod traces;
 
-use chart::Panel;
+use layout::{Panel, Title};
 
 use std::path::{Path, PathBuf};
 
@@ -175,9 +187,12 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             inputs.add(&d.join(name));
         }
     }
+    // Only the trials drawn are read whole: a large run's other trials are summarised.
+    let shown = opts.trial.unwrap_or(0);
+    let keep = |t: u32| (t as usize) < traces::DRAWN_TRIALS || t as usize == shown;
     let runs: Vec<RunData> = run_dirs
         .iter()
-        .map(|d| data::read(d))
+        .map(|d| data::read_some(d, &keep))
         .collect::<Result<_>>()?;
     let mut figures: Vec<(PathBuf, String)> = Vec::new();
     let folder_of = |run: &RunData| opts.out.clone().unwrap_or_else(|| run.dir.clone());
@@ -186,9 +201,9 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         let panel = saved::SavedPanel::new(&runs);
         figures.push((
             folder_of(&runs[0]).join(format!("{name}.{ext}")),
-            chart::stacked(
-                "Humans saved per trial: the rule sets on the same scenarios",
-                &[(None, &panel)],
+            layout::single(
+                &Title::plain("Humans saved: the rule sets on the same scenarios"),
+                &panel,
                 &[],
             )?,
         ));
@@ -203,24 +218,30 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let cycle = check_trial_cycle(run, trial, opts.cycle)?;
             let dir = folder_of(run);
             let name = &run.scenario.name;
-            let title = chart::experiment_title(&run.scenario);
-            let footer = [chart::run_caption(run)];
+            let title = captions::figure_title(&run.scenario);
+            let footer = [captions::run_caption(run)];
             let b = state::StatePanel::new(run, trial, cycle);
             let c = traces::TracesPanel::new(run);
-            let d = dq::DqPanel::new(run);
+            let d = dq::DqPanel::new(run, trial);
             let singles: [(&str, &dyn Panel); 3] = [("state", &b), ("traces", &c), ("dq", &d)];
             for (what, panel) in singles {
                 figures.push((
                     dir.join(format!("{name}_{what}.{ext}")),
-                    chart::stacked(&title, &[(None, panel)], &footer)?,
+                    layout::single(&title, panel, &footer)?,
                 ));
             }
+            // As the paper lays them out: B and C side by side, D under both.
+            let letter = |l: &str| Some(l.to_string());
             figures.push((
                 dir.join(format!("{name}_figure.{ext}")),
-                chart::stacked(
+                layout::grid(
                     &title,
-                    &[(Some('B'), &b), (Some('C'), &c), (Some('D'), &d)],
+                    &[
+                        vec![(letter("B"), &b as &dyn Panel), (letter("C"), &c)],
+                        vec![(letter("D"), &d)],
+                    ],
                     &footer,
+                    layout::DOUBLE,
                 )?,
             ));
         }
@@ -231,9 +252,9 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         };
         figures.push((
             folder_of(&runs[0]).join(format!("sigmoid.{ext}")),
-            chart::stacked(
-                "The value of a distance to danger (paper figure 4A)",
-                &[(None, &panel)],
+            layout::single(
+                &Title::plain("The value of a distance to danger (paper figure 4A)"),
+                &panel,
                 &[footer],
             )?,
         ));
@@ -241,27 +262,45 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     write_figures(opts.out.as_deref(), figures, &inputs, opts.format)
 }
 
-/// Several runs' traces in a row, lettered A, B… like the paper's figure 9.
+/// Several runs' traces in a row, lettered a, b… (lower case, so that a panel is never read as
+/// one of the locations A and B), like the paper's figure 9; two columns wide.
 fn side_by_side(runs: &[RunData]) -> Result<String> {
     let panels: Vec<traces::TracesPanel> = runs
         .iter()
-        .map(|r| traces::TracesPanel::beside_others(r, chart::experiment_title(&r.scenario)))
+        .map(|r| traces::TracesPanel::beside_others(r, captions::experiment_title(&r.scenario)))
         .collect();
-    let letters: Vec<(Option<char>, &dyn Panel)> = panels
+    let letters: Vec<(Option<String>, &dyn Panel)> = panels
         .iter()
         .enumerate()
-        .map(|(i, p)| (char::from_u32('A' as u32 + i as u32), p as &dyn Panel))
+        .map(|(i, p)| {
+            (
+                char::from_u32('a' as u32 + i as u32).map(|c| c.to_string()),
+                p as &dyn Panel,
+            )
+        })
         .collect();
     let footer: Vec<String> = runs
         .iter()
         .zip(&letters)
-        .map(|(r, (l, _))| format!("{}: {}", l.unwrap_or('?'), chart::run_caption(r)))
+        .map(|(r, (l, _))| {
+            format!(
+                "{}: {}",
+                l.as_deref().unwrap_or("?"),
+                captions::run_caption(r)
+            )
+        })
         .collect();
-    chart::row(
-        &format!("Traces of {} runs side by side", runs.len()),
-        &letters,
-        &footer,
-    )
+    let names: Vec<&str> = runs.iter().map(|r| r.scenario.name.as_str()).collect();
+    let title = Title {
+        main: format!("Traces of {} runs side by side", runs.len()),
+        sub: names.join(", "),
+    };
+    let width = if runs.len() > 1 {
+        layout::DOUBLE
+    } else {
+        layout::COLUMN
+    };
+    layout::shared(&title, &letters, &footer, (width, runs.len()))
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.
@@ -292,11 +331,27 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             y.replace('.', "_"),
             opts.format.extension()
         ));
-        let panel = sweep_rates::SweepPanel::new(&fig);
-        figures.push((
-            path,
-            chart::stacked(&sweep_title(&fig.name), &[(None, &panel)], &[])?,
-        ));
+        let panels = sweep_rates::panels(&fig);
+        let notes = sweep_rates::figure_notes(&fig);
+        let what = sweep::describe_outcome(&fig.y);
+        let title = Title {
+            main: sweep_title(&fig.name),
+            sub: format!(
+                "{}{}, against {}",
+                what[..1].to_uppercase(),
+                &what[1..],
+                labels::name(&fig.x)
+            ),
+        };
+        let svg = match panels.as_slice() {
+            [one] => layout::single(&Title::plain(sweep_title(&fig.name)), one, &notes)?,
+            many => {
+                let cells: Vec<(Option<String>, &dyn Panel)> =
+                    many.iter().map(|p| (None, p as &dyn Panel)).collect();
+                layout::shared(&title, &cells, &notes, (layout::DOUBLE, 3))?
+            }
+        };
+        figures.push((path, svg));
     }
     write_figures(
         opts.out.as_deref(),

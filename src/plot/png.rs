@@ -22,9 +22,16 @@ pub fn render(svg: &str) -> Result<Vec<u8>> {
     };
     let bad = |m: String| Error::Render(format!("rendering a figure as PNG failed: {m}"));
     let tree = usvg::Tree::from_str(svg, &opt).map_err(|e| bad(e.to_string()))?;
-    // The SVG's display size is a quarter of its drawing units (see `chart::render`).
-    let scale = PIXELS_PER_UNIT * super::chart::DISPLAY_DIVISOR as f32;
+    // The SVG's display size is its print size (see `layout::render`); the pixels follow its
+    // drawing units, as its `viewBox` gives them.
+    let units = svg
+        .split("viewBox=\"")
+        .nth(1)
+        .and_then(|v| v.split_whitespace().nth(2))
+        .and_then(|w| w.parse::<f32>().ok())
+        .ok_or_else(|| bad("the figure has no viewBox".to_string()))?;
     let size = tree.size();
+    let scale = units * PIXELS_PER_UNIT / size.width();
     let (w, h) = (
         (size.width() * scale).ceil() as u32,
         (size.height() * scale).ceil() as u32,

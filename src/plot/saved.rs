@@ -4,8 +4,9 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::chart::{self, Area, Entry, Mark, Panel, colour, entry};
 use super::data::RunData;
+use super::layout::{self as chart, Area, Axis, Entry, Mark, Panel, entry, rgb};
+use super::palette::Role;
 use crate::error::Result;
 
 /// The saved-rates panel of some runs.
@@ -14,12 +15,13 @@ pub struct SavedPanel<'r> {
     most: usize,
 }
 
-/// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too).
+/// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too), the lightest
+/// still well off white.
 const SAVED: [RGBColor; 4] = [
-    RGBColor(230, 230, 230),
-    RGBColor(170, 170, 170),
-    RGBColor(105, 105, 105),
-    RGBColor(60, 60, 60),
+    RGBColor(185, 185, 185),
+    RGBColor(120, 120, 120),
+    RGBColor(55, 55, 55),
+    RGBColor(15, 15, 15),
 ];
 
 /// What tells the runs' situations apart: the humans and their speeds.
@@ -83,7 +85,7 @@ impl<'r> SavedPanel<'r> {
 
 impl Panel for SavedPanel<'_> {
     fn caption(&self) -> String {
-        "Humans saved per trial, by scenario and rule set".to_string()
+        "Fraction of trials by how many humans were saved, per scenario and rule set".to_string()
     }
 
     fn chart_height(&self, _width: u32) -> u32 {
@@ -100,23 +102,18 @@ impl Panel for SavedPanel<'_> {
             .map(|t| super::font::width(&t, chart::TEXT))
             .fold(0.0, f64::max);
         let (labels, plot) = area.split_horizontally(widest as u32 + 2 * chart::MARGIN);
-        let mut chart = chart::axes(
-            &plot,
-            0.0..1.3,
-            -0.5..rows - 0.5,
-            ("fraction of trials", ""),
-            (7, 0),
-            (
-                &|x| {
-                    if *x <= 1.0 + 1e-9 {
-                        format!("{x:.1}")
-                    } else {
-                        String::new()
-                    }
-                },
-                &|_| String::new(),
-            ),
-        )?;
+        // Room right of 1.0 for the counts; ticks only up to 1.0, each labelled.
+        let x = Axis::nice(0.0..1.0, 5, "fraction of trials");
+        let x = Axis {
+            range: 0.0..1.3,
+            ..x
+        };
+        let y = Axis {
+            range: -0.5..rows - 0.5,
+            ticks: Vec::new(),
+            desc: String::new(),
+        };
+        let mut chart = chart::axes(&plot, &x, &y)?;
         let k_n = self.most + 1;
         let right = font_right();
         for (g, run) in self.runs.iter().enumerate() {
@@ -145,7 +142,7 @@ impl Panel for SavedPanel<'_> {
                     ((hi, row - 0.2), (hi, row + 0.2)),
                 ] {
                     chart
-                        .draw_series(LineSeries::new([a, b], colour::INK.stroke_width(6)))
+                        .draw_series(LineSeries::new([a, b], rgb(Role::Ink).stroke_width(6)))
                         .map_err(chart::draw_err)?;
                 }
                 chart
@@ -190,13 +187,16 @@ impl Panel for SavedPanel<'_> {
         let mut v: Vec<Entry> = (0..=self.most)
             .map(|k| {
                 entry(
-                    Mark::Square(SAVED[k % SAVED.len()]),
-                    format!("{k} human(s) saved"),
+                    Mark::Bar(SAVED[k % SAVED.len()]),
+                    match k {
+                        1 => "1 human saved".to_string(),
+                        _ => format!("{k} humans saved"),
+                    },
                 )
             })
             .collect();
         v.push(entry(
-            Mark::Line(colour::INK, 6, 1.0),
+            Mark::Line(rgb(Role::Ink), 6, 1.0),
             "95 % Wilson interval; label: count / trials",
         ));
         v

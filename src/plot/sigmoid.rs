@@ -2,8 +2,9 @@
 
 use plotters::prelude::*;
 
-use super::chart::{self, Area, Entry, Mark, Panel, colour, entry};
 use super::data::RunData;
+use super::layout::{self as chart, Area, Axis, Entry, Mark, Panel, entry, rgb};
+use super::palette::Role;
 use crate::error::Result;
 use crate::layer::evaluation::Sigmoid;
 
@@ -46,18 +47,19 @@ impl Panel for SigmoidPanel {
     fn draw(&self, area: &Area) -> Result<()> {
         let mut chart = chart::axes(
             area,
-            0.0..1.5,
-            0.0..1.05,
-            ("d: distance to the nearest dangerous location (m)", "q"),
-            (7, 6),
-            (&|x| format!("{x:.2}"), &|y| format!("{y:.1}")),
+            &Axis::nice(
+                0.0..1.5,
+                6,
+                "d: distance to the nearest dangerous location (m)",
+            ),
+            &Axis::nice(0.0..1.05, 5, "q"),
         )?;
         chart
             .draw_series(DashedLineSeries::new(
                 [(0.0, self.danger_q), (1.5, self.danger_q)],
                 40,
                 25,
-                colour::DANGER.stroke_width(8),
+                rgb(Role::Dangerous).stroke_width(8),
             ))
             .map_err(chart::draw_err)?;
         for (i, s) in self.params.iter().enumerate() {
@@ -67,7 +69,7 @@ impl Panel for SigmoidPanel {
                     (d, s.q(d))
                 })
                 .collect();
-            let c = colour::SERIES[i % colour::SERIES.len()];
+            let c = rgb(Role::Series(i));
             let (on, off) = DASHES[i % DASHES.len()];
             if off == 0 {
                 chart.draw_series(LineSeries::new(pts, c.stroke_width(10)))
@@ -85,7 +87,7 @@ impl Panel for SigmoidPanel {
             .iter()
             .enumerate()
             .map(|(i, s)| {
-                let c = colour::SERIES[i % colour::SERIES.len()];
+                let c = rgb(Role::Series(i));
                 let mark = if DASHES[i % DASHES.len()].1 == 0 {
                     Mark::Line(c, 10, 1.0)
                 } else {
@@ -95,7 +97,7 @@ impl Panel for SigmoidPanel {
             })
             .collect();
         v.push(entry(
-            Mark::Dashed(colour::DANGER, 8),
+            Mark::Dashed(rgb(Role::Dangerous), 8),
             format!("q = {}: a human at or below is in danger", self.danger_q),
         ));
         v

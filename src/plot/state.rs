@@ -1,12 +1,18 @@
 //! Panel B of the paper's figures 5–9: the layer's internal state at one cycle of one trial (the
-//! agents, the humans' predicted paths, the behavioural alternatives in yellow, the predicted
-//! final positions of the enforced one, and the arrow to it).
+//! agents, the humans' predicted paths, the behavioural alternatives in yellow, the path of the
+//! enforced alternative or plan and its predicted final positions, drawn over everything else so
+//! that nothing hides them, with a cross on each human it predicts to come to harm).
 
 use plotters::prelude::*;
 
-use super::chart::{self, Area, Entry, Mark, Panel, Placer, colour, entry};
+use super::arena;
+use super::captions;
 use super::data::{AltRec, DqRec, RunData};
+use super::layout::{self, Area, Chart, Entry, Mark, NBSP, Panel, TEXT, entry, rgb};
+use super::palette::Role;
+use super::placer::Placer;
 use crate::error::Result;
+use crate::layer::evaluation::Sigmoid;
 
 /// A line from one point to another (metres).
 type Segment = ((f64, f64), (f64, f64));
@@ -74,15 +80,26 @@ impl<'r> StatePanel<'r> {
         let (x, y) = self.target()?;
         self.alternatives()
             .into_iter()
-            .find(|a| (a.x - x).abs() < 1e-9 && (a.y - y).abs() < 1e-9)
+            .filter(|a| (a.x - x).abs() < 1e-9 && (a.y - y).abs() < 1e-9)
+            // Of plans sharing the first target, the one the rule set ranks best.
+            .max_by(|a, b| a.q_t.total_cmp(&b.q_t).then(b.index.cmp(&a.index)))
     }
 
-    fn arrow_to(&self) -> Option<(f64, f64)> {
-        if self.dq().enforced {
-            self.best().map(|b| (b.x, b.y))
-        } else {
-            self.target()
+    /// The targets of the shown alternative in order: a plan's every leg ("A then H2@0.25"),
+    /// each later target found among the cycle's first targets by its label.
+    fn path(&self) -> Vec<(f64, f64)> {
+        let Some(shown) = self.shown() else {
+            return self.target().into_iter().collect();
+        };
+        let targets = self.targets();
+        let mut v = vec![(shown.x, shown.y)];
+        for step in shown.label.split(" then ").skip(1) {
+            match targets.iter().find(|t| first_step(&t.label) == step) {
+                Some(t) => v.push((t.x, t.y)),
+                None => break,
+            }
         }
+        v
     }
 
     /// Each human's predicted path: from where it is to its inferred goal (recovered from the
@@ -97,7 +114,7 @@ impl<'r> StatePanel<'r> {
             let far = alts
                 .iter()
                 .filter_map(|a| {
-                    a.label
+                    first_step(&a.label)
                         .strip_prefix(&prefix)
                         .and_then(|f| f.parse::<f64>().ok())
                         .map(|f| (f, a.x, a.y))
@@ -110,13 +127,30 @@ impl<'r> StatePanel<'r> {
         v
     }
 
+    /// Whether a human predicted to end at `p` is in danger there (q ≤ the danger threshold, the
+    /// layer's own test, MODEL.md §5).
+    fn in_danger(&self, p: (f64, f64)) -> bool {
+        let s = &self.run.scenario;
+        let q = Sigmoid {
+            beta: s.layer.beta,
+            t: s.layer.t,
+        };
+        s.arena
+            .locations
+            .iter()
+            .filter(|l| l.dangerous)
+            .map(|l| (l.position.x - p.0).hypot(l.position.y - p.1))
+            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))))
+            .is_some_and(|d| q.q(d) <= s.layer.danger_q)
+    }
+
     /// The decision in words, for the notes.
     pub fn decision(&self) -> String {
         let d = self.dq();
         let th = self.run.scenario.layer.dq_threshold;
         match (d.enforced, self.best()) {
             (true, Some(b)) => format!(
-                "Δq = {:.2} > {th}: the layer enforces {} (q_t = {:.2}).",
+                "Δq = {:.2} > {th}: the layer enforces {}{NBSP}(q_t{NBSP}={NBSP}{:.2}).",
                 d.dq, b.label, b.q_t
             ),
             _ => format!("Δq = {:.2} ≤ {th}: nothing enforced.", d.dq),
@@ -129,34 +163,63 @@ fn first_step(label: &str) -> &str {
     label.split(" then ").next().unwrap_or(label)
 }
 
-fn arrow(chart: &mut chart::Chart, from: (f64, f64), to: (f64, f64), dashed: bool) -> Result<()> {
-    let (dx, dy) = (to.0 - from.0, to.1 - from.1);
+/// An arrow from `from` to `to` whose head stops `short` drawing units before `to`, so that the
+/// marker at `to` stays visible.
+fn arrow(
+    area: &Area,
+    chart: &mut Chart,
+    from: (f64, f64),
+    to: (f64, f64),
+    style: (bool, u32),
+    short: f64,
+) -> Result<()> {
+    let (dashed, width) = style;
+    let a = layout::to_area(area, chart, from);
+    let b = layout::to_area(area, chart, to);
+    let (dx, dy) = (f64::from(b.0 - a.0), f64::from(b.1 - a.1));
     let len = (dx * dx + dy * dy).sqrt();
-    if len < 1e-6 {
+    if len < short + 30.0 {
         return Ok(());
     }
     let (ux, uy) = (dx / len, dy / len);
-    let head = |sign: f64| {
-        let a = sign * 0.4f64;
-        let (rx, ry) = (ux * a.cos() - uy * a.sin(), ux * a.sin() + uy * a.cos());
-        (to.0 - 0.1 * rx, to.1 - 0.1 * ry)
+    let tip = (
+        f64::from(a.0) + ux * (len - short),
+        f64::from(a.1) + uy * (len - short),
+    );
+    let head = 60.0;
+    let base = (tip.0 - ux * head, tip.1 - uy * head);
+    let side = |sign: f64| {
+        (
+            (base.0 - sign * uy * head * 0.4) as i32,
+            (base.1 + sign * ux * head * 0.4) as i32,
+        )
     };
-    let style = colour::INK.stroke_width(8);
+    let ink = rgb(Role::Ink);
+    let stroke = ink.stroke_width(width);
+    let (base_i, tip_i) = ((base.0 as i32, base.1 as i32), (tip.0 as i32, tip.1 as i32));
     if dashed {
-        chart
-            .draw_series(DashedLineSeries::new([from, to], 40, 25, style))
-            .map_err(chart::draw_err)?;
+        let n = ((len - short - head) / 60.0).floor().max(1.0) as i32;
+        for k in 0..n {
+            let f0 = f64::from(k) / f64::from(n);
+            let f1 = f0 + 0.6 / f64::from(n);
+            let p = |f: f64| {
+                (
+                    (f64::from(a.0) + (base.0 - f64::from(a.0)) * f) as i32,
+                    (f64::from(a.1) + (base.1 - f64::from(a.1)) * f) as i32,
+                )
+            };
+            area.draw(&PathElement::new([p(f0), p(f1)], stroke))
+                .map_err(layout::draw_err)?;
+        }
     } else {
-        chart
-            .draw_series(LineSeries::new([from, to], style))
-            .map_err(chart::draw_err)?;
+        area.draw(&PathElement::new([a, base_i], stroke))
+            .map_err(layout::draw_err)?;
     }
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            vec![head(1.0), to, head(-1.0)],
-            colour::INK.filled(),
-        )))
-        .map_err(chart::draw_err)?;
+    area.draw(&Polygon::new(
+        vec![side(1.0), tip_i, side(-1.0)],
+        ink.filled(),
+    ))
+    .map_err(layout::draw_err)?;
     Ok(())
 }
 
@@ -172,106 +235,100 @@ impl Panel for StatePanel<'_> {
 
     fn chart_height(&self, width: u32) -> u32 {
         let a = &self.run.scenario.arena;
-        chart::to_scale_height(width, a.width, a.height)
+        layout::to_scale_height(width, a.width, a.height)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
-        let mut chart = chart::arena(area, s)?;
+        let mut chart = arena::arena(area, s)?;
         let mut placer = Placer::new(&chart);
         let tick = self.tick();
+        let grey = rgb(Role::Grey);
         for (_, (from, to)) in self.predicted_paths() {
             chart
-                .draw_series(LineSeries::new([from, to], colour::GREY.stroke_width(6)))
-                .map_err(chart::draw_err)?;
+                .draw_series(LineSeries::new([from, to], grey.stroke_width(6)))
+                .map_err(layout::draw_err)?;
             placer.avoid_line(&chart, &[from, to]);
         }
-        if let Some(b) = self.shown() {
-            let p = (b.robot_final_x, b.robot_final_y);
-            chart::outline(&mut chart, p, 26, false, colour::ROBOT)?;
-            placer.avoid_disc(&chart, p, 40.0);
-            for (i, (_, x, y)) in b.humans_final().iter().enumerate() {
-                chart::outline(&mut chart, (*x, *y), 34, true, colour::human(i))?;
-                placer.avoid_disc(&chart, (*x, *y), 40.0);
-            }
-        }
+        // The path of the enforced alternative (or the robot's own goal): a solid arrow to its
+        // first target, dashed arrows along a plan's later legs.
         let robot = self.run.traces[self.trial][0][tick];
-        if let Some(to) = self.arrow_to() {
-            arrow(&mut chart, robot, to, !self.dq().enforced)?;
-            placer.avoid_line(&chart, &[robot, to]);
+        let enforced = self.dq().enforced;
+        let path = self.path();
+        let mut from = robot;
+        for (k, to) in path.iter().enumerate() {
+            let style = if k == 0 { (!enforced, 9) } else { (true, 6) };
+            arrow(area, &mut chart, from, *to, style, 40.0)?;
+            placer.avoid_line(&chart, &[from, *to]);
+            from = *to;
         }
-        // Alternatives above the predicted outcome, so that none hides under a marker; plans
-        // sharing a first target are one mark, labelled with that target.
+        // The alternatives (plans sharing a first target are one mark), then the locations
+        // again so that a square under a diamond still shows at its edge.
         let alts = self.targets();
         for a in &alts {
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (a.x, a.y),
-                    24,
-                    colour::ALTERNATIVE.filled(),
-                )))
-                .map_err(chart::draw_err)?;
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (a.x, a.y),
-                    24,
-                    colour::INK.stroke_width(4),
-                )))
-                .map_err(chart::draw_err)?;
-            placer.avoid_disc(&chart, (a.x, a.y), 28.0);
+            layout::mark_at(
+                area,
+                &chart,
+                (a.x, a.y),
+                Mark::Diamond(rgb(Role::Alternative)),
+                0.85,
+            )?;
+            placer.avoid_marker(&chart, (a.x, a.y), 24.0);
         }
-        chart
-            .draw_series(std::iter::once(chart::square(
-                robot,
-                0.045,
-                colour::ROBOT.filled(),
-            )))
-            .map_err(chart::draw_err)?;
-        placer.avoid_disc(&chart, robot, 40.0);
+        arena::draw_locations(area, &chart, s)?;
+        // The agents where they are.
+        layout::mark_at(area, &chart, robot, Mark::Triangle(rgb(Role::Robot)), 1.2)?;
+        placer.avoid_marker(&chart, robot, 34.0);
         for h in 1..self.run.agents().len() {
             let p = self.run.traces[self.trial][h][tick];
-            chart
-                .draw_series(std::iter::once(TriangleMarker::new(
-                    p,
-                    34,
-                    colour::human(h - 1).filled(),
-                )))
-                .map_err(chart::draw_err)?;
-            placer.avoid_disc(&chart, p, 40.0);
+            layout::mark_at(area, &chart, p, Mark::Dot(rgb(Role::Human(h - 1))), 1.1)?;
+            placer.avoid_marker(&chart, p, 26.0);
         }
-        for l in &s.arena.locations {
-            placer.avoid_disc(&chart, (l.position[0], l.position[1]), 40.0);
+        // The predicted final positions over everything, larger than any marker under them.
+        if let Some(b) = self.shown() {
+            let p = (b.robot_final_x, b.robot_final_y);
+            layout::mark_at(area, &chart, p, Mark::HollowTriangle(rgb(Role::Robot)), 1.9)?;
+            placer.avoid_marker(&chart, p, 50.0);
+            for (i, (_, x, y)) in b.humans_final().iter().enumerate() {
+                let c = rgb(Role::Human(i));
+                layout::mark_at(area, &chart, (*x, *y), Mark::Ring(c), 1.75)?;
+                if self.in_danger((*x, *y)) {
+                    layout::mark_at(area, &chart, (*x, *y), Mark::Cross(c), 1.6)?;
+                }
+                placer.avoid_marker(&chart, (*x, *y), 50.0);
+            }
         }
-        chart::label_locations(&chart, &mut placer, s)?;
+        arena::avoid_locations(&chart, &mut placer, s);
+        arena::label_locations(&chart, &mut placer, s)?;
         // The alternatives' labels, except those naming a location (already labelled).
         for a in &alts {
             let first = first_step(&a.label);
             if s.arena.locations.iter().any(|l| l.name == first) {
                 continue;
             }
-            placer.label(&chart, (a.x, a.y), first, chart::TEXT, &colour::INK, 40.0)?;
+            placer.label(&chart, (a.x, a.y), first, TEXT, &rgb(Role::Ink), 34.0)?;
         }
         Ok(())
     }
 
     fn legend(&self) -> Vec<Entry> {
         let s = &self.run.scenario;
-        let mut v = vec![entry(Mark::Square(colour::ROBOT), "robot")];
+        let mut v = vec![entry(Mark::Triangle(rgb(Role::Robot)), "robot")];
         for i in 0..s.humans.len() {
             v.push(entry(
-                Mark::Triangle(colour::human(i)),
-                chart::human_label(s, i),
+                Mark::Dot(rgb(Role::Human(i))),
+                captions::human_label(s, i),
             ));
         }
         if !self.predicted_paths().is_empty() {
             v.push(entry(
-                Mark::Line(colour::GREY, 6, 1.0),
+                Mark::Line(rgb(Role::Grey), 6, 1.0),
                 "predicted path to the inferred goal",
             ));
         }
         let (all, targets) = (self.alternatives().len(), self.targets().len());
         v.push(entry(
-            Mark::Dot(colour::ALTERNATIVE),
+            Mark::Diamond(rgb(Role::Alternative)),
             if all == targets {
                 format!("behavioural alternative ({all})")
             } else {
@@ -279,27 +336,44 @@ impl Panel for StatePanel<'_> {
             },
         ));
         if let Some(b) = self.shown() {
+            // A long plan's label ("H3@0.25 then H1@0.25 then …") would run off the page.
+            let which = if b.label.chars().count() > 24 {
+                "the best plan".to_string()
+            } else {
+                b.label.clone()
+            };
             v.push(entry(
-                Mark::Hollow(colour::ROBOT),
-                // A long plan's label ("H3@0.25 then H1@0.25 then …") would run off the page.
-                if b.label.chars().count() > 24 {
-                    "outlined: predicted final positions (best plan)".to_string()
-                } else {
-                    format!("outlined: predicted final positions ({})", b.label)
-                },
+                Mark::HollowTriangle(rgb(Role::Robot)),
+                format!("outlined: predicted final positions ({which})"),
             ));
+            if b.humans_final()
+                .iter()
+                .any(|(_, x, y)| self.in_danger((*x, *y)))
+            {
+                v.push(entry(
+                    Mark::Cross(rgb(Role::Ink)),
+                    "predicted to come to harm (in danger there)",
+                ));
+            }
         }
-        if self.arrow_to().is_some() {
+        let path = self.path();
+        if !path.is_empty() {
             v.push(if self.dq().enforced {
-                entry(Mark::Line(colour::INK, 8, 1.0), "enforced alternative")
+                entry(Mark::Line(rgb(Role::Ink), 9, 1.0), "enforced alternative")
             } else {
                 entry(
-                    Mark::Dashed(colour::INK, 8),
+                    Mark::Dashed(rgb(Role::Ink), 9),
                     "the robot's own goal or order (nothing enforced)",
                 )
             });
         }
-        v.extend(chart::location_entries(s));
+        if path.len() > 1 {
+            v.push(entry(
+                Mark::Dashed(rgb(Role::Ink), 6),
+                "the plan's later legs",
+            ));
+        }
+        v.extend(arena::location_entries(s));
         v
     }
 

@@ -1,81 +1,55 @@
-//! A sweep's outcome rate against one swept key, a line per series with 95 % Wilson intervals
-//! (the planner's reach, the paper's sensitivity to β and t). Axis and legend name the keys in
-//! words with units ([`super::labels`]); a key that does not matter in a series (a plan's length
-//! under the paper's rule) is left out of its name, and series that then coincide are drawn once.
+//! A sweep's outcome rate against one swept key (the planner's reach, the paper's sensitivity to
+//! β and t): a point where a cell ran, with its 95 % Wilson interval, and nothing in between,
+//! since nothing was measured there. With two or more keys telling the series apart, the first
+//! makes small multiples (one panel per value, e.g. per rule set) and the rest the series within
+//! a panel; series that coincide stay visible as nested markers of different shapes and sizes,
+//! never as points moved off the values they were measured at. Ticks sit at sampled values.
+//! Axis and legend name the keys in words with units ([`super::labels`]); a key that does not
+//! matter in a series (a plan's length under the paper's rule) is left out of its name, and
+//! series that then coincide are drawn once.
 
-use plotters::prelude::*;
+use plotters::style::Color;
 
-use super::chart::{self, Area, Entry, Mark, Panel, colour, entry};
 use super::labels;
+use super::layout::{self, Area, Axis, Entry, Mark, Panel, entry, rgb};
+use super::palette::Role;
 use super::sweep::{Point, SweepFigure};
 use crate::error::Result;
 
-/// The panel of one sweep figure.
+/// One panel of a sweep figure: the series of one value of the first `by` key (or all series).
 pub struct SweepPanel<'f> {
     fig: &'f SweepFigure,
-    /// Series to draw: their names and points.
-    series: Vec<(String, &'f [Point])>,
+    /// The panel's caption ("rule set asimov"; empty for a figure of one panel).
+    title: String,
+    /// Series to draw: their style index, names and points.
+    series: Vec<(usize, String, &'f [Point])>,
     /// Series left out as identical to one drawn.
     merged: Vec<String>,
+    /// Every swept value of x over the whole figure.
+    xs: Vec<f64>,
 }
 
-impl<'f> SweepPanel<'f> {
-    /// The panel of `fig`.
-    pub fn new(fig: &'f SweepFigure) -> Self {
-        let mut series: Vec<(String, &[Point])> = Vec::new();
-        let mut merged = Vec::new();
-        for (cell, points) in &fig.series {
-            let parts: Vec<String> = cell
-                .iter()
-                .filter(|(k, _)| labels::matters(k, cell))
-                .map(|(k, v)| labels::value(k, v))
-                .collect();
-            let name = if parts.is_empty() {
-                "all cells".to_string()
-            } else {
-                parts.join(", ")
-            };
-            match series.iter().find(|(n, _)| *n == name) {
-                Some((_, p)) if same(p, points) => {
-                    let full: Vec<String> = cell.iter().map(|(k, v)| labels::value(k, v)).collect();
-                    merged.push(full.join(", "));
-                }
-                Some(_) => {
-                    let full: Vec<String> = cell.iter().map(|(k, v)| labels::value(k, v)).collect();
-                    series.push((full.join(", "), points));
-                }
-                None => series.push((name, points)),
-            }
-        }
-        SweepPanel {
-            fig,
-            series,
-            merged,
-        }
+/// The series marks, nested when they coincide: a filled dot inside a hollow square inside a
+/// hollow triangle; their intervals' caps differ in width too.
+fn style(i: usize) -> (Mark, f64, i32) {
+    let c = rgb(Role::Series(i));
+    match i % 3 {
+        0 => (Mark::Dot(c), 0.95, 14),
+        1 => (Mark::HollowSquare(c), 1.45, 30),
+        _ => (Mark::HollowTriangle(c), 2.1, 46),
     }
+}
 
-    fn xs(&self) -> Vec<f64> {
-        let mut xs: Vec<f64> = self
-            .series
-            .iter()
-            .flat_map(|(_, p)| p.iter().map(|p| p.x))
-            .collect();
-        xs.sort_by(f64::total_cmp);
-        xs.dedup();
-        xs
-    }
-
-    fn step(&self) -> f64 {
-        let xs = self.xs();
-        let step = xs
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min);
-        if step.is_finite() && step > 0.0 {
-            step
-        } else {
-            1.0
-        }
+fn name_of(cell: &[(String, String)]) -> String {
+    let parts: Vec<String> = cell
+        .iter()
+        .filter(|(k, _)| labels::matters(k, cell))
+        .map(|(k, v)| labels::value(k, v))
+        .collect();
+    if parts.is_empty() {
+        "all cells".to_string()
+    } else {
+        parts.join(", ")
     }
 }
 
@@ -86,128 +60,184 @@ fn same(a: &[Point], b: &[Point]) -> bool {
             .all(|(p, q)| p.x == q.x && p.count == q.count)
 }
 
-/// Dash patterns and markers per series, so that series differ in greyscale too.
-const DASHES: [(u32, u32); 4] = [(1, 0), (50, 25), (15, 20), (60, 20)];
+/// The panels of `fig`: one per value of its first `by` key when there are two or more keys,
+/// else one.
+pub fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
+    let facet = fig.series.first().is_some_and(|(c, _)| c.len() >= 2);
+    let mut xs: Vec<f64> = fig
+        .series
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|p| p.x))
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut out: Vec<SweepPanel> = Vec::new();
+    let mut styles: Vec<String> = Vec::new();
+    for (cell, points) in &fig.series {
+        let (title, rest) = if facet {
+            (labels::value(&cell[0].0, &cell[0].1), &cell[1..])
+        } else {
+            (String::new(), &cell[..])
+        };
+        // A key that matters only with another (plan length with plans) is judged on the
+        // whole cell.
+        let kept: Vec<(String, String)> = rest
+            .iter()
+            .filter(|(k, _)| labels::matters(k, cell))
+            .cloned()
+            .collect();
+        let name = name_of(&kept);
+        let full = {
+            let v: Vec<String> = cell.iter().map(|(k, v)| labels::value(k, v)).collect();
+            v.join(", ")
+        };
+        let panel = match out.iter_mut().find(|p| p.title == title) {
+            Some(p) => p,
+            None => {
+                out.push(SweepPanel {
+                    fig,
+                    title: title.clone(),
+                    series: Vec::new(),
+                    merged: Vec::new(),
+                    xs: xs.clone(),
+                });
+                out.last_mut().expect("pushed")
+            }
+        };
+        match panel.series.iter().find(|(_, n, _)| *n == name) {
+            Some((_, _, p)) if same(p, points) => panel.merged.push(full),
+            found => {
+                let name = if found.is_some() { full } else { name };
+                let i = match styles.iter().position(|s| *s == name) {
+                    Some(i) => i,
+                    None => {
+                        styles.push(name.clone());
+                        styles.len() - 1
+                    }
+                };
+                panel.series.push((i, name, points));
+            }
+        }
+    }
+    out
+}
+
+impl SweepPanel<'_> {
+    fn x_axis(&self, width: u32) -> Axis {
+        let xs = &self.xs;
+        let (lo, hi) = (xs[0], xs[xs.len() - 1]);
+        let step = xs
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        let pad = if step.is_finite() && step > 0.0 {
+            0.6 * step
+        } else {
+            0.5 * lo.abs().max(1.0)
+        };
+        // Label every k-th sampled value where all would not fit.
+        let all = Axis::at(lo - pad..hi + pad, xs, labels::axis(&self.fig.x));
+        let widest = all
+            .ticks
+            .iter()
+            .map(|(_, l)| super::font::width(l, layout::TEXT))
+            .fold(0.0, f64::max);
+        let room = f64::from(width.saturating_sub(layout::Y_AREA + 3 * layout::MARGIN));
+        let per = room * step / (hi - lo + 2.0 * pad).max(1e-12);
+        let k = ((widest + 30.0) / per.max(1.0)).ceil().max(1.0) as usize;
+        Axis {
+            ticks: all.ticks.into_iter().step_by(k).collect(),
+            ..all
+        }
+    }
+}
 
 impl Panel for SweepPanel<'_> {
     fn caption(&self) -> String {
-        let what = super::sweep::describe_outcome(&self.fig.y);
-        let what = what[..1].to_uppercase() + &what[1..];
-        format!("{what}, against {}", labels::name(&self.fig.x))
+        if self.title.is_empty() {
+            let what = super::sweep::describe_outcome(&self.fig.y);
+            let what = what[..1].to_uppercase() + &what[1..];
+            format!("{what}, against {}", labels::name(&self.fig.x))
+        } else {
+            self.title.clone()
+        }
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        width * 11 / 20
+        (width * 11 / 20).max(1100)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
-        let xs = self.xs();
-        let (lo, hi) = (xs[0], xs[xs.len() - 1]);
-        let step = self.step();
-        let pad = 0.5 * step;
-        let digits = (-step.log10()).ceil().max(0.0) as usize;
-        let n = self.series.len();
-        let dodge = |i: usize| (i as f64 - (n as f64 - 1.0) / 2.0) * 0.1 * step;
-        let x_desc = labels::axis(&self.fig.x);
-        let mut chart = chart::axes(
+        let (w, _) = area.dim_in_pixel();
+        let chart = layout::axes(
             area,
-            lo - pad..hi + pad,
-            0.0..1.05,
-            (&x_desc, "fraction of trials"),
-            (xs.len().clamp(2, 6), 6),
-            (&|x| format!("{x:.digits$}"), &|y| format!("{y:.1}")),
+            &self.x_axis(w),
+            &Axis::nice(-0.04..1.04, 5, "fraction of trials"),
         )?;
-        for (i, (_, points)) in self.series.iter().enumerate() {
-            let c = colour::SERIES[i % colour::SERIES.len()];
-            let d = dodge(i);
-            let line: Vec<(f64, f64)> = points.iter().map(|p| (p.x + d, p.rate)).collect();
-            let (on, off) = DASHES[i % DASHES.len()];
-            if off == 0 {
-                chart.draw_series(LineSeries::new(line.clone(), c.stroke_width(8)))
-            } else {
-                chart.draw_series(DashedLineSeries::new(
-                    line.clone(),
-                    on,
-                    off,
-                    c.stroke_width(8),
-                ))
-            }
-            .map_err(chart::draw_err)?;
+        // Widest marks first, so that a smaller one coinciding with it is drawn inside it.
+        let mut order: Vec<&(usize, String, &[Point])> = self.series.iter().collect();
+        order.sort_by_key(|(i, _, _)| std::cmp::Reverse(*i % 3));
+        for (i, _, points) in order {
+            let (mark, scale, cap) = style(*i);
+            let c = rgb(Role::Series(*i));
             for p in points.iter() {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(p.x + d, p.lo), (p.x + d, p.hi)],
-                        c.stroke_width(5),
-                    ))
-                    .map_err(chart::draw_err)?;
-            }
-            match i % 3 {
-                0 => chart.draw_series(line.iter().map(|p| Circle::new(*p, 20, c.filled()))),
-                1 => chart.draw_series(line.iter().map(|p| {
-                    EmptyElement::at(*p) + Rectangle::new([(-18, -18), (18, 18)], c.filled())
-                })),
-                _ => {
-                    chart.draw_series(line.iter().map(|p| TriangleMarker::new(*p, 24, c.filled())))
+                let (x, lo) = layout::to_area(area, &chart, (p.x, p.lo));
+                let (_, hi) = layout::to_area(area, &chart, (p.x, p.hi));
+                for seg in [
+                    [(x, lo), (x, hi)],
+                    [(x - cap, lo), (x + cap, lo)],
+                    [(x - cap, hi), (x + cap, hi)],
+                ] {
+                    area.draw(&plotters::element::PathElement::new(seg, c.stroke_width(5)))
+                        .map_err(layout::draw_err)?;
                 }
+                layout::mark_at(area, &chart, (p.x, p.rate), mark, scale)?;
             }
-            .map_err(chart::draw_err)?;
         }
         Ok(())
     }
 
     fn legend(&self) -> Vec<Entry> {
-        let mut v: Vec<Entry> = self
-            .series
+        self.series
             .iter()
-            .enumerate()
-            .map(|(i, (name, _))| {
-                let c = colour::SERIES[i % colour::SERIES.len()];
-                let mark = if DASHES[i % DASHES.len()].1 == 0 {
-                    Mark::Line(c, 8, 1.0)
-                } else {
-                    Mark::Dashed(c, 8)
-                };
-                entry(mark, name.clone())
-            })
-            .collect();
-        v.push(entry(
-            Mark::Line(colour::GREY, 5, 1.0),
-            "vertical bars: 95 % Wilson intervals",
-        ));
-        v
+            .map(|(i, name, _)| entry(style(*i).0, name.clone()))
+            .collect()
     }
 
     fn notes(&self) -> Vec<String> {
         let mut notes = Vec::new();
-        let trials: Vec<u64> = self
-            .series
-            .iter()
-            .flat_map(|(_, p)| p.iter().map(|p| p.trials))
-            .collect();
-        let (tmin, tmax) = (
-            trials.iter().copied().min().unwrap_or(0),
-            trials.iter().copied().max().unwrap_or(0),
-        );
-        notes.push(if tmin == tmax {
-            format!("{tmin} trials a cell; series offset slightly sideways so that identical ones stay visible.")
-        } else {
-            format!("{tmin}–{tmax} trials a cell; series offset slightly sideways so that identical ones stay visible.")
-        });
         if !self.merged.is_empty() {
             notes.push(format!(
                 "Drawn once, as identical to a series shown: {}.",
                 self.merged.join("; ")
             ));
         }
-        if !self.fig.fixed.is_empty() {
-            let fixed: Vec<String> = self
-                .fig
-                .fixed
-                .iter()
-                .map(|(k, v)| labels::value(k, v))
-                .collect();
-            notes.push(format!("The same in every cell: {}.", fixed.join(", ")));
-        }
         notes
     }
+}
+
+/// The notes of a whole sweep figure: trials, intervals, what is the same in every cell.
+pub fn figure_notes(fig: &SweepFigure) -> Vec<String> {
+    let trials: Vec<u64> = fig
+        .series
+        .iter()
+        .flat_map(|(_, p)| p.iter().map(|p| p.trials))
+        .collect();
+    let (tmin, tmax) = (
+        trials.iter().copied().min().unwrap_or(0),
+        trials.iter().copied().max().unwrap_or(0),
+    );
+    let per = if tmin == tmax {
+        format!("{tmin} trials a cell")
+    } else {
+        format!("{tmin}–{tmax} trials a cell")
+    };
+    let mut notes = vec![format!(
+        "{per}; a point at each value a cell ran at (ticks mark them), with its 95 % Wilson interval (bars); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
+    )];
+    if !fig.fixed.is_empty() {
+        let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();
+        notes.push(format!("The same in every cell: {}.", fixed.join(", ")));
+    }
+    notes
 }

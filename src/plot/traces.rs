@@ -1,14 +1,28 @@
-//! Panel C of the paper's figures 5–9 (and the panels of figure 9): the paths of every trial,
-//! one colour per agent, trials translucent so that coinciding ones show as one darker line and
-//! a note says how far apart they are.
+//! Panel C of the paper's figures 5–9 (and the panels of figure 9): the paths of the trials, one
+//! colour per agent, trials translucent so that coinciding ones show as one darker line. Where
+//! the humans' outcomes differ between trials the robot's path is drawn in one line style per
+//! outcome, so the reader sees who was saved on which path; the ends say what became of each
+//! human (a cross: harmed; a ring: intercepted, with the time), and dots along the first trial's
+//! paths mark the time. A large run is thinned: the first [`DRAWN_TRIALS`] trials are drawn and
+//! every trial's outcome is summarised in the notes.
 
 use plotters::prelude::*;
 
-use super::chart::{self, Area, Entry, Mark, Panel, Placer, colour, entry};
+use super::arena;
+use super::captions;
 use super::data::RunData;
+use super::layout::{self, Area, Entry, Mark, Panel, TEXT, entry, rgb};
+use super::palette::Role;
+use super::placer::Placer;
 use crate::error::Result;
 
-/// Panel C for every trial of `run`.
+/// Trials whose paths are drawn at most; the others are summarised in the notes.
+pub const DRAWN_TRIALS: usize = 20;
+
+/// Line styles of the robot's path per outcome group: solid, dashed, dotted.
+const STYLES: [(u32, u32); 3] = [(1, 0), (50, 30), (12, 22)];
+
+/// Panel C for the trials of `run`.
 pub struct TracesPanel<'r> {
     run: &'r RunData,
     caption: String,
@@ -16,12 +30,21 @@ pub struct TracesPanel<'r> {
     compact: bool,
 }
 
+/// Trials with the same outcome for every human: (what happened, the trials).
+type Group = (String, Vec<usize>);
+
 impl<'r> TracesPanel<'r> {
     /// The traces of `run`, captioned "Traces of N trials".
     pub fn new(run: &'r RunData) -> Self {
+        let n = run.dq.len();
+        let caption = if n > DRAWN_TRIALS {
+            format!("Traces of the first {DRAWN_TRIALS} of {n} trials")
+        } else {
+            format!("Traces of {n} trials")
+        };
         TracesPanel {
             run,
-            caption: format!("Traces of {} trials", run.traces.len()),
+            caption,
             compact: false,
         }
     }
@@ -36,22 +59,130 @@ impl<'r> TracesPanel<'r> {
         }
     }
 
+    /// How many trials are drawn.
+    fn drawn(&self) -> usize {
+        self.run.dq.len().min(DRAWN_TRIALS)
+    }
+
     fn alpha(&self) -> f64 {
-        (1.6 / self.run.traces.len() as f64).clamp(0.3, 1.0)
+        (1.6 / self.drawn() as f64).clamp(0.3, 1.0)
+    }
+
+    /// Every trial grouped by what became of the humans, largest group first (ties in order of
+    /// first trial).
+    fn groups(&self) -> Vec<Group> {
+        let names = self.run.agents();
+        let mut groups: Vec<Group> = Vec::new();
+        for (t, agents) in self.run.outcomes.iter().enumerate() {
+            let what: Vec<String> = agents
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(a, o)| match o.outcome.as_str() {
+                    "reached" if !o.reached.is_empty() => {
+                        format!("{} reached {}", names[a], o.reached)
+                    }
+                    what => format!("{} {what}", names[a]),
+                })
+                .collect();
+            let what = what.join(", ");
+            match groups.iter_mut().find(|(w, _)| *w == what) {
+                Some((_, v)) => v.push(t),
+                None => groups.push((what, vec![t])),
+            }
+        }
+        groups.sort_by_key(|(_, v)| (std::cmp::Reverse(v.len()), v[0]));
+        groups
+    }
+
+    /// The robot's line style in trial `t`: by its outcome group when the groups differ.
+    fn style_of(&self, groups: &[Group], t: usize) -> (u32, u32) {
+        if groups.len() < 2 {
+            return STYLES[0];
+        }
+        let g = groups.iter().position(|(_, v)| v.contains(&t)).unwrap_or(0);
+        STYLES[g % STYLES.len()]
+    }
+
+    /// The time of trace row `i`, s.
+    fn time(&self, i: usize) -> f64 {
+        let run = &self.run.scenario.run;
+        run.traced_ticks()
+            .get(i)
+            .map_or(0.0, |t| *t as f64 / run.tick_hz)
+    }
+
+    /// The step of the time marks and, per agent of the first trial, the rows to mark.
+    fn time_marks(&self) -> (f64, Vec<Vec<(usize, f64)>>) {
+        let trial = &self.run.traces[0];
+        let moving_end = |pts: &[(f64, f64)]| {
+            pts.windows(2)
+                .rposition(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) > 1e-4)
+                .map_or(0, |i| i + 1)
+        };
+        let last = trial.iter().map(|p| moving_end(p)).max().unwrap_or(0);
+        let span = self.time(last);
+        let step = [1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 60.0, 120.0, 300.0]
+            .into_iter()
+            .find(|s| span / s <= 8.0)
+            .unwrap_or(600.0);
+        let marks = trial
+            .iter()
+            .map(|pts| {
+                let end = moving_end(pts);
+                let mut v = Vec::new();
+                let mut k = 1.0;
+                let mut i = 0;
+                while k * step <= self.time(end) + 1e-9 {
+                    while i < end && self.time(i) + 1e-9 < k * step {
+                        i += 1;
+                    }
+                    v.push((i, k * step));
+                    k += 1.0;
+                }
+                v
+            })
+            .collect();
+        (step, marks)
+    }
+
+    /// "H intercepted at 5.9 s" (or "at 5.9–6.3 s" over the trials), per human halted in trial 0.
+    fn interceptions(&self) -> Vec<(usize, String)> {
+        let names = self.run.agents();
+        (1..names.len())
+            .filter(|a| self.run.outcomes[0][*a].outcome == "intercepted")
+            .map(|a| {
+                let times: Vec<f64> = self
+                    .run
+                    .outcomes
+                    .iter()
+                    .filter(|o| o[a].outcome == "intercepted")
+                    .filter_map(|o| o[a].halted_t)
+                    .collect();
+                let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let when = if (hi - lo).abs() < 0.05 {
+                    format!("{lo:.1} s")
+                } else {
+                    format!("{lo:.1}–{hi:.1} s")
+                };
+                (a, format!("{} intercepted at {when}", names[a]))
+            })
+            .collect()
     }
 }
 
-/// The greatest distance of a point of any trial's path from the same agent's path in trial 0
-/// (metres; 0 with one trial).
-pub fn spread(run: &RunData) -> f64 {
+/// The greatest distance of a point of any of the first `trials` trials' paths from the same
+/// agent's path in trial 0 (metres; 0 with one trial).
+pub fn spread(run: &RunData, trials: usize) -> f64 {
     let Some(first) = run.traces.first() else {
         return 0.0;
     };
-    let reference: Vec<Vec<(f64, f64)>> = first.iter().map(|p| chart::thin(p)).collect();
+    let reference: Vec<Vec<(f64, f64)>> = first.iter().map(|p| arena::thin(p)).collect();
     let mut worst = 0.0f64;
-    for trial in &run.traces[1..] {
+    for trial in run.traces.iter().take(trials).skip(1) {
         for (a, pts) in trial.iter().enumerate() {
-            for p in chart::thin(pts) {
+            for p in arena::thin(pts).iter().step_by(4) {
                 let near = reference[a]
                     .iter()
                     .map(|q| (p.0 - q.0).hypot(p.1 - q.1))
@@ -63,23 +194,12 @@ pub fn spread(run: &RunData) -> f64 {
     worst
 }
 
-/// The note on how many trials are drawn and how far apart they are.
-pub fn spread_note(run: &RunData) -> String {
-    let n = run.traces.len();
-    if n == 1 {
-        return "1 trial.".to_string();
-    }
-    let s = spread(run);
-    let cm = (s * 100.0).ceil().max(1.0);
-    if s < 0.05 {
-        format!(
-            "{n} trials drawn translucent, so coinciding paths show as one darker line: every path lies within {cm} cm of trial 0's."
-        )
-    } else {
-        format!(
-            "{n} trials drawn translucent (darker where they coincide); paths differ by up to {s:.2} m between trials."
-        )
-    }
+/// A list of trial numbers, at most a dozen of them.
+fn trial_list(v: &[usize]) -> String {
+    let shown: Vec<String> = v.iter().take(12).map(usize::to_string).collect();
+    let more = if v.len() > 12 { ", …" } else { "" };
+    let s = if v.len() == 1 { "" } else { "s" };
+    format!("trial{s} {}{more}", shown.join(", "))
 }
 
 impl Panel for TracesPanel<'_> {
@@ -89,81 +209,167 @@ impl Panel for TracesPanel<'_> {
 
     fn chart_height(&self, width: u32) -> u32 {
         let a = &self.run.scenario.arena;
-        chart::to_scale_height(width, a.width, a.height)
+        layout::to_scale_height(width, a.width, a.height)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
-        let mut chart = chart::arena(area, s)?;
+        let mut chart = arena::arena(area, s)?;
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
-        for trial in &self.run.traces {
+        let groups = self.groups();
+        let drawn = self.drawn();
+        for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             // Humans first, so that the robot's path lies on top where they cross.
             for (a, pts) in trial.iter().enumerate().rev() {
                 let (c, width) = if a == 0 {
-                    (colour::ROBOT, 14)
+                    (rgb(Role::Robot), 14)
                 } else {
-                    (colour::human(a - 1), 7)
+                    (rgb(Role::Human(a - 1)), 7)
                 };
-                let line = chart::thin(pts);
-                chart
-                    .draw_series(LineSeries::new(
+                let line = arena::thin(pts);
+                let (on, off) = if a == 0 {
+                    self.style_of(&groups, t)
+                } else {
+                    STYLES[0]
+                };
+                if off == 0 {
+                    chart.draw_series(LineSeries::new(
                         line.clone(),
                         c.mix(alpha).stroke_width(width),
                     ))
-                    .map_err(chart::draw_err)?;
-                placer.avoid_line(&chart, &line);
-                let (start, end) = (pts[0], pts[pts.len() - 1]);
-                chart
-                    .draw_series(std::iter::once(Circle::new(start, 14, c.filled())))
-                    .map_err(chart::draw_err)?;
-                placer.avoid_disc(&chart, start, 20.0);
-                if a == 0 {
-                    chart
-                        .draw_series(std::iter::once(chart::square(
-                            end,
-                            0.035,
-                            c.mix(alpha.max(0.6)).filled(),
-                        )))
-                        .map_err(chart::draw_err)?;
                 } else {
-                    chart
-                        .draw_series(std::iter::once(TriangleMarker::new(
-                            end,
-                            26,
-                            c.mix(alpha.max(0.6)).filled(),
-                        )))
-                        .map_err(chart::draw_err)?;
+                    chart.draw_series(DashedLineSeries::new(
+                        line.clone(),
+                        on,
+                        off,
+                        c.mix(alpha.max(0.6)).stroke_width(width),
+                    ))
                 }
-                placer.avoid_disc(&chart, end, 32.0);
+                .map_err(layout::draw_err)?;
+                placer.avoid_line(&chart, &line);
             }
         }
-        for l in &s.arena.locations {
-            placer.avoid_disc(&chart, (l.position[0], l.position[1]), 40.0);
+        // Starts, then ends: what became of each agent.
+        for trial in self.run.traces.iter().take(drawn) {
+            for (a, pts) in trial.iter().enumerate() {
+                let c = rgb(if a == 0 {
+                    Role::Robot
+                } else {
+                    Role::Human(a - 1)
+                });
+                layout::mark_at(area, &chart, pts[0], Mark::SmallDot(c), 1.3)?;
+                placer.avoid_disc(&chart, pts[0], 20.0);
+            }
         }
-        chart::label_locations(&chart, &mut placer, s)?;
+        for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
+            for (a, pts) in trial.iter().enumerate() {
+                let end = pts[pts.len() - 1];
+                let outcome = &self.run.outcomes[t][a].outcome;
+                if a == 0 {
+                    layout::mark_at(area, &chart, end, Mark::Triangle(rgb(Role::Robot)), 0.9)?;
+                } else {
+                    let c = rgb(Role::Human(a - 1));
+                    layout::mark_at(area, &chart, end, Mark::Dot(c), 0.8)?;
+                }
+                if outcome == "harmed" {
+                    layout::mark_at(area, &chart, end, Mark::Cross(rgb(Role::Ink)), 1.2)?;
+                } else if outcome == "intercepted" {
+                    layout::mark_at(area, &chart, end, Mark::Ring(rgb(Role::Ink)), 1.35)?;
+                }
+                placer.avoid_disc(&chart, end, 34.0);
+            }
+        }
+        // Time along the first trial's paths; the robot's marks labelled where there is room.
+        let (_, marks) = self.time_marks();
+        let ink = rgb(Role::Ink);
+        for (a, rows) in marks.iter().enumerate() {
+            for (i, _) in rows {
+                let p = self.run.traces[0][a][*i];
+                layout::mark_at(area, &chart, p, Mark::Tick, 1.0)?;
+                placer.avoid_disc(&chart, p, 14.0);
+            }
+        }
+        arena::avoid_locations(&chart, &mut placer, s);
+        arena::label_locations(&chart, &mut placer, s)?;
+        for (a, text) in self.interceptions() {
+            let pts = &self.run.traces[0][a];
+            placer.label(&chart, pts[pts.len() - 1], &text, TEXT, &ink, 40.0)?;
+        }
+        for (i, t) in &marks[0] {
+            let p = self.run.traces[0][0][*i];
+            placer.label_if_clear(&chart, p, &format!("{t:.0} s"), TEXT, &ink, 22.0)?;
+        }
         Ok(())
     }
 
     fn legend(&self) -> Vec<Entry> {
         let s = &self.run.scenario;
-        let mut v = vec![entry(
-            Mark::Line(colour::ROBOT, 14, 1.0),
-            format!("robot (■ at the end): {} m/s", s.robot.speed),
-        )];
+        let groups = self.groups();
+        let robot = rgb(Role::Robot);
+        let mut v = Vec::new();
+        if groups.len() < 2 {
+            v.push(entry(
+                Mark::Line(robot, 14, 1.0),
+                format!("robot (▲ at the end): {} m/s", s.robot.speed),
+            ));
+        } else {
+            for (g, (what, trials)) in groups.iter().enumerate().take(STYLES.len()) {
+                let (_, off) = STYLES[g];
+                let mark = match (g, off) {
+                    (_, 0) => Mark::Line(robot, 14, 1.0),
+                    (1, _) => Mark::Dashed(robot, 14),
+                    _ => Mark::Dotted(robot, 14),
+                };
+                v.push(entry(
+                    mark,
+                    format!(
+                        "robot where {what} ({} of {})",
+                        trials.len(),
+                        self.run.dq.len()
+                    ),
+                ));
+            }
+        }
         for i in 0..s.humans.len() {
             let name = if self.compact {
                 s.humans[i].name.clone()
             } else {
-                chart::human_label(s, i)
+                captions::human_label(s, i)
             };
             v.push(entry(
-                Mark::Line(colour::human(i), 7, 1.0),
-                format!("{name} (▲ at the end)"),
+                Mark::Line(rgb(Role::Human(i)), 7, 1.0),
+                format!("{name} (● at the end)"),
             ));
         }
-        v.push(entry(Mark::Dot(colour::GREY), "start"));
-        v.extend(chart::location_entries(s));
+        v.push(entry(Mark::SmallDot(rgb(Role::Grey)), "start"));
+        let outcomes = self.run.outcomes.iter().take(self.drawn()).flatten();
+        let (mut harmed, mut intercepted) = (false, false);
+        for o in outcomes {
+            harmed |= o.outcome == "harmed";
+            intercepted |= o.outcome == "intercepted";
+        }
+        if harmed {
+            v.push(entry(
+                Mark::Cross(rgb(Role::Ink)),
+                format!(
+                    "harmed: within {} m of a dangerous location",
+                    s.world.collision_distance
+                ),
+            ));
+        }
+        if intercepted {
+            v.push(entry(
+                Mark::Ring(rgb(Role::Ink)),
+                "intercepted: halted by the robot",
+            ));
+        }
+        let (step, _) = self.time_marks();
+        v.push(entry(
+            Mark::Tick,
+            format!("every {step:.0} s along trial 0's paths"),
+        ));
+        v.extend(arena::location_entries(s));
         v
     }
 
@@ -172,11 +378,52 @@ impl Panel for TracesPanel<'_> {
         let mut v = Vec::new();
         if self.compact {
             let humans: Vec<String> = (0..s.humans.len())
-                .map(|i| chart::human_label(s, i))
+                .map(|i| captions::human_label(s, i))
                 .collect();
             v.push(format!("{}.", humans.join("; ")));
         }
-        v.push(spread_note(self.run));
+        let n = self.run.dq.len();
+        let drawn = self.drawn();
+        if n > drawn {
+            v.push(format!(
+                "Paths of trials 0–{} drawn; the outcomes below count all {n} trials.",
+                drawn - 1
+            ));
+        }
+        let groups = self.groups();
+        if n > 1 {
+            let parts: Vec<String> = groups
+                .iter()
+                .map(|(what, t)| {
+                    if t.len() == n {
+                        format!("{what} in all {n} trials")
+                    } else {
+                        format!("{what} in {} of {n} ({})", t.len(), trial_list(t))
+                    }
+                })
+                .collect();
+            v.push(format!("Outcome: {}.", parts.join("; ")));
+        } else if let Some((what, _)) = groups.first() {
+            v.push(format!("Outcome: {what}."));
+        }
+        if drawn > 1 && groups.len() < 2 {
+            let d = spread(self.run, drawn);
+            let cm = (d * 100.0).ceil().max(1.0);
+            v.push(if d < 0.05 {
+                format!(
+                    "Trials drawn translucent, so coinciding paths show as one darker line: every path lies within {cm} cm of trial 0's."
+                )
+            } else {
+                format!(
+                    "Trials drawn translucent (darker where they coincide); every path lies within {d:.2} m of trial 0's."
+                )
+            });
+        } else if groups.len() > 1 {
+            v.push(
+                "The robot's path is drawn in one line style per outcome (legend); trials drawn translucent."
+                    .to_string(),
+            );
+        }
         v
     }
 }

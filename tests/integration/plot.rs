@@ -75,11 +75,42 @@ fn texts(text: &str) -> Vec<String> {
         .collect()
 }
 
-fn circles_filled(text: &str, colour: &str) -> usize {
+fn polygons_filled(text: &str, colour: &str) -> usize {
     let doc = roxmltree::Document::parse(text).unwrap();
     doc.descendants()
-        .filter(|n| n.has_tag_name("circle") && n.attribute("fill") == Some(colour))
+        .filter(|n| n.has_tag_name("polygon") && n.attribute("fill") == Some(colour))
         .count()
+}
+
+/// Filled circles of the document: (centre, radius, fill).
+fn circles(text: &str) -> Vec<((f64, f64), f64, String)> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap_or("0").parse::<f64>().unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("circle"))
+        .filter(|n| n.attribute("fill").is_some_and(|f| f != "none"))
+        .map(|n| {
+            (
+                (num(&n, "cx"), num(&n, "cy")),
+                num(&n, "r"),
+                n.attribute("fill").unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+/// The print width of a figure in points (its `width` is in millimetres) and its aspect.
+fn print_size(text: &str) -> (f64, f64) {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let root = doc.root_element();
+    let mm = |a: &str| {
+        root.attribute(a)
+            .and_then(|v| v.strip_suffix("mm"))
+            .unwrap_or_else(|| panic!("the figure's {a} is in mm"))
+            .parse::<f64>()
+            .unwrap()
+    };
+    (mm("width") / 25.4 * 72.0, mm("height") / mm("width"))
 }
 
 #[test]
@@ -104,12 +135,26 @@ fn figures_hold_what_they_should() {
         "titled by the experiment"
     );
     assert!(traces.contains("H: 0.03 m/s"), "the human with its speed");
-    assert!(traces.contains("3 trials drawn translucent"));
+    assert!(traces.contains("Trials drawn translucent"));
+    assert!(traces.contains("Outcome: H intercepted in all 3 trials."));
+    // The interception is marked with its time, and time marks run along the paths.
+    assert!(
+        traces.contains("H intercepted at "),
+        "the interception's time"
+    );
+    assert!(
+        texts(&traces).iter().any(|t| t == "5 s" || t == "10 s"),
+        "time marks"
+    );
 
-    // Δq: one line per trial, and the threshold drawn as dashes along one horizontal line.
+    // Δq: trial 0's line over the band of all three, the threshold drawn as dashes along one
+    // horizontal line, the law strip, and the x axis cut where nothing changes any more.
     let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
     let lines = polylines(&dq);
-    assert_eq!(lines.iter().filter(|p| p.len() > 20).count(), 3);
+    assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 1);
+    assert!(dq.contains("range of Δq over all 3 trials"));
+    assert!(dq.contains("strip: Law 1") && dq.contains("strip: Law 3"));
+    assert!(dq.contains("are not drawn: from cycle"), "the cut is said");
     let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
     for p in lines
         .iter()
@@ -123,7 +168,7 @@ fn figures_hold_what_they_should() {
     );
     assert!(dq.contains("enforcement threshold Δq = 0.2"));
 
-    // State: one yellow marker per alternative at that cycle (plus the legend's).
+    // State: one yellow diamond per alternative at that cycle (plus the legend's).
     let alternatives = std::fs::read_to_string(dir.join("alternatives.csv")).unwrap();
     let n = alternatives
         .lines()
@@ -131,10 +176,11 @@ fn figures_hold_what_they_should() {
         .count();
     assert_eq!(n, 5, "one human moving: A, B and three path points");
     let state = svg(&dir.join("exp3_human_safety_state.svg"));
-    assert_eq!(circles_filled(&state, "#F0E442"), n + 1);
+    assert_eq!(polygons_filled(&state, "#F0E442"), n + 1);
     assert!(state.contains("Internal state at t = 4 s (trial 0, layer cycle 4)"));
     assert!(state.contains("enforced alternative"));
-    // The combined figure holds the three panels, lettered B, C, D as in the paper.
+    // The combined figure holds the three panels, lettered B, C, D as in the paper, two
+    // columns (174 mm) wide.
     let combined = svg(&dir.join("exp3_human_safety_figure.svg"));
     for letter in ["B", "C", "D"] {
         assert!(
@@ -145,11 +191,16 @@ fn figures_hold_what_they_should() {
     assert_eq!(
         polylines(&combined)
             .into_iter()
-            .filter(|p| p.len() > 20)
+            .filter(|p| p.len() > 10)
             .count(),
-        6 + 3,
-        "the traces and the Δq lines"
+        6 + 1,
+        "the traces and the Δq line"
     );
+    assert!(combined.starts_with("<svg width=\"174.0mm\""));
+    // A single panel is one column wide, or two with its legend beside it when one column would
+    // make it taller than 1.35 times its width.
+    let (_, aspect) = print_size(&state);
+    assert!(aspect <= 1.35, "{aspect}");
 
     // Regenerating gives identical bytes.
     let before: Vec<Vec<u8>> = ["state", "traces", "dq", "figure"]
@@ -189,6 +240,10 @@ fn side_by_side_and_sigmoid_snapshot() {
     );
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
     assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
+    // Panels lettered a and b, not A and B (the locations' names).
+    let words = texts(&fig9);
+    assert!(words.iter().any(|t| t == "a") && words.iter().any(|t| t == "b"));
+    assert!(fig9.starts_with("<svg width=\"174.0mm\""));
     assert!(fig9.contains("H2, fast: 0.08 m/s") && fig9.contains("H1, fast: 0.08 m/s"));
     assert!(
         !out.join("sigmoid.svg").exists(),
@@ -376,12 +431,6 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     )
     .success();
     let text = svg(&out.join("reach_humans_harmed_0.svg"));
-    // One line per generation, two points each; the rows' rates decide where they go.
-    let lines: Vec<Vec<(f64, f64)>> = polylines(&text)
-        .into_iter()
-        .filter(|l| l.len() == 2)
-        .collect();
-    assert!(lines.len() >= 2, "{lines:?}");
     let words = texts(&text).join(" ");
     assert!(words.contains("generation single") && words.contains("generation plan"));
     assert!(words.contains("H2's speed (m/s)"), "{words}");
@@ -396,7 +445,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         .collect();
     assert_eq!(rows.len(), 4);
     // Without speed noise the planner saves both at 0.06 m/s and not at 0.1 m/s; the paper's
-    // rule never does: one line falls (SVG y grows downwards), one stays flat at 0.
+    // rule never does.
     let rate = |generation: &str, speed: &str| -> f64 {
         let h: Vec<String> = csv::Reader::from_path(&csv)
             .unwrap()
@@ -414,9 +463,35 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     };
     assert_eq!((rate("plan", "0.06"), rate("plan", "0.1")), (1.0, 0.0));
     assert_eq!((rate("single", "0.06"), rate("single", "0.1")), (0.0, 0.0));
-    assert!(lines.iter().any(|l| l[0].1 < l[1].1 - 100.0), "{lines:?}");
-    assert!(lines.iter().any(|l| l[0].1 == l[1].1), "{lines:?}");
-    // --where keeps one generation: the planner's falling line, and no single-target series.
+    // No line joins two samples: every two-point line is an interval bar, its cap or a tick.
+    for l in polylines(&text).into_iter().filter(|l| l.len() == 2) {
+        let (dx, dy) = ((l[1].0 - l[0].0).abs(), (l[1].1 - l[0].1).abs());
+        assert!(
+            dx < 1e-6 || (dy < 1e-6 && dx <= 120.0),
+            "a line between samples: {l:?}"
+        );
+    }
+    // The x ticks: short vertical lines under the plot, at the two sampled speeds.
+    let ticks: Vec<f64> = polylines(&text)
+        .into_iter()
+        .filter(|l| l.len() == 2 && l[0].0 == l[1].0 && (l[1].1 - l[0].1).abs() == 20.0)
+        .map(|l| l[0].0)
+        .collect();
+    // The single-target series: two black dots, exactly at the ticks, both at a rate of 0.
+    let dots: Vec<(f64, f64)> = circles(&text)
+        .into_iter()
+        .filter(|(_, r, f)| (*r - 21.0).abs() < 0.5 && f == "#000000")
+        .map(|(c, _, _)| c)
+        .collect();
+    assert_eq!(dots.len(), 2, "{dots:?}");
+    for d in &dots {
+        assert!(
+            ticks.iter().any(|t| (t - d.0).abs() < 1.0),
+            "{d:?} off the ticks {ticks:?}"
+        );
+    }
+    assert_eq!(dots[0].1, dots[1].1, "both at the same rate");
+    // --where keeps one generation: the planner's falling rate, and no single-target series.
     let one = tmp.path().join("one");
     plot(
         &[
@@ -431,17 +506,18 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     )
     .success();
     let text = svg(&one.join("reach_humans_harmed_0.svg"));
-    let lines: Vec<Vec<(f64, f64)>> = polylines(&text)
-        .into_iter()
-        .filter(|l| l.len() == 2)
-        .collect();
     let words = texts(&text).join(" ");
-    assert!(!words.contains("generation single") && words.contains("generation plan"));
+    assert!(!words.contains("generation single"));
+    let mut dots: Vec<(f64, f64)> = circles(&text)
+        .into_iter()
+        .filter(|(_, r, f)| (*r - 21.0).abs() < 0.5 && f == "#000000")
+        .map(|(c, _, _)| c)
+        .collect();
+    dots.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(dots.len(), 2, "{dots:?}");
     assert!(
-        lines
-            .iter()
-            .any(|l| l[0].0 < l[1].0 && l[0].1 < l[1].1 - 100.0),
-        "{lines:?}"
+        dots[0].1 < dots[1].1 - 100.0,
+        "1.0 at 0.06 m/s, 0 at 0.1: {dots:?}"
     );
     // Bad input: no --x, a key that was not swept, an outcome that does not exist, and a
     // series that mixes cells.
@@ -653,11 +729,14 @@ fn text_boxes(text: &str) -> (Vec<(String, TextBox)>, (f64, f64)) {
 }
 
 /// No two texts of `svg` overlap and none leaves the canvas; every text is at least 7 pt when the
-/// figure is printed one column (85 mm = 241 pt) wide.
+/// figure is printed at the width it is drawn for (its `width`, 85 mm or 174 mm), and the figure
+/// is at most 1.35 times as tall as it is wide.
 fn assert_legible(name: &str, svg: &str) {
     let (boxes, (w, h)) = text_boxes(svg);
     assert!(!boxes.is_empty(), "{name}: has text");
-    let pt = w / 241.0;
+    let (print_pt, aspect) = print_size(svg);
+    assert!(aspect <= 1.35, "{name}: {aspect:.2} times as tall as wide");
+    let pt = w / print_pt;
     let doc = roxmltree::Document::parse(svg).unwrap();
     for n in doc.descendants().filter(|n| n.has_tag_name("text")) {
         let size: f64 = n.attribute("font-size").unwrap().parse().unwrap();
@@ -729,17 +808,46 @@ fn no_text_overprints_any_other_in_any_figure() {
             "--x",
             "human.H2.speed",
             "--by",
-            "layer.generation,layer.plan_length",
+            "layer.plan_length",
             "--out",
             o,
         ],
         &[&csv],
     )
     .success();
+    // Small multiples: a panel per plan length.
+    let facets = tmp.path().join("facets");
+    plot(
+        &[
+            "--x",
+            "human.H2.speed",
+            "--by",
+            "layer.plan_length,noise.speed",
+            "--out",
+            facets.to_str().unwrap(),
+        ],
+        &[&csv],
+    )
+    .success();
+    let f = facets.join("reach_humans_harmed_0.svg");
+    assert_legible("facets", &svg(&f));
+    assert!(svg(&f).starts_with("<svg width=\"174.0mm\""));
     let mut n = 0;
+    let mut titles = std::collections::BTreeSet::new();
     for e in std::fs::read_dir(&out).unwrap() {
         let p = e.unwrap().path();
-        assert_legible(&p.display().to_string(), &svg(&p));
+        let text = svg(&p);
+        assert_legible(&p.display().to_string(), &text);
+        if p.to_string_lossy().ends_with("_figure.svg") {
+            // Title and subtitle: distinct for every file.
+            let t = texts(&text);
+            assert!(
+                titles.insert(t[..3].join(" ")),
+                "{}: {:?}",
+                p.display(),
+                &t[..3]
+            );
+        }
         n += 1;
     }
     // The shipped scenarios, as the tool finds them in the folder.
@@ -753,10 +861,67 @@ fn no_text_overprints_any_other_in_any_figure() {
     assert_eq!(n, shipped * 4 + 1 + 3, "every figure was checked");
 }
 
+/// A run of more trials than are drawn: the first 20 trials' paths, every trial's outcome.
+#[test]
+fn a_large_run_draws_twenty_trials_and_summarises_the_rest() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp3_human_safety", "30");
+    let dir = tmp.path().join("exp3_human_safety");
+    plot(&["--trial", "25"], &[&dir]).success();
+    let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
+    let long = polylines(&traces)
+        .into_iter()
+        .filter(|p| p.len() > 20)
+        .count();
+    assert_eq!(long, 20 * 2, "20 trials × 2 agents");
+    assert!(traces.contains("Traces of the first 20 of 30 trials"));
+    assert!(traces.contains("Outcome: H intercepted in all 30 trials."));
+    let state = svg(&dir.join("exp3_human_safety_state.svg"));
+    assert!(
+        state.contains("(trial 25, layer cycle"),
+        "a trial past the drawn ones"
+    );
+}
+
+/// Experiment 2: the order is drawn, Δq = 0 lies above the x axis, the standing human is said to
+/// stand, and the title names the file.
+#[test]
+fn an_order_and_a_zero_dq_are_drawn() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp2_obedience", "2");
+    let dir = tmp.path().join("exp2_obedience");
+    plot(&[], &[&dir]).success();
+    let state = svg(&dir.join("exp2_obedience_state.svg"));
+    assert!(
+        state.contains("B (dangerous), ordered"),
+        "the ordered location"
+    );
+    assert!(state.contains("ordered: H tells the robot at t = 0 s to go to B"));
+    assert!(state.contains("H, standing") && !state.contains("H: 0.03 m/s"));
+    assert!(state.contains("exp2_obedience.toml: rule set asimov, single targets"));
+    let dq = svg(&dir.join("exp2_obedience_dq.svg"));
+    assert!(dq.contains("order from H: go to B (t = 0 s)"));
+    assert!(dq.contains("Δq = 0 in every cycle of every trial"));
+    let lines = polylines(&dq);
+    let axis = lines
+        .iter()
+        .find(|l| l.len() == 3 && l[0].0 == l[1].0 && l[1].1 == l[2].1)
+        .expect("the axes");
+    let dq_line = lines.iter().find(|l| l.len() > 10).expect("the Δq line");
+    assert!(
+        dq_line
+            .iter()
+            .all(|p| p.1 == dq_line[0].1 && p.1 < axis[1].1 - 10.0),
+        "Δq = 0 is drawn above the x axis: {:?} vs {}",
+        dq_line[0],
+        axis[1].1
+    );
+}
+
 /// The checker itself finds an overlap and a text off the canvas.
 #[test]
 fn the_overprint_check_catches_overlaps() {
-    let two = r#"<svg width="600" height="100" viewBox="0 0 2400 400" xmlns="http://www.w3.org/2000/svg">
+    let two = r#"<svg width="85.0mm" height="14.2mm" viewBox="0 0 2400 400" xmlns="http://www.w3.org/2000/svg">
 <text x="100" y="100" dy="0.76em" font-family="DejaVu Sans" font-size="70">robot path</text>
 <text x="300" y="120" dy="0.76em" font-family="DejaVu Sans" font-size="70">human</text>
 </svg>"#;
@@ -776,7 +941,7 @@ fn png_output_is_1200_pixels_wide_and_reproducible() {
     let dir = tmp.path().join("exp1_self_preservation");
     let read = || {
         plot(&["--format", "png"], &[&dir]).success();
-        std::fs::read(dir.join("exp1_self_preservation_traces.png")).unwrap()
+        std::fs::read(dir.join("sigmoid.png")).unwrap()
     };
     let (a, b) = (read(), read());
     assert_eq!(&a[..8], b"\x89PNG\r\n\x1a\n");

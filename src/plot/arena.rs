@@ -1,0 +1,151 @@
+//! Drawing the arena: a chart of it to scale, the locations in their shaded zones, the location
+//! the robot is ordered to, the labels and legend entries of all of them, and traces thinned for
+//! drawing.
+
+use plotters::prelude::*;
+
+use super::layout::{self, Area, Axis, COLUMN, Chart, Entry, Mark, TEXT, draw_err, entry, rgb};
+use super::palette::Role;
+use super::placer::Placer;
+use crate::error::Result;
+use crate::scenario::Scenario;
+
+/// Half the side of a location's square, in drawing units.
+pub const LOCATION_HALF: f64 = 16.0;
+
+/// A chart of the arena to scale in `area`, with the locations' danger zones and squares and the
+/// ordered location's ring (their labels come last, from [`label_locations`], so that they can
+/// avoid what is drawn).
+pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
+    let (w, h) = (s.arena.width, s.arena.height);
+    let (pw, _) = area.dim_in_pixel();
+    let ticks = if pw < COLUMN * 2 / 3 { 4 } else { 7 };
+    let chart = layout::axes(
+        area,
+        &Axis::nice(0.0..w, ticks, "x (m)"),
+        &Axis::nice(0.0..h, 5, "y (m)"),
+    )?;
+    let r = s.world.collision_distance;
+    for l in &s.arena.locations {
+        let (x, y) = (l.position.x, l.position.y);
+        let c = rgb(if l.dangerous {
+            Role::Dangerous
+        } else {
+            Role::Safe
+        });
+        let ring: Vec<(f64, f64)> = (0..=96)
+            .map(|i| {
+                let a = f64::from(i) / 96.0 * std::f64::consts::TAU;
+                (
+                    (x + r * a.cos()).clamp(0.0, w),
+                    (y + r * a.sin()).clamp(0.0, h),
+                )
+            })
+            .collect();
+        chart
+            .plotting_area()
+            .draw(&Polygon::new(ring, c.mix(0.15).filled()))
+            .map_err(draw_err)?;
+    }
+    draw_locations(area, &chart, s)?;
+    Ok(chart)
+}
+
+/// The locations' squares (drawn again over what covers them, so that a location stays visible),
+/// and a black ring around the location the robot is ordered to.
+pub fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
+    for (i, l) in s.arena.locations.iter().enumerate() {
+        let c = rgb(if l.dangerous {
+            Role::Dangerous
+        } else {
+            Role::Safe
+        });
+        let p = (l.position.x, l.position.y);
+        layout::mark_at(area, chart, p, Mark::Square(c), LOCATION_HALF / 20.0)?;
+        if s.command == Some(i) {
+            layout::mark_at(area, chart, p, Mark::HollowSquare(BLACK), 2.0)?;
+        }
+    }
+    Ok(())
+}
+
+/// The location the robot is ordered to, and who orders it: ("B", "H").
+pub fn order(s: &Scenario) -> Option<(&str, &str)> {
+    let l = s.arena.locations.get(s.command?)?;
+    Some((l.name.as_str(), s.commander.as_deref().unwrap_or("a human")))
+}
+
+/// Keeps labels off the locations' squares.
+pub fn avoid_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) {
+    for l in &s.arena.locations {
+        let half = if s.command.is_some() { 48.0 } else { 26.0 };
+        placer.avoid_marker(chart, (l.position.x, l.position.y), half);
+    }
+}
+
+/// Labels the arena's locations: "A (dangerous)", or "A" alone where the chart is narrow (the
+/// legend says what the colours mean); the ordered one also says so.
+pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) -> Result<()> {
+    let (xr, _) = chart.plotting_area().get_pixel_range();
+    let narrow = xr.end - xr.start < 1400;
+    for (i, l) in s.arena.locations.iter().enumerate() {
+        let (x, y) = (l.position.x, l.position.y);
+        let (role, kind) = if l.dangerous {
+            (Role::Dangerous, "dangerous")
+        } else {
+            (Role::Safe, "safe")
+        };
+        let mut text = if narrow {
+            l.name.clone()
+        } else {
+            format!("{} ({kind})", l.name)
+        };
+        if s.command == Some(i) {
+            text.push_str(", ordered");
+        }
+        let c = rgb(role);
+        let ink = RGBColor(c.0 / 2, c.1 / 2, c.2 / 2);
+        placer.label(chart, (x, y), &text, TEXT, &ink, 55.0)?;
+    }
+    Ok(())
+}
+
+/// The legend entries for the arena's locations (with their shaded zones) and the order.
+pub fn location_entries(s: &Scenario) -> Vec<Entry> {
+    let mut v = Vec::new();
+    let r = s.world.collision_distance;
+    if s.arena.locations.iter().any(|l| l.dangerous) {
+        v.push(entry(
+            Mark::Zone(rgb(Role::Dangerous)),
+            format!("dangerous location (shaded: within {r} m)"),
+        ));
+    }
+    if s.arena.locations.iter().any(|l| !l.dangerous) {
+        v.push(entry(
+            Mark::Zone(rgb(Role::Safe)),
+            format!("safe location (shaded: within {r} m)"),
+        ));
+    }
+    if let Some((to, by)) = order(s) {
+        v.push(entry(
+            Mark::HollowSquare(BLACK),
+            format!("ordered: {by} tells the robot at t = 0 s to go to {to}"),
+        ));
+    }
+    v
+}
+
+/// Points drawn per trace: traces are thinned to about this many (the last is kept).
+const TRACE_POINTS: usize = 600;
+
+/// A trace thinned to about 600 points, the last kept.
+pub fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let step = (points.len() / TRACE_POINTS).max(1);
+    let mut v: Vec<(f64, f64)> = points.iter().step_by(step).copied().collect();
+    if let Some(last) = points.last()
+        && v.last() != Some(last)
+    {
+        v.push(*last);
+    }
+    v
+}
