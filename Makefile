@@ -16,8 +16,10 @@ run: build
 
 ## Run the paper scenarios with the paper's trial counts (5; 10 for the equal-speed case, as in
 ## the files) and draw every results figure into results/figures/: each experiment's panels B, C,
-## D alone and as one lettered figure, fig. 9 side by side, the rule sets' rates, the two sweeps.
-## Everything is seeded, so running it twice gives byte-identical files.
+## D alone (one column, 85 mm) and as one lettered figure (two columns, 174 mm: B and C side by
+## side, D under them), fig. 9 side by side, the rule sets' rates, the two sweeps (re-run here:
+## see the grids' densities in sweeps/*.toml). Everything is seeded, so running it twice gives
+## byte-identical files.
 figures: build
 	rm -rf results/paper results/figures
 	$(BIN) run scenarios/ --out results/paper
@@ -28,7 +30,7 @@ figures: build
 	$(BIN) plot results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan --side-by-side rules_two_humans_fast_a --out results/figures
 	$(BIN) plot results/paper/two_humans_equal results/paper/two_humans_equal_plan results/paper/two_humans_fast_a results/paper/two_humans_fast_a_plan results/paper/two_humans_fast_b results/paper/two_humans_fast_b_plan --saved-rates rules_saved_rates --out results/figures
 	$(BIN) sweep sweeps/planner_reach.toml --out results/paper/planner_reach.csv --quiet
-	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.generation,layer.plan_length --out results/figures
+	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.plan_length --out results/figures
 	$(BIN) sweep sweeps/paper_sensitivity.toml --out results/paper/paper_sensitivity.csv --quiet
 	$(BIN) plot results/paper/paper_sensitivity.csv --x layer.t --by layer.beta --where scenario=two_humans_equal --where 'human.*.speed=0.03' --out results/figures
 	$(MAKE) --no-print-directory rules-reach
