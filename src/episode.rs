@@ -16,9 +16,8 @@ use crate::layer::{Decision, EthicalLayer, Observation};
 use crate::scenario::Scenario;
 use crate::model::Law;
 use crate::trial::{AgentResult, TrialResult, outcome};
-use rand_chacha::ChaCha8Rng;
 
-use crate::world::noise::{Stream, trial_rng};
+use crate::world::noise::{Stream, TrialNoise, trial_rng};
 use crate::world::tracking::Tracker;
 use crate::world::{Target, World};
 
@@ -55,8 +54,8 @@ pub struct Episode {
     seed: u64,
     trial: u32,
     world: World,
-    world_rng: ChaCha8Rng,
-    tracking_rng: ChaCha8Rng,
+    world_rng: TrialNoise,
+    tracking_rng: TrialNoise,
     layer: EthicalLayer,
     controller: Controller,
     tracker: Tracker,
@@ -113,6 +112,7 @@ impl Episode {
         self.tracker.observe_into(
             &self.world,
             &mut self.tracking_rng,
+            u64::from(self.cycles),
             command,
             goal,
             &mut self.obs,
@@ -192,7 +192,12 @@ impl Episode {
         self.cycles += 1;
         let end = (self.world.tick + self.period).min(self.ticks);
         while self.world.tick < end {
-            self.world.step(&mut self.world_rng);
+            // As the trial loop does: a tick in which nobody can move passes without a step.
+            if self.world.is_still() {
+                self.world.pass(1);
+            } else {
+                self.world.step(&mut self.world_rng);
+            }
         }
         self.observe();
         Some(Step {

@@ -67,7 +67,7 @@ impl<'r> DqPanel<'r> {
                     .rposition(|w| {
                         (w[1].dq - w[0].dq).abs() >= 1e-3
                             || w[1].enforced != w[0].enforced
-                            || (w[1].enforced && w[1].chosen != w[0].chosen)
+                            || (w[1].enforced && w[1].best != w[0].best)
                             || w[1].law != w[0].law
                     })
                     .map_or(0, |i| i + 1)
