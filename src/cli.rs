@@ -31,7 +31,7 @@ pub struct Cli {
 enum Command {
     /// Run scenarios and write traces, Δq histories, alternatives, summaries and a manifest.
     #[command(
-        after_help = "Writes OUT/<name>/{traces,dq,alternatives,summary}.csv and manifest.json for each scenario.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
+        after_help = "Writes, for each scenario, OUT/<name>/ with traces.csv, dq.csv, alternatives.csv, summary.csv, scenario.toml (the scenario with every default filled in, which runs again as it is) and manifest.json (provenance); observations.jsonl too with --observations.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
     )]
     Run(RunArgs),
     /// Run scenarios and test each [[expect]] at the trial count run; exit 1 if any fails, 3 if

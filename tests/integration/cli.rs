@@ -430,3 +430,31 @@ fn negative_and_fractional_numbers_are_refused_with_what_is_expected() {
             .stderr(contains("tip: to pass").not());
     }
 }
+
+/// `run --help` names every file a run folder gets (issue 21: it left out `scenario.toml`),
+/// checked against what a run writes.
+#[test]
+fn run_help_names_every_file_a_run_writes() {
+    let out = tempfile::tempdir().unwrap();
+    bin()
+        .args(["run", "--trials", "1", "--observations", "--out"])
+        .arg(out.path())
+        .arg(crate::common::scenario("exp1_self_preservation"))
+        .assert()
+        .success();
+    let help = bin().args(["run", "--help"]).output().unwrap();
+    let help = String::from_utf8(help.stdout).unwrap();
+    let folder = out.path().join("exp1_self_preservation");
+    let mut names: Vec<String> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert!(names.len() >= 7, "{names:?}");
+    for name in &names {
+        assert!(
+            help.contains(name.as_str()),
+            "`run --help` does not name {name}:\n{help}"
+        );
+    }
+}
