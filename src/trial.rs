@@ -72,6 +72,9 @@ pub struct TrialResult {
     pub laws: [u32; 4],
 }
 
+/// Old path of [`Law::ALL`], kept for now (other branches use it; ARCHITECTURE.md).
+pub const LAWS: [Law; 4] = Law::ALL;
+
 impl TrialResult {
     /// Cycles whose decision rests on `law`.
     pub fn cycles_citing(&self, law: Law) -> u32 {
