@@ -116,12 +116,20 @@ pub struct TrialNoise {
     readers: Vec<Option<Reader>>,
 }
 
-/// One agent's stream, and the word position its buffer stands at.
+/// One agent's stream, and the draw its buffer stands at.
 #[derive(Debug, Clone)]
 struct Reader {
     agent: u64,
     rng: ChaCha8Rng,
-    next: u128,
+    /// The draw the generator's next word starts, as [`draw_id`] numbers it.
+    next: u64,
+}
+
+/// A draw's purpose and index in one number (an index is below 2^60: a trial has at most
+/// `MAX_TICKS` ticks), so that the reader's check is one comparison.
+#[inline(always)]
+fn draw_id(purpose: Purpose, index: u64) -> u64 {
+    ((purpose as u64) << 60) | index
 }
 
 /// The noise source `stream` of trial `trial` of a scenario with `seed` (docs/noise.md).
@@ -148,11 +156,11 @@ impl TrialNoise {
             self.open(slot, agent);
         }
         let r = self.readers[slot].as_mut().expect("opened above");
-        let word = first_word(purpose, index);
-        if word != r.next {
-            r.rng.set_word_pos(word);
+        let id = draw_id(purpose, index);
+        if id != r.next {
+            r.rng.set_word_pos(first_word(purpose, index));
         }
-        r.next = word + 2;
+        r.next = id + 1;
         let bits = r.rng.next_u64();
         let (i, x) = strip_point(bits);
         if x.abs() < ZIG_NORM_X[i + 1] {
@@ -189,7 +197,7 @@ impl TrialNoise {
         self.readers[slot] = Some(Reader {
             agent,
             rng,
-            next: 0,
+            next: draw_id(Purpose::Speed, 0),
         });
     }
 }
