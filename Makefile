@@ -89,18 +89,26 @@ golden: build
 	UPDATE_GOLDEN=1 $(CARGO) test --release --locked --test integration golden::every_scenario
 
 ## Criterion benchmarks (layer cycle, whole trials, decide latency; planning cycle, decide with
-## plans and many humans), then end-to-end throughput:
-## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads.
-BENCH_TRIALS ?= 20000
+## plans and many humans), then end-to-end throughput (docs/performance.md has the targets):
+## trials per second of summaries-only batches of experiment 3 on 1 and 2 threads and of two
+## humans on 2 threads, whole process, and the wall time of `verify --humans 2 --resolution 3`.
+BENCH_TRIALS ?= 40000
 bench: build
 	$(CARGO) bench --locked --bench layer
 	$(CARGO) bench --locked --bench plan
-	@for t in 1 2; do \
+	@for case in "exp3_human_safety 1" "exp3_human_safety 2" "two_humans_equal 2"; do \
+	  set -- $$case; \
 	  start=$$(date +%s.%N); \
-	  $(BIN) check scenarios/exp3_human_safety.toml --trials $(BENCH_TRIALS) --threads $$t > /dev/null; \
+	  $(BIN) check scenarios/$$1.toml --trials $(BENCH_TRIALS) --threads $$2 --quiet > /dev/null || test $$? -ne 2; \
 	  end=$$(date +%s.%N); \
-	  awk -v n=$(BENCH_TRIALS) -v s=$$start -v e=$$end -v t=$$t 'BEGIN { printf "exp3, %d trials, summaries only, %d thread(s): %.0f trials/s\n", n, t, n / (e - s) }'; \
+	  awk -v n=$(BENCH_TRIALS) -v s=$$start -v e=$$end -v t=$$2 -v c=$$1 'BEGIN { printf "%s, %d trials, summaries only, %d thread(s): %.0f trials/s\n", c, n, t, n / (e - s) }'; \
 	done
+	@for g in single plan; do \
+	  start=$$(date +%s.%N); \
+	  $(BIN) verify --humans 2 --resolution 3 --generation $$g --out /tmp/ethical-layer-bench-verify > /dev/null || test $$? -eq 1; \
+	  end=$$(date +%s.%N); \
+	  awk -v s=$$start -v e=$$end -v g=$$g 'BEGIN { printf "verify --humans 2 --resolution 3 --generation %s: %.1f s\n", g, e - s }'; \
+	done; rm -rf /tmp/ethical-layer-bench-verify
 	@rm -rf /tmp/ethical-layer-bench; start=$$(date +%s.%N); \
 	$(BIN) run scenarios/ --trials 40 --out /tmp/ethical-layer-bench > /dev/null; end=$$(date +%s.%N); \
 	bytes=$$(du -sb /tmp/ethical-layer-bench | cut -f1); rm -rf /tmp/ethical-layer-bench; \
