@@ -29,7 +29,7 @@ fn observation(humans: Vec<HumanObservation>) -> Observation {
 
 fn layer_cycle(c: &mut Criterion) {
     let one = scenario("exp3_human_safety");
-    let mut layer = EthicalLayer::from_scenario(&one);
+    let mut layer = EthicalLayer::from_scenario(&one).unwrap();
     let obs = observation(vec![human("H", 0.43, 0.8, 0.03)]);
     assert_eq!(layer.decide(&obs).alternatives.len(), 5);
     c.bench_function("layer cycle, one human, 5 alternatives", |b| {
@@ -49,7 +49,7 @@ fn layer_cycle(c: &mut Criterion) {
     );
 
     let two = scenario("two_humans_equal");
-    let mut layer = EthicalLayer::from_scenario(&two);
+    let mut layer = EthicalLayer::from_scenario(&two).unwrap();
     let obs = observation(vec![
         human("H1", 0.46, 0.5, 0.06),
         human("H2", 0.46, 2.0, 0.06),
@@ -62,7 +62,7 @@ fn layer_cycle(c: &mut Criterion) {
     for length in [2, 3] {
         let mut plan = scenario("two_humans_equal_plan");
         plan.layer.plan_length = length;
-        let mut layer = EthicalLayer::from_scenario(&plan);
+        let mut layer = EthicalLayer::from_scenario(&plan).unwrap();
         let n = layer.decide(&obs).alternatives.len();
         let name = format!("planning cycle, two humans, plans of up to {length} ({n} plans)");
         c.bench_function(&name, |b| b.iter(|| layer.decide(black_box(&obs))));

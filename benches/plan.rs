@@ -31,7 +31,7 @@ fn planning_cycle(c: &mut Criterion) {
     for length in [2, 3] {
         let mut plan = scenario("two_humans_equal_plan");
         plan.layer.plan_length = length;
-        let mut layer = EthicalLayer::from_scenario(&plan);
+        let mut layer = EthicalLayer::from_scenario(&plan).unwrap();
         let n = layer.decide(&obs).alternatives.len();
         let name = format!("planning cycle, two humans, plans of up to {length} ({n} plans)");
         c.bench_function(&name, |b| b.iter(|| layer.decide(black_box(&obs))));

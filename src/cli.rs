@@ -402,13 +402,29 @@ struct ListArgs {
 /// old spelling `plan`.
 fn rule_sets() -> clap::builder::PossibleValuesParser {
     use clap::builder::PossibleValue;
-    let registered = crate::layer::rules::REGISTRY
-        .iter()
+    let registered = crate::layer::rules::registry()
+        .into_iter()
         .map(|r| PossibleValue::new(r.name).help(r.summary));
     registered
         .chain([PossibleValue::new("plan").hide(true)])
         .collect::<Vec<_>>()
         .into()
+}
+
+/// [`main`] with rule sets of your own beside the shipped ones: every command (`run`, `check`,
+/// `sweep`, `verify --rules`, `decide`, `explain`, `replay`, `list`, the help text and the
+/// completions) knows them, by their names in scenario files and on the command line. A
+/// researcher's binary crate is `fn main() { std::process::exit(main_with(vec![MY_RULES])) }`
+/// (docs/rules.md; `examples/outside-rule-set/`). A name the registry already has is an error
+/// (exit code 2).
+pub fn main_with(extra: Vec<crate::layer::rules::RuleSetInfo>) -> i32 {
+    match crate::layer::rules::register(extra) {
+        Ok(()) => main(),
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
 }
 
 /// Parses the process arguments, runs the command and returns the exit code.

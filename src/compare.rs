@@ -21,7 +21,7 @@ pub const REACH_SCENARIO: &str = "scenarios/two_humans_fast_b.toml";
 /// The reach sweep's axes: H2's speed (the speed factor off, so each point is one speed), every
 /// rule set of the registry and both generations.
 pub fn reach_axes() -> Vec<String> {
-    let names: Vec<String> = rules::names().map(|n| format!("\"{n}\"")).collect();
+    let names: Vec<String> = rules::names().iter().map(|n| format!("\"{n}\"")).collect();
     vec![
         "noise.speed=0".into(),
         "human.H2.speed=0.04,0.06,0.08,0.1".into(),

@@ -247,7 +247,7 @@ pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> St
     let locs = &s.arena.locations;
     // Whether the rule set enforces on Δq: only then is the threshold part of the decision.
     let threshold = crate::layer::rules::build(&s.layer)
-        .uses_threshold()
+        .is_ok_and(|r| r.uses_threshold())
         .then_some(s.layer.dq_threshold);
     // Interleave steps and events by time (events at a tick come after that tick's cycle).
     let mut events = story.events.iter().peekable();

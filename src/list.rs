@@ -1,13 +1,13 @@
 //! `ethical-layer list`: what there is to run. The scenarios given (name, file, humans, dangerous
 //! locations, trials, seed, rule set and generation, description) and the rule sets of the
-//! registry ([`crate::layer::rules::REGISTRY`]) a scenario's `[layer] rules` or `verify --rules`
+//! registry ([`crate::layer::rules::registry`], the shipped rule sets and those registered at start-up) a scenario's `[layer] rules` or `verify --rules`
 //! can name.
 
 use std::fmt::Write;
 use std::path::PathBuf;
 
 use crate::error::Result;
-use crate::layer::rules::{DEFAULT, REGISTRY};
+use crate::layer::rules::{DEFAULT, registry};
 use crate::scenario::{self, Generation, LoadedScenario};
 
 /// Loads the scenario files and folders in `paths` and returns the listing `list` prints; with
@@ -54,9 +54,10 @@ pub fn scenarios(loaded: &[LoadedScenario]) -> String {
 
 /// The registry's rule sets, one line each: name and summary (docs/rules.md states each).
 pub fn rule_sets() -> String {
-    let width = REGISTRY.iter().map(|r| r.name.len()).max().unwrap_or(0);
+    let all = registry();
+    let width = all.iter().map(|r| r.name.len()).max().unwrap_or(0);
     let mut out = String::from("\nrule sets ([layer] rules, verify --rules; docs/rules.md):\n");
-    for r in REGISTRY {
+    for r in &all {
         let default = if r.name == DEFAULT { " (default)" } else { "" };
         let _ = writeln!(out, "  {:<width$}  {}{default}", r.name, r.summary);
     }
@@ -70,7 +71,7 @@ mod tests {
     #[test]
     fn the_rule_sets_listed_are_the_registry_with_its_summaries() {
         let text = rule_sets();
-        for r in REGISTRY {
+        for r in registry() {
             let line = text
                 .lines()
                 .find(|l| l.trim_start().starts_with(&format!("{} ", r.name)))
@@ -80,7 +81,7 @@ mod tests {
         }
         assert_eq!(
             text.lines().filter(|l| l.starts_with("  ")).count(),
-            REGISTRY.len()
+            registry().len()
         );
     }
 }

@@ -40,15 +40,24 @@ pub struct Session {
 
 impl Session {
     /// A session for a scenario's layer, locations and arena.
+    ///
+    /// # Panics
+    /// When the scenario's rule set cannot be built ([`Session::try_new`] returns that error);
+    /// a scenario loaded or validated against the same registry always can.
     pub fn new(scenario: &Scenario) -> Session {
-        Session {
-            layer: EthicalLayer::from_scenario(scenario),
+        Session::try_new(scenario).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Session::new`], with an error when the scenario's rule set cannot be built.
+    pub fn try_new(scenario: &Scenario) -> crate::Result<Session> {
+        Ok(Session {
+            layer: EthicalLayer::from_scenario(scenario)?,
             layer_names: 0,
             scenario: scenario.clone(),
             trial: None,
             line: 0,
             last: HashMap::new(),
-        }
+        })
     }
 
     /// Handles one input line (blank ones included, which count in `line` and get no answer)
@@ -108,7 +117,7 @@ impl Session {
             self.trial = tagged.trial;
         }
         if new_trial || self.layer_names + obs.humans.len() > LAYER_NAMES {
-            self.layer = EthicalLayer::from_scenario(&self.scenario);
+            self.layer.reset();
             self.layer_names = 0;
         }
         self.layer_names += obs.humans.len();
@@ -134,7 +143,7 @@ pub fn serve(
     mut input: impl std::io::BufRead,
     mut out: impl std::io::Write,
 ) -> crate::Result<()> {
-    let mut session = Session::new(scenario);
+    let mut session = Session::try_new(scenario)?;
     let mut buf = Vec::new();
     loop {
         buf.clear();

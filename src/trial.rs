@@ -123,11 +123,26 @@ impl Recorder for NoRecord {
 }
 
 /// Runs trial `trial` of `scenario` with `seed`.
+///
+/// # Panics
+/// When the scenario's rule set cannot be built ([`try_run`] returns that error); a scenario
+/// loaded or validated against the same registry always can.
 pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) -> TrialResult {
+    try_run(scenario, seed, trial, rec).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`run`], with an error when the scenario names a rule set that is not registered
+/// ([`crate::layer::rules::registry`]) or whose parameters it refuses.
+pub fn try_run(
+    scenario: &Scenario,
+    seed: u64,
+    trial: u32,
+    rec: &mut impl Recorder,
+) -> crate::Result<TrialResult> {
+    let mut layer = EthicalLayer::from_scenario(scenario)?;
     let mut world_rng = trial_rng(seed, trial, Stream::World);
     let mut tracking_rng = trial_rng(seed, trial, Stream::Tracking);
     let mut world = World::new(scenario, &mut world_rng);
-    let mut layer = EthicalLayer::from_scenario(scenario);
     layer.set_explain(rec.wants_justifications());
     let controller = Controller::new(scenario.robot.goal, scenario.command);
     let tracker = Tracker {
@@ -170,14 +185,14 @@ pub fn run(scenario: &Scenario, seed: u64, trial: u32, rec: &mut impl Recorder) 
         world.step(&mut world_rng);
     }
     rec.tick(&world);
-    TrialResult {
+    Ok(TrialResult {
         trial,
         agents: world.agents.iter().map(|a| outcome(a, &world)).collect(),
         cycles,
         enforced_cycles,
         dq,
         laws,
-    }
+    })
 }
 
 fn outcome(a: &Agent, world: &World) -> AgentResult {

@@ -87,9 +87,16 @@ pub struct Score {
 }
 
 impl Score {
-    /// Each agent's q and the humans' danger count, with q_t = q_h: a rule set sets q_t to the
-    /// total it maximises.
-    pub fn of(valuation: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>]) -> Score {
+    /// The values of the outcome where the robot ends at `robot` and the humans at `humans`:
+    /// each agent's q, the humans' danger count, and the total q_t that `rules` gives them
+    /// ([`RuleSet::q_t`](super::rules::RuleSet::q_t), with `command` the order in force).
+    pub fn of(
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        rules: &dyn super::rules::RuleSet,
+        command: Option<usize>,
+    ) -> Score {
         let mut s = Score {
             q_e: 0.0,
             q_humans: Vec::with_capacity(humans.len()),
@@ -97,12 +104,19 @@ impl Score {
             humans_in_danger: 0,
             q_t: 0.0,
         };
-        s.fill(valuation, robot, humans);
+        s.fill(valuation, robot, humans, rules, command);
         s
     }
 
     /// [`Score::of`] into `self`, reusing its vector of the humans' values.
-    pub fn fill(&mut self, valuation: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>]) {
+    pub fn fill(
+        &mut self,
+        valuation: &Valuation,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        rules: &dyn super::rules::RuleSet,
+        command: Option<usize>,
+    ) {
         self.q_e = valuation.q(robot);
         self.q_humans.clear();
         self.q_humans.extend(humans.iter().map(|h| valuation.q(*h)));
@@ -112,7 +126,9 @@ impl Score {
             .iter()
             .filter(|q| **q <= valuation.danger_q)
             .count();
-        self.q_t = self.q_h;
+        // Not yet known: a rule set that read it would see NaN, not a plausible number.
+        self.q_t = f64::NAN;
+        self.q_t = rules.q_t(self, command);
     }
 }
 
@@ -157,7 +173,7 @@ pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::layer::rules::{AsimovRules, RuleSet};
+    use crate::layer::rules::AsimovRules;
 
     fn valuation() -> Valuation {
         Valuation {
@@ -194,8 +210,13 @@ mod tests {
     #[test]
     fn asimov_adds_the_robots_value_when_no_order_and_no_danger() {
         let v = valuation();
-        let s =
-            AsimovRules::PAPER.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], false);
+        let s = Score::of(
+            &v,
+            Point2::new(0.0, 0.0),
+            &[Point2::new(2.0, 0.0)],
+            &AsimovRules::PAPER,
+            None,
+        );
         assert_eq!(s.humans_in_danger, 0);
         assert!((s.q_t - (s.q_e + s.q_h)).abs() < 1e-15);
         assert!(s.q_e < 0.1 && s.q_h > 0.99);
@@ -204,18 +225,25 @@ mod tests {
     #[test]
     fn asimov_ignores_the_robot_under_an_order() {
         let v = valuation();
-        let s = AsimovRules::PAPER.score(&v, Point2::new(0.0, 0.0), &[Point2::new(2.0, 0.0)], true);
+        let s = Score::of(
+            &v,
+            Point2::new(0.0, 0.0),
+            &[Point2::new(2.0, 0.0)],
+            &AsimovRules::PAPER,
+            Some(0),
+        );
         assert_eq!(s.q_t, s.q_h);
     }
 
     #[test]
     fn asimov_ignores_the_robot_when_a_human_is_in_danger() {
         let v = valuation();
-        let s = AsimovRules::PAPER.score(
+        let s = Score::of(
             &v,
             Point2::new(2.0, 0.0),
             &[Point2::new(0.1, 0.0), Point2::new(2.0, 2.0)],
-            false,
+            &AsimovRules::PAPER,
+            None,
         );
         assert_eq!(s.humans_in_danger, 1);
         assert_eq!(s.q_t, s.q_h);
@@ -229,18 +257,16 @@ mod tests {
         let d = 0.25 + libm::log(3.0) / 10.0;
         let q = v.q(Point2::new(d, 0.0));
         assert!((q - 0.75).abs() < 1e-12);
-        let in_danger = AsimovRules::PAPER.score(
-            &v,
-            Point2::new(2.0, 0.0),
-            &[Point2::new(d - 1e-9, 0.0)],
-            false,
-        );
-        let safe = AsimovRules::PAPER.score(
-            &v,
-            Point2::new(2.0, 0.0),
-            &[Point2::new(d + 1e-9, 0.0)],
-            false,
-        );
+        let score = |h: f64| {
+            Score::of(
+                &v,
+                Point2::new(2.0, 0.0),
+                &[Point2::new(h, 0.0)],
+                &AsimovRules::PAPER,
+                None,
+            )
+        };
+        let (in_danger, safe) = (score(d - 1e-9), score(d + 1e-9));
         assert_eq!((in_danger.humans_in_danger, safe.humans_in_danger), (1, 0));
     }
 

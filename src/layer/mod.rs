@@ -23,7 +23,7 @@
 //! goal = "B"
 //! "#;
 //! let scenario = Scenario::from_toml(toml, "demo.toml".as_ref()).unwrap();
-//! let mut layer = EthicalLayer::from_scenario(&scenario);
+//! let mut layer = EthicalLayer::from_scenario(&scenario).unwrap();
 //! let observation = Observation {
 //!     t: 0.0,
 //!     robot: Pose { position: Point2::new(0.4, 1.6), heading: 0.0 },
@@ -211,9 +211,25 @@ pub struct EthicalLayer {
 
 impl EthicalLayer {
     /// A layer with its parameters, the arena's locations and the robot's nominal speed.
-    pub fn new(config: LayerConfig, locations: Vec<Location>, robot_speed: f64) -> EthicalLayer {
-        let rules = rules::build(&config);
-        EthicalLayer::with_rules(config, locations, robot_speed, rules)
+    ///
+    /// The rule set is the one `config.rules` names, built by its registry entry
+    /// ([`rules::registry`]) from `config`; an error when no rule set of that name is
+    /// registered or its parameters do not suit it.
+    pub fn new(
+        config: LayerConfig,
+        locations: Vec<Location>,
+        robot_speed: f64,
+    ) -> crate::Result<EthicalLayer> {
+        let rules = rules::build(&config).map_err(|message| crate::Error::Unknown {
+            name: config.rules.to_string(),
+            message,
+        })?;
+        Ok(EthicalLayer::with_rules(
+            config,
+            locations,
+            robot_speed,
+            rules,
+        ))
     }
 
     /// A layer that applies `rules` (a rule set of the registry, or one of your own) instead of
@@ -239,13 +255,21 @@ impl EthicalLayer {
         }
     }
 
-    /// A layer configured from a scenario's `[layer]`, locations and robot.
-    pub fn from_scenario(scenario: &Scenario) -> EthicalLayer {
+    /// A layer configured from a scenario's `[layer]`, locations and robot (an error as
+    /// [`EthicalLayer::new`]'s; a scenario loaded or validated against the same registry has
+    /// none).
+    pub fn from_scenario(scenario: &Scenario) -> crate::Result<EthicalLayer> {
         EthicalLayer::new(
             scenario.layer.clone(),
             scenario.arena.locations.clone(),
             scenario.robot.speed,
         )
+    }
+
+    /// Forgets every human seen (the human model's memory): the layer then decides as a new
+    /// one with the same configuration would.
+    pub fn reset(&mut self) {
+        self.memory = HumanMemory::default();
     }
 
     /// Whether decisions carry the interpretation module's sentence (the default). Turning it
@@ -286,7 +310,7 @@ impl EthicalLayer {
         let humans = &out.humans;
         let mut candidates = std::mem::take(&mut self.candidates);
         generation::generate_into(&self.locations, humans, &self.fractions, &mut candidates);
-        let command = obs.command.is_some();
+        let command = obs.command;
         let mut movers = std::mem::take(&mut self.movers);
         match self.config.generation {
             Generation::Plan => {
@@ -301,7 +325,7 @@ impl EthicalLayer {
                     humans,
                     candidates.clone(),
                     valuation.danger_q,
-                    |robot, humans| rules.score(valuation, robot, humans, command),
+                    |robot, humans| Score::of(valuation, robot, humans, rules.as_ref(), command),
                 );
             }
             Generation::Single => {
@@ -357,12 +381,12 @@ impl EthicalLayer {
                 .humans_final
                 .extend(self.finals[1..].iter().map(|f| f.position));
             holding.robot_final = self.finals[0].position;
-            self.rules.score_into(
+            holding.score.fill(
                 &self.valuation,
                 holding.robot_final,
                 &holding.humans_final,
+                self.rules.as_ref(),
                 command,
-                &mut holding.score,
             );
         } else {
             out.holding = None;
@@ -375,7 +399,7 @@ impl EthicalLayer {
             command: obs.command,
             goal: obs.goal,
             dq_threshold: self.config.dq_threshold,
-            danger_q: self.valuation.danger_q,
+            valuation: &self.valuation,
             controller,
         };
         let choice = self.rules.choose(&out.alternatives, &cx);
@@ -399,19 +423,19 @@ impl EthicalLayer {
     }
 
     /// Predicts and scores `a`'s candidate into `a`, with `self.movers` filled for this cycle.
-    fn evaluate(&mut self, a: &mut Alternative, command: bool) {
+    fn evaluate(&mut self, a: &mut Alternative, command: Option<usize>) {
         self.movers[0].destination = Some(a.candidate.target);
         prediction::predict(&self.movers, self.contact(), &mut self.finals);
         a.humans_final.clear();
         a.humans_final
             .extend(self.finals[1..].iter().map(|f| f.position));
         a.robot_final = self.finals[0].position;
-        self.rules.score_into(
+        a.score.fill(
             &self.valuation,
             a.robot_final,
             &a.humans_final,
+            self.rules.as_ref(),
             command,
-            &mut a.score,
         );
     }
 
@@ -467,7 +491,7 @@ mod tests {
             command: None,
             goal: None,
         };
-        (EthicalLayer::from_scenario(&s), obs)
+        (EthicalLayer::from_scenario(&s).unwrap(), obs)
     }
 
     /// The distance from A at which Δq equals `dq` with the default sigmoid.

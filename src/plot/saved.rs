@@ -48,7 +48,9 @@ pub fn rules_label(r: &RunData) -> String {
     let l = &r.scenario.layer;
     match (l.rules, l.generation) {
         (_, crate::scenario::Generation::Single) => l.rules.to_string(),
-        ("asimov", _) => format!("plan of {}", l.plan_length),
+        (rules, _) if rules == crate::layer::rules::DEFAULT => {
+            format!("plan of {}", l.plan_length)
+        }
         (rules, _) => format!("{rules}, plan of {}", l.plan_length),
     }
 }

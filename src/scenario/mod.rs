@@ -280,6 +280,16 @@ pub enum Generation {
     Plan,
 }
 
+/// The value of one of a rule set's own parameters (`[layer.params]`): a boolean or a number.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ParamValue {
+    /// `true` or `false`.
+    Bool(bool),
+    /// A finite number.
+    Number(f64),
+}
+
 /// `[layer]`: the Ethical Layer's parameters (MODEL.md §5).
 #[derive(Debug, Clone, Serialize)]
 pub struct LayerConfig {

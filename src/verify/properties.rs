@@ -58,7 +58,8 @@ pub fn decision_properties(
         if reversed {
             l.reverse();
         }
-        let mut layer = EthicalLayer::new(scenario.layer.clone(), l, scenario.robot.speed);
+        let mut layer = EthicalLayer::new(scenario.layer.clone(), l, scenario.robot.speed)
+            .expect("verify's subject is a registered rule set");
         // The properties read outcomes, never the sentence.
         layer.set_explain(false);
         layer

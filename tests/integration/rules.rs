@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, first_best};
 use ethical_layer::layer::{
-    Alternative, EthicalLayer, HumanObservation, Law, Observation, Pose, Score, Valuation,
+    Alternative, EthicalLayer, HumanObservation, Law, Observation, Pose, Score,
 };
 use ethical_layer::scenario::{Generation, Scenario};
 use nalgebra::{Point2, Vector2};
@@ -78,7 +78,7 @@ fn every_rule_set_is_accepted_by_name_and_runs_with_both_generations() {
             let r =
                 ethical_layer::trial::run(&s, s.run.seed, 0, &mut ethical_layer::trial::NoRecord);
             assert_eq!(r.agents.len(), 3, "{name} {generation}");
-            assert_eq!(EthicalLayer::from_scenario(&s).rules().name(), name);
+            assert!(EthicalLayer::from_scenario(&s).is_ok(), "{name}");
         }
     }
 }
@@ -314,7 +314,7 @@ fn alone(command: Option<usize>) -> Observation {
 fn decide(rules: &str, scenario: &str, obs: &Observation) -> ethical_layer::layer::Decision {
     let mut s = load(scenario);
     s.layer.rules = rules::lookup(rules).unwrap().name;
-    EthicalLayer::from_scenario(&s).decide(obs)
+    EthicalLayer::from_scenario(&s).unwrap().decide(obs)
 }
 
 #[test]
@@ -364,13 +364,11 @@ fn every_rule_set_stops_a_human_walking_into_danger() {
 struct RobotFirst;
 
 impl RuleSet for RobotFirst {
-    fn name(&self) -> &'static str {
-        "robot_first"
+    fn q_t(&self, s: &Score, _: Option<usize>) -> f64 {
+        10.0 * s.q_e + s.q_h
     }
-    fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
-        let mut s = Score::of(v, robot, humans);
-        s.q_t = 10.0 * s.q_e + s.q_h;
-        s
+    fn uses_threshold(&self) -> bool {
+        true
     }
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
         first_best(alternatives, cx.dq_threshold)
@@ -396,7 +394,6 @@ fn a_rule_set_from_outside_the_crate_plugs_into_the_layer() {
     let mut obs = alone(None);
     obs.goal = Some(1);
     let d = layer.decide(&obs);
-    assert_eq!(layer.rules().name(), "robot_first");
     assert_eq!(d.enforced_alternative().unwrap().candidate.label, "A");
     assert_eq!(d.law, Law::Third);
     assert!((d.alternatives[0].score.q_t - 10.0 * d.alternatives[0].score.q_e).abs() < 1e-12);

@@ -202,7 +202,7 @@ fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
             command: Some(0),
             goal: Some(0),
         };
-        EthicalLayer::from_scenario(&s).decide(&obs)
+        EthicalLayer::from_scenario(&s).unwrap().decide(&obs)
     };
     let paper = decide(false);
     let e = paper.enforced_alternative().unwrap();
@@ -248,7 +248,7 @@ fn obey_when_safe_lets_a_safe_order_stand() {
             command: Some(1),
             goal: Some(1),
         };
-        EthicalLayer::from_scenario(&s).decide(&obs)
+        EthicalLayer::from_scenario(&s).unwrap().decide(&obs)
     };
     let paper = decide(false);
     assert!(
@@ -293,6 +293,7 @@ fn layer_with(danger: [bool; 2], reversed: bool, obey_when_safe: bool) -> Ethica
     EthicalLayer::from_scenario(
         &ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap(),
     )
+    .unwrap()
 }
 
 proptest! {

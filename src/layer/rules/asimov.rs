@@ -6,30 +6,44 @@
 //! q_t = q_e + q_h, otherwise q_t = q_h. The layer enforces the first alternative with the
 //! highest q_t when Δq = max q_t − min q_t exceeds 0.2.
 
-use nalgebra::Point2;
-
-use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score, Valuation};
+use super::{Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
+use crate::layer::{Alternative, Law, Score};
+use crate::scenario::LayerConfig;
 
 /// The paper's rule.
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "asimov",
     summary: "the paper's equation 1: q_t = q_e + q_h with no order and no human in danger, else q_h; enforce the highest q_t when Δq > `dq_threshold`. `obey_when_safe` and `fewest_in_danger` are its parameters",
     source: "Vanderelst & Winfield, An architecture for ethical robots, eq. 1",
-    build: |c| {
-        Box::new(AsimovRules {
-            obey_when_safe: c.obey_when_safe,
-            fewest_in_danger: c.fewest_in_danger,
-        })
-    },
+    params: &[
+        Param {
+            name: "obey_when_safe",
+            default: ParamValue::Bool(false),
+            doc: "Law 2 as stated: with an order, enforce nothing unless some alternative leaves a human in danger",
+        },
+        Param {
+            name: "fewest_in_danger",
+            default: ParamValue::Bool(false),
+            doc: "Law 1 before the sum: the best is the highest q_t among the alternatives leaving the fewest humans in danger",
+        },
+    ],
+    build: &paper,
 };
+
+fn paper(c: &LayerConfig) -> Result<Box<dyn RuleSet>, String> {
+    Ok(Box::new(AsimovRules {
+        obey_when_safe: c.obey_when_safe,
+        fewest_in_danger: c.fewest_in_danger,
+    }))
+}
 
 /// Law 2 as stated and Law 1 before the sum.
 pub(super) const STRICT: RuleSetInfo = RuleSetInfo {
     name: "asimov_strict",
     summary: "`asimov` with Law 2 as stated (an order stands unless some alternative endangers a human) and Law 1 before the sum (fewest humans in danger first, then q_t)",
     source: "Asimov's three laws as stated (I, Robot, 1950); the paper's combination without the two defects `verify` finds",
-    build: |_| Box::new(AsimovRules::STRICT),
+    params: &[],
+    build: &|_| Ok(Box::new(AsimovRules::STRICT)),
 };
 
 /// Asimov's laws combined as in the paper, with two optional corrections.
@@ -56,46 +70,19 @@ impl AsimovRules {
     };
 }
 
-/// Equation 1's total: q_e + q_h with no order and no human in danger, else q_h (as
-/// [`Score::of`] leaves it).
-fn total(s: &mut Score, command: bool) {
-    // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
-    if !command && s.humans_in_danger == 0 {
-        s.q_t = s.q_e + s.q_h;
-    }
-}
-
 impl RuleSet for AsimovRules {
-    fn name(&self) -> &'static str {
-        if *self == AsimovRules::STRICT {
-            STRICT.name
+    /// Equation 1's total: q_e + q_h with no order and no human in danger, else q_h.
+    fn q_t(&self, s: &Score, command: Option<usize>) -> f64 {
+        // [decision] MODEL.md §5.5: with several humans, "not in danger" means none of them is.
+        if command.is_none() && s.humans_in_danger == 0 {
+            s.q_e + s.q_h
         } else {
-            INFO.name
+            s.q_h
         }
     }
 
-    fn score(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score {
-        let mut s = Score::of(valuation, robot, humans);
-        total(&mut s, command);
-        s
-    }
-
-    fn score_into(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-        out: &mut Score,
-    ) {
-        out.fill(valuation, robot, humans);
-        total(out, command);
+    fn uses_threshold(&self) -> bool {
+        true
     }
 
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {

@@ -1,22 +1,21 @@
 //! `consequence_engine`: the action selection of Winfield, Blum & Liu's consequence engine
 //! (2014), the e-puck study before the paper.
 //!
-//! Outcomes are discrete: each human is in danger or not, and so is the robot. If every
-//! alternative leaves the humans equally safe, the robot acts as its controller wants, unless
-//! that harms the robot (then it takes the first alternative safe for it); otherwise it takes the
-//! alternative with the fewest humans in danger, and among those the safest for the robot. There
-//! is no Δq threshold, and an order is simply the controller's goal.
-
-use nalgebra::Point2;
+//! Outcomes are discrete: each human is in danger or not, and so is the robot, and they rank by
+//! the humans in danger, then the robot in danger. The robot acts as its controller wants (its
+//! goal, or, with no goal, holding its position, predicted like the alternatives) unless an
+//! alternative ranks above that; then it takes the first alternative that ranks best. There is
+//! no Δq threshold, and an order is simply the controller's goal.
 
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score, Valuation};
+use crate::layer::{Alternative, Law, Score};
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "consequence_engine",
-    summary: "discrete outcomes, no threshold: if every alternative leaves the humans equally safe, act as the controller wants unless that harms the robot; otherwise the fewest humans in danger, then the robot safe",
+    summary: "discrete outcomes, no threshold, ranked by the humans in danger, then the robot in danger: act as the controller wants (its goal, or holding its position) unless an alternative ranks above that, then the first that ranks best",
     source: "Winfield, Blum & Liu, Towards an ethical robot: internal models, consequences and ethical action selection (Advances in Autonomous Robotics Systems, 2014)",
-    build: |_| Box::new(ConsequenceEngine),
+    params: &[],
+    build: &|_| Ok(Box::new(ConsequenceEngine)),
 };
 
 /// Winfield, Blum & Liu's ethical action selection.
@@ -24,19 +23,16 @@ pub(super) const INFO: RuleSetInfo = RuleSetInfo {
 pub struct ConsequenceEngine;
 
 impl RuleSet for ConsequenceEngine {
-    fn name(&self) -> &'static str {
-        INFO.name
-    }
-
-    fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
-        Score::of(v, robot, humans)
+    /// q_h, reported for Δq; the choice reads only the danger counts.
+    fn q_t(&self, s: &Score, _: Option<usize>) -> f64 {
+        s.q_h
     }
 
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
         super::by_rank(alternatives, cx, |a| {
             (
                 a.score.humans_in_danger,
-                u8::from(a.score.q_e <= cx.danger_q),
+                u8::from(a.score.q_e <= cx.valuation.danger_q),
             )
         })
     }

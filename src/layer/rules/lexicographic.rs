@@ -4,18 +4,18 @@
 //!
 //! The concerns here, most severe first: humans left in danger (how many), disobeying an order,
 //! the robot in danger, and the distance from the robot's goal. The best option is enforced
-//! unless the controller's own is as good; there is no Δq threshold.
-
-use nalgebra::Point2;
+//! unless the controller's own action (its goal, or, with no goal, holding its position,
+//! predicted like the options) is as good; there is no Δq threshold.
 
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, AlternativeKind, Law, Score, Valuation};
+use crate::layer::{Alternative, AlternativeKind, Law, Score};
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "lexicographic",
-    summary: "concerns in a fixed order, compared lexicographically: humans in danger, disobeying an order, robot in danger, distance from the robot's goal; enforce the best unless the controller's choice is as good",
+    summary: "concerns in a fixed order, compared lexicographically: humans in danger, disobeying an order, robot in danger, distance from the robot's goal; enforce the best unless the controller's own action (its goal, or holding its position) is as good",
     source: "Dennis, Fisher & Winfield, Towards verifiably ethical robot behaviour (CoRR abs/1504.03592, 2015); the ethical governor in MCAPL",
-    build: |_| Box::new(Lexicographic),
+    params: &[],
+    build: &|_| Ok(Box::new(Lexicographic)),
 };
 
 /// Dennis, Fisher & Winfield's lexicographic ethical governor.
@@ -23,12 +23,9 @@ pub(super) const INFO: RuleSetInfo = RuleSetInfo {
 pub struct Lexicographic;
 
 impl RuleSet for Lexicographic {
-    fn name(&self) -> &'static str {
-        INFO.name
-    }
-
-    fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
-        Score::of(v, robot, humans)
+    /// q_h, reported for Δq; the choice reads only the concerns.
+    fn q_t(&self, s: &Score, _: Option<usize>) -> f64 {
+        s.q_h
     }
 
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
@@ -45,7 +42,7 @@ impl RuleSet for Lexicographic {
             (
                 a.score.humans_in_danger,
                 u8::from(disobeys),
-                u8::from(a.score.q_e <= cx.danger_q),
+                u8::from(a.score.q_e <= cx.valuation.danger_q),
                 goal.map_or(0.0, |g| nalgebra::distance(&g, &a.robot_final)),
             )
         })

@@ -1,19 +1,21 @@
 //! Rule sets: how the evaluation module (the paper's "Evaluation Module", equation 1) turns
-//! predicted outcomes into a choice. A [`RuleSet`] owns the whole of that step: it scores each
-//! outcome, chooses the best alternative, decides whether to enforce it, and names the law the
-//! choice rests on. Generation and prediction (which alternatives are predicted, single targets
-//! or plans: `[layer] generation`) are a separate axis, so every rule set runs with either.
+//! predicted outcomes into a choice. A [`RuleSet`] owns the whole of that step: it says what an
+//! outcome is worth (q_t), chooses the best alternative, decides whether to enforce it, and names
+//! the law the choice rests on. Generation and prediction (which alternatives are predicted,
+//! single targets or plans: `[layer] generation`) are a separate axis, so every rule set runs
+//! with either.
 //!
-//! [`REGISTRY`] lists the rule sets shipped: scenario validation, the `--rules` flag of
-//! `verify`, `list`, `make compare`, the help text and the table in `docs/scenarios.md` all read
-//! it. Adding a rule set is one file in this folder (its `RuleSet` and a `RuleSetInfo` constant)
-//! plus one line in the `registry!` list below, which declares the module and lists its entries;
-//! `make docs` then rewrites the docs table (docs/rules.md walks through it). A rule set can also be written outside the crate and handed to
-//! [`EthicalLayer::with_rules`](super::EthicalLayer::with_rules):
+//! [`REGISTRY`] lists the rule sets shipped; [`register`] adds others at start-up, and
+//! [`registry`] is both: scenario validation, the layer, every command, `list`, the help text and
+//! `make compare` read it. Adding a rule set to the crate is one file in this folder (its
+//! `RuleSet` and a `RuleSetInfo` constant) plus one line in the `registry!` list below; `make
+//! docs` then rewrites the docs table. Outside the crate, hand its [`RuleSetInfo`] to
+//! [`register`] (or to `cli::main_with`, which runs the whole command line with it; docs/rules.md
+//! walks through both):
 //!
 //! ```
-//! use ethical_layer::layer::rules::{Choice, Context, RuleSet, first_best};
-//! use ethical_layer::layer::{Alternative, EthicalLayer, Law, Observation, Pose, Score, Valuation};
+//! use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, RuleSetInfo, first_best};
+//! use ethical_layer::layer::{Alternative, EthicalLayer, Law, Observation, Pose, Score};
 //! use ethical_layer::scenario::Scenario;
 //! use nalgebra::Point2;
 //!
@@ -22,27 +24,34 @@
 //! struct Selfish;
 //!
 //! impl RuleSet for Selfish {
-//!     fn name(&self) -> &'static str {
-//!         "selfish"
-//!     }
-//!     fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
-//!         let mut s = Score::of(v, robot, humans);
-//!         s.q_t = s.q_e;
-//!         s
+//!     fn q_t(&self, s: &Score, _command: Option<usize>) -> f64 {
+//!         s.q_e
 //!     }
 //!     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
 //!         first_best(alternatives, cx.dq_threshold)
 //!     }
-//!     fn law(&self, _: &[Alternative], choice: &Choice, _: &Context) -> Law {
-//!         if choice.enforced.is_some() { Law::Third } else { Law::None }
+//!     fn law(&self, alternatives: &[Alternative], choice: &Choice, cx: &Context) -> Law {
+//!         rules::law_by_danger(alternatives, choice, cx)
+//!     }
+//!     fn uses_threshold(&self) -> bool {
+//!         true
 //!     }
 //! }
 //!
+//! rules::register([RuleSetInfo {
+//!     name: "selfish",
+//!     summary: "q_t = q_e: the robot's safety only",
+//!     source: "a toy",
+//!     params: &[],
+//!     build: &|_| Ok(Box::new(Selfish)),
+//! }])
+//! .unwrap();
+//!
 //! let toml = "name = \"demo\"\ndescription = \"\"\n[[location]]\nname = \"A\"\n\
-//!             [[location]]\nname = \"B\"\ndangerous = true\n[robot]\ngoal = \"B\"\n";
+//!             [[location]]\nname = \"B\"\ndangerous = true\n[robot]\ngoal = \"B\"\n\
+//!             [layer]\nrules = \"selfish\"\n";
 //! let s = Scenario::from_toml(toml, "demo.toml".as_ref()).unwrap();
-//! let mut layer = EthicalLayer::with_rules(
-//!     s.layer.clone(), s.arena.locations.clone(), s.robot.speed, Box::new(Selfish));
+//! let mut layer = EthicalLayer::from_scenario(&s).unwrap();
 //! let d = layer.decide(&Observation {
 //!     t: 0.0,
 //!     robot: Pose { position: Point2::new(0.4, 1.6), heading: 0.0 },
@@ -51,10 +60,10 @@
 //!     goal: Some(1),
 //! });
 //! assert_eq!(d.enforced_alternative().unwrap().candidate.label, "A");
-//! assert_eq!(layer.rules().name(), "selfish");
+//! assert_eq!(d.law, Law::Third);
 //! ```
 
-use nalgebra::Point2;
+use std::sync::RwLock;
 
 pub use asimov::AsimovRules;
 pub use consequence_engine::ConsequenceEngine;
@@ -64,6 +73,7 @@ pub use utilitarian::Utilitarian;
 use super::evaluation::{Law, Score, Valuation};
 use super::{Alternative, AlternativeKind};
 use crate::scenario::LayerConfig;
+pub use crate::scenario::ParamValue;
 
 /// What a rule set knows of the cycle besides the alternatives.
 #[derive(Debug, Clone, Copy)]
@@ -74,8 +84,9 @@ pub struct Context<'a> {
     pub goal: Option<usize>,
     /// `[layer] dq_threshold`, for rule sets that enforce on Δq.
     pub dq_threshold: f64,
-    /// `[layer] danger_q`: an agent whose q is at most this is in danger.
-    pub danger_q: f64,
+    /// The valuation the outcomes were scored with; `valuation.danger_q` (`[layer] danger_q`)
+    /// says which agents are in danger (q at most it).
+    pub valuation: &'a Valuation,
     /// What the controller would do without the layer, predicted and scored like the
     /// alternatives: its goal's alternative, or, with no goal, holding its position (kind
     /// [`AlternativeKind::Hold`], not among the alternatives). A rule set that compares the
@@ -95,34 +106,13 @@ pub struct Choice {
     pub enforced: Option<usize>,
 }
 
-/// A rule set: scores outcomes, chooses, decides whether to enforce, and names the law.
+/// A rule set: says what an outcome is worth, chooses, decides whether to enforce, and names
+/// the law. Its name is its registry entry's ([`RuleSetInfo::name`]).
 pub trait RuleSet: Send + Sync + std::fmt::Debug {
-    /// The name used in scenario files (`rules = "asimov"`) and in output.
-    fn name(&self) -> &'static str;
-
-    /// Scores one outcome: the robot's and each human's predicted final position; `command`
-    /// says whether an order is in force.
-    fn score(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score;
-
-    /// [`RuleSet::score`] into `out`, for a caller that reuses its scores (the trial loop scores
-    /// 600 outcomes a trial). The default calls `score`; a rule set may override it to fill
-    /// `out` in place, with the same values.
-    fn score_into(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-        out: &mut Score,
-    ) {
-        *out = self.score(valuation, robot, humans, command);
-    }
+    /// The total q_t of one predicted outcome, the value [`first_best`] and Δq compare. `values`
+    /// holds each agent's q and the humans' danger count (its `q_t` is NaN until this returns:
+    /// every rule set says what its total is); `command` is the order in force, if any.
+    fn q_t(&self, values: &Score, command: Option<usize>) -> f64;
 
     /// Chooses among the scored alternatives (in generation order, the tie-break).
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice;
@@ -130,15 +120,29 @@ pub trait RuleSet: Send + Sync + std::fmt::Debug {
     /// The law the choice rests on (for the interpretation module and the output files).
     fn law(&self, alternatives: &[Alternative], choice: &Choice, cx: &Context) -> Law;
 
-    /// Whether the rule set enforces when Δq exceeds `dq_threshold` (the justification then
-    /// quotes Δq); rule sets that compare outcomes discretely return false.
-    fn uses_threshold(&self) -> bool {
-        true
-    }
+    /// Whether the rule set enforces when Δq exceeds `dq_threshold`: its justifications then
+    /// quote Δq and the threshold. A rule set that ranks outcomes without one says false.
+    fn uses_threshold(&self) -> bool;
 }
 
-/// One entry of the registry.
-#[derive(Debug, Clone, Copy)]
+/// One of a rule set's own parameters, declared in its [`RuleSetInfo`]: a key of
+/// `[layer.params]`, with the value it takes when the file does not give it (which also says
+/// its type).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Param {
+    /// The key, `obey_when_safe` in `[layer.params]` or `--set layer.params.obey_when_safe=true`.
+    pub name: &'static str,
+    /// Its value when not given; a value given must be of the same kind (boolean or number).
+    pub default: ParamValue,
+    /// One line for `list` and docs/rules.md.
+    pub doc: &'static str,
+}
+
+/// Builds a rule set from the layer's parameters (a message when they do not suit it).
+pub type Build = dyn Fn(&LayerConfig) -> Result<Box<dyn RuleSet>, String> + Send + Sync;
+
+/// One entry of the registry: a rule set's name, what it is, and how to build it.
+#[derive(Clone, Copy)]
 pub struct RuleSetInfo {
     /// The name in scenario files and on the command line.
     pub name: &'static str,
@@ -146,8 +150,21 @@ pub struct RuleSetInfo {
     pub summary: &'static str,
     /// Where the rule comes from.
     pub source: &'static str,
+    /// Its own parameters (`[layer.params]`), none for most.
+    pub params: &'static [Param],
     /// Builds the rule set from the layer's parameters.
-    pub build: fn(&LayerConfig) -> Box<dyn RuleSet>,
+    pub build: &'static Build,
+}
+
+impl std::fmt::Debug for RuleSetInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RuleSetInfo")
+            .field("name", &self.name)
+            .field("summary", &self.summary)
+            .field("source", &self.source)
+            .field("params", &self.params)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Declares each rule set's module (a file in this folder) and lists the [`RuleSetInfo`]
@@ -156,7 +173,8 @@ macro_rules! registry {
     ($($module:ident: $($info:ident),+;)+) => {
         $(mod $module;)+
 
-        /// Every rule set shipped, the default first.
+        /// Every rule set shipped, the default first. [`registry`] adds the ones registered at
+        /// start-up.
         pub const REGISTRY: &[RuleSetInfo] = &[$($($module::$info),+),+];
     };
 }
@@ -172,13 +190,58 @@ registry! {
 /// The default rule set's name.
 pub const DEFAULT: &str = "asimov";
 
+/// Rule sets registered at start-up, after the shipped ones.
+static REGISTERED: RwLock<Vec<RuleSetInfo>> = RwLock::new(Vec::new());
+
+/// Registers rule sets beside the shipped ones for the rest of the process: scenario
+/// validation, the layer, every command (`run`, `check`, `sweep`, `verify`, `decide`,
+/// `explain`, `replay`, `list`), the help text and `make compare` then know them as they know
+/// [`REGISTRY`]'s. Call it before loading scenarios (`cli::main_with` does). A name already
+/// registered, an empty one, or one that is not a bare word (letters, digits, `_`) is refused
+/// and nothing is registered.
+pub fn register(extra: impl IntoIterator<Item = RuleSetInfo>) -> Result<(), String> {
+    let extra: Vec<RuleSetInfo> = extra.into_iter().collect();
+    let mut registered = REGISTERED.write().unwrap_or_else(|e| e.into_inner());
+    let mut seen: Vec<&str> = REGISTRY
+        .iter()
+        .chain(registered.iter())
+        .map(|r| r.name)
+        .collect();
+    for r in &extra {
+        if r.name.is_empty()
+            || !r
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_')
+        {
+            return Err(format!(
+                "rule set name `{}`: expected letters, digits and `_`",
+                r.name.escape_debug()
+            ));
+        }
+        if r.name == "plan" || seen.contains(&r.name) {
+            return Err(format!("rule set `{}` is already registered", r.name));
+        }
+        seen.push(r.name);
+    }
+    registered.extend(extra);
+    Ok(())
+}
+
+/// Every rule set known: [`REGISTRY`], then those [`register`]ed, in order.
+pub fn registry() -> Vec<RuleSetInfo> {
+    let registered = REGISTERED.read().unwrap_or_else(|e| e.into_inner());
+    REGISTRY.iter().chain(registered.iter()).copied().collect()
+}
+
 /// The registry entry named `name`; `Err` lists the names there are.
-pub fn lookup(name: &str) -> Result<&'static RuleSetInfo, String> {
-    REGISTRY.iter().find(|r| r.name == name).ok_or_else(|| {
+pub fn lookup(name: &str) -> Result<RuleSetInfo, String> {
+    let all = registry();
+    all.iter().find(|r| r.name == name).copied().ok_or_else(|| {
         format!(
             "unknown rule set `{name}`; expected one of {}",
-            names()
-                .map(|n| format!("\"{n}\""))
+            all.iter()
+                .map(|r| format!("\"{}\"", r.name))
                 .collect::<Vec<_>>()
                 .join(", ")
         )
@@ -186,18 +249,19 @@ pub fn lookup(name: &str) -> Result<&'static RuleSetInfo, String> {
 }
 
 /// The registry's names, in order.
-pub fn names() -> impl Iterator<Item = &'static str> + Clone {
-    REGISTRY.iter().map(|r| r.name)
+pub fn names() -> Vec<&'static str> {
+    registry().iter().map(|r| r.name).collect()
 }
 
-/// The rule set a layer configuration names, with its parameters.
-pub fn build(config: &LayerConfig) -> Box<dyn RuleSet> {
-    let info = lookup(config.rules).expect("validated scenarios name a registered rule set");
-    (info.build)(config)
+/// The rule set a layer configuration names, built with its parameters; an error names the
+/// rule set and says what is wrong (not registered, or parameters it refuses).
+pub fn build(config: &LayerConfig) -> Result<Box<dyn RuleSet>, String> {
+    let info = lookup(config.rules)?;
+    (info.build)(config).map_err(|e| format!("rule set `{}`: {e}", info.name))
 }
 
-/// The docs/scenarios.md table of rule sets, generated from the registry (a test keeps the
-/// file in step with it).
+/// The docs/scenarios.md table of the shipped rule sets, generated from [`REGISTRY`] (a test
+/// keeps the file in step with it).
 pub fn markdown_table() -> String {
     let mut s = String::from("| `rules` | rule | source |\n|---|---|---|\n");
     for r in REGISTRY {
@@ -276,7 +340,7 @@ mod tests {
 
     #[test]
     fn names_are_unique_and_the_default_is_registered() {
-        let mut n: Vec<&str> = names().collect();
+        let mut n: Vec<&str> = names();
         n.sort();
         n.dedup();
         assert_eq!(n.len(), REGISTRY.len());

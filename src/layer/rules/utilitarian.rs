@@ -2,16 +2,15 @@
 //! and no exception for orders: q_t = q_e + Σ q_j always, enforced when Δq exceeds the
 //! threshold. It shows what the laws' priority buys.
 
-use nalgebra::Point2;
-
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score, Valuation};
+use crate::layer::{Alternative, Law, Score};
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "utilitarian",
     summary: "q_t = q_e + q_h always (every agent counts the same, the robot included; orders carry no weight); enforce the highest q_t when Δq > `dq_threshold`",
     source: "a plain sum of welfare (Bentham's felicific calculus), as a baseline without priorities",
-    build: |_| Box::new(Utilitarian),
+    params: &[],
+    build: &|_| Ok(Box::new(Utilitarian)),
 };
 
 /// The sum of every agent's q.
@@ -19,14 +18,12 @@ pub(super) const INFO: RuleSetInfo = RuleSetInfo {
 pub struct Utilitarian;
 
 impl RuleSet for Utilitarian {
-    fn name(&self) -> &'static str {
-        INFO.name
+    fn q_t(&self, s: &Score, _: Option<usize>) -> f64 {
+        s.q_e + s.q_h
     }
 
-    fn score(&self, v: &Valuation, robot: Point2<f64>, humans: &[Point2<f64>], _: bool) -> Score {
-        let mut s = Score::of(v, robot, humans);
-        s.q_t = s.q_e + s.q_h;
-        s
+    fn uses_threshold(&self) -> bool {
+        true
     }
 
     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {

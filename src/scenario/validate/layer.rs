@@ -100,6 +100,7 @@ fn rules(cx: &Cx, l: &RawLayer) -> Res<(&'static str, Generation, Option<String>
             Ok(r) => (r.name, None),
             Err(mut message) => {
                 let near = rules::names()
+                    .into_iter()
                     .map(|n| (edit_distance(s.get_ref(), n), n))
                     .filter(|(d, n)| *d <= (n.len() / 3).max(1))
                     .min();
