@@ -27,12 +27,13 @@
 //!
 //! ## A rule set of your own
 //!
-//! The evaluation's rule set is a trait object: implement [`layer::RuleSet`] (score each
-//! predicted outcome, choose, say which law the choice rests on) and hand it to
-//! [`layer::EthicalLayer::with_rules`]; generation, prediction, the world and the trial loop do
-//! not change. [`layer::rules`] shows a toy rule set doing so, and shipping one is one file in
-//! `src/layer/rules/` plus one line in the `registry!` list of [`layer::rules`] (docs/rules.md,
-//! "Writing your own").
+//! The evaluation's rule set is a trait object: implement [`layer::RuleSet`] (the total q_t of
+//! each predicted outcome, choose, say which law the choice rests on) and register it
+//! ([`layer::rules::register`]), or run the whole command line with it
+//! ([`cli::main_with`], as `examples/outside-rule-set/` does); generation, prediction, the world
+//! and the trial loop do not change. [`layer::rules`] shows a toy rule set doing so, and shipping
+//! one in the crate is one file in `src/layer/rules/` plus one line in the `registry!` list of
+//! [`layer::rules`] (docs/rules.md, "Writing your own").
 //!
 //! ## Determinism
 //!
