@@ -164,7 +164,7 @@ pub struct Planner {
 impl Planner {
     /// [`plans`] into `out`, reusing the alternatives it held (their labels, vectors and scores)
     /// and this planner's working state: the same alternatives, field for field. `score` fills
-    /// the score it is given, as [`super::rules::RuleSet::score_into`] does.
+    /// the score it is given, as [`Score::fill`](super::Score::fill) does.
     #[allow(clippy::too_many_arguments)]
     pub fn plans_into(
         &mut self,

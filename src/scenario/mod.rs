@@ -20,7 +20,7 @@ pub(crate) use diagnostics::{edit_distance, line_col, plain_types, toml_error};
 // Old paths of the model types, kept for now (ARCHITECTURE.md).
 pub use crate::model::{
     AgentSpec, ArenaConfig, ExpectKind, Expectation, Generation, LayerConfig, Location,
-    NoiseConfig, OutcomeFilter, RunConfig, Scenario, WorldConfig, nearest_danger,
+    NoiseConfig, OutcomeFilter, ParamValue, RunConfig, Scenario, WorldConfig, nearest_danger,
 };
 
 use crate::error::{Error, Result, ScenarioError};
