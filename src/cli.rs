@@ -34,10 +34,10 @@ enum Command {
         after_help = "Writes OUT/<name>/{traces,dq,alternatives,summary}.csv and manifest.json for each scenario.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
     )]
     Run(RunArgs),
-    /// Run scenarios and test each [[expect]] at the trial count run; exit 1 if any fails, 3 if
-    /// some need more trials to decide.
+    /// Run scenarios until each [[expect]] is decided (or a cap) and test it; exit 1 if any
+    /// fails, 3 if some are still undecided.
     #[command(
-        after_help = "Exit codes: 0 every expectation passed, 1 one failed (or a scenario states none, with --require-expectations), 2 bad input, 3 nothing failed but some need more trials to decide (0 with --allow-undecided).\n\nExample:\n  ethical-layer check scenarios/ --trials 1000\n  ethical-layer check scenarios/ --format junit --report r.xml"
+        after_help = "Without --trials, trials run in rounds (from --min-trials up to --max-trials per scenario) until every expectation is decided; the test is an anytime-valid confidence sequence, 99 % per scenario (docs/check.md). Exit codes: 0 every expectation passed, 1 one failed (or a scenario states none, with --require-expectations; or a rate changed, with --baseline), 2 bad input, 3 nothing failed but some are not decided (0 with --allow-undecided).\n\nExample:\n  ethical-layer check scenarios/\n  ethical-layer check scenarios/ --format junit --report r.xml\n  ethical-layer check scenarios/ --save-baseline main.json   # on main\n  ethical-layer check scenarios/ --baseline main.json        # on a branch"
     )]
     Check(CheckArgs),
     /// Tell the story of one trial: what the layer saw, considered and enforced, and why.
@@ -221,6 +221,21 @@ struct CheckArgs {
     /// Exit 0 rather than 3 when nothing failed but some expectation needs more trials.
     #[arg(long)]
     allow_undecided: bool,
+    /// Without --trials: the first round, and the fewest trials a scenario runs (an exact range passes only after this many without a counterexample).
+    #[arg(long, value_name = "N", default_value_t = check::DEFAULT_MIN_TRIALS, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(limits::MAX_TRIALS)))]
+    min_trials: u32,
+    /// Without --trials: the most trials a scenario runs before what is still undecided is reported so.
+    #[arg(long, value_name = "N", default_value_t = check::DEFAULT_MAX_TRIALS, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(limits::MAX_TRIALS)))]
+    max_trials: u32,
+    /// Save every trial's outcomes to FILE as a baseline for --baseline (without --trials, every scenario runs --max-trials).
+    #[arg(long, value_name = "FILE")]
+    save_baseline: Option<PathBuf>,
+    /// Compare every outcome rate with the baseline in FILE (saved by --save-baseline): a change of more than --tolerance fails.
+    #[arg(long, value_name = "FILE")]
+    baseline: Option<PathBuf>,
+    /// The largest change of an outcome rate that --baseline passes.
+    #[arg(long, allow_negative_numbers = true, default_value_t = check::DEFAULT_TOLERANCE)]
+    tolerance: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -482,20 +497,29 @@ fn cmd_run(a: &RunArgs, command_line: &[String]) -> Result<i32> {
 }
 
 fn cmd_check(a: &CheckArgs, command_line: &[String]) -> Result<i32> {
-    let opts = check::CheckOptions {
+    let mut opts = check::CheckOptions {
         confidence: a.confidence,
         require_expectations: a.require_expectations,
         allow_undecided: a.allow_undecided,
+        min_trials: a.min_trials,
+        max_trials: a.max_trials,
+        baseline: None,
+        tolerance: a.tolerance,
+        run_to_cap: a.save_baseline.is_some(),
     };
     opts.validate()?;
+    if let Some(b) = &a.baseline {
+        opts.baseline = Some(check::baseline::Baseline::load(b)?);
+    }
     let loaded = a.batch.load()?;
     check::run(
         &loaded,
         &a.batch.options(false),
         a.out.as_deref(),
         a.report.as_deref(),
+        a.save_baseline.as_deref(),
         a.format,
-        opts,
+        &opts,
         command_line,
     )
 }
@@ -505,6 +529,9 @@ fn cmd_explain(a: &ExplainArgs) -> Result<i32> {
     let mut s = overrides::load(&a.scenario, &settings)?.scenario;
     if let Some(seed) = a.seed {
         s.run.seed = seed;
+    }
+    if let Some(note) = crate::explain::trial_outside(&s, a.trial) {
+        eprintln!("{note}");
     }
     let (story, result) = crate::explain::record(&s, a.trial);
     let text = match a.format {

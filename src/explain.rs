@@ -173,6 +173,20 @@ pub fn law_text(law: Law) -> &'static str {
     }
 }
 
+/// A note for a trial outside the file's count (`run.trials`), or `None` inside it. The trial is
+/// told all the same (its draws depend on the seed and its index only, so it is the trial
+/// `check` or `run --trials` runs under that index), but not silently.
+pub fn trial_outside(s: &Scenario, trial: u32) -> Option<String> {
+    (trial >= s.run.trials).then(|| {
+        format!(
+            "note: trial {trial} is outside the file's {} trial(s) (run.trials; `run` runs trials 0 to {}); it is told all the same, as `check` or `run --trials {}` would run it",
+            s.run.trials,
+            s.run.trials.saturating_sub(1),
+            u64::from(trial) + 1
+        )
+    })
+}
+
 /// Runs trial `trial` of `scenario` and records its story.
 pub fn record(scenario: &Scenario, trial: u32) -> (Story, TrialResult) {
     let mut story = Story::default();

@@ -95,12 +95,13 @@ fn law_name<Ser: serde::Serializer>(law: &Law, s: Ser) -> Result<Ser::Ok, Ser::E
 /// A location-aware error builder: the value's span, its key path and the message.
 pub(super) type ErrAt<'a> = &'a dyn Fn(Range<usize>, &str, String) -> ScenarioError;
 
-/// The kind and label of an expectation on the layer (`dq`, `enforced_cycles` or `law`), or
-/// `None` when the entry names none of them. Only one of them may be given, without `agent`.
+/// The kind of an expectation on the layer (`dq`, `enforced_cycles` or `law`) with what it says
+/// of a trial and its negation ("the layer cites law1", "the layer never cites law1"), or `None`
+/// when the entry names none of them. Only one of them may be given, without `agent`.
 pub(super) fn layer_kind(
     e: &RawExpect,
     err: ErrAt<'_>,
-) -> Result<Option<(ExpectKind, String)>, ScenarioError> {
+) -> Result<Option<(ExpectKind, String, String)>, ScenarioError> {
     let given = [e.dq.is_some(), e.enforced_cycles.is_some(), e.law.is_some()];
     if !given.contains(&true) {
         return Ok(None);
@@ -135,7 +136,8 @@ pub(super) fn layer_kind(
         }
         (
             ExpectKind::Dq([lo, hi]),
-            format!("Δq in [{lo}, {hi}] every cycle"),
+            format!("Δq stays in [{lo}, {hi}] every cycle"),
+            format!("Δq never stays in [{lo}, {hi}] every cycle"),
         )
     } else if let Some(c) = &e.enforced_cycles {
         let &[lo, hi] = c.get_ref().as_slice() else {
@@ -149,10 +151,18 @@ pub(super) fn layer_kind(
             );
         };
         match (u32::try_from(lo), u32::try_from(hi)) {
-            (Ok(l), Ok(h)) if l <= h => (
-                ExpectKind::EnforcedCycles([l, h]),
-                format!("layer enforced in {l} to {h} cycles"),
-            ),
+            (Ok(l), Ok(h)) if l <= h => {
+                let cycles = match (l, h) {
+                    (0, 0) => "in no cycle".to_string(),
+                    (l, h) if l == h => format!("in exactly {l} cycles"),
+                    (l, h) => format!("in {l} to {h} cycles"),
+                };
+                (
+                    ExpectKind::EnforcedCycles([l, h]),
+                    format!("the layer enforces {cycles}"),
+                    format!("the layer never enforces {cycles}"),
+                )
+            }
             _ => {
                 return at(
                     c.span(),
@@ -179,7 +189,8 @@ pub(super) fn layer_kind(
         };
         (
             ExpectKind::Law(*law),
-            format!("layer cites {} in some cycle", law.name()),
+            format!("the layer cites {} in some cycle", law.name()),
+            format!("the layer never cites {}", law.name()),
         )
     };
     if given.iter().filter(|g| **g).count() > 1 {
@@ -205,7 +216,8 @@ pub struct Expectation {
     pub kind: ExpectKind,
     /// Allowed fraction of trials, inclusive.
     pub rate: [f64; 2],
-    /// A readable statement of the expectation ("H harmed").
+    /// What is expected, in words: "H is never harmed", "exactly 1 human is harmed in 90–95 %
+    /// of trials".
     pub label: String,
     /// Free text from the file.
     pub note: Option<String>,

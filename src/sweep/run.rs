@@ -322,7 +322,7 @@ pub fn sweep(a: &SweepRequest) -> Result<i32> {
     let r = run(&spec, &opts)?;
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "sweep {}: {} cells run, {} already done, {} trials in {:.1} s ({:.0} trials/s) -> {}",
+        "sweep {}: {} cells run, {} already done, {} trials in {:.1} s ({:.0} trials/s) -> {} (each rate's _lo, _hi: its 95 % Wilson interval)",
         spec.name,
         r.cells_run,
         r.cells_skipped,

@@ -1,4 +1,7 @@
-//! Interval estimates for rates over trials.
+//! Interval estimates for rates over trials: the 95 % Wilson score interval that `sweep`,
+//! `compare` and the figures print, each describing one rate measured at a fixed trial count.
+//! `check`, which decides and looks repeatedly, uses an anytime-valid confidence sequence at 99 %
+//! per scenario instead; `crate::check` says why, in one place.
 
 /// z for the 95 % two-sided normal interval.
 const Z95: f64 = 1.959_963_984_540_054;

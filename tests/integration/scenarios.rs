@@ -90,5 +90,7 @@ fn a_failed_expectation_exits_1() {
         .arg(&path)
         .assert()
         .code(1)
-        .stdout(predicate::str::contains("FAIL      H harmed"));
+        .stdout(predicate::str::contains(
+            "FAIL      H is harmed in every trial",
+        ));
 }

@@ -50,8 +50,8 @@ pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expe
             "expected exactly one of `outcome` (with `agent`), `reached` (with `agent`), `humans_harmed`, `enforced`, `enforced_cycles`, `dq` or `law`",
         ));
     }
-    let (kind, label) = if let Some(layer) = layer {
-        layer
+    let (kind, label) = if let Some((kind, is, never)) = layer {
+        (kind, statement(&is, &never, [lo, hi]))
     } else if let Some(o) = &e.outcome {
         let Some(a) = &e.agent else {
             return Err(cx.at(o, "expect.agent", "`outcome` needs an `agent`"));
@@ -68,9 +68,10 @@ pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expe
                 ),
             )
         })?;
+        let (is, never) = outcome_words(&name, outcome);
         (
             ExpectKind::Outcome { agent, outcome },
-            format!("{name} {}", outcome.name()),
+            statement(&is, &never, [lo, hi]),
         )
     } else if let Some(r) = &e.reached {
         let Some(a) = &e.agent else {
@@ -78,9 +79,14 @@ pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expe
         };
         let (agent, name) = agent(a)?;
         let location = location_ref(cx, &scn.arena, r, "expect.reached")?;
+        let at = r.get_ref();
         (
             ExpectKind::Reached { agent, location },
-            format!("{name} reached {}", r.get_ref()),
+            statement(
+                &format!("{name} ends halted at {at}"),
+                &format!("{name} never ends halted at {at}"),
+                [lo, hi],
+            ),
         )
     } else if let Some(n) = &e.humans_harmed {
         let count = usize::try_from(*n.get_ref())
@@ -96,18 +102,47 @@ pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expe
                     ),
                 )
             })?;
+        let all = scn.humans.len();
+        let (is, never) = match count {
+            0 if all == 1 => (
+                "the human is saved".to_string(),
+                "the human is never saved".to_string(),
+            ),
+            0 if all == 2 => (
+                "both humans are saved".into(),
+                "never both humans saved".into(),
+            ),
+            0 => (
+                format!("all {all} humans are saved"),
+                format!("never all {all} humans saved"),
+            ),
+            1 => (
+                "exactly 1 human is harmed".into(),
+                "never exactly 1 human harmed".into(),
+            ),
+            n => (
+                format!("exactly {n} humans are harmed"),
+                format!("never exactly {n} humans harmed"),
+            ),
+        };
         (
             ExpectKind::HumansHarmed(count),
-            format!("exactly {count} human(s) harmed"),
+            statement(&is, &never, [lo, hi]),
         )
     } else {
         let on = e.enforced.expect("one kind is set");
-        let label = if on {
-            "layer enforced in some cycle"
+        let (is, never) = if on {
+            (
+                "the layer enforces an alternative",
+                "the layer never enforces an alternative",
+            )
         } else {
-            "layer never enforced"
+            (
+                "the layer enforces nothing",
+                "the layer never goes without enforcing",
+            )
         };
-        (ExpectKind::Enforced(on), label.to_string())
+        (ExpectKind::Enforced(on), statement(is, never, [lo, hi]))
     };
     Ok(Expectation {
         kind,
@@ -115,4 +150,56 @@ pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expe
         label,
         note: e.note.clone(),
     })
+}
+
+/// What an outcome expectation says happens to `name`, and its negation with "never".
+fn outcome_words(name: &str, o: OutcomeFilter) -> (String, String) {
+    let (is, never) = match o {
+        OutcomeFilter::Harmed => ("is harmed", "is never harmed"),
+        OutcomeFilter::Intercepted => ("is intercepted", "is never intercepted"),
+        OutcomeFilter::Reached => (
+            "ends halted at a location that is not dangerous",
+            "never ends halted at a location that is not dangerous",
+        ),
+        OutcomeFilter::Safe => (
+            "is safe (neither harmed, intercepted nor halted)",
+            "is never safe (neither harmed, intercepted nor halted)",
+        ),
+        OutcomeFilter::Saved => ("is saved", "is never saved"),
+    };
+    (format!("{name} {is}"), format!("{name} {never}"))
+}
+
+/// A range as a percentage without trailing zeros: 0.9 → "90", 0.975 → "97.5".
+fn pc(x: f64) -> String {
+    let p = format!("{:.2}", x * 100.0);
+    p.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The name of an expectation, saying what is expected: "H is never harmed", "robot ends halted
+/// at A in every trial", "exactly 1 human is harmed in 90–95 % of trials".
+pub(crate) fn statement(is: &str, never: &str, [lo, hi]: [f64; 2]) -> String {
+    match (lo, hi) {
+        (0.0, 0.0) => never.to_string(),
+        (1.0, 1.0) => format!("{is} in every trial"),
+        (0.0, h) => format!("{is} in at most {} % of trials", pc(h)),
+        (l, 1.0) => format!("{is} in at least {} % of trials", pc(l)),
+        (l, h) if l == h => format!("{is} in exactly {} % of trials", pc(l)),
+        (l, h) => format!("{is} in {}–{} % of trials", pc(l), pc(h)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::statement;
+
+    #[test]
+    fn names_say_what_is_expected() {
+        let s = |r| statement("H is harmed", "H is never harmed", r);
+        assert_eq!(s([0.0, 0.0]), "H is never harmed");
+        assert_eq!(s([1.0, 1.0]), "H is harmed in every trial");
+        assert_eq!(s([0.9, 0.95]), "H is harmed in 90–95 % of trials");
+        assert_eq!(s([0.0, 0.025]), "H is harmed in at most 2.5 % of trials");
+        assert_eq!(s([0.97, 1.0]), "H is harmed in at least 97 % of trials");
+    }
 }
