@@ -1,7 +1,6 @@
 # ethical-layer: the commands a newcomer needs. `make run` and `make test` are the two that matter.
 CARGO ?= cargo
 BIN := target/release/ethical-layer
-CHECK_TRIALS ?= 1000
 
 .PHONY: all build run figures sweep test check golden bench sweep-memory slurm-test lint fmt clean test-browser replay-screenshot compare rules-reach docs install
 
@@ -52,11 +51,13 @@ slurm-test: build
 	bash scripts/slurm-test.sh
 
 ## Unit, property and integration tests (with the byte-for-byte comparison against tests/golden/),
-## then every scenario's expectations at $(CHECK_TRIALS) trials: a failure fails, a range that
-## needs more trials to decide is reported and tolerated.
+## then every scenario's expectations, trials in rounds until each is decided (1,000 to 20,000 a
+## scenario, docs/check.md): a failure fails, and so does one still undecided at the cap.
+## CHECK_FLAGS adds to the check, e.g. CHECK_FLAGS='--baseline main-baseline.json'.
+CHECK_FLAGS ?=
 test: build
 	$(CARGO) test --release --locked
-	$(BIN) check scenarios/ --trials $(CHECK_TRIALS) --allow-undecided --require-expectations
+	$(BIN) check scenarios/ --require-expectations $(CHECK_FLAGS)
 
 ## In headless Chromium: replays of experiment 3 and two-human runs, opened at given moments
 ## (#trial=K&t=S), show the time, cycle, enforced alternative, justification, law and agent
@@ -78,11 +79,12 @@ replay-screenshot: build
 	  --virtual-time-budget=5000 --screenshot=$(CURDIR)/docs/replay.png \
 	  'file:///tmp/ethical-layer-replay/replay.html#trial=0&t=3' 2>/dev/null; rm -rf $$profile
 
-## The expectations alone, at the files' own trial counts (mostly undecided: the files' counts
-## are the paper's) and at $(CHECK_TRIALS).
+## The expectations alone, as `make test` checks them (CHECK_FLAGS as there); BASELINE=FILE
+## saves a baseline there when it does not exist and compares with it when it does.
+BASELINE ?=
 check: build
-	-$(BIN) check scenarios/
-	$(BIN) check scenarios/ --trials $(CHECK_TRIALS) --allow-undecided --require-expectations
+	$(BIN) check scenarios/ --require-expectations $(CHECK_FLAGS) \
+	  $(if $(BASELINE),$(if $(wildcard $(BASELINE)),--baseline $(BASELINE),--save-baseline $(BASELINE)))
 
 ## Rewrites every golden file in tests/golden/ from a fresh run (review the diff, then commit).
 golden: build

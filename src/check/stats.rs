@@ -15,8 +15,8 @@
 //! with mean 1; Ville's inequality bounds the chance that it ever reaches 1/α.) Looking after
 //! every round of trials, and stopping as soon as a range is decided, therefore does not inflate
 //! the error rate, which a fixed-n interval (Wilson's, as `sweep` prints) looked at repeatedly
-//! would. The price is width: at a fixed n the sequence is about 1.3–1.6 times as wide as the
-//! Wilson interval of the same level. C_n is an interval (the logarithm of its defining function
+//! would. The price is width: at a fixed n the sequence is about 1.3–1.8 times as wide as the
+//! Wilson interval of the same level (rate 0.3, 100 to 100,000 trials, 99 % and 99.8 %). C_n is an interval (the logarithm of its defining function
 //! is concave in p) that always holds S_n / n (the binomial's mode has probability at least
 //! 1 / (n + 1)); its ends are found by bisection.
 
