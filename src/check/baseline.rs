@@ -6,7 +6,7 @@
 //! two-sample test per outcome (each agent's four outcomes, and each count of humans harmed):
 //! trial k of this run is paired with trial k of the baseline. Whatever the seeds, the pairs are
 //! independent and alike, so the change of rate δ = p_now − p_baseline is the mean of
-//! D_k = [now] − [baseline] ∈ {−1, 0, 1}: δ = P(D = 1) − P(D = −1). Each of those two is a
+//! D_k = 1(now) − 1(baseline) ∈ {−1, 0, 1}: δ = P(D = 1) − P(D = −1). Each of those two is a
 //! binomial rate with its own confidence sequence ([`super::stats`]) at half the test's error, so
 //! δ lies in [low(+) − high(−), high(+) − low(−)] at every trial count at once. Wholly inside
 //! [−tolerance, tolerance] passes (equal within it), wholly outside fails (changed by more),
