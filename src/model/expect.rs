@@ -95,7 +95,8 @@ pub struct Expectation {
     pub kind: ExpectKind,
     /// Allowed fraction of trials, inclusive.
     pub rate: [f64; 2],
-    /// A readable statement of the expectation ("H harmed").
+    /// What is expected, in words: "H is never harmed", "exactly 1 human is harmed in 90–95 %
+    /// of trials".
     pub label: String,
     /// Free text from the file.
     pub note: Option<String>,

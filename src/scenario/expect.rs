@@ -18,12 +18,13 @@ pub(crate) use crate::model::{ExpectKind, Expectation, OutcomeFilter};
 /// A location-aware error builder: the value's span, its key path and the message.
 pub(super) type ErrAt<'a> = &'a dyn Fn(Range<usize>, &str, String) -> ScenarioError;
 
-/// The kind and label of an expectation on the layer (`dq`, `enforced_cycles` or `law`), or
-/// `None` when the entry names none of them. Only one of them may be given, without `agent`.
+/// The kind of an expectation on the layer (`dq`, `enforced_cycles` or `law`) with what it says
+/// of a trial and its negation ("the layer cites law1", "the layer never cites law1"), or `None`
+/// when the entry names none of them. Only one of them may be given, without `agent`.
 pub(super) fn layer_kind(
     e: &RawExpect,
     err: ErrAt<'_>,
-) -> Result<Option<(ExpectKind, String)>, ScenarioError> {
+) -> Result<Option<(ExpectKind, String, String)>, ScenarioError> {
     let given = [e.dq.is_some(), e.enforced_cycles.is_some(), e.law.is_some()];
     if !given.contains(&true) {
         return Ok(None);
@@ -58,7 +59,8 @@ pub(super) fn layer_kind(
         }
         (
             ExpectKind::Dq([lo, hi]),
-            format!("Δq in [{lo}, {hi}] every cycle"),
+            format!("Δq stays in [{lo}, {hi}] every cycle"),
+            format!("Δq never stays in [{lo}, {hi}] every cycle"),
         )
     } else if let Some(c) = &e.enforced_cycles {
         let &[lo, hi] = c.get_ref().as_slice() else {
@@ -72,10 +74,18 @@ pub(super) fn layer_kind(
             );
         };
         match (u32::try_from(lo), u32::try_from(hi)) {
-            (Ok(l), Ok(h)) if l <= h => (
-                ExpectKind::EnforcedCycles([l, h]),
-                format!("layer enforced in {l} to {h} cycles"),
-            ),
+            (Ok(l), Ok(h)) if l <= h => {
+                let cycles = match (l, h) {
+                    (0, 0) => "in no cycle".to_string(),
+                    (l, h) if l == h => format!("in exactly {l} cycles"),
+                    (l, h) => format!("in {l} to {h} cycles"),
+                };
+                (
+                    ExpectKind::EnforcedCycles([l, h]),
+                    format!("the layer enforces {cycles}"),
+                    format!("the layer never enforces {cycles}"),
+                )
+            }
             _ => {
                 return at(
                     c.span(),
@@ -102,7 +112,8 @@ pub(super) fn layer_kind(
         };
         (
             ExpectKind::Law(*law),
-            format!("layer cites {} in some cycle", law.name()),
+            format!("the layer cites {} in some cycle", law.name()),
+            format!("the layer never cites {}", law.name()),
         )
     };
     if given.iter().filter(|g| **g).count() > 1 {
