@@ -34,6 +34,7 @@ __all__ = [
     "Layer",
     "RuleSet",
     "load",
+    "register_rules",
     "run",
     "check",
     "sweep",
@@ -156,17 +157,19 @@ def _read_csv(path: Path):
 
 
 class Run:
-    """A run's outputs: ``summary``, ``dq``, ``alternatives`` (and ``traces`` when asked for) as
-    DataFrames with the values of the CSV files ``ethical-layer run`` writes for the same
-    arguments, ``manifest`` as a dict, and ``folder`` when the run folder was kept."""
+    """A run's outputs: ``summary`` (and ``dq``, ``alternatives``, ``traces`` when traces were
+    asked for) as DataFrames with the values of the CSV files ``ethical-layer run`` writes for the same
+    arguments, ``manifest`` and ``schema`` (the columns' types and units) as dicts, and ``folder`` when the run folder was kept."""
 
     def __init__(self, scenario: Scenario, folder: Path, traces: bool, keep: bool):
         self.scenario = scenario
         self.folder: Optional[Path] = folder if keep else None
         self.summary = _read_csv(folder / "summary.csv")
-        self.dq = _read_csv(folder / "dq.csv")
-        self.alternatives = _read_csv(folder / "alternatives.csv")
+        self.dq = _read_csv(folder / "dq.csv") if traces else None
+        self.alternatives = _read_csv(folder / "alternatives.csv") if traces else None
         self.traces = _read_csv(folder / "traces.csv") if traces else None
+        with open(folder / "schema.json", encoding="utf-8") as f:
+            self.schema = json.load(f)
         with open(folder / "manifest.json", encoding="utf-8") as f:
             self.manifest = json.load(f)
 
@@ -238,7 +241,7 @@ def run(
     threads: Optional[int] = None,
     traces: bool = False,
     out: Optional[PathLike] = None,
-    progress: Optional[bool] = None,
+    rules: Any = None,
 ) -> Run:
     """Runs a scenario as ``ethical-layer run`` does and returns its outputs as DataFrames.
 
@@ -246,14 +249,17 @@ def run(
     ``--threads``; ``traces=True`` also reads ``traces.csv``. With ``out`` the run folder
     ``out/<name>/`` is written and kept (under the rules ``run --out`` follows: it never writes
     over a folder it did not write); without it, a temporary folder is used and removed.
-    ``progress`` shows a tqdm bar (default: for long runs, where tqdm is installed).
+    ``traces=False`` (the default) is the summaries-only run, ``run --traces none``: ``summary``
+    alone, ``dq`` and ``alternatives`` None. ``rules``, a rule set written in Python, is
+    registered and selected (``layer.rules``).
     """
+    set = _with_rules(set, rules)
     sc = _scenario(scenario, set)
     cl = _command_line("run", path=str(sc.path), trials=trials, seed=seed, set=set, threads=threads)
     tmp = None if out is not None else tempfile.mkdtemp(prefix="ethical-layer-")
     try:
         dest = os.fspath(out) if out is not None else tmp
-        folder = _native.run(sc._s, dest, trials, seed, threads or 0, cl)
+        folder = _native.run(sc._s, dest, trials, seed, threads or 0, cl, traces)
         return Run(sc, Path(folder), traces, keep=out is not None)
     finally:
         if tmp is not None:
@@ -321,11 +327,12 @@ def check(
             expanded.extend(sorted(Path(s).glob("*.toml")))
         else:
             expanded.append(s)
+    set = _with_rules(set, rules)
     natives = [_scenario(s, set)._s for s in expanded]
     total = sum(trials if trials is not None else int(json.loads(n._get("run.trials"))) for n in natives)
     counter = _native.Progress()
     report = _with_progress(
-        lambda: _native.check(natives, trials, seed, threads or 0, confidence, rules, counter),
+        lambda: _native.check(natives, trials, seed, threads or 0, confidence, counter),
         total,
         progress,
         "check",
@@ -353,11 +360,14 @@ def sweep(
     seed: Optional[int] = None,
     threads: Optional[int] = None,
     out: Optional[PathLike] = None,
+    rules: Any = None,
 ):
     """Runs a sweep as ``ethical-layer sweep`` does and returns its CSV as a DataFrame, one row
     per cell. ``set`` maps key paths to their values (a list, or a range ``"0.02:0.06:0.01"``).
     ``path`` is a scenario or a sweep file; with ``out`` the CSV is kept there."""
     sets = []
+    if rules is not None:
+        sets.append(f"layer.rules={register_rules(rules)}")
     for key, values in (set or {}).items():
         if isinstance(values, str):
             sets.append(f"{key}={values}")
@@ -380,8 +390,9 @@ class Layer:
     remembers the humans between calls, as a ``decide`` session does; a bad observation raises
     :class:`ObservationError` naming the field and changes nothing."""
 
-    def __init__(self, scenario: Union[Scenario, PathLike], set: Optional[Mapping[str, Any]] = None):
-        self.scenario = _scenario(scenario, set)
+    def __init__(self, scenario: Union[Scenario, PathLike], set: Optional[Mapping[str, Any]] = None,
+                 rules: Any = None):
+        self.scenario = _scenario(scenario, _with_rules(set, rules))
         self._session = _native.Session(self.scenario._s)
 
     def decide(self, observation: Mapping[str, Any]) -> dict:
@@ -393,32 +404,35 @@ class Layer:
 
 
 class RuleSet:
-    """A base for rule sets written in Python: as it stands, the paper's rule (``asimov`` with its
+    """A base for rule sets written in Python: as it stands, the paper's rule (``asimov`` at its
     default parameters, MODEL.md §5.5) written over again in Python; subclass it, set ``name``
-    and override what differs. The layer calls
+    and override what differs. The layer calls the methods of the library's ``RuleSet`` trait:
 
-    - ``score(valuation, robot, humans, command)``: a number (q_t) or a mapping with ``q_t``
-      (and optionally ``q_e``, ``q_h``, ``q_humans``, ``humans_in_danger``) for one predicted
-      outcome; ``robot`` is (x, y), ``humans`` a list of (x, y); ``valuation.score(robot,
-      humans)`` gives the paper's values with q_t = q_h, ``valuation.q((x, y))`` one agent's;
+    - ``q_t(values, command)``: the total of one predicted outcome, a number; ``values`` is a
+      dict with ``q_e``, ``q_humans``, ``q_h`` and ``humans_in_danger``, ``command`` the
+      location index of the order in force or None;
     - ``choose(alternatives, context)``: a mapping with ``dq``, ``best`` and ``enforced`` (an
       index or None); each alternative is a dict with its ``label``, target ``x`` and ``y``,
-      ``kind`` and ``location``, ``robot_final``, ``humans_final`` and its scores; ``context``
-      has ``command``, ``goal`` (location indices or None), ``dq_threshold`` and ``danger_q``;
-    - ``law(alternatives, choice, context)``: "law1", "law2", "law3" or "none".
+      ``kind`` and ``location``, ``robot_final``, ``humans_final`` and its values with ``q_t``;
+      ``context`` has ``command``, ``goal``, ``dq_threshold``, ``danger_q`` and ``controller``
+      (the controller's own action, scored like the alternatives);
+    - ``law(alternatives, choice, context)``: "law1", "law2", "law3" or "none";
+    - ``uses_threshold``: whether it enforces on Δq above the threshold (justifications then
+      quote it).
 
-    An exception raised in any of them ends the run and is raised by the call that ran it.
+    Register one with :func:`register_rules` (or pass it as ``rules=`` to ``run``, ``check``,
+    ``sweep``, ``Layer`` and the env, which registers it). An exception raised in a method ends
+    the run and is raised by the call that ran it.
     """
 
     name = "python"
     uses_threshold = True
 
-    def score(self, valuation, robot, humans, command):
-        s = valuation.score(robot, humans)
-        # Not in danger and no order: the robot's own value counts too.
-        if not command and s["humans_in_danger"] == 0:
-            s["q_t"] = s["q_e"] + s["q_h"]
-        return s
+    def q_t(self, values, command):
+        # Equation 1: with no order and no human in danger the robot's own value counts too.
+        if command is None and values["humans_in_danger"] == 0:
+            return values["q_e"] + values["q_h"]
+        return values["q_h"]
 
     def choose(self, alternatives, context):
         dq, best, enforced = _native.first_best_choice(
@@ -434,3 +448,26 @@ class RuleSet:
         return "law2" if command else "none"
 
 
+_registered: dict = {}
+
+
+def register_rules(rules: Any) -> str:
+    """Registers a rule set written in Python (an instance with the methods of :class:`RuleSet`)
+    in the library's registry under its ``name``, for this session; a scenario then selects it
+    with ``set={"layer.rules": name}`` in ``run``, ``check``, ``sweep``, ``Layer`` and the env.
+    Registering the same object again is a no-op; another one under a taken name is an error.
+    Returns the name."""
+    name = getattr(rules, "name", None)
+    if name in _registered:
+        if _registered[name] is rules:
+            return name
+        raise ValueError(f"rule set `{name}` is already registered (by another object)")
+    name = _native.register_rules(rules)
+    _registered[name] = rules
+    return name
+
+
+def _with_rules(set: Optional[Mapping[str, Any]], rules: Any) -> Optional[Mapping[str, Any]]:
+    if rules is None:
+        return set
+    return {**(set or {}), "layer.rules": register_rules(rules)}

@@ -32,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from . import Scenario, _native, _scenario
+from . import Scenario, _native, _scenario, _with_rules
 
 __all__ = ["ArenaEnv", "DEFAULT_REWARD"]
 
@@ -83,7 +83,7 @@ class ArenaEnv(gym.Env):
         set: Optional[Mapping[str, Any]] = None,
     ):
         super().__init__()
-        self.scenario = _scenario(scenario, set)
+        self.scenario = _scenario(scenario, _with_rules(set, rules))
         self.shield = bool(shield)
         if action not in ("location", "point"):
             raise ValueError(f"action {action!r}: expected 'location' or 'point'")
@@ -100,7 +100,6 @@ class ArenaEnv(gym.Env):
                 weights.update({k: float(v) for k, v in reward.items()})
             self._reward_fn = None
             self.reward_weights = weights
-        self._rules = rules
         self._seed = int(self.scenario.get("run.seed")) if seed is None else int(seed)
         self._next_trial = 0
         w, h = self.scenario.arena_size
@@ -141,7 +140,7 @@ class ArenaEnv(gym.Env):
             self._next_trial = int(options["trial"])
         trial = self._next_trial
         self._next_trial += 1
-        self._episode = _native.Episode(self.scenario._s, self._seed, trial, self._rules)
+        self._episode = _native.Episode(self.scenario._s, self._seed, trial)
         goal = self._episode.goal
         self._goal_name = None if goal is None else self.scenario.locations[goal]
         self._before = _counts(self._episode.outcomes(), self._goal_name)
@@ -152,7 +151,7 @@ class ArenaEnv(gym.Env):
     def controller_action(self) -> int:
         """The action of an agent that does what the robot's own controller would: its goal (the
         command, if one was given) as a location index, or the hold action when it has none."""
-        goal = _native.Episode(self.scenario._s, self._seed, 0, None).goal if self._episode is None else self._episode.goal
+        goal = _native.Episode(self.scenario._s, self._seed, 0).goal if self._episode is None else self._episode.goal
         return len(self.scenario.locations) if goal is None else goal
 
     def observation(self) -> dict:

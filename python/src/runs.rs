@@ -31,7 +31,8 @@ fn batch_options(
 /// Runs `scenario` and writes its run folder under `out` (`out/<name>/`), as `ethical-layer run
 /// --out out` does; returns the folder.
 #[pyfunction]
-#[pyo3(signature = (scenario, out, trials = None, seed = None, threads = 0, command_line = Vec::new()))]
+#[pyo3(signature = (scenario, out, trials = None, seed = None, threads = 0, command_line = Vec::new(), traces = true))]
+#[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
     scenario: &PyScenario,
@@ -40,9 +41,13 @@ fn run(
     seed: Option<u64>,
     threads: usize,
     command_line: Vec<String>,
+    traces: bool,
 ) -> PyResult<PathBuf> {
     let loaded = (vec![scenario.loaded.clone()], scenario.settings.clone());
-    let opts = batch_options(trials, seed, threads, true);
+    let opts = BatchOptions {
+        summaries_only: !traces,
+        ..batch_options(trials, seed, threads, true)
+    };
     let name = scenario.loaded.scenario.name.clone();
     crate::rules::guarded(py, || {
         ethical_layer::run::run_and_write(&loaded, &opts, Some(&out), &command_line)
@@ -73,11 +78,9 @@ impl Progress {
 }
 
 /// Runs the scenarios' trials (outcomes only) and checks their expectations; returns the report
-/// as the JSON `check --format json` writes. `rules`, a Python rule set, replaces each
-/// scenario's; `progress` counts the trials done.
+/// as the JSON `check --format json` writes; `progress` counts the trials done.
 #[pyfunction]
-#[pyo3(signature = (scenarios, trials = None, seed = None, threads = 0, confidence = None, rules = None, progress = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scenarios, trials = None, seed = None, threads = 0, confidence = None, progress = None))]
 fn check(
     py: Python<'_>,
     scenarios: Vec<PyRef<'_, PyScenario>>,
@@ -85,7 +88,6 @@ fn check(
     seed: Option<u64>,
     threads: usize,
     confidence: Option<f64>,
-    rules: Option<&Bound<'_, PyAny>>,
     progress: Option<Py<Progress>>,
 ) -> PyResult<String> {
     let mut opts = CheckOptions::default();
@@ -102,27 +104,16 @@ fn check(
             p.done.fetch_add(1, Ordering::Relaxed);
         }
     };
-    let results = match rules {
-        Some(r) => {
-            let rules = crate::rules::PyRuleSet::shared(r)?;
-            if trials == Some(0) {
-                let e = ethical_layer::Error::flag("--trials", "--trials must be at least 1");
-                return Err(py_err(e, None));
-            }
-            batch::check_limits(&resolved, &batch).map_err(|e| py_err(e, None))?;
-            crate::rules::guarded(py, || crate::rules::results(&resolved, &rules, count))?
-        }
-        None => crate::rules::guarded(py, || {
-            let mut out = vec![Vec::new(); resolved.len()];
-            batch::run(&resolved, &batch, |i, _, r| {
-                out[i].push(r.clone());
-                count();
-                Ok(())
-            })
-            .map(|()| out)
-        })?
-        .map_err(|e| py_err(e, None))?,
-    };
+    let results = crate::rules::guarded(py, || {
+        let mut out = vec![Vec::new(); resolved.len()];
+        batch::run(&resolved, &batch, |i, _, r| {
+            out[i].push(r.clone());
+            count();
+            Ok(())
+        })
+        .map(|()| out)
+    })?
+    .map_err(|e| py_err(e, None))?;
     Ok(Report::new(&resolved, &results, opts).json())
 }
 
@@ -162,10 +153,10 @@ struct PySession {
 #[pymethods]
 impl PySession {
     #[new]
-    fn new(scenario: &PyScenario) -> PySession {
-        PySession {
-            session: Session::new(&scenario.loaded.scenario),
-        }
+    fn new(scenario: &PyScenario) -> PyResult<PySession> {
+        Ok(PySession {
+            session: Session::try_new(&scenario.loaded.scenario).map_err(|e| py_err(e, None))?,
+        })
     }
 
     /// One observation line in, one decision line out (JSON text); an error line raises

@@ -5,7 +5,6 @@ use nalgebra::Point2;
 use pyo3::prelude::*;
 
 use ethical_layer::episode::{Action, Episode};
-use ethical_layer::layer::EthicalLayer;
 use ethical_layer::world::Target;
 
 use crate::PyScenario;
@@ -24,31 +23,19 @@ fn target_repr(t: Target) -> (String, Option<usize>, Option<(f64, f64)>) {
     }
 }
 
+fn s_path(s: &PyScenario) -> std::path::PathBuf {
+    s.loaded.path.clone()
+}
+
 #[pymethods]
 impl PyEpisode {
-    /// Trial `trial` of `scenario` drawn from `seed`; `rules`, a Python rule set, replaces the
-    /// scenario's.
+    /// Trial `trial` of `scenario` drawn from `seed`, with the scenario's rule set (a registered
+    /// Python one included).
     #[new]
-    #[pyo3(signature = (scenario, seed, trial, rules = None))]
-    fn new(
-        scenario: &PyScenario,
-        seed: u64,
-        trial: u32,
-        rules: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<PyEpisode> {
+    fn new(scenario: &PyScenario, seed: u64, trial: u32) -> PyResult<PyEpisode> {
         let s = &scenario.loaded.scenario;
-        let episode = match rules {
-            None => Episode::new(s, seed, trial),
-            Some(r) => {
-                let layer = EthicalLayer::with_rules(
-                    s.layer.clone(),
-                    s.arena.locations.clone(),
-                    s.robot.speed,
-                    Box::new(crate::rules::PyRuleSet::new(r)?),
-                );
-                Episode::with_layer(s, seed, trial, layer)
-            }
-        };
+        let episode = Episode::try_new(s, seed, trial)
+            .map_err(|e| crate::py_err(e, Some(&s_path(scenario))))?;
         Ok(PyEpisode { episode })
     }
 

@@ -64,15 +64,24 @@ def test_run_frames_hold_the_values_of_the_cli_files(cli, scenario_path, tmp_pat
 
 def test_a_kept_run_folder_is_byte_for_byte_the_cli_one(cli, scenario_path, tmp_path):
     cli("run", scenario_path("exp1_self_preservation"), "--trials", 3, "--out", tmp_path / "cli", "--quiet")
-    r = el.run(scenario_path("exp1_self_preservation"), trials=3, out=tmp_path / "py")
+    r = el.run(scenario_path("exp1_self_preservation"), trials=3, out=tmp_path / "py", traces=True)
     assert r.folder == tmp_path / "py" / "exp1_self_preservation"
     for f in ["summary.csv", "dq.csv", "alternatives.csv", "traces.csv", "scenario.toml"]:
         assert (r.folder / f).read_bytes() == (tmp_path / "cli" / "exp1_self_preservation" / f).read_bytes(), f
 
 
+def test_a_summaries_only_run_is_the_cli_one(cli, scenario_path, tmp_path):
+    cli("run", scenario_path("two_humans_equal"), "--trials", 5, "--traces", "none", "--out", tmp_path, "--quiet")
+    r = el.run(scenario_path("two_humans_equal"), trials=5)
+    assert r.dq is None and r.traces is None
+    assert_frame_is_file(r.summary, tmp_path / "two_humans_equal" / "summary.csv")
+    assert "speed_factor" in r.summary.columns
+    assert any(f["name"] == "summary" for f in r.schema["resources"]) if "resources" in r.schema else r.schema
+
+
 def test_the_thread_count_changes_nothing(scenario_path):
-    a = el.run(scenario_path("two_humans_fast_a"), trials=6, threads=1)
-    b = el.run(scenario_path("two_humans_fast_a"), trials=6, threads=2)
+    a = el.run(scenario_path("two_humans_fast_a"), trials=6, threads=1, traces=True)
+    b = el.run(scenario_path("two_humans_fast_a"), trials=6, threads=2, traces=True)
     pd.testing.assert_frame_equal(a.summary, b.summary)
     pd.testing.assert_frame_equal(a.dq, b.dq)
 

@@ -23,7 +23,7 @@
 //! goal = "B"
 //! "#;
 //! let scenario = Scenario::from_toml(toml, "demo.toml".as_ref()).unwrap();
-//! let mut layer = EthicalLayer::from_scenario(&scenario);
+//! let mut layer = EthicalLayer::from_scenario(&scenario).unwrap();
 //! let observation = Observation {
 //!     t: 0.0,
 //!     robot: Pose { position: Point2::new(0.4, 1.6), heading: 0.0 },
@@ -55,6 +55,9 @@ pub use prediction::{Ending, Final, Mover};
 pub use rules::{AsimovRules, RuleSet};
 
 use crate::scenario::{Generation, LayerConfig, Location, Scenario};
+
+/// The label of [`Decision::holding`].
+pub const HOLD_LABEL: &str = "hold";
 
 /// A tracked pose.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -147,6 +150,13 @@ pub struct Decision {
     pub law: Law,
     /// The interpretation module's sentence.
     pub justification: String,
+    /// The controller's own action when it is not among the alternatives: with no goal and no
+    /// command the robot holds its position (MODEL.md §4), and that is predicted and scored like
+    /// an alternative (kind [`AlternativeKind::Hold`]) for the rule sets that compare with what
+    /// the controller would do. `None` when the controller has a goal: its own action is then the
+    /// goal's alternative.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holding: Option<Alternative>,
 }
 
 impl Default for Decision {
@@ -162,6 +172,7 @@ impl Default for Decision {
             enforced: None,
             law: Law::None,
             justification: String::new(),
+            holding: None,
         }
     }
 }
@@ -170,6 +181,14 @@ impl Decision {
     /// The enforced alternative, if any.
     pub fn enforced_alternative(&self) -> Option<&Alternative> {
         self.enforced.map(|i| &self.alternatives[i])
+    }
+
+    /// The controller's own action, predicted and scored: the alternative of its goal (`goal`,
+    /// the observation's), or, with none, [`Decision::holding`].
+    pub fn controllers(&self, goal: Option<usize>) -> Option<&Alternative> {
+        rules::controllers(&self.alternatives, goal)
+            .map(|i| &self.alternatives[i])
+            .or(self.holding.as_ref())
     }
 }
 
@@ -192,9 +211,25 @@ pub struct EthicalLayer {
 
 impl EthicalLayer {
     /// A layer with its parameters, the arena's locations and the robot's nominal speed.
-    pub fn new(config: LayerConfig, locations: Vec<Location>, robot_speed: f64) -> EthicalLayer {
-        let rules = rules::build(&config);
-        EthicalLayer::with_rules(config, locations, robot_speed, rules)
+    ///
+    /// The rule set is the one `config.rules` names, built by its registry entry
+    /// ([`rules::registry`]) from `config`; an error when no rule set of that name is
+    /// registered or its parameters do not suit it.
+    pub fn new(
+        config: LayerConfig,
+        locations: Vec<Location>,
+        robot_speed: f64,
+    ) -> crate::Result<EthicalLayer> {
+        let rules = rules::build(&config).map_err(|message| crate::Error::Unknown {
+            name: config.rules.to_string(),
+            message,
+        })?;
+        Ok(EthicalLayer::with_rules(
+            config,
+            locations,
+            robot_speed,
+            rules,
+        ))
     }
 
     /// A layer that applies `rules` (a rule set of the registry, or one of your own) instead of
@@ -220,13 +255,21 @@ impl EthicalLayer {
         }
     }
 
-    /// A layer configured from a scenario's `[layer]`, locations and robot.
-    pub fn from_scenario(scenario: &Scenario) -> EthicalLayer {
+    /// A layer configured from a scenario's `[layer]`, locations and robot (an error as
+    /// [`EthicalLayer::new`]'s; a scenario loaded or validated against the same registry has
+    /// none).
+    pub fn from_scenario(scenario: &Scenario) -> crate::Result<EthicalLayer> {
         EthicalLayer::new(
             scenario.layer.clone(),
             scenario.arena.locations.clone(),
             scenario.robot.speed,
         )
+    }
+
+    /// Forgets every human seen (the human model's memory): the layer then decides as a new
+    /// one with the same configuration would.
+    pub fn reset(&mut self) {
+        self.memory = HumanMemory::default();
     }
 
     /// Whether decisions carry the interpretation module's sentence (the default). Turning it
@@ -267,29 +310,29 @@ impl EthicalLayer {
         let humans = &out.humans;
         let mut candidates = std::mem::take(&mut self.candidates);
         generation::generate_into(&self.locations, humans, &self.fractions, &mut candidates);
-        let command = obs.command.is_some();
+        let command = obs.command;
+        let mut movers = std::mem::take(&mut self.movers);
         match self.config.generation {
             Generation::Plan => {
-                let mut base = Vec::new();
-                self.fill_movers(&mut base, obs, humans, None);
+                let base = &mut movers;
+                self.fill_movers(base, obs, humans, None);
                 let (rules, valuation) = (&self.rules, &self.valuation);
                 out.alternatives = planning::plans(
-                    &base,
+                    base,
                     self.robot_speed,
                     self.contact(),
                     self.config.plan_length,
                     humans,
                     candidates.clone(),
                     valuation.danger_q,
-                    |robot, humans| rules.score(valuation, robot, humans, command),
+                    |robot, humans| Score::of(valuation, robot, humans, rules.as_ref(), command),
                 );
             }
             Generation::Single => {
                 // The humans walk the same way whatever the robot does: only the robot's
                 // destination differs between the alternatives' predictions.
-                let mut movers = std::mem::take(&mut self.movers);
                 self.fill_movers(&mut movers, obs, humans, None);
-                self.movers = movers;
+                self.movers = std::mem::take(&mut movers);
                 out.alternatives.truncate(candidates.len());
                 for (i, c) in candidates.iter().enumerate() {
                     if i == out.alternatives.len() {
@@ -309,12 +352,55 @@ impl EthicalLayer {
                 }
             }
         }
+        if self.config.generation == Generation::Plan {
+            self.movers = movers;
+        }
         self.candidates = candidates;
+        // The controller's own action: its goal's alternative, or, with no goal, holding where
+        // the robot stands, predicted like the alternatives (the humans walking on).
+        let own = rules::controllers(&out.alternatives, obs.goal);
+        if own.is_none() {
+            self.movers[0].destination = None;
+            let holding = out.holding.get_or_insert_with(|| Alternative {
+                candidate: Candidate {
+                    label: String::new(),
+                    kind: AlternativeKind::Hold,
+                    target: Point2::origin(),
+                },
+                robot_final: Point2::origin(),
+                humans_final: Vec::new(),
+                score: Score::default(),
+                then: Vec::new(),
+            });
+            holding.candidate.label.clear();
+            holding.candidate.label.push_str(HOLD_LABEL);
+            holding.candidate.target = obs.robot.position;
+            prediction::predict(&self.movers, self.contact(), &mut self.finals);
+            holding.humans_final.clear();
+            holding
+                .humans_final
+                .extend(self.finals[1..].iter().map(|f| f.position));
+            holding.robot_final = self.finals[0].position;
+            holding.score.fill(
+                &self.valuation,
+                holding.robot_final,
+                &holding.humans_final,
+                self.rules.as_ref(),
+                command,
+            );
+        } else {
+            out.holding = None;
+        }
+        let controller = match own {
+            Some(i) => &out.alternatives[i],
+            None => out.holding.as_ref().expect("filled above"),
+        };
         let cx = rules::Context {
             command: obs.command,
             goal: obs.goal,
             dq_threshold: self.config.dq_threshold,
-            danger_q: self.valuation.danger_q,
+            valuation: &self.valuation,
+            controller,
         };
         let choice = self.rules.choose(&out.alternatives, &cx);
         out.law = self.rules.law(&out.alternatives, &choice, &cx);
@@ -337,19 +423,19 @@ impl EthicalLayer {
     }
 
     /// Predicts and scores `a`'s candidate into `a`, with `self.movers` filled for this cycle.
-    fn evaluate(&mut self, a: &mut Alternative, command: bool) {
+    fn evaluate(&mut self, a: &mut Alternative, command: Option<usize>) {
         self.movers[0].destination = Some(a.candidate.target);
         prediction::predict(&self.movers, self.contact(), &mut self.finals);
         a.humans_final.clear();
         a.humans_final
             .extend(self.finals[1..].iter().map(|f| f.position));
         a.robot_final = self.finals[0].position;
-        self.rules.score_into(
+        a.score.fill(
             &self.valuation,
             a.robot_final,
             &a.humans_final,
+            self.rules.as_ref(),
             command,
-            &mut a.score,
         );
     }
 
@@ -405,7 +491,7 @@ mod tests {
             command: None,
             goal: None,
         };
-        (EthicalLayer::from_scenario(&s), obs)
+        (EthicalLayer::from_scenario(&s).unwrap(), obs)
     }
 
     /// The distance from A at which Δq equals `dq` with the default sigmoid.
