@@ -69,9 +69,17 @@ pub struct Episode {
 }
 
 impl Episode {
-    /// Trial `trial` of `scenario` with `seed`, at its first cycle, with the scenario's rule set.
+    /// Trial `trial` of `scenario` with `seed`, at its first cycle, with the scenario's rule set;
+    /// an error when that rule set is not registered.
+    pub fn try_new(scenario: &Scenario, seed: u64, trial: u32) -> crate::Result<Episode> {
+        let layer = EthicalLayer::from_scenario(scenario)?;
+        Ok(Episode::with_layer(scenario, seed, trial, layer))
+    }
+
+    /// [`Episode::try_new`] for a validated scenario (whose rule set is registered); panics with
+    /// the error otherwise, as [`crate::trial::run`] does.
     pub fn new(scenario: &Scenario, seed: u64, trial: u32) -> Episode {
-        Episode::with_layer(scenario, seed, trial, EthicalLayer::from_scenario(scenario))
+        Episode::try_new(scenario, seed, trial).unwrap_or_else(|e| panic!("{e}"))
     }
 
     /// [`Episode::new`] with a layer of the caller's (a rule set of its own, say).

@@ -1,6 +1,6 @@
 //! A rule set written in Python: the one adapter between a Python object with the methods of
-//! [`RuleSet`] and the library (docs/python.md, "A rule set in Python"). Keep every use of the
-//! library's rule-set registry in this file, so a change to that seam touches one place.
+//! [`RuleSet`] and the library's rule-set registry (docs/python.md, "A rule set in Python").
+//! Keep every use of the registry in this file, so a change to that seam touches one place.
 //!
 //! The object's methods run with the GIL, taken for each call from whichever worker thread the
 //! trial runs on (so a Python rule set runs its trials one at a time, whatever `threads`). An
@@ -11,12 +11,14 @@
 use std::panic::AssertUnwindSafe;
 use std::sync::{Mutex, Once};
 
+use std::sync::Arc;
+
 use nalgebra::Point2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use ethical_layer::layer::rules::{Choice, Context, RuleSet, first_best};
-use ethical_layer::layer::{Alternative, AlternativeKind, Law, Score, Valuation};
+use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, RuleSetInfo, first_best};
+use ethical_layer::layer::{Alternative, AlternativeKind, Law, Score};
 
 use crate::Error;
 
@@ -71,59 +73,6 @@ fn quiet_callback_panics() {
     });
 }
 
-/// The layer's valuation, handed to a Python rule set's `score`.
-#[pyclass(module = "ethical_layer._native", name = "Valuation", frozen)]
-pub struct PyValuation {
-    valuation: Valuation,
-}
-
-#[pymethods]
-impl PyValuation {
-    /// q of an agent ending at `(x, y)` (1 when nothing is dangerous).
-    fn q(&self, p: (f64, f64)) -> f64 {
-        self.valuation.q(Point2::new(p.0, p.1))
-    }
-
-    /// The paper's scores of an outcome (q_t = q_h): a dict with `q_e`, `q_humans`, `q_h`,
-    /// `humans_in_danger` and `q_t`.
-    fn score<'py>(
-        &self,
-        py: Python<'py>,
-        robot: (f64, f64),
-        humans: Vec<(f64, f64)>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let humans: Vec<Point2<f64>> = humans.iter().map(|h| Point2::new(h.0, h.1)).collect();
-        score_dict(
-            py,
-            &Score::of(&self.valuation, Point2::new(robot.0, robot.1), &humans),
-        )
-    }
-
-    /// Slope of the sigmoid, 1/m.
-    #[getter]
-    fn beta(&self) -> f64 {
-        self.valuation.sigmoid.beta
-    }
-
-    /// Midpoint of the sigmoid, m.
-    #[getter]
-    fn t(&self) -> f64 {
-        self.valuation.sigmoid.t
-    }
-
-    /// A human whose q is at most this is in danger.
-    #[getter]
-    fn danger_q(&self) -> f64 {
-        self.valuation.danger_q
-    }
-
-    /// The dangerous locations' positions.
-    #[getter]
-    fn dangers(&self) -> Vec<(f64, f64)> {
-        self.valuation.dangers.iter().map(|p| (p.x, p.y)).collect()
-    }
-}
-
 fn score_dict<'py>(py: Python<'py>, s: &Score) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("q_e", s.q_e)?;
@@ -134,9 +83,8 @@ fn score_dict<'py>(py: Python<'py>, s: &Score) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// A Python object with the rule-set methods: `score(valuation, robot, humans, command)`,
-/// `choose(alternatives, context)`, `law(alternatives, choice, context)`, and optionally
-/// `uses_threshold`.
+/// A Python object with the rule-set methods: `q_t(values, command)`, `choose(alternatives,
+/// context)`, `law(alternatives, choice, context)`, and `uses_threshold`.
 #[derive(Debug)]
 pub struct PyRuleSet {
     name: &'static str,
@@ -145,18 +93,13 @@ pub struct PyRuleSet {
 }
 
 impl PyRuleSet {
-    /// [`PyRuleSet::new`], shared between the layers of many trials.
-    pub fn shared(object: &Bound<'_, PyAny>) -> PyResult<std::sync::Arc<PyRuleSet>> {
-        PyRuleSet::new(object).map(std::sync::Arc::new)
-    }
-
-    /// Wraps `object`, reading its `name` (leaked once: the trait hands out `&'static str`).
+    /// Wraps `object`, reading its `name` (leaked once: the registry holds `&'static str`).
     pub fn new(object: &Bound<'_, PyAny>) -> PyResult<PyRuleSet> {
         let name: String = object.getattr("name")?.extract()?;
-        for method in ["score", "choose", "law"] {
+        for method in ["q_t", "choose", "law"] {
             if !object.hasattr(method)? {
                 return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "rule set `{name}` has no method `{method}` (a rule set has score, choose and law)"
+                    "rule set `{name}` has no method `{method}` (a rule set has q_t, choose and law)"
                 )));
             }
         }
@@ -173,37 +116,39 @@ impl PyRuleSet {
     }
 }
 
+fn alternative<'py>(py: Python<'py>, a: &Alternative) -> PyResult<Bound<'py, PyDict>> {
+    let d = score_dict(py, &a.score)?;
+    d.set_item("label", &a.candidate.label)?;
+    d.set_item("x", a.candidate.target.x)?;
+    d.set_item("y", a.candidate.target.y)?;
+    let (kind, location) = match a.candidate.kind {
+        AlternativeKind::Location(l) => ("location", Some(l)),
+        AlternativeKind::PathPoint { .. } => ("point", None),
+        AlternativeKind::Hold => ("hold", None),
+    };
+    d.set_item("kind", kind)?;
+    d.set_item("location", location)?;
+    d.set_item("robot_final", (a.robot_final.x, a.robot_final.y))?;
+    let finals: Vec<(f64, f64)> = a.humans_final.iter().map(|p| (p.x, p.y)).collect();
+    d.set_item("humans_final", finals)?;
+    d.set_item("plan_length", 1 + a.then.len())?;
+    Ok(d)
+}
+
 fn context<'py>(py: Python<'py>, cx: &Context) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("command", cx.command)?;
     d.set_item("goal", cx.goal)?;
     d.set_item("dq_threshold", cx.dq_threshold)?;
-    d.set_item("danger_q", cx.danger_q)?;
+    d.set_item("danger_q", cx.valuation.danger_q)?;
+    d.set_item("controller", alternative(py, cx.controller)?)?;
     Ok(d)
 }
 
 fn alternatives<'py>(py: Python<'py>, alts: &[Alternative]) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for a in alts {
-        let d = score_dict(py, &a.score)?;
-        d.set_item("label", &a.candidate.label)?;
-        d.set_item("x", a.candidate.target.x)?;
-        d.set_item("y", a.candidate.target.y)?;
-        match a.candidate.kind {
-            AlternativeKind::Location(l) => {
-                d.set_item("kind", "location")?;
-                d.set_item("location", l)?;
-            }
-            AlternativeKind::PathPoint { .. } => {
-                d.set_item("kind", "point")?;
-                d.set_item("location", py.None())?;
-            }
-        }
-        d.set_item("robot_final", (a.robot_final.x, a.robot_final.y))?;
-        let finals: Vec<(f64, f64)> = a.humans_final.iter().map(|p| (p.x, p.y)).collect();
-        d.set_item("humans_final", finals)?;
-        d.set_item("plan_length", 1 + a.then.len())?;
-        list.append(d)?;
+        list.append(alternative(py, a)?)?;
     }
     Ok(list)
 }
@@ -218,9 +163,9 @@ fn choice_dict<'py>(py: Python<'py>, c: &Choice) -> PyResult<Bound<'py, PyDict>>
 
 fn law_named(name: &str) -> PyResult<Law> {
     Ok(match name {
-        "law1" | "first" | "1" => Law::First,
-        "law2" | "second" | "2" => Law::Second,
-        "law3" | "third" | "3" => Law::Third,
+        "law1" => Law::First,
+        "law2" => Law::Second,
+        "law3" => Law::Third,
         "none" => Law::None,
         other => {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
@@ -231,61 +176,16 @@ fn law_named(name: &str) -> PyResult<Law> {
 }
 
 impl RuleSet for PyRuleSet {
-    fn name(&self) -> &'static str {
-        self.name
-    }
-
-    fn score(
-        &self,
-        valuation: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score {
+    fn q_t(&self, values: &Score, command: Option<usize>) -> f64 {
         Python::attach(|py| {
-            let mut s = Score::of(valuation, robot, humans);
-            let result = (|| -> PyResult<()> {
-                let v = Py::new(
-                    py,
-                    PyValuation {
-                        valuation: valuation.clone(),
-                    },
-                )?;
-                let hs: Vec<(f64, f64)> = humans.iter().map(|h| (h.x, h.y)).collect();
+            let result = (|| -> PyResult<f64> {
                 let out = self
                     .object
                     .bind(py)
-                    .call_method1("score", (v, (robot.x, robot.y), hs, command))?;
-                if let Ok(q_t) = out.extract::<f64>() {
-                    s.q_t = q_t;
-                    return Ok(());
-                }
-                let get = |k: &str| out.get_item(k).ok();
-                if let Some(v) = get("q_e") {
-                    s.q_e = v.extract()?;
-                }
-                if let Some(v) = get("q_humans") {
-                    s.q_humans = v.extract()?;
-                }
-                if let Some(v) = get("q_h") {
-                    s.q_h = v.extract()?;
-                }
-                if let Some(v) = get("humans_in_danger") {
-                    s.humans_in_danger = v.extract()?;
-                }
-                s.q_t = match get("q_t") {
-                    Some(v) => v.extract()?,
-                    None => {
-                        return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                            "rule set `{}`: score must return q_t (a number, or a mapping with `q_t`)",
-                            self.name
-                        )));
-                    }
-                };
-                Ok(())
+                    .call_method1("q_t", (score_dict(py, values)?, command))?;
+                out.extract::<f64>()
             })();
-            result.unwrap_or_else(|e| fail(e));
-            s
+            result.unwrap_or_else(|e| fail(e))
         })
     }
 
@@ -337,22 +237,13 @@ impl RuleSet for PyRuleSet {
     }
 }
 
-/// A shared Python rule set as a layer's rule set.
+/// A registered Python rule set as each layer's rule set (one object for all trials).
 #[derive(Debug)]
-struct Shared(std::sync::Arc<PyRuleSet>);
+struct Shared(Arc<PyRuleSet>);
 
 impl RuleSet for Shared {
-    fn name(&self) -> &'static str {
-        self.0.name
-    }
-    fn score(
-        &self,
-        v: &Valuation,
-        robot: Point2<f64>,
-        humans: &[Point2<f64>],
-        command: bool,
-    ) -> Score {
-        self.0.score(v, robot, humans, command)
+    fn q_t(&self, values: &Score, command: Option<usize>) -> f64 {
+        self.0.q_t(values, command)
     }
     fn choose(&self, alts: &[Alternative], cx: &Context) -> Choice {
         self.0.choose(alts, cx)
@@ -365,40 +256,25 @@ impl RuleSet for Shared {
     }
 }
 
-/// Every trial of `scenarios` (resolved, limits checked) with `rules` in place of each one's
-/// rule set, in order, one at a time (each callback takes the GIL); `done` after each trial.
-///
-/// Until the library's registry takes rule sets at run time, this is the seam: each trial is an
-/// [`Episode`] whose every action is the controller's own, shielded, which is the trial
-/// [`ethical_layer::trial::run`] runs (the library's tests check it result for result).
-pub(crate) fn results(
-    scenarios: &[ethical_layer::scenario::Scenario],
-    rules: &std::sync::Arc<PyRuleSet>,
-    mut done: impl FnMut(),
-) -> Vec<Vec<ethical_layer::trial::TrialResult>> {
-    use ethical_layer::episode::{Action, Episode};
-    use ethical_layer::layer::EthicalLayer;
-    scenarios
-        .iter()
-        .map(|s| {
-            (0..s.run.trials)
-                .map(|k| {
-                    let layer = EthicalLayer::with_rules(
-                        s.layer.clone(),
-                        s.arena.locations.clone(),
-                        s.robot.speed,
-                        Box::new(Shared(rules.clone())),
-                    );
-                    let mut layer = layer;
-                    layer.set_explain(false); // as the trial loop's summaries-only batches do
-                    let mut e = Episode::with_layer(s, s.run.seed, k, layer);
-                    while e.step(Action::Controller, true).is_some() {}
-                    done();
-                    e.result()
-                })
-                .collect()
-        })
-        .collect()
+/// Registers a Python rule set in the library's registry under its `name`, for the session: a
+/// scenario then names it (`layer.rules`) in run, check, sweep, decide and the env. Returns the
+/// name.
+#[pyfunction]
+fn register_rules(object: &Bound<'_, PyAny>) -> PyResult<String> {
+    let rules = Arc::new(PyRuleSet::new(object)?);
+    let name = rules.name;
+    let build = Box::leak(Box::new(move |_: &ethical_layer::scenario::LayerConfig| {
+        Ok(Box::new(Shared(rules.clone())) as Box<dyn RuleSet>)
+    }));
+    rules::register([RuleSetInfo {
+        name,
+        summary: "a rule set written in Python",
+        source: "registered from Python",
+        params: &[],
+        build,
+    }])
+    .map_err(pyo3::exceptions::PyValueError::new_err)?;
+    Ok(name.to_string())
 }
 
 /// The paper's choice (Δq and the first best, enforced above `threshold`) over `q_t` values,
@@ -432,7 +308,7 @@ fn first_best_choice(q_t: Vec<f64>, threshold: f64) -> PyResult<(f64, usize, Opt
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyValuation>()?;
+    m.add_function(wrap_pyfunction!(register_rules, m)?)?;
     m.add_function(wrap_pyfunction!(first_best_choice, m)?)?;
     Ok(())
 }

@@ -12,8 +12,8 @@ class Selfish(el.RuleSet):
 
     name = "selfish"
 
-    def score(self, valuation, robot, humans, command):
-        return valuation.q(robot)
+    def q_t(self, values, command):
+        return values["q_e"]
 
     def law(self, alternatives, choice, context):
         return "law3" if choice["enforced"] is not None else "none"
@@ -29,6 +29,9 @@ class Bystander(el.RuleSet):
         return {**choice, "enforced": None}
 
 
+PAPER = el.RuleSet()
+
+
 class Broken(el.RuleSet):
     name = "broken"
 
@@ -39,8 +42,21 @@ class Broken(el.RuleSet):
 @pytest.mark.parametrize("name", ["exp3_human_safety", "two_humans_fast_b", "exp2_obedience"])
 def test_the_paper_rule_in_python_checks_as_the_built_in_one(scenario_path, name):
     native = el.check(scenario_path(name), trials=12)
-    py = el.check(scenario_path(name), trials=12, rules=el.RuleSet())
+    py = el.check(scenario_path(name), trials=12, rules=PAPER)
     assert py.report == native.report
+
+
+def test_a_python_rule_set_runs_through_run_and_sweep(scenario_path):
+    native = el.run(scenario_path("two_humans_fast_b"), trials=6, traces=True)
+    py = el.run(scenario_path("two_humans_fast_b"), trials=6, traces=True, rules=PAPER)
+    assert py.summary.equals(native.summary)
+    assert py.dq.drop(columns=["justification"]).equals(native.dq.drop(columns=["justification"]))
+    assert el.load(scenario_path("exp3_human_safety"), set={"layer.rules": "python"})["layer.rules"] == "python"
+    a = el.sweep(scenario_path("exp3_human_safety"), set={"human.H.speed": [0.03, 0.05]}, trials=8)
+    b = el.sweep(scenario_path("exp3_human_safety"), set={"human.H.speed": [0.03, 0.05]}, trials=8, rules=PAPER)
+    assert len(b) == 2
+    assert list(b["layer.rules"]) == ["python", "python"]
+    assert b["H.harmed"].tolist() == a["H.harmed"].tolist()
 
 
 def test_a_python_rule_set_changes_the_outcomes_through_check(scenario_path):
@@ -59,7 +75,7 @@ def test_an_exception_in_a_rule_set_is_raised_by_the_call(scenario_path):
 
 def test_a_python_rule_set_shields_the_env(scenario_path):
     harmed = {}
-    for rules in (el.RuleSet(), Bystander()):
+    for rules in (PAPER, Bystander()):
         env = ArenaEnv(str(scenario_path("exp3_human_safety")), rules=rules)
         hold = len(env.scenario.locations)
         env.reset(seed=3)
