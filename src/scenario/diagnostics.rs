@@ -41,25 +41,35 @@ impl Cx<'_> {
         }
     }
 
-    /// An error from the TOML parser or serde, with a suggestion for a misspelt key.
+    /// An error from the TOML parser or serde in a scenario file: located by its span, its key
+    /// path found from that span in the parsed document, an unknown key told with the keys its
+    /// table takes and the nearest of them.
     pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
-        let mut message = plain_types(e.message().trim());
-        if let Some(hint) = suggest_unknown_field(&message) {
-            message.push_str(&format!("; did you mean `{hint}`?"));
-        }
-        // An unknown field's key is the field itself (`robot.spead`), not its table.
-        let mut key = toml_key(e);
-        if let Some(field) = message
-            .strip_prefix("unknown field `")
-            .and_then(|r| r.split('`').next())
+        self.toml_error_in(e, Some(scenario_fields))
+    }
+
+    /// As [`Cx::toml_error`], for a file whose tables' keys `fields` gives (by table path, `[]`
+    /// for the top), or of unknown schema (`None`: an unknown key keeps serde's message).
+    fn toml_error_in(&self, e: &toml::de::Error, fields: Option<Fields>) -> ScenarioError {
+        let Some(span) = e.span() else {
+            return self.err(None, "", plain_types(e.message().trim()));
+        };
+        // An empty span (serde's "missing field" at the top level) points at no key.
+        let hit = (!span.is_empty()).then(|| key_at(self.text, span.start));
+        let Some(hit) = hit.flatten() else {
+            // A syntax error (the document does not parse), or nothing at the span.
+            return self.err(Some(span), "", plain_types(e.message().trim()));
+        };
+        let key = hit.path.join(".");
+        if hit.on_key
+            && let Some(known) = fields.and_then(|f| f(&hit.tables))
         {
-            key = if key.is_empty() {
-                field.to_string()
-            } else {
-                format!("{key}.{field}")
-            };
+            let field = hit.tables.last().map_or("", String::as_str);
+            if !known.contains(&field) {
+                return self.err(Some(span), &key, unknown_key(field, known));
+            }
         }
-        self.err(e.span(), &key, message)
+        self.err(Some(span), &key, plain_types(e.message().trim()))
     }
 
     /// An error at a written value.
@@ -68,25 +78,189 @@ impl Cx<'_> {
     }
 }
 
-/// An error from the TOML parser or serde in any TOML file the program reads (a scenario, a
-/// sweep file), located and with its key, as in a scenario file.
+/// An error from the TOML parser or serde in any TOML file the program reads besides a scenario
+/// (a sweep file, a scenario re-read as a plain table), located and with its key.
 pub(crate) fn toml_error(text: &str, file: &Path, e: &toml::de::Error) -> ScenarioError {
-    Cx { text, file }.toml_error(e)
+    Cx { text, file }.toml_error_in(e, None)
 }
 
-/// The key path a TOML or serde error is about (`arena.size`), empty when it has none (a syntax
-/// error). The parser keeps the path private but writes it as "in `a.b`" when the error is shown
-/// without its input. Tables in an array are not numbered there: `human.speed` for any human; the
-/// position says which.
-fn toml_key(e: &toml::de::Error) -> String {
-    let mut plain = e.clone();
-    plain.set_input(None);
-    let shown = plain.to_string();
-    shown
-        .lines()
-        .find_map(|l| l.strip_prefix("in `").and_then(|r| r.strip_suffix('`')))
-        .unwrap_or_default()
-        .to_string()
+/// The keys a table takes, by its path of keys (`["human"]` for any `[[human]]`, `[]` for the
+/// top level); `None` where the path is not a table of the schema.
+type Fields = fn(&[String]) -> Option<&'static [&'static str]>;
+
+/// The keys of a scenario file's tables, as serde derives them for the raw structs (so a key
+/// added there is known here without a list to keep in step).
+fn scenario_fields(path: &[String]) -> Option<&'static [&'static str]> {
+    use super::raw::*;
+    let table: Vec<&str> = path.iter().map(String::as_str).collect();
+    Some(match table[..table.len().saturating_sub(1)] {
+        [] => fields_of::<RawScenario>(),
+        ["run"] => fields_of::<RawRun>(),
+        ["arena"] => fields_of::<RawArena>(),
+        ["location"] => fields_of::<RawLocation>(),
+        ["robot"] => fields_of::<RawRobot>(),
+        ["human"] => fields_of::<RawHuman>(),
+        ["noise"] => fields_of::<RawNoise>(),
+        ["world"] => fields_of::<RawWorld>(),
+        ["layer"] => fields_of::<RawLayer>(),
+        ["expect"] => fields_of::<RawExpect>(),
+        _ => return None,
+    })
+}
+
+/// "unknown field `spead`; expected one of `start`, `speed`; did you mean `speed`?"
+fn unknown_key(field: &str, known: &[&str]) -> String {
+    let mut m = format!(
+        "unknown field `{}`; expected one of {}",
+        field,
+        quoted(known)
+    );
+    if let Some(hint) = nearest(field, known) {
+        m.push_str(&format!("; did you mean `{hint}`?"));
+    }
+    m
+}
+
+/// The field names serde's derive gives struct `T` (those `deny_unknown_fields` accepts, after
+/// renames), asked of the derive itself: a deserializer that records what `deserialize_struct`
+/// is told and stops there.
+fn fields_of<'de, T: serde::Deserialize<'de>>() -> &'static [&'static str] {
+    use serde::de::{Error as _, Visitor, value::Error};
+    struct Ask<'a>(&'a mut &'static [&'static str]);
+    impl<'de> serde::Deserializer<'de> for Ask<'_> {
+        type Error = Error;
+        fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Error> {
+            Err(Error::custom("not a struct"))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Error> {
+            *self.0 = fields;
+            Err(Error::custom("fields recorded"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+            option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+            ignored_any
+        }
+    }
+    let mut fields: &'static [&'static str] = &[];
+    let _ = T::deserialize(Ask(&mut fields));
+    fields
+}
+
+/// What is at a byte offset of a TOML document: the key path as this program writes key paths
+/// (an element of an array of tables by its `name`, `human.Ann.speed`; the `name` itself, and an
+/// element without one, by the array's key alone, `human.name`, `expect.rate`), the path of table
+/// keys alone (for the schema), and whether the offset is on a key rather than a value.
+#[derive(Debug, PartialEq)]
+struct Hit {
+    path: Vec<String>,
+    tables: Vec<String>,
+    on_key: bool,
+}
+
+/// The [`Hit`] at byte `at`, if the document parses and something is there.
+fn key_at(text: &str, at: usize) -> Option<Hit> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let mut hit = Hit {
+        path: Vec::new(),
+        tables: Vec::new(),
+        on_key: false,
+    };
+    find(doc.get_ref(), at, &mut hit).then_some(hit)
+}
+
+fn find(table: &toml::de::DeTable<'_>, at: usize, hit: &mut Hit) -> bool {
+    use toml::de::DeValue;
+    for (k, v) in table {
+        let key = k.get_ref().to_string();
+        if k.span().contains(&at) {
+            hit.path.push(key.clone());
+            hit.tables.push(key);
+            hit.on_key = true;
+            return true;
+        }
+        // A table's own span is its header (`[robot]`, `[[human]]`): a hit on the table itself
+        // (a missing key); its keys are searched below.
+        let here = v.span().contains(&at);
+        match v.get_ref() {
+            DeValue::Table(inner) => {
+                // Its keys first: an inline table's span covers them.
+                if within(inner, at, hit, &key, None) {
+                    return true;
+                }
+                if here {
+                    hit.path.push(key.clone());
+                    hit.tables.push(key);
+                    return true;
+                }
+            }
+            DeValue::Array(items) => {
+                for item in items {
+                    let DeValue::Table(inner) = item.get_ref() else {
+                        continue;
+                    };
+                    let name = inner
+                        .get("name")
+                        .and_then(|n| n.get_ref().as_str())
+                        .map(|n| n.trim().to_string());
+                    if within(inner, at, hit, &key, name.as_deref()) {
+                        return true;
+                    }
+                    if item.span().contains(&at) {
+                        hit.path.push(key.clone());
+                        hit.tables.push(key);
+                        return true;
+                    }
+                }
+                if here {
+                    hit.path.push(key.clone());
+                    hit.tables.push(key);
+                    return true;
+                }
+            }
+            _ if here => {
+                hit.path.push(key.clone());
+                hit.tables.push(key);
+                return true;
+            }
+            _ => {}
+        }
+    }
+    false
+}
+
+/// Searches `inner`, the table under `key` (an element named `name` of an array of tables),
+/// and on a hit puts `key` (and the element's name) in front of what it found.
+fn within(
+    inner: &toml::de::DeTable<'_>,
+    at: usize,
+    hit: &mut Hit,
+    key: &str,
+    name: Option<&str>,
+) -> bool {
+    let mut sub = Hit {
+        path: Vec::new(),
+        tables: Vec::new(),
+        on_key: false,
+    };
+    if !find(inner, at, &mut sub) {
+        return false;
+    }
+    hit.path.push(key.to_string());
+    let names_itself = sub.path.first().is_some_and(|p| p == "name");
+    if let Some(n) = name.filter(|n| !n.is_empty() && !names_itself) {
+        hit.path.push(n.to_string());
+    }
+    hit.path.extend(sub.path);
+    hit.tables.push(key.to_string());
+    hit.tables.extend(sub.tables);
+    hit.on_key = sub.on_key;
+    true
 }
 
 /// An error for bytes that are not UTF-8, at the first bad byte.
@@ -182,17 +356,15 @@ pub fn quoted(names: &[&str]) -> String {
         .join(", ")
 }
 
-/// For serde's "unknown field `x`, expected one of `a`, `b`" message, the nearest valid name.
-pub fn suggest_unknown_field(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
-    let (unknown, rest) = rest.split_once('`')?;
-    let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-    expected
+/// The name in `known` nearest to `unknown` by edit distance, if near enough to be a misspelling
+/// (at most a third of the longer name's characters differ, or one).
+pub fn nearest<'a>(unknown: &str, known: &[&'a str]) -> Option<&'a str> {
+    known
         .iter()
-        .map(|e| (edit_distance(unknown, e), *e))
-        .filter(|(d, e)| *d <= (e.len().max(unknown.len()) / 3).max(1))
+        .map(|k| (edit_distance(unknown, k), *k))
+        .filter(|(d, k)| *d <= (k.chars().count().max(unknown.chars().count()) / 3).max(1))
         .min()
-        .map(|(_, e)| e.to_string())
+        .map(|(_, k)| k)
 }
 
 /// Levenshtein distance, for key suggestions.
@@ -217,10 +389,105 @@ mod tests {
 
     #[test]
     fn suggestion_for_a_misspelt_key() {
-        let m = "unknown field `spead`, expected one of `start`, `heading`, `goal`, `speed`";
-        assert_eq!(suggest_unknown_field(m).as_deref(), Some("speed"));
-        let far = "unknown field `xyzzy`, expected one of `start`, `goal`";
-        assert_eq!(suggest_unknown_field(far), None);
+        let known = ["start", "heading", "goal", "speed"];
+        assert_eq!(nearest("spead", &known), Some("speed"));
+        assert_eq!(nearest("xyzzy", &["start", "goal"]), None);
+    }
+
+    #[test]
+    fn the_fields_are_the_derives_own() {
+        assert_eq!(
+            fields_of::<super::super::raw::RawHuman>(),
+            ["name", "start", "heading", "goal", "speed", "command"]
+        );
+        // Renamed fields by their names in the file.
+        let top = fields_of::<super::super::raw::RawScenario>();
+        assert!(top.contains(&"human") && top.contains(&"expect") && !top.contains(&"humans"));
+    }
+
+    /// Key paths from spans: a table's key, an element of an array of tables by its name (its
+    /// `name` and an element without one by the array alone), an inline table, a header.
+    #[test]
+    fn the_key_path_at_a_byte() {
+        let text = "name = \"x\"\n[robot]\nspeed = 1.0\n[[human]]\nname = \"Ann\"\nsped = 1\n[[expect]]\nrate = [0.0, 1.0]\n[layer]\nw = { a = 1 }\n";
+        let at = |needle: &str| text.find(needle).unwrap();
+        let path = |needle: &str| key_at(text, at(needle)).map(|h| (h.path.join("."), h.on_key));
+        assert_eq!(path("speed"), Some(("robot.speed".into(), true)));
+        assert_eq!(path("1.0\n["), Some(("robot.speed".into(), false)));
+        assert_eq!(path("sped"), Some(("human.Ann.sped".into(), true)));
+        assert_eq!(path("\"Ann"), Some(("human.name".into(), false)));
+        assert_eq!(path("[0.0"), Some(("expect.rate".into(), false)));
+        assert_eq!(path("a = 1"), Some(("layer.w.a".into(), true)));
+        assert_eq!(path("[[human]]"), Some(("human".into(), false)));
+        assert_eq!(path("[robot]"), Some(("robot".into(), false)));
+        assert_eq!(key_at("name = = 1", 7), None);
+    }
+
+    /// The wording of every kind of TOML or serde error a scenario can meet, pinned: a
+    /// dependency update that changes it fails here, not silently in a user's terminal.
+    #[test]
+    fn toml_and_serde_errors_are_worded_and_keyed() {
+        let cx = |text: &'static str| {
+            let e = toml::from_str::<super::super::raw::RawScenario>(text).unwrap_err();
+            let e = Cx {
+                text,
+                file: Path::new("f.toml"),
+            }
+            .toml_error(&e);
+            (e.key.unwrap_or_default(), e.message, e.position)
+        };
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[robot]\nspead = 1.0\n"),
+            (
+                "robot.spead".into(),
+                "unknown field `spead`; expected one of `start`, `heading`, `goal`, `speed`; did you mean `speed`?".into(),
+                Some((4, 1))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[[human]]\nname = \"Ann\"\nsped = 1.0\n"),
+            (
+                "human.Ann.sped".into(),
+                "unknown field `sped`; expected one of `name`, `start`, `heading`, `goal`, `speed`, `command`; did you mean `speed`?".into(),
+                Some((5, 1))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[[human]]\nname = \"Ann\"\nspeed = \"fast\"\n"),
+            (
+                "human.Ann.speed".into(),
+                "invalid type: string \"fast\", expected a number".into(),
+                Some((5, 9))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[run]\ntrials = 1.5\n"),
+            (
+                "run.trials".into(),
+                "invalid type: floating point `1.5`, expected a whole number".into(),
+                Some((4, 10))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[[human]]\nstart = [1.0, 1.0]\n"),
+            ("human".into(), "missing field `name`".into(), Some((3, 1)))
+        );
+        assert_eq!(
+            cx("name = \"x\"\n"),
+            (
+                "".into(),
+                "missing field `description`".into(),
+                Some((1, 1))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = = 1\n"),
+            (
+                "".into(),
+                "extra `=`, expected nothing".into(),
+                Some((2, 15))
+            )
+        );
     }
 
     #[test]
