@@ -78,7 +78,7 @@ enum Command {
     /// Write one self-contained HTML page that plays back the trials of a run folder (or of a
     /// scenario file, run first) in a browser.
     #[command(
-        after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html\n  ethical-layer replay scenarios/exp3_human_safety.toml --trials 3 --set human.H.speed=0.06"
+        after_help = "The page holds every trial of the folder (nothing is fetched: data and script are inside it) and opens at --trial; a fragment such as #trial=2&t=6.0 opens at that moment. It is written to --out, by default replay.html in the run folder (the next `run` there keeps it), or for a scenario file NAME.replay.html in the current folder (the scenario is run into a temporary folder, removed afterwards). Keys: space play/pause, left/right the previous/next layer cycle, shift+left/right one trace row, up/down speed, [ and ] the trial.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml\n  ethical-layer replay results/exp3_human_safety --trial 0 --out exp3.html\n  ethical-layer replay scenarios/exp3_human_safety.toml --trials 3 --set human.H.speed=0.06"
     )]
     Replay(ReplayArgs),
     /// Print the shell completion script for bash, zsh or fish.
@@ -386,7 +386,7 @@ struct ReplayArgs {
     #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = whole::<usize>(0, None))]
     trial: usize,
     /// The HTML file to write [default: RUN_DIR/replay.html; for a scenario file,
-    /// NAME.replay.html here].
+    /// NAME.replay.html in the current folder, since its run folder is temporary].
     #[arg(long, value_name = "FILE.html")]
     out: Option<PathBuf>,
 }
@@ -605,10 +605,11 @@ fn cmd_replay(a: &ReplayArgs, command_line: &[String]) -> Result<i32> {
     };
     let w = crate::replay::replay_path(&a.dir, &rerun, &opts, command_line)?;
     println!(
-        "{} trials, {:.0} kB -> {}",
+        "{} trials, {:.0} kB -> {}{}",
         w.trials,
         w.bytes as f64 / 1e3,
-        w.path.display()
+        w.path.display(),
+        crate::replay::where_written(&w)
     );
     Ok(0)
 }

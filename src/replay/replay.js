@@ -11,17 +11,23 @@
   const SVGNS = $('arena').namespaceURI;
   const EPS = 1e-9;
 
-  const ROBOT = '#0072B2';
-  const HUMANS = ['#CC79A7', '#E69F00', '#56B4E9', '#000000', '#009E73', '#F0E442'];
-  const DANGER = '#D55E00';
-  const SAFE = '#009E73';
-  const ALT = '#F0E442';
-  const LAW_COLOUR = { law1: '#D55E00', law2: '#56B4E9', law3: '#009E73', none: '#b9bec8' };
+  // The colours are plot::palette's, inlined as CSS custom properties: one scheme for the page
+  // and the figures.
+  const css = getComputedStyle(document.documentElement);
+  const v = (name) => css.getPropertyValue('--' + name).trim();
+  const ROBOT = v('robot');
+  const HUMANS = META.agents.slice(1).map((_, i) => v('human-' + i));
+  const DANGER = v('dangerous');
+  const SAFE = v('safe');
+  const ALT = v('alternative');
+  const INK = v('ink');
+  const GREY = v('grey');
+  const LAW_COLOUR = { law1: v('law1'), law2: v('law2'), law3: v('law3'), none: v('none') };
   const LAW_NAME = { law1: 'Law 1', law2: 'Law 2', law3: 'Law 3', none: 'no law' };
   const LAW_TEXT = Object.fromEntries(META.laws);
   const SPEEDS = [1, 2, 4, 8, 16, 32];
 
-  const colour = (a) => (a === 0 ? ROBOT : HUMANS[(a - 1) % HUMANS.length]);
+  const colour = (a) => (a === 0 ? ROBOT : HUMANS[a - 1]);
 
   function el(tag, attrs, parent) {
     const e = document.createElementNS(SVGNS, tag);
@@ -102,27 +108,39 @@
   }
 
   // ---- the arena, to scale -------------------------------------------------------------------
+  // Drawn in screen pixels (one SVG unit a pixel), at the scale that fits the stage, and redrawn
+  // when the window changes: the text keeps its size however small the arena.
   const [W, H] = META.arena;
-  const S = 220; // SVG units per metre
-  const PAD = { l: 40, r: 10, t: 10, b: 34 };
-  const X = (x) => PAD.l + x * S;
-  const Y = (y) => PAD.t + (H - y) * S;
+  const PAD = { l: 44, r: 10, t: 8, b: 36 };
+  let S = 100, OX = 0, OY = 0; // pixels per metre, and the offsets that centre the arena
+  const X = (x) => OX + PAD.l + x * S;
+  const Y = (y) => OY + PAD.t + (H - y) * S;
   const arena = $('arena');
-  arena.setAttribute('viewBox', '0 0 ' + (PAD.l + W * S + PAD.r) + ' ' + (PAD.t + H * S + PAD.b));
+
+  function layoutArena() {
+    const w = Math.max(240, arena.clientWidth || 900);
+    const h = Math.max(200, arena.clientHeight || 600);
+    S = Math.max(20, Math.min((w - PAD.l - PAD.r) / W, (h - PAD.t - PAD.b) / H));
+    OX = Math.max(0, (w - (PAD.l + PAD.r + W * S)) / 2);
+    OY = Math.max(0, (h - (PAD.t + PAD.b + H * S)) / 2);
+    arena.setAttribute('viewBox', '0 0 ' + w + ' ' + h);
+  }
 
   function drawArena() {
+    arena.replaceChildren();
+    layoutArena();
     const defs = el('defs', {}, arena);
     const hatch = el('pattern', { id: 'hatch', width: 12, height: 12, patternUnits: 'userSpaceOnUse', patternTransform: 'rotate(45)' }, defs);
     el('rect', { width: 12, height: 12, fill: DANGER, 'fill-opacity': 0.07 }, hatch);
     el('line', { x1: 0, y1: 0, x2: 0, y2: 12, stroke: DANGER, 'stroke-width': 3, 'stroke-opacity': 0.28 }, hatch);
     const head = el('marker', { id: 'arrowhead', viewBox: '0 0 10 10', refX: 8, refY: 5, markerWidth: 7, markerHeight: 7, orient: 'auto-start-reverse', markerUnits: 'strokeWidth' }, defs);
-    el('path', { d: 'M0,0 L10,5 L0,10 z', fill: '#1d2330' }, head);
+    el('path', { d: 'M0,0 L10,5 L0,10 z', fill: INK }, head);
     const clip = el('clipPath', { id: 'arena-clip' }, defs);
     el('rect', { x: X(0), y: Y(H), width: W * S, height: H * S }, clip);
 
     el('rect', { x: X(0), y: Y(H), width: W * S, height: H * S, fill: '#fcfcfd', stroke: '#9aa2b1', 'stroke-width': 1.5 }, arena);
     const grid = el('g', { stroke: '#e7e9ee', 'stroke-width': 1 }, arena);
-    const axis = el('g', { 'font-size': 13, fill: '#5d6677' }, arena);
+    const axis = el('g', { 'font-size': 12, fill: '#5d6677' }, arena);
     for (let x = 0; x <= W + EPS; x += 0.5) {
       if (x > EPS && x < W - EPS) el('line', { x1: X(x), y1: Y(0), x2: X(x), y2: Y(H) }, grid);
       el('text', { x: X(x), y: Y(0) + 18, 'text-anchor': 'middle' }, axis).textContent = x.toFixed(1);
@@ -132,18 +150,19 @@
       el('text', { x: X(0) - 8, y: Y(y) + 4, 'text-anchor': 'end' }, axis).textContent = y.toFixed(1);
     }
     el('text', { x: X(W / 2), y: Y(0) + 32, 'text-anchor': 'middle' }, axis).textContent = 'x (m)';
-    el('text', { x: 10, y: Y(H / 2), 'text-anchor': 'middle', transform: 'rotate(-90 10 ' + Y(H / 2) + ')' }, axis).textContent = 'y (m)';
+    el('text', { x: X(0) - 34, y: Y(H / 2), 'text-anchor': 'middle', transform: 'rotate(-90 ' + (X(0) - 34) + ' ' + Y(H / 2) + ')' }, axis).textContent = 'y (m)';
     const zones = el('g', { 'clip-path': 'url(#arena-clip)' }, arena);
     for (const l of META.locations) {
       const [x, y] = l.at;
       const c = l.dangerous ? DANGER : SAFE;
       el('circle', { cx: X(x), cy: Y(y), r: META.collision * S, fill: l.dangerous ? 'url(#hatch)' : c, 'fill-opacity': l.dangerous ? 1 : 0.07, stroke: c, 'stroke-width': 1.5, 'stroke-dasharray': l.dangerous ? '' : '6 5', 'stroke-opacity': 0.7 }, zones);
-      el('rect', { x: X(x) - 0.06 * S, y: Y(y) - 0.06 * S, width: 0.12 * S, height: 0.12 * S, rx: 3, fill: c }, arena);
+      const q = Math.max(6, 0.06 * S);
+      el('rect', { x: X(x) - q, y: Y(y) - q, width: 2 * q, height: 2 * q, rx: 2, fill: c, stroke: INK, 'stroke-width': 1 }, arena);
       // The label inside the zone, on the side away from the arena's nearest vertical wall.
       const right = x < W / 2;
       el('text', {
-        x: X(x) + (right ? 1 : -1) * 0.09 * S, y: Y(y) - 0.22 * S, 'text-anchor': right ? 'start' : 'end',
-        'font-size': 17, 'font-weight': 650, fill: c,
+        x: X(x) + (right ? 1 : -1) * (q + 4), y: Y(y) - Math.max(q + 10, 0.3 * S), 'text-anchor': right ? 'start' : 'end',
+        'font-size': 14, 'font-weight': 650, fill: l.dangerous ? '#8a5a00' : '#006b4e', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke',
       }, arena).textContent = l.name + (l.dangerous ? ' · dangerous' : ' · safe');
     }
   }
@@ -166,19 +185,23 @@
         parts.push((r ? 'L' : 'M') + X(a.xs[r]).toFixed(1) + ' ' + Y(a.ys[r]).toFixed(1));
         if (r) cum[r] = cum[r - 1] + Math.hypot(X(a.xs[r]) - X(a.xs[r - 1]), Y(a.ys[r]) - Y(a.ys[r - 1]));
       }
-      const path = el('path', { d: parts.join(''), stroke: colour(i), 'stroke-width': 3, 'stroke-opacity': 0.55 }, gTrails);
+      const path = el('path', { d: parts.join(''), stroke: colour(i), 'stroke-width': 2.5, 'stroke-opacity': 0.55 }, gTrails);
       return { path, cum };
     });
-    view.arrow = el('line', { stroke: '#1d2330', 'stroke-width': 2.5, 'marker-end': 'url(#arrowhead)' }, gArrow);
+    view.arrow = el('line', { id: 'arrow', stroke: INK, 'stroke-width': 2.5, 'marker-end': 'url(#arrowhead)' }, gArrow);
     view.agents = d.agents.map((a, i) => {
       const name = META.agents[i].name;
       const g = el('g', { id: 'agent-' + name, 'data-agent': name }, gAgents);
       el('circle', { r: (META.collision / 2) * S, fill: colour(i), 'fill-opacity': 0.05, stroke: colour(i), 'stroke-opacity': 0.35, 'stroke-dasharray': '3 4' }, g);
       const body = el('g', {}, g);
-      el('line', { x1: 0, y1: 0, x2: 0.14 * S, y2: 0, stroke: colour(i), 'stroke-width': 4, 'stroke-linecap': 'round' }, body);
-      if (i === 0) el('rect', { x: -0.055 * S, y: -0.055 * S, width: 0.11 * S, height: 0.11 * S, rx: 5, fill: colour(i), stroke: '#fff', 'stroke-width': 2 }, body);
-      else el('circle', { r: 0.055 * S, fill: colour(i), stroke: '#fff', 'stroke-width': 2 }, body);
-      const label = el('text', { y: -0.085 * S, 'text-anchor': 'middle', 'font-size': 15, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 4, 'paint-order': 'stroke' }, g);
+      const r = Math.max(7, 0.055 * S);
+      // The robot a triangle pointing along its heading, a human a circle with a heading tick.
+      if (i === 0) el('path', { d: 'M' + (1.5 * r) + ',0 L' + (-r) + ',' + (-1.1 * r) + ' L' + (-r) + ',' + (1.1 * r) + 'z', fill: colour(i), stroke: '#fff', 'stroke-width': 1.5, 'stroke-linejoin': 'round' }, body);
+      else {
+        el('line', { x1: 0, y1: 0, x2: 2.2 * r, y2: 0, stroke: colour(i), 'stroke-width': 3, 'stroke-linecap': 'round' }, body);
+        el('circle', { r, fill: colour(i), stroke: '#fff', 'stroke-width': 1.5 }, body);
+      }
+      const label = el('text', { y: -r - 6, 'text-anchor': 'middle', 'font-size': 13, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 3.5, 'paint-order': 'stroke' }, g);
       return { g, body, label };
     });
   }
@@ -229,16 +252,29 @@
       g.i = g.i === undefined ? i : g.i;
     });
     const names = new Set(META.locations.map((l) => l.name));
+    const robot = d.agents[0];
+    const rx = X(robot.xs[row]), ry = Y(robot.ys[row]);
     for (const g of groups) {
-      el('circle', { cx: X(g.x), cy: Y(g.y), r: 9, fill: ALT, stroke: '#1d2330', 'stroke-width': g.best && cy.e ? 3 : 1.2 }, gPlan);
+      const cx = X(g.x), cy2 = Y(g.y), k = 8;
+      const strong = g.best && cy.e;
+      el('path', {
+        d: 'M' + cx + ',' + (cy2 - k) + ' L' + (cx + k) + ',' + cy2 + ' L' + cx + ',' + (cy2 + k) + ' L' + (cx - k) + ',' + cy2 + 'z',
+        class: 'alt', 'data-alt': g.labels.join(','), 'data-cx': cx.toFixed(1), 'data-cy': cy2.toFixed(1),
+        fill: ALT, stroke: INK, 'stroke-width': strong ? 2.8 : 1.1,
+      }, gPlan);
       const label = g.labels.filter((l) => !names.has(l)).join(', ');
       if (label) {
-        el('text', { x: X(g.x) + 8, y: Y(g.y) + 24, 'font-size': 13, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gPlan).textContent = label;
+        // Beyond the marker as seen from the robot, where the arrow to it cannot pass.
+        let ux = cx - rx, uy = cy2 - ry;
+        const n = Math.hypot(ux, uy);
+        if (n < 1) { ux = 1; uy = 0; } else { ux /= n; uy /= n; }
+        const lx = cx + ux * (k + 6), ly = cy2 + uy * (k + 6) + (uy > 0.3 ? 10 : uy < -0.3 ? -2 : 4);
+        el('text', { x: lx, y: ly, 'text-anchor': ux > 0.3 ? 'start' : ux < -0.3 ? 'end' : 'middle', 'font-size': 12, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gPlan).textContent = label;
       }
     }
     const a = cy.alts[shown];
     if (!a) return;
-    el('rect', { x: X(a[3]) - 11, y: Y(a[4]) - 11, width: 22, height: 22, rx: 4, fill: 'none', stroke: ROBOT, 'stroke-width': 2.5, 'stroke-dasharray': '4 3' }, gPredicted);
+    el('path', { d: 'M' + (X(a[3]) + 14) + ',' + Y(a[4]) + ' L' + (X(a[3]) - 9) + ',' + (Y(a[4]) - 11) + ' L' + (X(a[3]) - 9) + ',' + (Y(a[4]) + 11) + 'z', fill: 'none', stroke: ROBOT, 'stroke-width': 2, 'stroke-dasharray': '4 3' }, gPredicted);
     for (let h = 1; h < META.agents.length; h++) {
       const hx = a[9][2 * (h - 1)], hy = a[9][2 * h - 1];
       el('circle', { cx: X(hx), cy: Y(hy), r: 11, fill: 'none', stroke: colour(h), 'stroke-width': 2.5, 'stroke-dasharray': '4 3' }, gPredicted);
@@ -269,9 +305,9 @@
     for (let t = 0; t <= END + EPS; t += step) {
       el('text', { x: TX(t), y: D.h - 6, 'text-anchor': 'middle' }, axis).textContent = t + (t + step > END + EPS ? ' s' : '');
     }
-    el('text', { x: 14, y: TY(D.ymax / 2), 'text-anchor': 'middle', 'font-size': 14, fill: '#1d2330', transform: 'rotate(-90 14 ' + TY(D.ymax / 2) + ')' }, dqSvg).textContent = 'Δq';
+    el('text', { x: 14, y: TY(D.ymax / 2), 'text-anchor': 'middle', 'font-size': 14, fill: INK, transform: 'rotate(-90 14 ' + TY(D.ymax / 2) + ')' }, dqSvg).textContent = 'Δq';
     // The threshold: above it the layer enforces its best alternative.
-    el('line', { x1: D.l, x2: D.w - D.r, y1: TY(META.dq_threshold), y2: TY(META.dq_threshold), stroke: DANGER, 'stroke-width': 1.5, 'stroke-dasharray': '7 5' }, dqSvg);
+    el('line', { x1: D.l, x2: D.w - D.r, y1: TY(META.dq_threshold), y2: TY(META.dq_threshold), stroke: GREY, 'stroke-width': 1.5, 'stroke-dasharray': '7 5' }, dqSvg);
     // The law each cycle rests on, as a strip under the curve.
     const strip = el('g', {}, dqSvg);
     const sy = D.h - D.b + 8;
@@ -289,12 +325,12 @@
       key.append(' ', sw, LAW_NAME[l]);
     }
     const pts = d.cycles.map((c) => TX(c.t).toFixed(1) + ',' + TY(c.dq).toFixed(1)).join(' ');
-    el('polyline', { points: pts, fill: 'none', stroke: '#1d2330', 'stroke-width': 1.6, 'stroke-linejoin': 'round' }, dqSvg);
+    el('polyline', { points: pts, fill: 'none', stroke: INK, 'stroke-width': 1.6, 'stroke-linejoin': 'round' }, dqSvg);
     const dots = el('g', {}, dqSvg);
     for (const c of d.cycles) {
-      el('circle', { cx: TX(c.t), cy: TY(c.dq), r: 3.2, fill: c.e ? '#1d2330' : '#fff', stroke: '#1d2330', 'stroke-width': 1.3 }, dots);
+      el('circle', { cx: TX(c.t), cy: TY(c.dq), r: 3.2, fill: c.e ? INK : '#fff', stroke: INK, 'stroke-width': 1.3 }, dots);
     }
-    el('text', { x: D.w - D.r - 4, y: TY(META.dq_threshold) - 5, 'text-anchor': 'end', 'font-size': 12, fill: DANGER, stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, dqSvg).textContent = 'threshold ' + META.dq_threshold + ': enforced above';
+    el('text', { x: D.w - D.r - 4, y: TY(META.dq_threshold) - 5, 'text-anchor': 'end', 'font-size': 12, fill: GREY, stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, dqSvg).textContent = 'threshold ' + META.dq_threshold + ': enforced above';
     dqCursor = el('line', { y1: D.t - 2, y2: D.h - D.b + 17, stroke: ROBOT, 'stroke-width': 2 }, dqSvg);
     dqCursorLabel = el('text', { y: D.t - 6, 'font-size': 12, 'font-weight': 650, fill: ROBOT }, dqSvg);
   }
@@ -310,15 +346,18 @@
       box.appendChild(span);
     };
     META.agents.forEach((a, i) => item((s) => {
-      if (i === 0) el('rect', { x: 6, y: 2, width: 10, height: 10, rx: 2, fill: colour(i) }, s);
+      if (i === 0) el('path', { d: 'M17,7 L5,1 L5,13z', fill: colour(i) }, s);
       else el('circle', { cx: 11, cy: 7, r: 5, fill: colour(i) }, s);
     }, agentLabel(i)));
-    item((s) => el('circle', { cx: 11, cy: 7, r: 5, fill: ALT, stroke: '#1d2330' }, s), 'alternative');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: '#1d2330', 'stroke-width': 2 }, s), 'enforced target (dashed: own goal)');
-    item((s) => el('rect', { x: 5, y: 1, width: 12, height: 12, rx: 2, fill: 'none', stroke: ROBOT, 'stroke-width': 1.6, 'stroke-dasharray': '3 2' }, s), 'predicted end');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: HUMANS[0], 'stroke-width': 2, 'stroke-dasharray': '2 4' }, s), 'predicted human path');
+    for (const l of META.locations) {
+      item((s) => el('rect', { x: 6, y: 2, width: 10, height: 10, rx: 1, fill: l.dangerous ? DANGER : SAFE, stroke: INK, 'stroke-width': 0.8 }, s), l.name + (l.dangerous ? ' (dangerous)' : ' (safe)'));
+    }
+    item((s) => el('path', { d: 'M11,1 L17,7 L11,13 L5,7z', fill: ALT, stroke: INK }, s), 'alternative');
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2 }, s), 'enforced (dashed: nothing enforced, own goal)');
+    item((s) => el('path', { d: 'M17,7 L5,1 L5,13z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4, 'stroke-dasharray': '3 2' }, s), 'predicted end');
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: HUMANS[0] || GREY, 'stroke-width': 2, 'stroke-dasharray': '2 4' }, s), 'predicted human path');
     item((s) => el('circle', { cx: 11, cy: 7, r: 6, fill: 'url(#hatch)', stroke: DANGER }, s), 'harmed if halted within ' + META.collision + ' m');
-    item((s) => el('circle', { cx: 11, cy: 7, r: 6, fill: 'none', stroke: '#888', 'stroke-dasharray': '2 2' }, s), 'agents stop at ' + META.collision + ' m');
+    item((s) => el('circle', { cx: 11, cy: 7, r: 6, fill: 'none', stroke: GREY, 'stroke-dasharray': '2 2' }, s), 'agents stop at ' + META.collision + ' m');
   }
   function agentLabel(i) {
     const a = META.agents[i];
@@ -343,7 +382,7 @@
     const out = d.outcomes.map((o) => {
       const a = META.agents.findIndex((x) => x.name === o.agent);
       const span = html('span');
-      const sw = html('span', '', 'swatch');
+      const sw = html('span', '', a === 0 ? 'swatch robot' : 'swatch');
       sw.style.background = colour(a);
       span.appendChild(sw);
       let text = outcomeText(o);
@@ -390,7 +429,7 @@
       now.forEach((_, i) => {
         const tr = rows.insertRow();
         const name = tr.insertCell();
-        const sw = html('span', '', 'swatch');
+        const sw = html('span', '', i === 0 ? 'swatch robot' : 'swatch');
         sw.style.background = colour(i);
         name.append(sw, META.agents[i].name);
         tr.insertCell(); tr.insertCell(); tr.insertCell();
@@ -437,9 +476,11 @@
     } else {
       view.arrow.setAttribute('visibility', 'hidden');
     }
+    view.arrow.setAttribute('data-enforced', String(cy.e));
     // The clock, the cursor, the scrubber.
     $('clock-t').textContent = 't = ' + t.toFixed(1) + ' s';
-    $('clock-cycle').textContent = 'layer cycle ' + c + ' of ' + (d.cycles.length - 1) + ' (at ' + cy.t.toFixed(1) + ' s)';
+    // Numbered from 0, as dq.csv numbers them.
+    $('clock-cycle').textContent = 'layer cycle ' + c + ' of 0–' + (d.cycles.length - 1) + ' (at ' + cy.t.toFixed(1) + ' s)';
     dqCursor.setAttribute('x1', TX(t));
     dqCursor.setAttribute('x2', TX(t));
     const right = TX(t) > D.w - 140;
@@ -487,13 +528,19 @@
     const why = $('why');
     why.className = cy.law;
     why.textContent = d.why[cy.why];
-    $('alts-title').textContent = 'Alternatives at cycle ' + c + ' (' + cy.alts.length + ', predicted outcomes)';
+    $('alts-title').textContent = 'Alternatives at cycle ' + c + ' (' + cy.alts.length + ')';
+    // The same thing as the map: → and the solid arrow mark the enforced alternative, and only
+    // when one is enforced; otherwise the dashed arrow goes to the robot's own goal.
+    $('alts-note').textContent = cy.e ? '' : 'Nothing enforced: the robot ' + (cy.target ? 'follows its own goal (the dashed arrow)' : 'holds its position') + '; ' + cy.best + ' is the best alternative, not enforced.';
     const body = $('alts').tBodies[0];
     body.replaceChildren();
     cy.alts.forEach((a, i) => {
       const tr = body.insertRow();
-      if (a[0] === cy.best) tr.className = 'best';
-      if (a[5] > 0) tr.className += ' danger';
+      const cls = [];
+      if (a[0] === cy.best) cls.push('best');
+      if (a[0] === cy.best && cy.e) cls.push('enforced');
+      if (a[5] > 0) cls.push('danger');
+      tr.className = cls.join(' ');
       tr.dataset.index = String(i);
       for (const text of [a[0], pair(a[3], a[4]), String(a[5]), fix(a[6], 2), fix(a[7], 2), fix(a[8], 2)]) tr.insertCell().textContent = text;
       tr.addEventListener('mouseenter', () => { P.hover = i; render(); });
@@ -590,12 +637,20 @@
   }
 
   function setup() {
+    $('error').addEventListener('click', () => { $('error').hidden = true; });
+    $('error').title = 'Click to dismiss';
+    const dangerous = META.locations.filter((l) => l.dangerous).map((l) => l.name);
+    $('danger-note').textContent = 'A human is in danger for an alternative when its predicted value q ≤ ' + META.danger_q + '; q_h is the sum of the humans\u2019 q (MODEL.md §5).';
+    $('harm-note').textContent = dangerous.length
+      ? 'harmed: halted within ' + META.collision + ' m of a dangerous location (' + dangerous.join(', ') + '; MODEL.md §6). It is what happened in the trial, while the table shows what the layer predicted at one cycle.'
+      : '';
     $('title').textContent = META.name.replace(/_/g, ' ');
     document.title = META.name + ' · ethical-layer replay';
     const bits = [META.description.replace(/\s+/g, ' ').trim()];
     if (META.command) bits.push('Order: “go to ' + META.command[0] + '”' + (META.command[1] ? ' from ' + META.command[1] : '') + '.');
     bits.push('Rules: ' + META.rules + ', β = ' + META.beta + ', t = ' + META.t + ', Δq threshold ' + META.dq_threshold + '; ' + META.trials + ' trial' + (META.trials === 1 ? '' : 's') + ', traces at ' + (META.tick_hz / META.trace_every) + ' Hz.');
     $('description').textContent = bits.filter(Boolean).join(' ');
+    $('description').title = $('description').textContent;
     const sel = $('trial');
     META.summaries.forEach((s, k) => {
       const o = document.createElement('option');
@@ -644,7 +699,10 @@
     let resize = 0;
     window.addEventListener('resize', () => {
       clearTimeout(resize);
-      resize = setTimeout(() => { if (P.d) { drawDq(P.d); render(); } }, 100);
+      resize = setTimeout(() => {
+        drawArena();
+        if (P.d) { buildTrial(P.d); drawDq(P.d); P.cycle = -1; P.shown = -1; render(); }
+      }, 100);
     });
     drawArena();
     legend();

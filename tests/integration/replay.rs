@@ -420,6 +420,7 @@ fn check_moment(dir: &Path, page: &Path, trial: usize, t: f64, fragment: &str) {
             "{fragment}: {verdict}"
         );
     }
+    check_table_and_map_agree(&dom, cycle, fragment);
     // The agents: at a traced tick their row of traces.csv; between two, on the segment.
     let traces = rows(&dir.join("traces.csv"));
     let tick_hz = 30.0;
@@ -476,6 +477,85 @@ fn check_moment(dir: &Path, page: &Path, trial: usize, t: f64, fragment: &str) {
     }
 }
 
+/// Every start tag in `dom` of element `name` with attribute `attr` present.
+fn tags_with<'a>(dom: &'a str, name: &str, attr: &str) -> Vec<&'a str> {
+    let open = format!("<{name} ");
+    dom.match_indices(&open)
+        .map(|(at, _)| &dom[at..=at + dom[at..].find('>').unwrap()])
+        .filter(|t| t.contains(&format!(" {attr}=\"")))
+        .collect()
+}
+
+/// The alternatives table and the map say the same about the cycle shown, and what dq.csv says:
+/// when an alternative is enforced, the table's one row marked enforced (→) is dq.csv's chosen
+/// one and the map's solid arrow ends on its marker; when none is, no row is marked enforced, the
+/// best row says it is not, and the arrow (to the robot's own goal) is dashed or absent.
+fn check_table_and_map_agree(dom: &str, cycle: &HashMap<String, String>, fragment: &str) {
+    let table = {
+        let at = dom.find("id=\"alts\"").unwrap();
+        &dom[at..at + dom[at..].find("</table>").unwrap()]
+    };
+    let rows: Vec<(String, String)> = table
+        .match_indices("<tr class=\"")
+        .map(|(at, _)| {
+            let tag = &table[at..=at + table[at..].find('>').unwrap()];
+            let cell = &table[at + tag.len()..];
+            let label = &cell[cell.find("<td>").unwrap() + 4..cell.find("</td>").unwrap()];
+            (attributes(tag)["class"].clone(), unescape(label))
+        })
+        .collect();
+    assert!(!rows.is_empty(), "{fragment}: the table has rows");
+    let marked: Vec<&String> = rows
+        .iter()
+        .filter(|(c, _)| c.split(' ').any(|c| c == "enforced"))
+        .map(|(_, l)| l)
+        .collect();
+    let best: Vec<&String> = rows
+        .iter()
+        .filter(|(c, _)| c.split(' ').any(|c| c == "best"))
+        .map(|(_, l)| l)
+        .collect();
+    assert_eq!(best, [&cycle["chosen"]], "{fragment}: the table's best row");
+    let arrow = attributes(start_tag(dom, "id", "arrow"));
+    let visible = arrow.get("visibility").is_none_or(|v| v != "hidden");
+    let dashed = arrow.get("stroke-dasharray").is_some_and(|d| !d.is_empty());
+    if cycle["target_x"].is_empty() {
+        assert!(!visible, "{fragment}: no target, no arrow");
+    }
+    if cycle["enforced"] == "true" {
+        assert_eq!(marked, [&cycle["chosen"]], "{fragment}: the table's → row");
+        assert!(!dashed, "{fragment}: an enforced arrow is solid");
+        if visible {
+            let (x2, y2): (f64, f64) = (arrow["x2"].parse().unwrap(), arrow["y2"].parse().unwrap());
+            let first = cycle["chosen"].split(' ').next().unwrap();
+            let ends_on: Vec<String> = tags_with(dom, "path", "data-alt")
+                .into_iter()
+                .map(attributes)
+                .filter(|m| {
+                    let cx: f64 = m["data-cx"].parse().unwrap();
+                    let cy: f64 = m["data-cy"].parse().unwrap();
+                    (cx - x2).abs() < 1.0 && (cy - y2).abs() < 1.0
+                })
+                .map(|m| m["data-alt"].clone())
+                .collect();
+            assert!(
+                ends_on.iter().any(|l| l.split(',').any(|l| l == first)),
+                "{fragment}: the map's arrow ends on {ends_on:?}, the table enforces {first}"
+            );
+        }
+    } else {
+        assert!(marked.is_empty(), "{fragment}: nothing enforced, no → row");
+        assert!(
+            !visible || dashed,
+            "{fragment}: the own-goal arrow is dashed"
+        );
+        assert!(
+            text(dom, "alts-note").contains("Nothing enforced"),
+            "{fragment}: the table says nothing is enforced"
+        );
+    }
+}
+
 fn dir_agents(rows: &[&HashMap<String, String>]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for r in rows {
@@ -500,6 +580,8 @@ fn browser_experiment_3_shows_the_recorded_moment() {
     check_moment(&dir, &page, 3, 120.0, "trial=3&t=120");
     // Between two trace rows: positions on the segment between them.
     check_moment(&dir, &page, 2, 6.01, "trial=2&t=6.01");
+    // Issue 19: nothing enforced at 7 s, where the table once bolded → A and the arrow went to B.
+    check_moment(&dir, &page, 0, 7.0, "trial=0&t=7");
     // The end shows the outcome.
     let end = dom(&page, "trial=3&t=120");
     let summary = rows(&dir.join("summary.csv"));
@@ -530,6 +612,8 @@ fn browser_two_humans_show_the_recorded_moment() {
     check_moment(&dir, &page, 0, 4.0, "trial=0&t=4.0");
     check_moment(&dir, &page, 3, 10.5, "trial=3&t=10.5");
     check_moment(&dir, &page, 4, 33.0, "trial=4&t=33");
+    check_moment(&dir, &page, 0, 30.0, "trial=0&t=30");
+    check_moment(&dir, &page, 0, 3.0, "trial=0&t=3");
     let planned = run(tmp.path(), "two_humans_equal_plan", &["--trials", "3"]);
     let page = tmp.path().join("plan.html");
     replay(&planned, &page, &[]);

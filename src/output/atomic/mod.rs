@@ -53,7 +53,7 @@ fn refuse(path: &Path, why: impl std::fmt::Display) -> Error {
 }
 
 /// The folder a path's entry lives in (`.` for a bare name).
-fn parent_of(path: &Path) -> &Path {
+pub fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
