@@ -189,13 +189,16 @@ pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
         .collect()
 }
 
+/// Rows kept, each with its index among all rows, and the (trial, cycle) of the last row.
+type Kept<T> = (Vec<(u64, T)>, Option<(u32, u32)>);
+
 /// The rows of the CSV file at `path` (trial first) whose trial `keep` accepts, each with its
 /// index among all rows, deserialised as `T`; and the (trial, cycle) of the last row when the
 /// second column is a cycle. Rows of other trials are skipped without being deserialised.
 fn records_of<T: for<'de> Deserialize<'de>>(
     path: &Path,
     keep: &dyn Fn(u32) -> bool,
-) -> Result<(Vec<(u64, T)>, Option<(u32, u32)>)> {
+) -> Result<Kept<T>> {
     let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
         csv::ErrorKind::Io(_) => Error::Read {
             path: path.to_path_buf(),

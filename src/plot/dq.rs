@@ -309,9 +309,10 @@ impl Panel for DqPanel<'_> {
         let cycles = self.run.dq[0].len();
         let mut v = Vec::new();
         if self.run.dq.iter().flatten().all(|d| d.dq.abs() < 1e-9) {
-            v.push(format!(
+            v.push(
                 "Δq = 0 in every cycle of every trial: every alternative has the same q_t, and nothing is enforced."
-            ));
+                    .to_string(),
+            );
         }
         let top = self
             .run
