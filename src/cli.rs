@@ -31,7 +31,7 @@ pub struct Cli {
 enum Command {
     /// Run scenarios and write traces, Δq histories, alternatives, summaries and a manifest.
     #[command(
-        after_help = "Writes, for each scenario, OUT/<name>/ with traces.csv, dq.csv, alternatives.csv, summary.csv, scenario.toml (the scenario with every default filled in, which runs again as it is) and manifest.json (provenance); observations.jsonl too with --observations.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
+        after_help = "Writes, for each scenario, OUT/<name>/ with traces.csv, dq.csv, alternatives.csv, summary.csv, scenario.toml (the scenario with every default filled in, which runs again as it is), schema.json (every column's type and unit) and manifest.json (provenance); observations.jsonl too with --observations. With --traces none: summary.csv, scenario.toml, schema.json and manifest.json alone.\n\nExample:\n  ethical-layer run scenarios/exp3_human_safety.toml --trials 20 --seed 7 --out results/"
     )]
     Run(RunArgs),
     /// Run scenarios until each [[expect]] is decided (or a cap) and test it; exit 1 if any

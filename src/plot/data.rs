@@ -165,7 +165,8 @@ fn read_alternatives(
             })
         };
         for (name, x, y) in &columns {
-            a.humans_final.push((name.clone(), number(*x)?, number(*y)?));
+            a.humans_final
+                .push((name.clone(), number(*x)?, number(*y)?));
         }
         out.push(a);
     }

@@ -534,7 +534,7 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
                 t: d.t,
                 dq: d.dq,
                 e: d.enforced,
-                best: d.chosen.clone(),
+                best: d.best.clone(),
                 target: d
                     .target_x
                     .zip(d.target_y)

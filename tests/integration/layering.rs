@@ -20,7 +20,7 @@ const FLOORS: &[(&str, &[&str])] = &[
     ("simulation", &["world", "layer"]),
     ("input and control", &["scenario", "controller"]),
     ("trial", &["trial", "wire"]),
-    ("records", &["output", "protocol"]),
+    ("records and stepping", &["output", "protocol", "episode"]),
     ("one run", &["batch", "explain", "list", "completions"]),
     ("many runs", &["run", "sweep"]),
     ("analysis", &["check", "verify", "plot"]),
@@ -40,12 +40,7 @@ const FIXTURES: &str = "scenario";
 
 /// Known exceptions, each with the reason and what removes it. An entry that no longer matches
 /// anything fails the test, so the list only shrinks.
-const ALLOWED: &[(&str, &str, &str)] = &[(
-    "src/wire.rs",
-    "protocol",
-    "the work limit's unit tests drive a `decide` session; they move to protocol.rs with the \
-     limit (issue 21)",
-)];
+const ALLOWED: &[(&str, &str, &str)] = &[];
 
 /// One import found in a file.
 #[derive(Debug, Clone, PartialEq)]
