@@ -235,7 +235,7 @@ mod order {
     use nalgebra::Point2;
 
     use super::detect;
-    use crate::scenario::Scenario;
+    use crate::model::Scenario;
     use crate::world::{State, World};
 
     /// A noise-free world with the robot and the humans `H0`, `H1`, … listed in `order`, every

@@ -8,7 +8,7 @@
 
 use super::{Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
 use crate::layer::{Alternative, Law, Score};
-use crate::scenario::LayerConfig;
+use crate::model::LayerConfig;
 
 /// The paper's rule.
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {

@@ -18,9 +18,13 @@ fn the_run_summary_line_separates_outcomes_unambiguously() {
         .arg(dir.path())
         .assert()
         .success()
-        .stdout(contains(
-            "robot: safe 40/40 | H1: intercepted 15/40; harmed, reached A 25/40 | H2: harmed, reached B 18/40; intercepted 22/40",
-        ));
+        // The counts are the noise's; the separators are the point.
+        .stdout(
+            predicates::str::is_match(
+                r"robot: safe 40/40 \| H1: (intercepted \d+/40; harmed, reached A \d+/40|harmed, reached A \d+/40; intercepted \d+/40) \| H2: (harmed, reached B \d+/40; intercepted \d+/40|intercepted \d+/40; harmed, reached B \d+/40)\n",
+            )
+            .unwrap(),
+        );
 }
 
 fn rows(p: &Path) -> usize {
