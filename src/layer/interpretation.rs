@@ -114,7 +114,10 @@ pub fn justify_into(
                 "q_h {:.2} instead of {:.2}",
                 best.score.q_h, other.score.q_h
             );
-            let nobody_at_risk = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
+            // `other` may be holding, which is no alternative: it can put a human at risk when
+            // no alternative does.
+            let nobody_at_risk = other.score.humans_in_danger == 0
+                && d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
             let _ = if nobody_at_risk {
                 // The paper's combination values q_h alone under an order, so a gain in q_h
                 // above the threshold overrides the order even though nobody is in danger.

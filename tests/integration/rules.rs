@@ -535,3 +535,53 @@ fn lexicographic_two_humans_equal_cycles_1_to_4_do_not_hold_while_holding_leaves
         }
     }
 }
+
+/// The runtime registry: a rule set registered at start-up is known by name to scenario
+/// validation, the layer and the trial loop; a clash is refused; an unknown name is an error from
+/// the layer, not a panic.
+#[test]
+fn a_registered_rule_set_is_known_by_name_and_an_unknown_one_is_an_error() {
+    use ethical_layer::layer::rules::RuleSetInfo;
+    // The registry is the process's: the other tests of this binary that walk every rule set
+    // may see this one, so it is one that passes them (`asimov_strict` under another name).
+    const INFO: RuleSetInfo = RuleSetInfo {
+        name: "strict_registered",
+        summary: "asimov_strict, registered at run time",
+        source: "tests/integration/rules.rs",
+        params: &[],
+        build: &|_| Ok(Box::new(rules::AsimovRules::STRICT)),
+    };
+    rules::register([INFO]).unwrap();
+    assert!(
+        rules::register([INFO])
+            .unwrap_err()
+            .contains("already registered")
+    );
+    assert!(
+        rules::register([RuleSetInfo {
+            name: "asimov",
+            ..INFO
+        }])
+        .is_err()
+    );
+    assert!(
+        rules::register([RuleSetInfo {
+            name: "a b",
+            ..INFO
+        }])
+        .is_err()
+    );
+    assert!(rules::names().contains(&"strict_registered"));
+    let text = with_layer("exp1_self_preservation", "rules = \"strict_registered\"");
+    let s = Scenario::from_toml(&text, "t.toml".as_ref()).unwrap();
+    let r = ethical_layer::trial::try_run(&s, s.run.seed, 0, &mut ethical_layer::trial::NoRecord)
+        .unwrap();
+    assert_eq!(r.agents.len(), 1 + s.humans.len());
+    let mut bad = s.clone();
+    bad.layer.rules = "never_registered";
+    let e = EthicalLayer::from_scenario(&bad).unwrap_err().to_string();
+    assert!(e.contains("unknown rule set `never_registered`"), "{e}");
+    assert!(
+        ethical_layer::trial::try_run(&bad, 0, 0, &mut ethical_layer::trial::NoRecord).is_err()
+    );
+}
