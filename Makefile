@@ -142,7 +142,8 @@ install: build
 ## The Python package (python/, docs/python.md): a fresh virtual environment in $(PY_VENV) with
 ## maturin, pandas, pytest, gymnasium and tqdm from the registries, the package built into it with
 ## the main target/ (so the library's dependencies are compiled once), the extension's own
-## formatting and clippy, then pytest against the release binary. No test collected fails.
+## formatting and clippy, then pytest against the release binary, from the root so that the
+## installed package is the one imported. No test collected fails.
 PYTHON ?= python3
 PY_VENV ?= target/python-venv
 test-python: build
@@ -153,7 +154,7 @@ test-python: build
 	CARGO_TARGET_DIR=$(CURDIR)/target $(CARGO) clippy --manifest-path python/Cargo.toml --all-targets --locked -- -D warnings
 	PATH="$(CURDIR)/$(PY_VENV)/bin:$$PATH" CARGO_TARGET_DIR=$(CURDIR)/target \
 	  $(PY_VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation ./python
-	cd python && ETHICAL_LAYER_BIN=$(CURDIR)/$(BIN) ../$(PY_VENV)/bin/python -m pytest tests -q -p no:cacheprovider; \
+	ETHICAL_LAYER_BIN=$(CURDIR)/$(BIN) $(PY_VENV)/bin/python -m pytest python/tests -q -p no:cacheprovider; \
 	  rc=$$?; if [ $$rc -eq 5 ]; then echo "test-python: pytest collected no tests"; exit 1; fi; exit $$rc
 
 ## Formatting, clippy and rustdoc, all with warnings as errors (CI runs this).
