@@ -116,7 +116,7 @@ fn read_alternatives(
     path: &Path,
     humans: &[&str],
     keep: &dyn Fn(u32) -> bool,
-) -> Result<(Vec<AltRec>, Option<(u32, u32)>)> {
+) -> Result<(Vec<AltRec>, LastRow)> {
     let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
         csv::ErrorKind::Io(_) => Error::Read {
             path: path.to_path_buf(),
@@ -247,7 +247,10 @@ pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
 }
 
 /// Rows kept, each with its index among all rows, and the (trial, cycle) of the last row.
-type Kept<T> = (Vec<(u64, T)>, Option<(u32, u32)>);
+/// The (trial, cycle) of a file's last row, whether kept or not.
+type LastRow = Option<(u32, u32)>;
+
+type Kept<T> = (Vec<(u64, T)>, LastRow);
 
 /// The rows of the CSV file at `path` (trial first) whose trial `keep` accepts, each with its
 /// index among all rows, deserialised as `T`; and the (trial, cycle) of the last row when the

@@ -6,7 +6,7 @@
 //! - [`inputs`]: [`Inputs`] remembers what the command reads (by device and inode, and by
 //!   canonical path), so an output that is one of them, or a folder that would be replaced and
 //!   holds one, is refused before any work starts;
-//! - [`file`]: [`OutFile`] writes a file under an unpredictable temporary name created
+//! - [`file`](mod@file): [`OutFile`] writes a file under an unpredictable temporary name created
 //!   exclusively in the destination folder (the `tempfile` crate) and renames it over the
 //!   destination when whole; a destination that is a device, FIFO or socket is written through as
 //!   a stream instead, and an existing regular file is replaced only if it is empty or of the kind
