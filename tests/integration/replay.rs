@@ -512,7 +512,7 @@ fn check_table_and_map_agree(dom: &str, cycle: &HashMap<String, String>, fragmen
         .filter(|(c, _)| c.split(' ').any(|c| c == "best"))
         .map(|(_, l)| l)
         .collect();
-    assert_eq!(best, [&cycle["chosen"]], "{fragment}: the table's best row");
+    assert_eq!(best, [&cycle["best"]], "{fragment}: the table's best row");
     let arrow = attributes(start_tag(dom, "id", "arrow"));
     let visible = arrow.get("visibility").is_none_or(|v| v != "hidden");
     let dashed = arrow.get("stroke-dasharray").is_some_and(|d| !d.is_empty());
@@ -520,11 +520,11 @@ fn check_table_and_map_agree(dom: &str, cycle: &HashMap<String, String>, fragmen
         assert!(!visible, "{fragment}: no target, no arrow");
     }
     if cycle["enforced"] == "true" {
-        assert_eq!(marked, [&cycle["chosen"]], "{fragment}: the table's → row");
+        assert_eq!(marked, [&cycle["best"]], "{fragment}: the table's → row");
         assert!(!dashed, "{fragment}: an enforced arrow is solid");
         if visible {
             let (x2, y2): (f64, f64) = (arrow["x2"].parse().unwrap(), arrow["y2"].parse().unwrap());
-            let first = cycle["chosen"].split(' ').next().unwrap();
+            let first = cycle["best"].split(' ').next().unwrap();
             let ends_on: Vec<String> = tags_with(dom, "path", "data-alt")
                 .into_iter()
                 .map(attributes)
