@@ -278,20 +278,19 @@ class CheckResult:
         rows = []
         for s in report["scenarios"]:
             for m in s["expectations"]:
-                e = m["expectation"]
                 rows.append(
                     {
                         "scenario": s["name"],
                         "seed": s["seed"],
-                        "expectation": e.get("text", json.dumps(e.get("kind"))),
-                        "range_lo": e["rate"][0],
-                        "range_hi": e["rate"][1],
+                        "expectation": m["name"],
+                        "range_lo": m["range"][0],
+                        "range_hi": m["range"][1],
                         "count": m["count"],
                         "trials": m["trials"],
                         "rate": m["rate"],
                         "interval_lo": m["interval"][0],
                         "interval_hi": m["interval"][1],
-                        "method": m["test"]["method"],
+                        "confidence": m["confidence"],
                         "status": m["status"],
                     }
                 )

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use pyo3::prelude::*;
 
 use ethical_layer::batch::{self, BatchOptions};
-use ethical_layer::check::{CheckOptions, Report};
+use ethical_layer::check::{self, CheckOptions};
 use ethical_layer::protocol::Session;
 use ethical_layer::sweep::{SweepOptions, SweepSpec};
 
@@ -97,24 +97,24 @@ fn check(
     opts.validate().map_err(|e| py_err(e, None))?;
     let batch = batch_options(trials, seed, threads, false);
     let loaded: Vec<_> = scenarios.iter().map(|s| s.loaded.clone()).collect();
-    let resolved = batch::resolve_all(&loaded, &batch);
-    let counter = progress.as_ref().map(|p| p.get());
-    let count = || {
-        if let Some(p) = counter {
-            p.done.fetch_add(1, Ordering::Relaxed);
+    // The settings each scenario was loaded with, for the report's header.
+    let mut settings = Vec::new();
+    for s in &scenarios {
+        for x in &s.settings {
+            if !settings.contains(x) {
+                settings.push(x.clone());
+            }
         }
-    };
-    let results = crate::rules::guarded(py, || {
-        let mut out = vec![Vec::new(); resolved.len()];
-        batch::run(&resolved, &batch, |i, _, r| {
-            out[i].push(r.clone());
-            count();
-            Ok(())
-        })
-        .map(|()| out)
-    })?
-    .map_err(|e| py_err(e, None))?;
-    Ok(Report::new(&resolved, &results, opts).json())
+    }
+    // check runs its own rounds (until every expectation is decided), so the bar is closed
+    // when it returns rather than ticked per trial.
+    let report = crate::rules::guarded(py, || check::check(&(loaded, settings), &batch, &opts))?
+        .map_err(|e| py_err(e, None))?;
+    if let Some(p) = progress.as_ref() {
+        let run: u64 = report.scenarios.iter().map(|s| s.trials).sum();
+        p.get().done.fetch_add(run, Ordering::Relaxed);
+    }
+    Ok(report.json())
 }
 
 /// Runs a sweep of `source` (a scenario or a sweep file) over `sets` (`KEY=VALUES`, as `sweep
