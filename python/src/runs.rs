@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use pyo3::prelude::*;
 
-use ethical_layer::batch::{self, BatchOptions};
-use ethical_layer::check::{self, CheckOptions};
+use ethical_layer::batch::BatchOptions;
+use ethical_layer::check::{CheckOptions, check as check_scenarios};
 use ethical_layer::protocol::Session;
 use ethical_layer::sweep::{SweepOptions, SweepSpec};
 
@@ -108,7 +108,7 @@ fn check(
     }
     // check runs its own rounds (until every expectation is decided), so the bar is closed
     // when it returns rather than ticked per trial.
-    let report = crate::rules::guarded(py, || check::check(&(loaded, settings), &batch, &opts))?
+    let report = crate::rules::guarded(py, || check_scenarios(&(loaded, settings), &batch, &opts))?
         .map_err(|e| py_err(e, None))?;
     if let Some(p) = progress.as_ref() {
         let run: u64 = report.scenarios.iter().map(|s| s.trials).sum();
