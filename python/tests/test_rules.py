@@ -43,6 +43,9 @@ class Broken(el.RuleSet):
 def test_the_paper_rule_in_python_checks_as_the_built_in_one(scenario_path, name):
     native = el.check(scenario_path(name), trials=12)
     py = el.check(scenario_path(name), trials=12, rules=PAPER)
+    # The report records the setting that swapped the rule set in; everything else is the same.
+    assert py.report.pop("settings") == ["layer.rules=python"]
+    assert native.report.pop("settings") == []
     assert py.report == native.report
 
 
