@@ -117,13 +117,7 @@ fn read_alternatives(
     humans: &[&str],
     keep: &dyn Fn(u32) -> bool,
 ) -> Result<(Vec<AltRec>, LastRow)> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
-        csv::ErrorKind::Io(_) => Error::Read {
-            path: path.to_path_buf(),
-            source: std::io::Error::other(e.to_string()),
-        },
-        _ => csv_err(path, e),
-    })?;
+    let mut r = open_csv(path)?;
     let headers = r.headers().map_err(|e| csv_err(path, e))?.clone();
     let mut columns = Vec::with_capacity(humans.len());
     for h in humans {
@@ -231,16 +225,21 @@ fn csv_err(path: &Path, e: csv::Error) -> Error {
     data_err(path, row, message)
 }
 
-/// Every row of the CSV file at `path` as a `T` (matched to the header by name; extra columns are
-/// ignored), or an error naming the file and row.
-pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
+/// The CSV file at `path`, opened with its header; a read error names the file.
+fn open_csv(path: &Path) -> Result<csv::Reader<std::fs::File>> {
+    csv::Reader::from_path(path).map_err(|e| match e.kind() {
         csv::ErrorKind::Io(_) => Error::Read {
             path: path.to_path_buf(),
             source: std::io::Error::other(e.to_string()),
         },
         _ => csv_err(path, e),
-    })?;
+    })
+}
+
+/// Every row of the CSV file at `path` as a `T` (matched to the header by name; extra columns are
+/// ignored), or an error naming the file and row.
+pub fn records<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
+    let mut r = open_csv(path)?;
     r.deserialize()
         .map(|row| row.map_err(|e| csv_err(path, e)))
         .collect()
@@ -259,13 +258,7 @@ fn records_of<T: for<'de> Deserialize<'de>>(
     path: &Path,
     keep: &dyn Fn(u32) -> bool,
 ) -> Result<Kept<T>> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| match e.kind() {
-        csv::ErrorKind::Io(_) => Error::Read {
-            path: path.to_path_buf(),
-            source: std::io::Error::other(e.to_string()),
-        },
-        _ => csv_err(path, e),
-    })?;
+    let mut r = open_csv(path)?;
     let headers = r.byte_headers().map_err(|e| csv_err(path, e))?.clone();
     let mut out = Vec::new();
     let mut last = None;

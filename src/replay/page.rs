@@ -14,18 +14,10 @@ const TEMPLATE: &str = include_str!("template.html");
 const STYLE: &str = include_str!("replay.css");
 const SCRIPT: &str = include_str!("replay.js");
 
-/// The agent states `traces.csv` may hold, in the order the page's per-trial data index them.
-/// A state not listed here is added after them, so an older or newer run still replays.
-const STATES: [&str; 8] = [
-    "walking",
-    "standing",
-    "holding",
-    "arrived",
-    "blocked",
-    "intercepted",
-    "reached",
-    "harmed",
-];
+// The agent states `traces.csv` may hold (the file's schema, `output::schema::STATES`), in the order
+// the page's per-trial data index them. A state not listed there is added after them, so an
+// older or newer run still replays.
+use crate::output::schema::STATES;
 
 /// The replay page of the run folder `dir`, opening at `trial`, and the number of trials in it.
 pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
@@ -132,7 +124,7 @@ struct Extra {
     headings: Vec<Vec<Vec<f64>>>,
     /// Per trial, per agent: (trace row, state index) where the state changes.
     states: Vec<Vec<Vec<[usize; 2]>>>,
-    /// The state names, [`STATES`] first.
+    /// The state names, `STATES` first.
     state_names: Vec<String>,
     /// Per trial, per cycle: the law.
     laws: Vec<Vec<String>>,
