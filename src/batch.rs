@@ -37,6 +37,8 @@ pub struct BatchOptions {
     /// When the batch is written as run folders: `summary.csv` only (`run --traces none`), no
     /// traces, Δq histories or alternatives.
     pub summaries_only: bool,
+    /// Counts the trials finished, in trial order, for a caller's own progress display.
+    pub counter: Option<crate::progress::Counter>,
 }
 
 impl BatchOptions {
@@ -91,6 +93,9 @@ where
     let bar = opts
         .progress
         .then(|| crate::progress::bar(jobs.len() as u64, "trials"));
+    if let Some(c) = &opts.counter {
+        c.set_total(jobs.len() as u64);
+    }
     let stop = AtomicBool::new(false);
     type Done = (usize, Option<TrialRows>, TrialResult);
     let (tx, rx) = mpsc::channel::<std::thread::Result<Done>>();
@@ -144,6 +149,9 @@ where
                         shown = Some(i);
                     }
                     b.inc(1);
+                }
+                if let Some(c) = &opts.counter {
+                    c.add(1);
                 }
                 if let Err(e) = sink(i, rows, &r) {
                     stop.store(true, Ordering::Relaxed);

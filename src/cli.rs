@@ -184,6 +184,7 @@ impl BatchArgs {
             progress: crate::progress::wanted(self.quiet),
             trace_hz: self.trace_hz,
             summaries_only: false,
+            counter: None,
         }
     }
 }

@@ -183,47 +183,56 @@ class Run:
         return f"Run({self.scenario.name!r}, trials={n})"
 
 
-def _progress(total: int, enabled: Optional[bool], label: str):
-    """A tqdm bar (the notebook one where it applies) when tqdm is installed and wanted."""
-    if enabled is False:
-        return None
+def _tqdm():
+    """tqdm's bar class (the notebook one where it applies), None where tqdm is not installed."""
     try:
         from tqdm.auto import tqdm
     except ImportError:
         return None
-    if enabled is None and total < 2000:
-        return None
-    return tqdm(total=total, desc=label, unit="trial")
+    return tqdm
 
 
-def _with_progress(work, total: int, progress: Optional[bool], label: str, counter=None):
-    """Runs ``work()`` (which releases the GIL) in a thread while a bar, if any, follows
-    ``counter()``; without a bar it runs here."""
-    bar = _progress(total, progress, label)
-    if bar is None or counter is None:
-        try:
-            return work()
-        finally:
-            if bar is not None:
-                bar.close()
+def _with_progress(work, total: Optional[int], progress: Optional[bool], label: str):
+    """Runs ``work(counter)``, which releases the GIL and counts its trials on the native
+    ``Progress`` it is given. With a bar wanted and tqdm installed, it runs in a thread while a
+    bar follows the count: always with ``progress=True``, never with ``False``, and by default
+    once the work is known to be 2,000 trials or more. ``total`` is the caller's estimate; the
+    count's own total, set when the work starts, replaces it."""
+    counter = _native.Progress()
+    tqdm = None if progress is False else _tqdm()
+    if tqdm is None:
+        return work(counter)
     box: dict = {}
 
     def target():
         try:
-            box["value"] = work()
+            box["value"] = work(counter)
         except BaseException as e:  # handed back to the caller below
             box["error"] = e
 
     t = threading.Thread(target=target, daemon=True)
     t.start()
-    shown = 0
-    while t.is_alive():
-        t.join(0.2)
-        done = counter()
-        if done > shown:
-            bar.update(done - shown)
-            shown = done
-    bar.close()
+    bar, shown = None, 0
+    try:
+        while True:
+            t.join(0.2)
+            alive = t.is_alive()
+            known = counter.total if counter.total is not None else total
+            if bar is None and (progress or (known is not None and known >= 2000)):
+                bar = tqdm(total=known, desc=label, unit="trial")
+            if bar is not None:
+                if known is not None and bar.total != known:
+                    bar.total = known
+                    bar.refresh()
+                done = counter.done
+                if done > shown:
+                    bar.update(done - shown)
+                    shown = done
+            if not alive:
+                break
+    finally:
+        if bar is not None:
+            bar.close()
     if "error" in box:
         raise box["error"]
     return box["value"]
@@ -242,6 +251,7 @@ def run(
     traces: bool = False,
     out: Optional[PathLike] = None,
     rules: Any = None,
+    progress: Optional[bool] = None,
 ) -> Run:
     """Runs a scenario as ``ethical-layer run`` does and returns its outputs as DataFrames.
 
@@ -251,7 +261,8 @@ def run(
     over a folder it did not write); without it, a temporary folder is used and removed.
     ``traces=False`` (the default) is the summaries-only run, ``run --traces none``: ``summary``
     alone, ``dq`` and ``alternatives`` None. ``rules``, a rule set written in Python, is
-    registered and selected (``layer.rules``).
+    registered and selected (``layer.rules``). ``progress`` shows a tqdm bar (default: for
+    runs of 2,000 trials or more, where tqdm is installed).
     """
     set = _with_rules(set, rules)
     sc = _scenario(scenario, set)
@@ -259,7 +270,13 @@ def run(
     tmp = None if out is not None else tempfile.mkdtemp(prefix="ethical-layer-")
     try:
         dest = os.fspath(out) if out is not None else tmp
-        folder = _native.run(sc._s, dest, trials, seed, threads or 0, cl, traces)
+        total = trials if trials is not None else int(json.loads(sc._s._get("run.trials")))
+        folder = _with_progress(
+            lambda counter: _native.run(sc._s, dest, trials, seed, threads or 0, cl, traces, counter),
+            total,
+            progress,
+            "run",
+        )
         return Run(sc, Path(folder), traces, keep=out is not None)
     finally:
         if tmp is not None:
@@ -329,13 +346,11 @@ def check(
     set = _with_rules(set, rules)
     natives = [_scenario(s, set)._s for s in expanded]
     total = sum(trials if trials is not None else int(json.loads(n._get("run.trials"))) for n in natives)
-    counter = _native.Progress()
     report = _with_progress(
-        lambda: _native.check(natives, trials, seed, threads or 0, confidence, counter),
+        lambda counter: _native.check(natives, trials, seed, threads or 0, confidence, counter),
         total,
         progress,
         "check",
-        lambda: counter.done,
     )
     return CheckResult(json.loads(report))
 
@@ -360,10 +375,12 @@ def sweep(
     threads: Optional[int] = None,
     out: Optional[PathLike] = None,
     rules: Any = None,
+    progress: Optional[bool] = None,
 ):
     """Runs a sweep as ``ethical-layer sweep`` does and returns its CSV as a DataFrame, one row
     per cell. ``set`` maps key paths to their values (a list, or a range ``"0.02:0.06:0.01"``).
-    ``path`` is a scenario or a sweep file; with ``out`` the CSV is kept there."""
+    ``path`` is a scenario or a sweep file; with ``out`` the CSV is kept there. ``progress``
+    shows a tqdm bar (default: for sweeps of 2,000 trials or more, where tqdm is installed)."""
     sets = []
     if rules is not None:
         sets.append(f"layer.rules={register_rules(rules)}")
@@ -375,7 +392,12 @@ def sweep(
     tmp = None if out is not None else tempfile.mkdtemp(prefix="ethical-layer-sweep-")
     try:
         dest = os.fspath(out) if out is not None else os.path.join(tmp, "sweep.csv")
-        _native.sweep(os.fspath(path), sets, dest, trials, seed, threads or 0)
+        _with_progress(
+            lambda counter: _native.sweep(os.fspath(path), sets, dest, trials, seed, threads or 0, counter),
+            None,
+            progress,
+            "sweep",
+        )
         return _read_csv(Path(dest))
     finally:
         if tmp is not None:

@@ -2,12 +2,12 @@
 //! reads the files these write (run folders, the sweep's CSV) and the check report's JSON.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use pyo3::prelude::*;
 
 use ethical_layer::batch::BatchOptions;
 use ethical_layer::check::{CheckOptions, check as check_scenarios};
+use ethical_layer::progress::Counter;
 use ethical_layer::protocol::Session;
 use ethical_layer::sweep::{SweepOptions, SweepSpec};
 
@@ -31,7 +31,7 @@ fn batch_options(
 /// Runs `scenario` and writes its run folder under `out` (`out/<name>/`), as `ethical-layer run
 /// --out out` does; returns the folder.
 #[pyfunction]
-#[pyo3(signature = (scenario, out, trials = None, seed = None, threads = 0, command_line = Vec::new(), traces = true))]
+#[pyo3(signature = (scenario, out, trials = None, seed = None, threads = 0, command_line = Vec::new(), traces = true, progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
@@ -42,10 +42,12 @@ fn run(
     threads: usize,
     command_line: Vec<String>,
     traces: bool,
+    progress: Option<Py<Progress>>,
 ) -> PyResult<PathBuf> {
     let loaded = (vec![scenario.loaded.clone()], scenario.settings.clone());
     let opts = BatchOptions {
         summaries_only: !traces,
+        counter: counter_of(&progress),
         ..batch_options(trials, seed, threads, true)
     };
     let name = scenario.loaded.scenario.name.clone();
@@ -56,11 +58,12 @@ fn run(
     Ok(out.join(name))
 }
 
-/// Trials done so far by a batch, for a progress bar that another Python thread draws.
+/// Trials done so far by a run, a check or a sweep, and how many there will be, for a progress
+/// bar that another Python thread draws: the library's own counter, ticked per trial.
 #[pyclass(module = "ethical_layer._native", name = "Progress", frozen)]
 #[derive(Default)]
 pub(crate) struct Progress {
-    pub(crate) done: AtomicU64,
+    counter: Counter,
 }
 
 #[pymethods]
@@ -73,12 +76,24 @@ impl Progress {
     /// Trials finished.
     #[getter]
     fn done(&self) -> u64 {
-        self.done.load(Ordering::Relaxed)
+        self.counter.get()
+    }
+
+    /// The trials the work will run in all (for `check`, the most it may run), None until
+    /// the work has started.
+    #[getter]
+    fn total(&self) -> Option<u64> {
+        self.counter.total()
     }
 }
 
+fn counter_of(progress: &Option<Py<Progress>>) -> Option<Counter> {
+    progress.as_ref().map(|p| p.get().counter.clone())
+}
+
 /// Runs the scenarios' trials (outcomes only) and checks their expectations; returns the report
-/// as the JSON `check --format json` writes; `progress` counts the trials done.
+/// as the JSON `check --format json` writes; `progress` counts the trials done (its total is the
+/// most the check may run: it stops each scenario once its expectations are decided).
 #[pyfunction]
 #[pyo3(signature = (scenarios, trials = None, seed = None, threads = 0, confidence = None, progress = None))]
 fn check(
@@ -95,7 +110,10 @@ fn check(
         opts.confidence = c;
     }
     opts.validate().map_err(|e| py_err(e, None))?;
-    let batch = batch_options(trials, seed, threads, false);
+    let batch = BatchOptions {
+        counter: counter_of(&progress),
+        ..batch_options(trials, seed, threads, false)
+    };
     let loaded: Vec<_> = scenarios.iter().map(|s| s.loaded.clone()).collect();
     // The settings each scenario was loaded with, for the report's header.
     let mut settings = Vec::new();
@@ -106,21 +124,16 @@ fn check(
             }
         }
     }
-    // check runs its own rounds (until every expectation is decided), so the bar is closed
-    // when it returns rather than ticked per trial.
     let report = crate::rules::guarded(py, || check_scenarios(&(loaded, settings), &batch, &opts))?
         .map_err(|e| py_err(e, None))?;
-    if let Some(p) = progress.as_ref() {
-        let run: u64 = report.scenarios.iter().map(|s| s.trials).sum();
-        p.get().done.fetch_add(run, Ordering::Relaxed);
-    }
     Ok(report.json())
 }
 
 /// Runs a sweep of `source` (a scenario or a sweep file) over `sets` (`KEY=VALUES`, as `sweep
 /// --set` takes them) into the CSV file `out`.
 #[pyfunction]
-#[pyo3(name = "sweep", signature = (source, sets, out, trials = None, seed = None, threads = 0))]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(name = "sweep", signature = (source, sets, out, trials = None, seed = None, threads = 0, progress = None))]
 fn run_sweep(
     py: Python<'_>,
     source: PathBuf,
@@ -129,6 +142,7 @@ fn run_sweep(
     trials: Option<u32>,
     seed: Option<u64>,
     threads: usize,
+    progress: Option<Py<Progress>>,
 ) -> PyResult<u64> {
     let spec = SweepSpec::from_source(&source, &sets, trials, seed)
         .map_err(|e| py_err(e, Some(&source)))?;
@@ -136,6 +150,7 @@ fn run_sweep(
         out,
         threads,
         sources: vec![source.clone()],
+        counter: counter_of(&progress),
         ..SweepOptions::default()
     };
     let report = crate::rules::guarded(py, || ethical_layer::sweep::run(&spec, &opts))?

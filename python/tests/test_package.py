@@ -189,3 +189,42 @@ def test_the_gil_is_released_while_trials_run(scenario_path):
     assert elapsed > 0.3, "the batch is long enough to tell"
     # Held for the whole batch, the GIL would let this thread beat once or twice at most.
     assert beats >= 10, (beats, elapsed)
+
+
+def test_the_native_counter_counts_every_trial_of_run_sweep_and_check(scenario_path, tmp_path):
+    from ethical_layer import _native
+
+    sc = el.load(scenario_path("exp3_human_safety"))
+    p = _native.Progress()
+    assert (p.done, p.total) == (0, None)
+    _native.run(sc._s, str(tmp_path / "run"), 7, None, 1, [], False, p)
+    assert (p.done, p.total) == (7, 7)
+    p = _native.Progress()
+    _native.sweep(str(scenario_path("exp3_human_safety")), ["human.H.speed=0.03,0.05,0.07"],
+                  str(tmp_path / "sweep.csv"), 5, None, 1, p)
+    assert (p.done, p.total) == (15, 15)
+    p = _native.Progress()
+    _native.check([sc._s], 9, None, 1, None, p)
+    # With a trial count given, check runs that many and no more: its total is the most.
+    assert (p.done, p.total) == (9, 9)
+
+
+@pytest.mark.parametrize("what", ["run", "sweep", "check"])
+def test_a_tqdm_bar_follows_run_sweep_and_check(scenario_path, capsys, what):
+    pytest.importorskip("tqdm")
+    path = scenario_path("exp3_human_safety")
+    if what == "run":
+        el.run(path, trials=12, threads=1, progress=True)
+        total = 12
+    elif what == "sweep":
+        el.sweep(path, set={"human.H.speed": [0.03, 0.05]}, trials=6, threads=1, progress=True)
+        total = 12
+    else:
+        el.check(path, trials=12, threads=1, progress=True)
+        total = 12
+    err = capsys.readouterr().err
+    assert f"{total}/{total}" in err, err
+    assert what in err, err
+    # Not asked for and small: no bar.
+    el.run(path, trials=3, threads=1)
+    assert "trial" not in capsys.readouterr().err

@@ -597,6 +597,9 @@ pub fn check(
         .progress
         .then(|| crate::progress::bar(u64::from(cap) * scenarios.len() as u64, "trials (at most)"));
     let cap = u64::from(cap);
+    if let Some(c) = &batch.counter {
+        c.set_total(cap * scenarios.len() as u64);
+    }
     let mut round = u64::from(first);
     loop {
         // One round of every scenario still running, in one pool.
@@ -620,7 +623,11 @@ pub fn check(
             jobs.par_iter()
                 .map(|&(i, t)| {
                     let s = progress[i].scenario;
-                    (i, crate::trial::run(s, s.run.seed, t, &mut NoRecord))
+                    let r = crate::trial::run(s, s.run.seed, t, &mut NoRecord);
+                    if let Some(c) = &batch.counter {
+                        c.add(1);
+                    }
+                    (i, r)
                 })
                 .collect()
         });

@@ -33,6 +33,8 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Files read besides the scenarios (the sweep file), which the sweep must not write onto.
     pub sources: Vec<PathBuf>,
+    /// Counts the trials finished, for a caller's own progress display.
+    pub counter: Option<crate::progress::Counter>,
 }
 
 /// Parses a `--shard K/N` value.
@@ -206,6 +208,9 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
     let bar = opts
         .progress
         .then(|| crate::progress::bar(total_trials, "trials"));
+    if let Some(c) = &opts.counter {
+        c.set_total(total_trials);
+    }
     let counter = AtomicU64::new(0);
     let started = std::time::Instant::now();
     let mut cells_run = 0;
@@ -224,6 +229,9 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             let run_one = |k: u32| {
                 let r = trial::run(s, s.run.seed, k, &mut NoRecord);
                 let so_far = counter.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(c) = &opts.counter {
+                    c.add(1);
+                }
                 if let Some(b) = bar.as_ref().filter(|_| so_far.is_multiple_of(64)) {
                     b.set_position(so_far);
                 }
@@ -368,6 +376,7 @@ pub fn sweep(a: &SweepRequest) -> Result<i32> {
         threads: a.threads,
         progress: a.progress,
         sources: vec![a.source.clone()],
+        counter: None,
     };
     let start = std::time::Instant::now();
     catch_interrupt();
