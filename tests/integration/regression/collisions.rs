@@ -181,26 +181,25 @@ proptest! {
     #![proptest_config(Config { cases: 256, rng_seed: RngSeed::Fixed(21), failure_persistence: None, ..Config::default() })]
 
     /// Listing the humans in another order permutes their outcomes and traces and changes
-    /// nothing else: not the robot's trace, not what the layer decided.
-    ///
-    /// Noise off only: the world and the tracker draw their variates per listing slot (robot
-    /// first, then the humans in file order), so with noise on a permutation hands each human
-    /// another human's draws and changes the trial for a reason that has nothing to do with
-    /// collisions.
+    /// nothing else: not the robot's trace, not what the layer decided; with the noise off and
+    /// with the default noise on, whose streams follow each agent's name, not its place in the
+    /// file (docs/noise.md).
     #[test]
     fn permuting_the_humans_permutes_the_outcomes_and_nothing_else(
         geo in geometry(),
         rotate in 1usize..3,
         swap in any::<bool>(),
+        noisy in any::<bool>(),
     ) {
+        let noise = if noisy { "" } else { NOISE_OFF };
         let n = geo.humans.len();
         let listed: Vec<usize> = (0..n).collect();
         let mut order: Vec<usize> = (0..n).map(|k| (k + rotate) % n).collect();
         if swap {
             order.swap(0, 1);
         }
-        let (r0, e0) = run(&geo.scenario(&listed, NOISE_OFF));
-        let (r1, e1) = run(&geo.scenario(&order, NOISE_OFF));
+        let (r0, e0) = run(&geo.scenario(&listed, noise));
+        let (r1, e1) = run(&geo.scenario(&order, noise));
         for a in &r0.agents {
             let b = r1.agents.iter().find(|b| b.name == a.name).unwrap();
             prop_assert_eq!(a, b);
