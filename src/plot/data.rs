@@ -22,6 +22,8 @@ struct SummaryRec {
     #[serde(default)]
     final_y: Option<f64>,
     #[serde(default)]
+    min_danger_distance: Option<f64>,
+    #[serde(default)]
     halted_t: Option<f64>,
 }
 
@@ -36,6 +38,8 @@ pub struct AgentOutcome {
     pub end: Option<(f64, f64)>,
     /// When a human was halted (intercepted or blocked), s.
     pub halted_t: Option<f64>,
+    /// Its closest approach to a dangerous location, m (none in a file without the column).
+    pub min_danger_distance: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -45,6 +49,8 @@ struct TraceRec {
     agent: String,
     x: f64,
     y: f64,
+    heading: f64,
+    state: String,
 }
 
 /// One row of `dq.csv`.
@@ -94,6 +100,10 @@ pub struct AltRec {
     pub robot_final_y: f64,
     /// Humans in danger.
     pub humans_in_danger: usize,
+    /// The robot's value, q_e.
+    pub q_e: f64,
+    /// The humans' value, q_h (their sum).
+    pub q_h: f64,
     /// Total value.
     pub q_t: f64,
     /// Predicted final human positions (name, x, y), in scenario order: the
@@ -178,6 +188,15 @@ pub struct RunData {
     /// traced tick (every tick unless the run thinned its traces; see
     /// [`RunConfig::traced_ticks`](crate::scenario::RunConfig::traced_ticks)).
     pub traces: Vec<Vec<Vec<(f64, f64)>>>,
+    /// Per trial, per agent: the heading (degrees) at every traced tick, as `traces`.
+    pub headings: Vec<Vec<Vec<f64>>>,
+    /// Per trial, per agent: (trace row, index into `state_names`) at each change of state,
+    /// from the first row on, for the trials whose traces were read.
+    pub states: Vec<Vec<Vec<[usize; 2]>>>,
+    /// The state names the indices of `states` refer to: the schema's
+    /// ([`STATES`](crate::output::schema::STATES)) first, then any other a file holds, in
+    /// order of appearance (so an older or newer run still reads).
+    pub state_names: Vec<String>,
     /// Per trial: its Δq history.
     pub dq: Vec<Vec<DqRec>>,
     /// Every alternative of every cycle, in file order.
@@ -416,6 +435,15 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
             vec![Vec::with_capacity(cap); names.len()]
         })
         .collect();
+    let mut headings: Vec<Vec<Vec<f64>>> = traces
+        .iter()
+        .map(|t| t.iter().map(|a| Vec::with_capacity(a.capacity())).collect())
+        .collect();
+    let mut states: Vec<Vec<Vec<[usize; 2]>>> = vec![vec![Vec::new(); names.len()]; trials];
+    let mut state_names: Vec<String> = crate::output::schema::STATES
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let (rows, _) = records_of::<TraceRec>(&tpath, keep)?;
     for (i, rec) in rows {
         let row = Some(i + 2);
@@ -444,7 +472,21 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
                 },
             ));
         }
+        let row_index = t[a].len();
         t[a].push((rec.x, rec.y));
+        let k = rec.trial as usize;
+        headings[k][a].push(rec.heading);
+        let s = match state_names.iter().position(|s| *s == rec.state) {
+            Some(s) => s,
+            None => {
+                state_names.push(rec.state);
+                state_names.len() - 1
+            }
+        };
+        let runs = &mut states[k][a];
+        if runs.last().is_none_or(|r| r[1] != s) {
+            runs.push([row_index, s]);
+        }
     }
     for (k, t) in traces.iter().enumerate() {
         if !keep(k as u32) {
@@ -497,6 +539,7 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
     let spath = dir.join("summary.csv");
     let mut humans_saved = vec![0; trials];
     let mut outcomes = vec![vec![AgentOutcome::default(); names.len()]; trials];
+    let mut rows_of = vec![0usize; trials];
     for (i, rec) in records::<SummaryRec>(&spath)?.into_iter().enumerate() {
         let row = Some(i as u64 + 2);
         let n = trial_slot(&mut humans_saved, rec.trial, &spath, row)?;
@@ -508,17 +551,33 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
                 format!("unknown agent `{}`", rec.agent),
             ));
         };
+        rows_of[rec.trial as usize] += 1;
         outcomes[rec.trial as usize][a] = AgentOutcome {
             outcome: rec.outcome,
             reached: rec.reached,
             end: rec.final_x.zip(rec.final_y),
             halted_t: rec.halted_t,
+            min_danger_distance: rec.min_danger_distance,
         };
+    }
+    if let Some(k) = rows_of.iter().position(|&n| n != names.len()) {
+        return Err(data_err(
+            &spath,
+            None,
+            format!(
+                "trial {k} has {} rows, expected one per agent ({}): the file is truncated",
+                rows_of[k],
+                names.join(", ")
+            ),
+        ));
     }
     Ok(RunData {
         dir: dir.to_path_buf(),
         scenario,
         traces,
+        headings,
+        states,
+        state_names,
         dq,
         alternatives,
         humans_saved,

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::layer::Law;
@@ -13,11 +13,6 @@ use crate::scenario::Generation;
 const TEMPLATE: &str = include_str!("template.html");
 const STYLE: &str = include_str!("replay.css");
 const SCRIPT: &str = include_str!("replay.js");
-
-// The agent states `traces.csv` may hold (the file's schema, `output::schema::STATES`), in the order
-// the page's per-trial data index them. A state not listed there is added after them, so an
-// older or newer run still replays.
-use crate::output::schema::STATES;
 
 /// The replay page of the run folder `dir`, opening at `trial`, and the number of trials in it.
 pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
@@ -56,8 +51,7 @@ pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
             ),
         ));
     }
-    let extra = Extra::read(&run)?;
-    let meta = meta(&run, &extra, trial);
+    let meta = meta(&run, trial);
     let palette = crate::plot::palette::css_variables(run.scenario.humans.len());
     // Alternatives per trial and cycle, in file (generation) order.
     let mut alts: Vec<Vec<Vec<&data::AltRec>>> =
@@ -74,7 +68,7 @@ pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
     for (k, alts) in alts.iter().enumerate() {
         blocks.push_str(&format!(
             "<script type=\"application/json\" id=\"trial-{k}\">{}</script>\n",
-            script_json(&trial_data(&run, &extra, k, alts))
+            script_json(&trial_data(&run, k, alts))
         ));
     }
     Ok((
@@ -116,154 +110,6 @@ fn script_json<T: Serialize>(value: &T) -> String {
     serde_json::to_string(value)
         .expect("plain data serialises")
         .replace('<', "\\u003c")
-}
-
-/// What the page needs beyond [`RunData`]: the columns the figures do not read.
-struct Extra {
-    /// Per trial, per agent: the heading (degrees) at every traced tick.
-    headings: Vec<Vec<Vec<f64>>>,
-    /// Per trial, per agent: (trace row, state index) where the state changes.
-    states: Vec<Vec<Vec<[usize; 2]>>>,
-    /// The state names, `STATES` first.
-    state_names: Vec<String>,
-    /// Per trial, per cycle: the law.
-    laws: Vec<Vec<String>>,
-    /// Per trial, per cycle, per alternative: (q_e, q_h).
-    values: Vec<Vec<Vec<(f64, f64)>>>,
-    /// Per trial, per agent: its row of `summary.csv`.
-    outcomes: Vec<Vec<OutcomeRec>>,
-}
-
-#[derive(Debug, Deserialize)]
-struct TraceExtra {
-    trial: u32,
-    agent: String,
-    heading: f64,
-    state: String,
-}
-
-#[derive(Debug, Deserialize)]
-struct LawRec {
-    trial: u32,
-    cycle: u32,
-    law: String,
-}
-
-#[derive(Debug, Deserialize)]
-struct ValueRec {
-    trial: u32,
-    cycle: u32,
-    q_e: f64,
-    q_h: f64,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct OutcomeRec {
-    trial: u32,
-    agent: String,
-    outcome: String,
-    #[serde(default)]
-    reached: Option<String>,
-    min_danger_distance: f64,
-    #[serde(default)]
-    halted_t: Option<f64>,
-}
-
-fn changed(path: &Path, what: &str) -> Error {
-    Error::Data {
-        path: path.to_path_buf(),
-        row: None,
-        message: format!("{what} does not match the rest of the run: was the file changed?"),
-    }
-}
-
-impl Extra {
-    /// Reads the columns [`data::read`] skipped. That reader has already checked each file's
-    /// rows, order and completeness, so a mismatch here means the file changed in between.
-    fn read(run: &RunData) -> Result<Extra> {
-        let names = run.agents();
-        let trials = run.dq.len();
-        let ticks = run.traces.first().map_or(0, |t| t[0].len());
-
-        let tpath = run.dir.join("traces.csv");
-        let mut headings = vec![vec![Vec::with_capacity(ticks); names.len()]; trials];
-        let mut states: Vec<Vec<Vec<[usize; 2]>>> = vec![vec![Vec::new(); names.len()]; trials];
-        let mut state_names: Vec<String> = STATES.iter().map(|s| s.to_string()).collect();
-        for rec in data::records::<TraceExtra>(&tpath)? {
-            let a = names.iter().position(|n| *n == rec.agent);
-            let (Some(a), Some(h)) = (a, headings.get_mut(rec.trial as usize)) else {
-                return Err(changed(&tpath, "an agent or trial"));
-            };
-            let row = h[a].len();
-            h[a].push(rec.heading);
-            let s = match state_names.iter().position(|s| *s == rec.state) {
-                Some(s) => s,
-                None => {
-                    state_names.push(rec.state.clone());
-                    state_names.len() - 1
-                }
-            };
-            let runs = &mut states[rec.trial as usize][a];
-            if runs.last().is_none_or(|r| r[1] != s) {
-                runs.push([row, s]);
-            }
-        }
-        if headings.iter().flatten().any(|h| h.len() != ticks) {
-            return Err(changed(&tpath, "the number of rows"));
-        }
-
-        let dpath = run.dir.join("dq.csv");
-        let mut laws: Vec<Vec<String>> = run
-            .dq
-            .iter()
-            .map(|d| vec![String::new(); d.len()])
-            .collect();
-        for rec in data::records::<LawRec>(&dpath)? {
-            let slot = laws
-                .get_mut(rec.trial as usize)
-                .and_then(|l| l.get_mut(rec.cycle as usize))
-                .ok_or_else(|| changed(&dpath, "a trial or cycle"))?;
-            *slot = rec.law;
-        }
-
-        let apath = run.dir.join("alternatives.csv");
-        let mut values: Vec<Vec<Vec<(f64, f64)>>> =
-            run.dq.iter().map(|d| vec![Vec::new(); d.len()]).collect();
-        for rec in data::records::<ValueRec>(&apath)? {
-            values
-                .get_mut(rec.trial as usize)
-                .and_then(|l| l.get_mut(rec.cycle as usize))
-                .ok_or_else(|| changed(&apath, "a trial or cycle"))?
-                .push((rec.q_e, rec.q_h));
-        }
-
-        let spath = run.dir.join("summary.csv");
-        let mut outcomes: Vec<Vec<OutcomeRec>> = vec![Vec::new(); trials];
-        for rec in data::records::<OutcomeRec>(&spath)? {
-            outcomes
-                .get_mut(rec.trial as usize)
-                .ok_or_else(|| changed(&spath, "a trial"))?
-                .push(rec);
-        }
-        if outcomes.iter().any(|o| o.len() != names.len()) {
-            return Err(Error::Data {
-                path: spath,
-                row: None,
-                message: format!(
-                    "expected one row per agent ({}) in every trial: the file is truncated",
-                    names.join(", ")
-                ),
-            });
-        }
-        Ok(Extra {
-            headings,
-            states,
-            state_names,
-            laws,
-            values,
-            outcomes,
-        })
-    }
 }
 
 /// The run as the page needs it, once for all trials.
@@ -317,7 +163,7 @@ struct AgentMeta {
     goal: Option<String>,
 }
 
-fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
+fn meta(run: &RunData, start_trial: usize) -> Meta {
     let s = &run.scenario;
     let location = |i: Option<usize>| {
         i.and_then(|i| s.arena.locations.get(i))
@@ -335,10 +181,18 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
             goal: location(a.goal),
         })
         .collect();
-    let summaries = extra
+    let names = run.agents();
+    let summaries = run
         .outcomes
         .iter()
-        .map(|o| o.iter().map(outcome_phrase).collect::<Vec<_>>().join(", "))
+        .map(|o| {
+            names
+                .iter()
+                .zip(o)
+                .map(|(n, o)| outcome_phrase(n, o))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
         .collect();
     Meta {
         name: s.name.clone(),
@@ -370,7 +224,7 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
         danger_q: s.layer.danger_q,
         beta: s.layer.beta,
         t: s.layer.t,
-        states: extra.state_names.clone(),
+        states: run.state_names.clone(),
         laws: [Law::First, Law::Second, Law::Third, Law::None]
             .map(|l| (l.name(), crate::explain::law_text(l)))
             .to_vec(),
@@ -382,12 +236,17 @@ fn meta(run: &RunData, extra: &Extra, start_trial: usize) -> Meta {
 
 /// "H intercepted", "robot reached B", "H2 harmed, reached B" (summary.csv's outcome and
 /// `reached` columns, in MODEL.md §6's words).
-fn outcome_phrase(r: &OutcomeRec) -> String {
-    match (r.outcome.as_str(), r.reached.as_deref()) {
-        ("reached", Some(l)) => format!("{} reached {l}", r.agent),
-        (o, Some(l)) => format!("{} {o}, reached {l}", r.agent),
-        (o, _) => format!("{} {o}", r.agent),
+fn outcome_phrase(agent: &str, r: &data::AgentOutcome) -> String {
+    match (r.outcome.as_str(), reached(r)) {
+        ("reached", Some(l)) => format!("{agent} reached {l}"),
+        (o, Some(l)) => format!("{agent} {o}, reached {l}"),
+        (o, _) => format!("{agent} {o}"),
     }
+}
+
+/// The location an agent ended halted at, if any (`summary.csv` leaves the column empty).
+fn reached(r: &data::AgentOutcome) -> Option<&str> {
+    Some(r.reached.as_str()).filter(|l| !l.is_empty())
 }
 
 /// One trial as the page needs it.
@@ -432,8 +291,8 @@ struct OutcomeData {
     agent: String,
     outcome: String,
     reached: Option<String>,
-    /// Closest approach to a dangerous location, m.
-    closest: f64,
+    /// Closest approach to a dangerous location, m (none in a file without the column).
+    closest: Option<f64>,
     /// When a human was halted, s.
     halted: Option<f64>,
 }
@@ -461,7 +320,7 @@ fn delta_encode(values: impl Iterator<Item = i64>, wrap: bool) -> Vec<i64> {
     out
 }
 
-fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>]) -> TrialData {
+fn trial_data(run: &RunData, k: usize, alts: &[Vec<&data::AltRec>]) -> TrialData {
     let names = run.agents();
     let pos = run.traces[k]
         .iter()
@@ -477,7 +336,7 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
             flat
         })
         .collect();
-    let head = extra.headings[k]
+    let head = run.headings[k]
         .iter()
         .map(|h| delta_encode(h.iter().map(|d| d.round() as i64), true))
         .collect();
@@ -493,12 +352,9 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
                     why.len() - 1
                 }
             };
-            let values = &extra.values[k][c];
             let alts = alts[c]
                 .iter()
-                .enumerate()
-                .map(|(i, a)| {
-                    let (q_e, q_h) = values.get(i).copied().unwrap_or((f64::NAN, f64::NAN));
+                .map(|a| {
                     let finals = a.humans_final();
                     let humans = names[1..]
                         .iter()
@@ -515,8 +371,8 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
                         round_to(a.robot_final_x, 3),
                         round_to(a.robot_final_y, 3),
                         a.humans_in_danger,
-                        round_to(q_e, 4),
-                        round_to(q_h, 4),
+                        round_to(a.q_e, 4),
+                        round_to(a.q_h, 4),
                         round_to(a.q_t, 4),
                         humans,
                     )
@@ -532,7 +388,7 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
                     .zip(d.target_y)
                     .map(|(x, y)| [round_to(x, 3), round_to(y, 3)]),
                 why: w,
-                law: extra.laws[k][c].clone(),
+                law: d.law.clone(),
                 alts,
             }
         })
@@ -541,16 +397,17 @@ fn trial_data(run: &RunData, extra: &Extra, k: usize, alts: &[Vec<&data::AltRec>
         trial: k,
         pos,
         head,
-        state: extra.states[k].clone(),
+        state: run.states[k].clone(),
         why,
         cycles,
-        outcomes: extra.outcomes[k]
+        outcomes: names
             .iter()
-            .map(|o| OutcomeData {
-                agent: o.agent.clone(),
+            .zip(&run.outcomes[k])
+            .map(|(n, o)| OutcomeData {
+                agent: n.to_string(),
                 outcome: o.outcome.clone(),
-                reached: o.reached.clone(),
-                closest: round_to(o.min_danger_distance, 3),
+                reached: reached(o).map(str::to_string),
+                closest: o.min_danger_distance.map(|d| round_to(d, 3)),
                 halted: o.halted_t.map(|t| round_to(t, 3)),
             })
             .collect(),

@@ -397,7 +397,7 @@
   function outcomeText(o) {
     let text = o.agent + ' ' + o.outcome + (o.reached ? (o.outcome === 'reached' ? ' ' : ', reached ') + o.reached : '');
     if (o.halted !== null && o.halted !== undefined) text += ' at ' + o.halted.toFixed(1) + ' s';
-    if (META.locations.some((l) => l.dangerous)) text += ' · closest to danger ' + o.closest.toFixed(2) + ' m';
+    if (META.locations.some((l) => l.dangerous) && o.closest !== null && o.closest !== undefined) text += ' · closest to danger ' + o.closest.toFixed(2) + ' m';
     return text;
   }
 
