@@ -110,10 +110,23 @@ pub fn justify_into(
                 Some((dist, name)) => format!("keeps {} {dist:.1} m from {name}", est.name),
                 None => format!("keeps {} safe", est.name),
             };
-            let values = format!(
-                "q_h {:.2} instead of {:.2}",
-                best.score.q_h, other.score.q_h
-            );
+            // With one human q_h is that human's q; with several it is their sum, so the human's
+            // own q goes beside its distance and the sum is named as such.
+            let values = if d.humans.len() == 1 {
+                format!(
+                    "q_h {:.2} instead of {:.2}",
+                    best.score.q_h, other.score.q_h
+                )
+            } else {
+                format!(
+                    "{}'s q {:.2} instead of {:.2}; all humans' q_h {:.2} instead of {:.2}",
+                    est.name,
+                    best.score.q_humans[h],
+                    other.score.q_humans[h],
+                    best.score.q_h,
+                    other.score.q_h
+                )
+            };
             // `other` may be holding, which is no alternative: it can put a human at risk when
             // no alternative does.
             let nobody_at_risk = other.score.humans_in_danger == 0
@@ -247,8 +260,15 @@ fn explain_plan(
         }
         _ => String::new(),
     };
+    // q_h sums over the humans: say so when there is more than one, since the steps before it
+    // quote one human's distance each.
+    let q_h = if d.humans.len() == 1 {
+        "q_h"
+    } else {
+        "all humans' q_h"
+    };
     format!(
-        "{lead}: I will first stop {}, then {}{contrast}. {outcome} (q_h {:.2}, against {:.2} for the best single move; Law 1).",
+        "{lead}: I will first stop {}, then {}{contrast}. {outcome} ({q_h} {:.2}, against {:.2} for the best single move; Law 1).",
         step(&best.candidate),
         rest.join(", then "),
         best.score.q_h,
