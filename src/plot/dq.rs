@@ -323,8 +323,14 @@ impl Panel for DqPanel<'_> {
             .fold(0.0f64, f64::max);
         let th = self.run.scenario.layer.dq_threshold;
         if top > 1e-9 && top <= th {
+            // Below a thousandth, three decimals would print "at most 0.000".
+            let most = if top < 0.001 {
+                "below 0.001".to_string()
+            } else {
+                format!("at most {top:.3}")
+            };
             v.push(format!(
-                "Δq is at most {top:.3} in every cycle of every trial, never above the threshold {th}: nothing is enforced."
+                "Δq is {most} in every cycle of every trial, never above the threshold {th}: nothing is enforced."
             ));
         }
         let shown = self.x_end() + 1;

@@ -579,8 +579,19 @@ pub fn shared(
     let head = title.height(width);
     let mut legend: Vec<Entry> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
-    for (letter, p) in panels {
-        for e in p.legend() {
+    let keys: Vec<Vec<Entry>> = panels.iter().map(|(_, p)| p.legend()).collect();
+    for (i, (letter, p)) in panels.iter().enumerate() {
+        for e in &keys[i] {
+            // A sample that another panel uses for something else (the robot's line style per
+            // outcome) is told apart by the panel's letter.
+            let clash = keys
+                .iter()
+                .enumerate()
+                .any(|(j, k)| j != i && k.iter().any(|o| o.mark == e.mark && o.text != e.text));
+            let e = match letter {
+                Some(l) if clash => entry(e.mark, format!("{l}: {}", e.text)),
+                _ => e.clone(),
+            };
             if !legend.contains(&e) {
                 legend.push(e);
             }

@@ -45,15 +45,12 @@ fn situation(r: &RunData) -> String {
     format!("{} fast ({top} m/s)", fast.join(", "))
 }
 
-/// The run's rule set for people: "asimov", "plan of 2".
+/// The run's rule set and generation for people: "asimov, single", "asimov, plans of 2".
 pub fn rules_label(r: &RunData) -> String {
     let l = &r.scenario.layer;
-    match (l.rules, l.generation) {
-        (_, crate::scenario::Generation::Single) => l.rules.to_string(),
-        (rules, _) if rules == crate::layer::rules::DEFAULT => {
-            format!("plan of {}", l.plan_length)
-        }
-        (rules, _) => format!("{rules}, plan of {}", l.plan_length),
+    match l.generation {
+        crate::scenario::Generation::Single => format!("{}, single", l.rules),
+        _ => format!("{}, plans of {}", l.rules, l.plan_length),
     }
 }
 

@@ -146,11 +146,18 @@ impl<'r> TracesPanel<'r> {
         (step, marks)
     }
 
-    /// "H intercepted at 5.9 s" (or "at 5.9–6.3 s" over the trials), per human halted in trial 0.
+    /// "H intercepted at 5.9 s" (or "at 5.9–6.3 s" over the trials), per human intercepted in
+    /// any trial, with "in 3 of 10 trials" when not in all of them.
     fn interceptions(&self) -> Vec<(usize, String)> {
         let names = self.run.agents();
+        let trials = self.run.outcomes.len();
         (1..names.len())
-            .filter(|a| self.run.outcomes[0][*a].outcome == "intercepted")
+            .filter(|a| {
+                self.run
+                    .outcomes
+                    .iter()
+                    .any(|o| o[*a].outcome == "intercepted")
+            })
             .map(|a| {
                 let times: Vec<f64> = self
                     .run
@@ -166,7 +173,18 @@ impl<'r> TracesPanel<'r> {
                 } else {
                     format!("{lo:.1}–{hi:.1} s")
                 };
-                (a, format!("{} intercepted at {when}", names[a]))
+                let n = self
+                    .run
+                    .outcomes
+                    .iter()
+                    .filter(|o| o[a].outcome == "intercepted")
+                    .count();
+                let of = if n < trials {
+                    format!(" in {n} of {trials} trials")
+                } else {
+                    String::new()
+                };
+                (a, format!("{} intercepted at {when}{of}", names[a]))
             })
             .collect()
     }
@@ -293,8 +311,15 @@ impl Panel for TracesPanel<'_> {
         arena::avoid_locations(&chart, &mut placer, s);
         arena::label_locations(&chart, &mut placer, s)?;
         for (a, text) in self.interceptions() {
-            let pts = &self.run.traces[0][a];
-            placer.label(&chart, pts[pts.len() - 1], &text, TEXT, &ink, 40.0)?;
+            // At the end of the first drawn trial in which this human was intercepted.
+            let drawn = self.run.traces.iter().zip(&self.run.outcomes);
+            let end = drawn
+                .filter(|(t, o)| o[a].outcome == "intercepted" && !t[a].is_empty())
+                .map(|(t, _)| t[a][t[a].len() - 1])
+                .next();
+            if let Some(end) = end {
+                placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
+            }
         }
         for (i, t) in &marks[0] {
             let p = self.run.traces[0][0][*i];

@@ -395,7 +395,10 @@ fn saved_rates_figure() {
     assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
     // Rows named by scenario and rule set, not numbered.
-    assert!(labels.iter().any(|l| l == "asimov") && labels.iter().any(|l| l == "plan of 2"));
+    assert!(
+        labels.iter().any(|l| l == "asimov, single")
+            && labels.iter().any(|l| l == "asimov, plans of 2")
+    );
     assert!(labels.iter().any(|l| l == "H1 fast (0.08 m/s)"));
 }
 
