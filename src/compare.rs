@@ -19,12 +19,14 @@ use crate::world::Role;
 pub const REACH_SCENARIO: &str = "scenarios/two_humans_fast_b.toml";
 
 /// The reach sweep's axes: H2's speed (the speed factor off, so each point is one speed), every
-/// rule set of the registry and both generations.
+/// rule set of the registry and both generations. How dense: H2's speed every 0.005 m/s from
+/// 0.04 to 0.1 (13 values), so that where a rule set stops saving both humans is located to
+/// 0.005 m/s; at the old 0.02 m/s steps the figure could only say "between 0.08 and 0.1".
 pub fn reach_axes() -> Vec<String> {
     let names: Vec<String> = rules::names().iter().map(|n| format!("\"{n}\"")).collect();
     vec![
         "noise.speed=0".into(),
-        "human.H2.speed=0.04,0.06,0.08,0.1".into(),
+        "human.H2.speed=0.04:0.1:0.005".into(),
         format!("layer.rules={}", names.join(",")),
         "layer.generation=\"single\",\"plan\"".into(),
     ]
