@@ -120,7 +120,7 @@ bench: build
 	@$(BIN) sweep sweeps/paper_sensitivity.toml --out /tmp/ethical-layer-bench.csv --quiet
 
 ## The rule sets side by side: every rule set x both generations x every shipped scenario at
-## $(COMPARE_TRIALS) trials, and each rule set's verify; rewrites the README's tables, writes
+## $(COMPARE_TRIALS) trials, and each rule set's verify; rewrites the tables of docs/compare.md, writes
 ## results/compare/compare.csv, and draws both humans saved against H2's speed for each rule set and
 ## generation (results/figures/rules_reach_humans_harmed_0.svg, 100 trials a point, speed factor off).
 COMPARE_TRIALS ?= 500
