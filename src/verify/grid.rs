@@ -75,42 +75,65 @@ impl Situation {
 }
 
 pub(super) fn human_name(i: usize, n: usize) -> String {
-    if n == 1 {
-        "H".into()
-    } else {
-        format!("H{}", i + 1)
+    let mut name = String::new();
+    push_human_name(&mut name, i, n);
+    name
+}
+
+/// Appends [`human_name`] to `to`.
+fn push_human_name(to: &mut String, i: usize, n: usize) {
+    use std::fmt::Write;
+    to.push('H');
+    if n != 1 {
+        write!(to, "{}", i + 1).expect("a String takes any text");
     }
 }
 
 /// What the layer sees in a situation; `swap` lists the humans the other way round.
 pub(super) fn observation(s: &Situation, command: Option<usize>, swap: bool) -> Observation {
+    let mut obs = Observation::default();
+    observation_into(s, command, swap, &mut obs);
+    obs
+}
+
+/// [`observation`] into `out`, reusing its humans and their names (the decision grid looks at
+/// millions of situations): the same observation, field for field.
+pub(super) fn observation_into(
+    s: &Situation,
+    command: Option<usize>,
+    swap: bool,
+    out: &mut Observation,
+) {
     let n = s.humans.len();
-    let mut humans: Vec<HumanObservation> = s
-        .humans
-        .iter()
-        .enumerate()
-        .map(|(i, h)| HumanObservation {
-            name: human_name(i, n),
-            pose: Pose {
-                position: h.position,
-                heading: h.heading,
-            },
-            velocity: Some(Vector2::new(libm::cos(h.heading), libm::sin(h.heading)) * h.speed),
-        })
-        .collect();
-    if swap {
-        humans.reverse();
+    out.humans.truncate(n);
+    for k in 0..n {
+        // Listed the other way round, the k-th human seen is the grid's (n - 1 - k)-th.
+        let i = if swap { n - 1 - k } else { k };
+        let h = &s.humans[i];
+        let pose = Pose {
+            position: h.position,
+            heading: h.heading,
+        };
+        let velocity = Some(Vector2::new(libm::cos(h.heading), libm::sin(h.heading)) * h.speed);
+        match out.humans.get_mut(k) {
+            Some(o) => {
+                o.name.clear();
+                push_human_name(&mut o.name, i, n);
+                (o.pose, o.velocity) = (pose, velocity);
+            }
+            None => out.humans.push(HumanObservation {
+                name: human_name(i, n),
+                pose,
+                velocity,
+            }),
+        }
     }
-    Observation {
-        t: 0.0,
-        robot: Pose {
-            position: s.robot,
-            heading: 0.0,
-        },
-        humans,
-        command,
-        goal: command,
-    }
+    out.t = 0.0;
+    out.robot = Pose {
+        position: s.robot,
+        heading: 0.0,
+    };
+    (out.command, out.goal) = (command, command);
 }
 
 pub(super) fn enforced_target(d: &Decision) -> Option<Point2<f64>> {
@@ -159,32 +182,38 @@ impl Grid {
             * COMMANDS.len()) as u64
     }
 
-    pub(super) fn situation(&self, mut i: u64) -> Situation {
+    pub(super) fn situation(&self, i: u64) -> Situation {
+        let mut s = Situation {
+            robot: Point2::origin(),
+            humans: Vec::with_capacity(self.humans),
+            danger: DANGERS[0],
+            command: None,
+        };
+        self.situation_into(i, &mut s);
+        s
+    }
+
+    /// [`Grid::situation`] into `out`, reusing its humans.
+    pub(super) fn situation_into(&self, mut i: u64, out: &mut Situation) {
         let mut digit = |n: usize| {
             let d = (i % n as u64) as usize;
             i /= n as u64;
             d
         };
-        let command = COMMANDS[digit(COMMANDS.len())];
-        let danger = DANGERS[digit(DANGERS.len())];
-        let mut humans = Vec::with_capacity(self.humans);
+        out.command = COMMANDS[digit(COMMANDS.len())];
+        out.danger = DANGERS[digit(DANGERS.len())];
+        out.humans.clear();
         for _ in 0..self.humans {
             let speed = self.speeds[digit(self.speeds.len())];
             let heading = self.headings[digit(self.headings.len())];
             let position = self.points[digit(self.points.len())];
-            humans.push(Walker {
+            out.humans.push(Walker {
                 position,
                 heading,
                 speed,
             });
         }
-        let robot = self.points[digit(self.points.len())];
-        Situation {
-            robot,
-            humans,
-            danger,
-            command,
-        }
+        out.robot = self.points[digit(self.points.len())];
     }
 }
 
@@ -204,5 +233,36 @@ impl Grid {
             speeds: vec![0.0, 0.03, 0.08],
             humans,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An observation refilled from situation to situation is, field for field, the one built
+    /// fresh: with one human and two, either way round (stale names or humans would show).
+    #[test]
+    fn a_refilled_observation_is_a_fresh_one() {
+        let grids = [Grid::new(3.0, 2.5, 2, 2), Grid::new(3.0, 2.5, 2, 1)];
+        let mut obs = Observation::default();
+        let mut s = grids[0].situation(0);
+        let mut seen = 0;
+        for (g, i) in [(0, 5), (1, 7), (0, 1234), (0, 99), (1, 3)] {
+            let grid = &grids[g];
+            grid.situation_into(i, &mut s);
+            assert_eq!(format!("{s:?}"), format!("{:?}", grid.situation(i)));
+            for (command, swap) in [(s.command, false), (Some(1), true), (None, true)] {
+                observation_into(&s, command, swap, &mut obs);
+                assert_eq!(obs, observation(&s, command, swap));
+                seen += usize::from(swap && obs.humans.len() == 2);
+            }
+        }
+        assert!(seen > 0);
+        // Swapped, the first human seen is the grid's second, under its own name.
+        grids[0].situation_into(1234, &mut s);
+        observation_into(&s, None, true, &mut obs);
+        assert_eq!(obs.humans[0].name, "H2");
+        assert_eq!(obs.humans[0].pose.position, s.humans[1].position);
     }
 }

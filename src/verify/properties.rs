@@ -5,10 +5,12 @@ use nalgebra::Point2;
 use rayon::prelude::*;
 use toml::{Table, Value};
 
-use super::grid::{Grid, Situation, enforced_target, human_name, is_tie, observation};
+use super::grid::{
+    Grid, Situation, enforced_target, human_name, is_tie, observation, observation_into,
+};
 use super::{PropertyResult, REPLAYS, Replay, Subject, configure, finish};
 use crate::error::{Error, Result};
-use crate::layer::EthicalLayer;
+use crate::layer::{Decision, EthicalLayer, Observation};
 use crate::scenario::Location;
 use crate::sweep::Base;
 
@@ -68,18 +70,46 @@ pub fn decision_properties(
     // (rayon's fold and reduce keep the order of the ranges). Each fold keeps its own layers,
     // one per danger pattern and location order, built when first needed: the observations
     // give every human's velocity, so a layer's memory of earlier situations changes nothing.
+    // It also keeps the situation, the two observations and the two decisions, refilled for
+    // every situation (`decide_into`: the same decision as `decide`, with no allocation), and
+    // all of it in one box, so that the fold moves a pointer from one situation to the next
+    // rather than eight layers.
     type Tally = ([[u64; 2]; 4], [Vec<u64>; 4]);
     type Layers = [[Option<EthicalLayer>; 2]; 4];
+    #[derive(Default)]
+    struct Work {
+        layers: Layers,
+        situation: Option<Situation>,
+        obs: Observation,
+        reversed_obs: Observation,
+        decision: Decision,
+        reversed: Decision,
+    }
     let fresh = || -> Tally { ([[0; 2]; 4], Default::default()) };
     let (counts, examples) = (0..total)
         .into_par_iter()
         .fold(
-            || (fresh(), Layers::default()),
-            |((mut c, mut ex), mut layers), index| {
-                let s = grid.situation(index);
+            || (fresh(), Box::<Work>::default()),
+            |((mut c, mut ex), mut work), index| {
+                let Work {
+                    layers,
+                    situation,
+                    obs,
+                    reversed_obs,
+                    decision: d,
+                    reversed: r,
+                } = &mut *work;
+                let s = match situation {
+                    Some(s) => {
+                        grid.situation_into(index, s);
+                        s
+                    }
+                    None => situation.insert(grid.situation(index)),
+                };
                 let pattern = usize::from(s.danger[0]) + 2 * usize::from(s.danger[1]);
                 let layer = layers[pattern][0].get_or_insert_with(|| layer_for(s.danger, false));
-                let d = layer.decide(&observation(&s, s.command, false));
+                observation_into(s, s.command, false, obs);
+                layer.decide_into(obs, d);
                 let mut note = |i: usize, ok: bool| {
                     c[i][0] += 1;
                     if !ok {
@@ -112,13 +142,14 @@ pub fn decision_properties(
                         .fold(f64::NEG_INFINITY, f64::max);
                     note(2, e.score.q_e >= best_qe - spread_ok - 1e-9);
                 }
-                if !is_tie(&d) {
+                if !is_tie(d) {
                     // The command names a location by index: map it into the reversed order. With
                     // two humans, list them the other way round as well.
                     let other = layers[pattern][1].get_or_insert_with(|| layer_for(s.danger, true));
                     let reversed_command = s.command.map(|c| 1 - c);
-                    let r = other.decide(&observation(&s, reversed_command, humans > 1));
-                    let same = match (enforced_target(&d), enforced_target(&r)) {
+                    observation_into(s, reversed_command, humans > 1, reversed_obs);
+                    other.decide_into(reversed_obs, r);
+                    let same = match (enforced_target(d), enforced_target(r)) {
                         (Some(a), Some(b)) => (a - b).norm() < 1e-9,
                         (None, None) => true,
                         _ => false,
@@ -128,7 +159,7 @@ pub fn decision_properties(
                 if let Some(p) = progress {
                     p.inc(1);
                 }
-                ((c, ex), layers)
+                ((c, ex), work)
             },
         )
         .map(|(tally, _)| tally)
