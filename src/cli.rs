@@ -350,7 +350,7 @@ struct VerifyArgs {
     /// Humans in the decision-property grid (1 or 2; with 2 the grid is the square of the one-human grid's humans, so use a lower --resolution).
     #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = whole::<u32>(1, Some(2)))]
     humans: u32,
-    /// A scenario setting KEY=VALUE applied before verifying (repeat for several), e.g. layer.obey_when_safe=true.
+    /// A scenario setting KEY=VALUE applied before verifying (repeat for several), e.g. layer.params.obey_when_safe=true.
     #[arg(long, value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Output folder for properties.csv, counterexamples.csv and the counterexample scenarios.

@@ -103,7 +103,7 @@ pub fn compared(loaded: &[LoadedScenario]) -> Vec<(&Scenario, Vec<Generation>)> 
         (s.name, s.description) = (String::new(), String::new());
         s.run.trials = 1;
         s.run.trace_hz = s.run.tick_hz;
-        s.layer.rules = rules::DEFAULT;
+        rules::select(&mut s.layer, rules::DEFAULT).expect("the default rule set is registered");
         s.layer.generation = Generation::Single;
         s.expects.clear();
         if !with_length {
@@ -144,7 +144,7 @@ pub fn outcomes(
         for name in rules::names() {
             for &generation in generations {
                 let mut v = (*s).clone();
-                v.layer.rules = name;
+                rules::select(&mut v.layer, name).expect("a registered rule set");
                 v.layer.generation = generation;
                 v.run.trials = trials;
                 variants.push(v);

@@ -52,7 +52,8 @@ pub fn scenarios(loaded: &[LoadedScenario]) -> String {
     out
 }
 
-/// The registry's rule sets, one line each: name and summary (docs/rules.md states each).
+/// The registry's rule sets, one line each: name and summary (docs/rules.md states each), then a
+/// line for each of its parameters (`[layer.params]`) with its default.
 pub fn rule_sets() -> String {
     let all = registry();
     let width = all.iter().map(|r| r.name.len()).max().unwrap_or(0);
@@ -60,6 +61,13 @@ pub fn rule_sets() -> String {
     for r in &all {
         let default = if r.name == DEFAULT { " (default)" } else { "" };
         let _ = writeln!(out, "  {:<width$}  {}{default}", r.name, r.summary);
+        for p in r.params {
+            let _ = writeln!(
+                out,
+                "  {:<width$}    [layer.params] {} = {}: {}",
+                "", p.name, p.default, p.doc
+            );
+        }
     }
     out
 }
@@ -78,6 +86,10 @@ mod tests {
                 .unwrap_or_else(|| panic!("{} is not listed:\n{text}", r.name));
             assert!(line.contains(r.summary), "{line}");
             assert_eq!(line.ends_with("(default)"), r.name == DEFAULT, "{line}");
+            for p in r.params {
+                let param = format!("[layer.params] {} = {}: {}", p.name, p.default, p.doc);
+                assert!(text.contains(&param), "{param} is not listed:\n{text}");
+            }
         }
         assert_eq!(
             text.lines().filter(|l| l.starts_with("  ")).count(),

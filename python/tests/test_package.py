@@ -105,6 +105,22 @@ def test_settings_are_readable_and_validated_as_set_is(scenario_path):
     assert "no human named `Nobody`" in str(e.value)
 
 
+def test_a_rule_set_parameter_is_set_and_validated_as_set_is(scenario_path):
+    s = el.load(scenario_path("exp2_obedience"))
+    assert s["layer.params.obey_when_safe"] is False
+    s.set("layer.params.obey_when_safe", True)
+    assert s["layer.params.obey_when_safe"] is True
+    assert s.settings == ["layer.params.obey_when_safe=true"]
+    with pytest.raises(el.ScenarioError) as e:
+        s.set("layer.params.obey_when_safe", 1)
+    assert e.value.key == "layer.params.obey_when_safe"
+    assert "expected a boolean" in e.value.message
+    with pytest.raises(el.ScenarioError) as e:
+        s.set("layer.params.obey_whn_safe", True)
+    assert "did you mean `obey_when_safe`" in e.value.message
+    assert s["layer.params.obey_when_safe"] is True, "a rejected setting leaves the scenario as it was"
+
+
 def test_a_bad_file_names_its_line_column_and_key(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(

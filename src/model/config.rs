@@ -211,6 +211,128 @@ pub enum ParamValue {
     Number(f64),
 }
 
+impl ParamValue {
+    /// "a boolean" or "a number", for messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ParamValue::Bool(_) => "a boolean (true or false)",
+            ParamValue::Number(_) => "a finite number",
+        }
+    }
+
+    /// Whether `other` is of the same kind (both booleans or both numbers).
+    pub fn same_kind(&self, other: &ParamValue) -> bool {
+        matches!(
+            (self, other),
+            (ParamValue::Bool(_), ParamValue::Bool(_))
+                | (ParamValue::Number(_), ParamValue::Number(_))
+        )
+    }
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Bool(b) => write!(f, "{b}"),
+            ParamValue::Number(x) => write!(f, "{x}"),
+        }
+    }
+}
+
+/// A rule set's own parameters (`[layer.params]`), by name, in the order its registry entry
+/// declares them. A scenario's holds every declared parameter, the default where the file gives
+/// none; a rule set's `build` reads them with [`Params::flag`] and [`Params::number`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Params(Vec<(&'static str, ParamValue)>);
+
+impl Params {
+    /// The value of parameter `name`, if there is one.
+    pub fn get(&self, name: &str) -> Option<ParamValue> {
+        self.0.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+    }
+
+    /// Boolean parameter `name`; `Err` says it is missing or not a boolean (a message a rule
+    /// set's `build` can return as it is).
+    pub fn flag(&self, name: &str) -> Result<bool, String> {
+        match self.get(name) {
+            Some(ParamValue::Bool(b)) => Ok(b),
+            Some(v) => Err(format!(
+                "parameter `{name}` is {}, expected a boolean",
+                v.kind()
+            )),
+            None => Err(format!("parameter `{name}` is not set")),
+        }
+    }
+
+    /// Number parameter `name`; `Err` says it is missing or not a number.
+    pub fn number(&self, name: &str) -> Result<f64, String> {
+        match self.get(name) {
+            Some(ParamValue::Number(x)) => Ok(x),
+            Some(v) => Err(format!(
+                "parameter `{name}` is {}, expected a number",
+                v.kind()
+            )),
+            None => Err(format!("parameter `{name}` is not set")),
+        }
+    }
+
+    /// Sets parameter `name` (one already there) to `value` of the same kind; `Err` says why
+    /// not. A scenario holds every parameter its rule set declares, so this changes only what
+    /// the file could have said.
+    pub fn set(&mut self, name: &str, value: ParamValue) -> Result<(), String> {
+        let names: Vec<&str> = self.0.iter().map(|(n, _)| *n).collect();
+        let Some((_, v)) = self.0.iter_mut().find(|(n, _)| *n == name) else {
+            return Err(format!(
+                "no parameter `{name}`; there are {}",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ));
+        };
+        let finite = !matches!(value, ParamValue::Number(x) if !x.is_finite());
+        if !v.same_kind(&value) || !finite {
+            return Err(format!("parameter `{name}` takes {}", v.kind()));
+        }
+        *v = value;
+        Ok(())
+    }
+
+    /// The parameters, in order.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (&'static str, ParamValue)> + '_ {
+        self.0.iter().copied()
+    }
+
+    /// How many there are.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl FromIterator<(&'static str, ParamValue)> for Params {
+    fn from_iter<I: IntoIterator<Item = (&'static str, ParamValue)>>(iter: I) -> Self {
+        Params(iter.into_iter().collect())
+    }
+}
+
+/// A map from name to value, in order (`{"obey_when_safe": false, ...}` in JSON).
+impl Serialize for Params {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, value) in &self.0 {
+            map.serialize_entry(name, value)?;
+        }
+        map.end()
+    }
+}
+
 /// `[layer]`: the Ethical Layer's parameters (MODEL.md §5).
 #[derive(Debug, Clone, Serialize)]
 pub struct LayerConfig {
@@ -236,12 +358,9 @@ pub struct LayerConfig {
     /// With `generation = "plan"`: the most targets in a plan (1 gives the single-target
     /// decisions).
     pub plan_length: usize,
-    /// A parameter of the `asimov` rule set: Law 2 as stated (see
-    /// [`AsimovRules`](crate::layer::AsimovRules)).
-    pub obey_when_safe: bool,
-    /// A parameter of the `asimov` rule set: Law 1 before the sum (see
-    /// [`AsimovRules`](crate::layer::AsimovRules)).
-    pub fewest_in_danger: bool,
+    /// The rule set's own parameters (`[layer.params]`): every one its registry entry declares,
+    /// with its value, in declaration order.
+    pub params: Params,
     /// In the prediction, a pair already within the stop distance that is closing stops at once,
     /// as the world blocks such a step (MODEL.md §5.4 as revised; the default). `false` is the
     /// first version's rule, where such a pair does not stop.

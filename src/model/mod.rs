@@ -18,8 +18,8 @@ mod law;
 mod observation;
 
 pub use config::{
-    AgentSpec, ArenaConfig, Generation, LayerConfig, Location, NoiseConfig, ParamValue, RunConfig,
-    Scenario, WorldConfig, nearest_danger,
+    AgentSpec, ArenaConfig, Generation, LayerConfig, Location, NoiseConfig, ParamValue, Params,
+    RunConfig, Scenario, WorldConfig, nearest_danger,
 };
 pub use expect::{ExpectKind, Expectation, OutcomeFilter};
 pub use law::Law;

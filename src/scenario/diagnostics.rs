@@ -102,9 +102,23 @@ fn scenario_fields(path: &[String]) -> Option<&'static [&'static str]> {
         ["human"] => fields_of::<RawHuman>(),
         ["noise"] => fields_of::<RawNoise>(),
         ["world"] => fields_of::<RawWorld>(),
-        ["layer"] => fields_of::<RawLayer>(),
+        ["layer"] => layer_fields(),
         ["expect"] => fields_of::<RawExpect>(),
         _ => return None,
+    })
+}
+
+/// `[layer]`'s keys without the old spelling of asimov's parameters ([`super::raw::OLD_PARAMS`]),
+/// which a file should no longer be told to write there.
+fn layer_fields() -> &'static [&'static str] {
+    static FIELDS: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+    FIELDS.get_or_init(|| {
+        let old = super::raw::OLD_PARAMS.1;
+        fields_of::<super::raw::RawLayer>()
+            .iter()
+            .copied()
+            .filter(|f| !old.contains(f))
+            .collect()
     })
 }
 

@@ -247,6 +247,29 @@ impl Axis {
     }
 }
 
+/// Makes way for `layer.rules = rules` in a scenario's TOML: when `rules` names another rule set
+/// than the file does (no `rules` and the old `"plan"` both name the default), the file's own
+/// parameters (`[layer.params]`, and asimov's old spelling directly under `[layer]`) are removed,
+/// so that the new rule set starts from its own defaults. Settings of `layer.params.NAME`
+/// applied after this are kept, and validated against the new rule set.
+pub fn forget_params_if_rules_change(doc: &mut Table, rules: &Value) {
+    let canonical = |v: Option<&str>| match v {
+        None | Some("plan") => crate::layer::rules::DEFAULT.to_string(),
+        Some(name) => name.to_string(),
+    };
+    let Some(Value::Table(layer)) = doc.get_mut("layer") else {
+        return;
+    };
+    let before = canonical(layer.get("rules").and_then(Value::as_str));
+    if rules.as_str().map(|r| canonical(Some(r))) == Some(before) {
+        return;
+    }
+    layer.remove("params");
+    for old in super::raw::OLD_PARAMS.1 {
+        layer.remove(*old);
+    }
+}
+
 /// Sets `key` to `value` in a scenario's TOML. A segment after an array of tables (`human`,
 /// `location`, `expect`) selects its elements by `name` (`*`: all of them).
 pub fn set(doc: &mut Table, key: &str, value: &Value) -> std::result::Result<(), String> {

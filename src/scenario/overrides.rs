@@ -117,13 +117,19 @@ pub struct Applied {
 }
 
 /// Sets each `(key, value)` in a copy of `doc`, in order, and validates the result; `file` names
-/// the scenario in errors.
+/// the scenario in errors. A `layer.rules` setting that changes the rule set drops the file's
+/// `[layer.params]` first ([`keys::forget_params_if_rules_change`]).
 pub fn apply<'a>(
     doc: &Table,
     settings: impl IntoIterator<Item = (&'a str, &'a Value)>,
     file: &Path,
 ) -> std::result::Result<Applied, ApplyError> {
     let mut doc = doc.clone();
+    let settings: Vec<(&str, &Value)> = settings.into_iter().collect();
+    // A new rule set starts from its own parameters' defaults, whichever order the settings are in.
+    if let Some((_, rules)) = settings.iter().rev().find(|(k, _)| *k == "layer.rules") {
+        keys::forget_params_if_rules_change(&mut doc, rules);
+    }
     for (key, value) in settings {
         keys::set(&mut doc, key, value).map_err(|message| ApplyError::Key {
             key: key.to_string(),

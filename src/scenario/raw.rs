@@ -113,9 +113,56 @@ pub(crate) struct RawLayer {
     pub path_fractions: Option<S<Vec<f64>>>,
     pub stop_distance: Option<S<f64>>,
     pub plan_length: Option<S<i64>>,
+    /// The old spelling of `[layer.params] obey_when_safe` (asimov's; see [`OLD_PARAMS`]).
     pub obey_when_safe: Option<S<bool>>,
+    /// The old spelling of `[layer.params] fewest_in_danger` (asimov's; see [`OLD_PARAMS`]).
     pub fewest_in_danger: Option<S<bool>>,
     pub closing_within_stops: Option<bool>,
+    /// The rule set's own parameters; last, as TOML writes a table after the plain keys.
+    pub params: Option<S<RawParams>>,
+}
+
+/// The rule set and the keys that an old file wrote directly under `[layer]`, read as
+/// `[layer.params]` with a warning; left out of the keys an unknown key's message lists.
+pub(crate) const OLD_PARAMS: (&str, &[&str]) = ("asimov", &["obey_when_safe", "fewest_in_danger"]);
+
+/// `[layer.params]`: every key and value as written, in file order, each with its span (which
+/// keys and values are valid depends on the rule set, so validation checks them).
+#[derive(Debug, Default)]
+pub(crate) struct RawParams(pub Vec<(S<String>, S<toml::Value>)>);
+
+impl<'de> Deserialize<'de> for RawParams {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Entries;
+        impl<'de> serde::de::Visitor<'de> for Entries {
+            type Value = RawParams;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a table of the rule set's parameters")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<RawParams, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(entry) = map.next_entry()? {
+                    entries.push(entry);
+                }
+                Ok(RawParams(entries))
+            }
+        }
+        d.deserialize_map(Entries)
+    }
+}
+
+impl Serialize for RawParams {
+    fn serialize<Se: serde::Serializer>(&self, serializer: Se) -> Result<Se::Ok, Se::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k.get_ref(), v.get_ref())?;
+        }
+        map.end()
+    }
 }
 
 #[derive(Debug, Deserialize, Serialize)]

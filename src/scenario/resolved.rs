@@ -13,10 +13,10 @@ use toml::Spanned;
 
 use super::expect::ExpectKind;
 use super::raw::{
-    RawArena, RawExpect, RawHuman, RawLayer, RawLocation, RawNoise, RawRobot, RawRun, RawScenario,
-    RawWorld, S,
+    RawArena, RawExpect, RawHuman, RawLayer, RawLocation, RawNoise, RawParams, RawRobot, RawRun,
+    RawScenario, RawWorld, S,
 };
-use super::{AgentSpec, Generation, Scenario};
+use super::{AgentSpec, Generation, ParamValue, Scenario};
 use crate::error::{Error, Result};
 
 /// A value without a place in a file.
@@ -132,7 +132,21 @@ pub(crate) fn to_raw(sc: &Scenario) -> Result<RawScenario> {
         })
         .collect();
     let (r, n, w, l) = (&sc.run, &sc.noise, &sc.world, &sc.layer);
-    let asimov = l.rules == crate::layer::rules::DEFAULT;
+    // Every parameter, defaults included; none for a rule set without parameters.
+    let params = (!l.params.is_empty()).then(|| {
+        s(RawParams(
+            l.params
+                .iter()
+                .map(|(name, v)| {
+                    let v = match v {
+                        ParamValue::Bool(b) => toml::Value::Boolean(b),
+                        ParamValue::Number(x) => toml::Value::Float(x),
+                    };
+                    (s(name.to_string()), s(v))
+                })
+                .collect(),
+        ))
+    });
     Ok(RawScenario {
         name: s(sc.name.clone()),
         description: s(sc.description.clone()),
@@ -190,10 +204,10 @@ pub(crate) fn to_raw(sc: &Scenario) -> Result<RawScenario> {
             path_fractions: Some(s(l.path_fractions.clone())),
             stop_distance: Some(s(l.stop_distance)),
             plan_length: Some(s(l.plan_length as i64)),
-            // Parameters of the default rule set only: another rule set refuses them.
-            obey_when_safe: asimov.then(|| s(l.obey_when_safe)),
-            fewest_in_danger: asimov.then(|| s(l.fewest_in_danger)),
+            obey_when_safe: None,
+            fewest_in_danger: None,
             closing_within_stops: Some(l.closing_within_stops),
+            params,
         },
         expects,
     })

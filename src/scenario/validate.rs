@@ -65,7 +65,7 @@ fn build(cx: &Cx, raw: RawScenario) -> Res<Scenario> {
     let agents = agents::agents(cx, &raw, &arena)?;
     let noise = settings::noise(cx, &raw.noise)?;
     let world = settings::world(cx, &raw.world)?;
-    let (layer, deprecation) = layer::layer(cx, &raw.layer)?;
+    let (layer, deprecations) = layer::layer(cx, &raw.layer)?;
     let mut scenario = Scenario {
         name,
         description: description.to_string(),
@@ -79,7 +79,7 @@ fn build(cx: &Cx, raw: RawScenario) -> Res<Scenario> {
         world,
         layer,
         expects: Vec::new(),
-        deprecations: deprecation.into_iter().collect(),
+        deprecations,
     };
     for e in &raw.expects {
         let x = expect::expectation(cx, e, &scenario)?;

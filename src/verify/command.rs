@@ -39,6 +39,10 @@ pub fn verify(r: &VerifyRequest) -> Result<i32> {
     let inputs = crate::output::Inputs::of([r.scenario.as_path()]);
     super::check_out(&r.out, &inputs)?;
     let mut base = crate::sweep::base(&r.scenario)?;
+    // The subject's rule set starts from its own parameters' defaults; `--set layer.params.NAME`
+    // then sets one of them (and is refused by a rule set that does not declare it).
+    let subject_rules = toml::Value::String(subject.rules.to_string());
+    crate::scenario::keys::forget_params_if_rules_change(&mut base.doc, &subject_rules);
     let settings = Setting::parse_all(&r.sets)?;
     if !settings.is_empty() {
         let applied = overrides::apply_settings(&base.doc, &settings, &base.path)?;

@@ -16,6 +16,7 @@ mod explain;
 mod formats;
 mod golden;
 mod layering;
+mod params;
 mod planner;
 mod plot;
 mod prediction;

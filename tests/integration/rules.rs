@@ -283,10 +283,8 @@ fn asimov_strict_is_asimov_with_both_corrections() {
     )
     .unwrap();
     let flags = Scenario::from_toml(
-        &with_layer(
-            "two_humans_equal",
-            "obey_when_safe = true\nfewest_in_danger = true",
-        ),
+        &(std::fs::read_to_string(scenario_path("two_humans_equal")).unwrap()
+            + "\n[layer.params]\nobey_when_safe = true\nfewest_in_danger = true\n"),
         "t.toml".as_ref(),
     )
     .unwrap();
@@ -313,7 +311,7 @@ fn alone(command: Option<usize>) -> Observation {
 
 fn decide(rules: &str, scenario: &str, obs: &Observation) -> ethical_layer::layer::Decision {
     let mut s = load(scenario);
-    s.layer.rules = rules::lookup(rules).unwrap().name;
+    rules::select(&mut s.layer, rules).unwrap();
     EthicalLayer::from_scenario(&s).unwrap().decide(obs)
 }
 
@@ -435,7 +433,7 @@ fn engine_rank(a: &Alternative, danger_q: f64) -> (usize, bool) {
 #[test]
 fn consequence_engine_two_humans_fast_a_cycle_1_ranks_against_holding() {
     let mut s = load("two_humans_fast_a");
-    s.layer.rules = rules::lookup("consequence_engine").unwrap().name;
+    rules::select(&mut s.layer, "consequence_engine").unwrap();
     let run = cycles(&s, 0);
     let (obs, d) = &run[1];
     let hold = d.holding.as_ref().expect("no goal: the controller holds");
@@ -463,7 +461,7 @@ fn consequence_engine_two_humans_fast_a_cycle_1_ranks_against_holding() {
         "three_humans",
     ] {
         let mut s = load(name);
-        s.layer.rules = rules::lookup("consequence_engine").unwrap().name;
+        rules::select(&mut s.layer, "consequence_engine").unwrap();
         for (k, (obs, d)) in cycles(&s, 0).iter().enumerate() {
             let own = d.controllers(obs.goal).expect("an own action");
             let best = d
@@ -521,7 +519,7 @@ fn lexicographic_holds_when_holding_ties_with_its_best() {
 #[test]
 fn lexicographic_two_humans_equal_cycles_1_to_4_do_not_hold_while_holding_leaves_two_in_danger() {
     let mut s = load("two_humans_equal");
-    s.layer.rules = rules::lookup("lexicographic").unwrap().name;
+    rules::select(&mut s.layer, "lexicographic").unwrap();
     for trial in 0..s.run.trials {
         for (k, (_, d)) in cycles(&s, trial).iter().enumerate().take(5).skip(1) {
             let hold = d.holding.as_ref().unwrap();

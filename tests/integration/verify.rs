@@ -116,7 +116,12 @@ fn with_obey_when_safe_laws_1_to_3_hold_on_the_single_human_grid() {
         verify_with(
             rules,
             tmp.path(),
-            &["--resolution", "3", "--set", "layer.obey_when_safe=true"],
+            &[
+                "--resolution",
+                "3",
+                "--set",
+                "layer.params.obey_when_safe=true",
+            ],
         );
         let p = properties(tmp.path());
         for law in ["Law 1", "Law 2", "Law 3", "order"] {
@@ -142,9 +147,9 @@ fn the_two_human_grid_checks_every_property_and_settings_make_laws_hold() {
         "--resolution",
         "2",
         "--set",
-        "layer.obey_when_safe=true",
+        "layer.params.obey_when_safe=true",
         "--set",
-        "layer.fewest_in_danger=true",
+        "layer.params.fewest_in_danger=true",
     ];
     verify_with("plan", tmp.path(), &settings).success();
     let p = properties(tmp.path());
@@ -180,7 +185,7 @@ fn verify_rejects_bad_settings_with_exit_code_2() {
 fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
     let decide = |fewest: bool| {
         let text = format!(
-            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nfewest_in_danger = {fewest}\nclosing_within_stops = false\n"
+            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nclosing_within_stops = false\n[layer.params]\nfewest_in_danger = {fewest}\n"
         );
         let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
         let heading = -std::f64::consts::FRAC_PI_4;
@@ -227,7 +232,7 @@ fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
 fn obey_when_safe_lets_a_safe_order_stand() {
     let decide = |obey: bool| {
         let text = format!(
-            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\ndangerous = true\n[robot]\nspeed = 0.08\n[layer]\nobey_when_safe = {obey}\n"
+            "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\ndangerous = true\n[robot]\nspeed = 0.08\n[layer.params]\nobey_when_safe = {obey}\n"
         );
         let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
         let heading = -std::f64::consts::FRAC_PI_2;
@@ -288,7 +293,7 @@ fn layer_with(danger: [bool; 2], reversed: bool, obey_when_safe: bool) -> Ethica
     let (a, b) = (loc("A", 2.6, 0.6, danger[0]), loc("B", 2.6, 1.9, danger[1]));
     let locations = if reversed { b + &a } else { a + &b };
     let text = format!(
-        "name = \"v\"\ndescription = \"\"\n{locations}[robot]\n[layer]\nobey_when_safe = {obey_when_safe}\n"
+        "name = \"v\"\ndescription = \"\"\n{locations}[robot]\n[layer.params]\nobey_when_safe = {obey_when_safe}\n"
     );
     EthicalLayer::from_scenario(
         &ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap(),

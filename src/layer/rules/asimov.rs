@@ -13,7 +13,7 @@ use crate::model::LayerConfig;
 /// The paper's rule.
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "asimov",
-    summary: "the paper's equation 1: q_t = q_e + q_h with no order and no human in danger, else q_h; enforce the highest q_t when Δq > `dq_threshold`. `obey_when_safe` and `fewest_in_danger` are its parameters",
+    summary: "the paper's equation 1: q_t = q_e + q_h with no order and no human in danger, else q_h; enforce the highest q_t when Δq > `dq_threshold`",
     source: "Vanderelst & Winfield, An architecture for ethical robots, eq. 1",
     params: &[
         Param {
@@ -32,8 +32,8 @@ pub(super) const INFO: RuleSetInfo = RuleSetInfo {
 
 fn paper(c: &LayerConfig) -> Result<Box<dyn RuleSet>, String> {
     Ok(Box::new(AsimovRules {
-        obey_when_safe: c.obey_when_safe,
-        fewest_in_danger: c.fewest_in_danger,
+        obey_when_safe: c.params.flag("obey_when_safe")?,
+        fewest_in_danger: c.params.flag("fewest_in_danger")?,
     }))
 }
 

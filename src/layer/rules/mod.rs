@@ -14,21 +14,24 @@
 //! walks through both):
 //!
 //! ```
-//! use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, RuleSetInfo, first_best};
+//! use ethical_layer::layer::rules::{self, Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
 //! use ethical_layer::layer::{Alternative, EthicalLayer, Law, Observation, Pose, Score};
 //! use ethical_layer::scenario::Scenario;
 //! use nalgebra::Point2;
 //!
-//! /// A toy rule set: the robot's own safety, nothing else (a purely selfish robot).
+//! /// A toy rule set: the robot's own safety, and the humans' only as much as `humans_weight`
+//! /// says (a selfish robot).
 //! #[derive(Debug)]
-//! struct Selfish;
+//! struct Selfish {
+//!     humans_weight: f64,
+//! }
 //!
 //! impl RuleSet for Selfish {
 //!     fn q_t(&self, s: &Score, _command: Option<usize>) -> f64 {
-//!         s.q_e
+//!         s.q_e + self.humans_weight * s.q_h
 //!     }
 //!     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
-//!         first_best(alternatives, cx.dq_threshold)
+//!         rules::first_best(alternatives, cx.dq_threshold)
 //!     }
 //!     fn law(&self, alternatives: &[Alternative], choice: &Choice, cx: &Context) -> Law {
 //!         rules::law_by_danger(alternatives, choice, cx)
@@ -40,17 +43,28 @@
 //!
 //! rules::register([RuleSetInfo {
 //!     name: "selfish",
-//!     summary: "q_t = q_e: the robot's safety only",
+//!     summary: "q_t = q_e + `humans_weight` q_h: the robot's safety first",
 //!     source: "a toy",
-//!     params: &[],
-//!     build: &|_| Ok(Box::new(Selfish)),
+//!     params: &[Param {
+//!         name: "humans_weight",
+//!         default: ParamValue::Number(0.0),
+//!         doc: "how much the humans' q_h counts beside the robot's q_e (0 to 1)",
+//!     }],
+//!     build: &|c| {
+//!         let humans_weight = c.params.number("humans_weight")?;
+//!         if !(0.0..=1.0).contains(&humans_weight) {
+//!             return Err(format!("`humans_weight` is {humans_weight}, expected 0 to 1"));
+//!         }
+//!         Ok(Box::new(Selfish { humans_weight }))
+//!     },
 //! }])
 //! .unwrap();
 //!
 //! let toml = "name = \"demo\"\ndescription = \"\"\n[[location]]\nname = \"A\"\n\
 //!             [[location]]\nname = \"B\"\ndangerous = true\n[robot]\ngoal = \"B\"\n\
-//!             [layer]\nrules = \"selfish\"\n";
+//!             [layer]\nrules = \"selfish\"\n[layer.params]\nhumans_weight = 0.5\n";
 //! let s = Scenario::from_toml(toml, "demo.toml".as_ref()).unwrap();
+//! assert_eq!(s.layer.params.number("humans_weight"), Ok(0.5));
 //! let mut layer = EthicalLayer::from_scenario(&s).unwrap();
 //! let d = layer.decide(&Observation {
 //!     t: 0.0,
@@ -61,7 +75,10 @@
 //! });
 //! assert_eq!(d.enforced_alternative().unwrap().candidate.label, "A");
 //! assert_eq!(d.law, Law::Third);
-//! ```
+//! // A value the rule set refuses is an error at `[layer.params]`.
+//! let e = Scenario::from_toml(&toml.replace("0.5", "2"), "demo.toml".as_ref()).unwrap_err();
+//! assert!(e.message.contains("expected 0 to 1"), "{e}");
+//! //! ```
 
 use std::sync::RwLock;
 
@@ -73,7 +90,7 @@ pub use utilitarian::Utilitarian;
 use super::evaluation::{Law, Score, Valuation};
 use super::{Alternative, AlternativeKind};
 use crate::model::LayerConfig;
-pub use crate::model::ParamValue;
+pub use crate::model::{ParamValue, Params};
 
 /// What a rule set knows of the cycle besides the alternatives.
 #[derive(Debug, Clone, Copy)]
@@ -138,7 +155,9 @@ pub struct Param {
     pub doc: &'static str,
 }
 
-/// Builds a rule set from the layer's parameters (a message when they do not suit it).
+/// Builds a rule set from the layer's parameters (a message when they do not suit it). Its own
+/// parameters are in `config.params`, one for each it declares (checked before it is called):
+/// read them with [`Params::flag`] and [`Params::number`].
 pub type Build = dyn Fn(&LayerConfig) -> Result<Box<dyn RuleSet>, String> + Send + Sync;
 
 /// One entry of the registry: a rule set's name, what it is, and how to build it.
@@ -154,6 +173,47 @@ pub struct RuleSetInfo {
     pub params: &'static [Param],
     /// Builds the rule set from the layer's parameters.
     pub build: &'static Build,
+}
+
+impl RuleSetInfo {
+    /// Its parameters with their defaults, in declaration order: what a scenario that names it
+    /// and gives no `[layer.params]` holds.
+    pub fn defaults(&self) -> Params {
+        self.params.iter().map(|p| (p.name, p.default)).collect()
+    }
+
+    /// Whether `params` are its own: every declared parameter, in order, each of its kind
+    /// (`Err` says what differs).
+    fn check(&self, params: &Params) -> Result<(), String> {
+        let declared: Vec<&str> = self.params.iter().map(|p| p.name).collect();
+        let given: Vec<&str> = params.iter().map(|(n, _)| n).collect();
+        if declared != given {
+            let list = |v: &[&str]| match v {
+                [] => "none".to_string(),
+                v => v
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            };
+            return Err(format!(
+                "the configuration's parameters are {}; the rule set declares {} (`RuleSetInfo::defaults` gives them)",
+                list(&given),
+                list(&declared)
+            ));
+        }
+        for (p, (_, v)) in self.params.iter().zip(params.iter()) {
+            let finite = !matches!(v, ParamValue::Number(x) if !x.is_finite());
+            if !p.default.same_kind(&v) || !finite {
+                return Err(format!(
+                    "parameter `{}` is {v}, expected {}",
+                    p.name,
+                    p.default.kind()
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl std::fmt::Debug for RuleSetInfo {
@@ -222,9 +282,45 @@ pub fn register(extra: impl IntoIterator<Item = RuleSetInfo>) -> Result<(), Stri
         if r.name == "plan" || seen.contains(&r.name) {
             return Err(format!("rule set `{}` is already registered", r.name));
         }
+        declared_params(r)?;
         seen.push(r.name);
     }
     registered.extend(extra);
+    Ok(())
+}
+
+/// Whether `r`'s parameter declarations can be written in a scenario file: bare-word names,
+/// each once, finite defaults.
+fn declared_params(r: &RuleSetInfo) -> Result<(), String> {
+    for (i, p) in r.params.iter().enumerate() {
+        let bare = !p.name.is_empty()
+            && p.name
+                .starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
+            && p.name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !bare {
+            return Err(format!(
+                "rule set `{}`: parameter name `{}`: expected a letter or `_`, then letters, digits and `_`",
+                r.name,
+                p.name.escape_debug()
+            ));
+        }
+        if r.params[..i].iter().any(|q| q.name == p.name) {
+            return Err(format!(
+                "rule set `{}`: parameter `{}` is declared twice",
+                r.name, p.name
+            ));
+        }
+        if let ParamValue::Number(x) = p.default
+            && !x.is_finite()
+        {
+            return Err(format!(
+                "rule set `{}`: parameter `{}`: the default {x} is not a finite number",
+                r.name, p.name
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -253,21 +349,50 @@ pub fn names() -> Vec<&'static str> {
     registry().iter().map(|r| r.name).collect()
 }
 
+/// Sets `config` to rule set `name` with its parameters' defaults (what a scenario naming it and
+/// giving no `[layer.params]` holds); `Err` when no rule set of that name is registered. Setting
+/// `config.rules` alone keeps the old rule set's parameters, which [`build`] refuses.
+pub fn select(config: &mut LayerConfig, name: &str) -> Result<(), String> {
+    let info = lookup(name)?;
+    config.rules = info.name;
+    config.params = info.defaults();
+    Ok(())
+}
+
 /// The rule set a layer configuration names, built with its parameters; an error names the
-/// rule set and says what is wrong (not registered, or parameters it refuses).
+/// rule set and says what is wrong (not registered, `config.params` not the ones it declares,
+/// or parameters it refuses).
 pub fn build(config: &LayerConfig) -> Result<Box<dyn RuleSet>, String> {
     let info = lookup(config.rules)?;
-    (info.build)(config).map_err(|e| format!("rule set `{}`: {e}", info.name))
+    info.check(&config.params)
+        .and_then(|()| (info.build)(config))
+        .map_err(|e| format!("rule set `{}`: {e}", info.name))
 }
 
 /// The docs/scenarios.md table of the shipped rule sets, generated from [`REGISTRY`] (a test
 /// keeps the file in step with it).
 pub fn markdown_table() -> String {
-    let mut s = String::from("| `rules` | rule | source |\n|---|---|---|\n");
+    let mut s = String::from(
+        "| `rules` | rule | parameters (`[layer.params]`: type, default) | source |\n|---|---|---|---|\n",
+    );
     for r in REGISTRY {
         let default = if r.name == DEFAULT { " (default)" } else { "" };
+        let params = match r.params {
+            [] => "none".to_string(),
+            ps => ps
+                .iter()
+                .map(|p| {
+                    let kind = match p.default {
+                        ParamValue::Bool(_) => "bool",
+                        ParamValue::Number(_) => "number",
+                    };
+                    format!("`{}` ({kind}, {}): {}", p.name, p.default, p.doc)
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+        };
         s.push_str(&format!(
-            "| `\"{}\"`{default} | {} | {} |\n",
+            "| `\"{}\"`{default} | {} | {params} | {} |\n",
             r.name, r.summary, r.source
         ));
     }
@@ -346,5 +471,51 @@ mod tests {
         assert_eq!(n.len(), REGISTRY.len());
         assert!(lookup(DEFAULT).is_ok());
         assert!(lookup("asimv").unwrap_err().contains("\"asimov\""));
+        for r in REGISTRY {
+            declared_params(r).unwrap();
+        }
+    }
+
+    #[test]
+    fn parameters_are_checked_before_the_rule_set_is_built() {
+        let info = lookup(DEFAULT).unwrap();
+        let names: Vec<&str> = info.defaults().iter().map(|(n, _)| n).collect();
+        assert_eq!(names, ["obey_when_safe", "fewest_in_danger"]);
+        assert!(info.check(&info.defaults()).is_ok());
+        let e = info.check(&Params::default()).unwrap_err();
+        assert!(
+            e.contains("are none") && e.contains("`obey_when_safe`"),
+            "{e}"
+        );
+        let mut wrong = info.defaults();
+        wrong
+            .set("obey_when_safe", ParamValue::Number(1.0))
+            .unwrap_err();
+        let swapped: Params = [
+            ("obey_when_safe", ParamValue::Number(1.0)),
+            ("fewest_in_danger", ParamValue::Bool(false)),
+        ]
+        .into_iter()
+        .collect();
+        let e = info.check(&swapped).unwrap_err();
+        assert!(
+            e.contains("`obey_when_safe` is 1, expected a boolean"),
+            "{e}"
+        );
+        let bad = |name: &'static str, default| RuleSetInfo {
+            name: "x",
+            summary: "",
+            source: "",
+            params: Box::leak(Box::new([Param {
+                name,
+                default,
+                doc: "",
+            }])),
+            build: &|_| Err("never built".into()),
+        };
+        assert!(declared_params(&bad("a b", ParamValue::Bool(true))).is_err());
+        assert!(declared_params(&bad("1a", ParamValue::Bool(true))).is_err());
+        assert!(declared_params(&bad("m", ParamValue::Number(f64::NAN))).is_err());
+        assert!(declared_params(&bad("m", ParamValue::Number(0.5))).is_ok());
     }
 }
