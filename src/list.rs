@@ -91,9 +91,10 @@ mod tests {
                 assert!(text.contains(&param), "{param} is not listed:\n{text}");
             }
         }
+        let params: usize = registry().iter().map(|r| r.params.len()).sum();
         assert_eq!(
             text.lines().filter(|l| l.starts_with("  ")).count(),
-            registry().len()
+            registry().len() + params
         );
     }
 }
