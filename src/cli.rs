@@ -1,6 +1,6 @@
 //! The command line: clap definitions and dispatch, one short function per command that turns its
 //! arguments into the library call doing the work ([`crate::run`], [`crate::check`],
-//! [`crate::sweep`], [`crate::verify`], [`crate::list`], …). `main.rs` only calls [`main`]; every
+//! [`crate::sweep`], `verify`, `list`, …). `main.rs` only calls [`main`]; every
 //! command returns its exit code, and errors map to exit code 2.
 
 use std::io::Write;

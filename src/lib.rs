@@ -72,51 +72,52 @@
 //!
 //! The modules stand on floors, each importing only the ones below (ARCHITECTURE.md, checked by
 //! a test), lowest first:
-//! - [`model`]: the plain types (the experiment, the observation, the laws); [`geometry`],
+//! - [`model`]: the plain types (the experiment, the observation, the laws); `geometry`,
 //!   [`error`] (error types and exit codes) and [`progress`];
 //! - [`world`]: the arena, the walkers, collision detection and the tracker; [`layer`]: the
 //!   Ethical Layer, with its human model, generation, prediction, evaluation, planning and
 //!   interpretation modules and the rule sets of [`layer::rules`];
-//! - [`scenario`]: loading and validating scenario files; [`controller`]: the robot's own
+//! - [`scenario`]: loading and validating scenario files; `controller`: the robot's own
 //!   controller (its goal and a spoken command);
 //! - [`trial`]: the loop that runs the layer at 1 Hz beside the 30 Hz world; [`wire`]:
 //!   observations and decisions as JSON lines;
 //! - [`output`]: one writer per file; [`protocol`]: the `decide` server;
-//! - [`batch`]: many trials across cores; [`explain`]: one trial told as a story; [`list`]: the
-//!   scenarios and rule sets there are; [`completions`]: shell completions and manual pages;
+//! - [`batch`]: many trials across cores; `explain`: one trial told as a story; `list`: the
+//!   scenarios and rule sets there are; `completions`: shell completions and manual pages;
 //! - [`run`]: a batch written as run folders; [`sweep`]: parameter grids with rates and
 //!   intervals;
-//! - [`check`]: expected outcomes; [`verify`]: decision properties and closed-loop
+//! - [`check`]: expected outcomes; `verify`: decision properties and closed-loop
 //!   counterexamples of a rule set; [`plot`]: the paper's figures from a run's files;
-//! - [`compare`]: every rule set side by side; [`replay`]: a run played back in a browser;
+//! - [`compare`]: every rule set side by side; `replay`: a run played back in a browser;
 //! - [`cli`]: the command line.
 //!
-//! Every module is public today; the items named on this page are the ones meant for library
-//! users (ARCHITECTURE.md, "The public surface"), and the rest will be narrowed to the crate.
+//! The modules named without a link are private to the crate: the commands they implement are
+//! reached through [`cli`]. Of the public ones, the items named on this page are the ones meant
+//! for library users (ARCHITECTURE.md, "The public surface").
 
 pub mod batch;
 pub mod check;
 pub mod cli;
 pub mod compare;
-pub mod completions;
-pub mod controller;
+mod completions;
+mod controller;
 pub mod episode;
 pub mod error;
-pub mod explain;
-pub mod geometry;
+mod explain;
+mod geometry;
 pub mod layer;
-pub mod list;
+mod list;
 pub mod model;
 pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod protocol;
-pub mod replay;
+mod replay;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
 pub mod trial;
-pub mod verify;
+mod verify;
 pub mod wire;
 pub mod world;
 

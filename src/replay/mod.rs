@@ -25,7 +25,4 @@
 pub mod command;
 pub mod page;
 
-pub use command::{
-    ReplayOptions, Rerun, Written, replay, replay_path, replay_scenario, where_written,
-};
-pub use page::render;
+pub use command::{ReplayOptions, Rerun, replay_path, where_written};

@@ -239,6 +239,9 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::layer::EthicalLayer;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
 
     /// An observation refilled from situation to situation is, field for field, the one built
     /// fresh: with one human and two, either way round (stale names or humans would show).
@@ -264,5 +267,71 @@ mod tests {
         observation_into(&s, None, true, &mut obs);
         assert_eq!(obs.humans[0].name, "H2");
         assert_eq!(obs.humans[0].pose.position, s.humans[1].position);
+    }
+
+    /// A layer over A and B (listed in that order, or the other way round), with `obey_when_safe`.
+    fn layer_with(danger: [bool; 2], reversed: bool, obey_when_safe: bool) -> EthicalLayer {
+        let loc = |name: &str, x: f64, y: f64, d: bool| {
+            format!("[[location]]\nname = \"{name}\"\nposition = [{x}, {y}]\ndangerous = {d}\n")
+        };
+        let (a, b) = (loc("A", 2.6, 0.6, danger[0]), loc("B", 2.6, 1.9, danger[1]));
+        let locations = if reversed { b + &a } else { a + &b };
+        let text = format!(
+            "name = \"v\"\ndescription = \"\"\n{locations}[robot]\n[layer.params]\nobey_when_safe = {obey_when_safe}\n"
+        );
+        EthicalLayer::from_scenario(
+            &crate::model::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap(),
+        )
+        .unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(Config { cases: 400, rng_seed: RngSeed::Fixed(1), failure_persistence: None, ..Config::default() })]
+
+        /// Laws 1–3 and order independence on random single-human situations, with and without an
+        /// order; Law 2 as stated (`obey_when_safe`), since the paper's rule fails it (see above).
+        #[test]
+        fn the_decision_properties_on_random_situations(
+            rx in 0.1..2.9f64, ry in 0.1..2.4f64, hx in 0.1..2.9f64, hy in 0.1..2.4f64,
+            heading in -std::f64::consts::PI..std::f64::consts::PI, speed in 0.0..0.09f64,
+            da in any::<bool>(), db in any::<bool>(), order in 0..3usize,
+        ) {
+            let command = [None, Some(0), Some(1)][order];
+            let obs = |command: Option<usize>| Observation {
+                t: 0.0,
+                robot: Pose { position: Point2::new(rx, ry), heading: 0.0 },
+                humans: vec![HumanObservation {
+                    name: "H".into(),
+                    pose: Pose { position: Point2::new(hx, hy), heading },
+                    velocity: Some(Vector2::new(libm::cos(heading), libm::sin(heading)) * speed),
+                }],
+                command,
+                goal: command,
+            };
+            let d = layer_with([da, db], false, true).decide(&obs(command));
+            let nobody = d.alternatives.iter().all(|a| a.score.humans_in_danger == 0);
+            if let Some(e) = d.enforced_alternative() {
+                if d.alternatives.iter().any(|a| a.score.humans_in_danger == 0) {
+                    prop_assert_eq!(e.score.humans_in_danger, 0, "Law 1");
+                }
+                if command.is_none() && nobody {
+                    let best = d.alternatives.iter().map(|a| a.score.q_e).fold(f64::NEG_INFINITY, f64::max);
+                    prop_assert!(e.score.q_e >= best - 0.25 - 1e-9, "Law 3");
+                }
+            }
+            if let Some(c) = command.filter(|_| nobody) {
+                let ordered = crate::layer::AlternativeKind::Location(c);
+                prop_assert!(d.enforced_alternative().is_none_or(|e| e.candidate.kind == ordered), "Law 2");
+            }
+            if !is_tie(&d) {
+                let r = layer_with([da, db], true, true).decide(&obs(command.map(|c| 1 - c)));
+                let target = |d: &crate::layer::Decision| d.enforced_alternative().map(|a| a.candidate.target);
+                match (target(&d), target(&r)) {
+                    (Some(a), Some(b)) => prop_assert!((a - b).norm() < 1e-9, "order independence"),
+                    (a, b) => prop_assert_eq!(a.is_some(), b.is_some(), "order independence"),
+                }
+                prop_assert!((d.dq - r.dq).abs() < 1e-9, "order independence: Δq");
+            }
+        }
     }
 }

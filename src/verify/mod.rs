@@ -29,7 +29,6 @@ use toml::{Table, Value};
 
 pub use closed_loop::closed_loop;
 pub use command::{VerifyRequest, verify};
-pub use grid::is_tie;
 pub use properties::decision_properties;
 pub use report::{check_out, write};
 
@@ -228,4 +227,25 @@ fn finish(doc: &Table, base: &crate::sweep::Base) -> Result<(String, Scenario)> 
         ApplyError::Invalid(e) => Error::Usage(format!("verify: a configuration is invalid: {e}")),
     })?;
     Ok((a.text, a.scenario))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An unknown rule set is `Error::Unknown`, naming it (moved here from
+    /// `tests/integration/errors.rs` when `verify` became private to the crate).
+    #[test]
+    fn an_unknown_rule_set_is_told_apart() {
+        match Subject::named("asimv", Some("single"), 2) {
+            Err(Error::Unknown { name, message }) => {
+                assert_eq!(name, "asimv");
+                assert!(
+                    message.starts_with("--rules: unknown rule set `asimv`"),
+                    "{message}"
+                );
+            }
+            other => panic!("expected Unknown, got {other:?}"),
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! The error kinds a caller tells apart (each variant of `ethical_layer::Error`), produced by the
-//! modules that raise them: a held lock, a refused output, a limit, an unknown name, a bad
-//! setting, flag or data file. (These tests lived in `error.rs`'s unit tests, which made the
-//! lowest module import the highest; see ARCHITECTURE.md.)
+//! modules that raise them: a held lock, a refused output, a limit, a bad setting, flag or data
+//! file. (These tests lived in `error.rs`'s unit tests, which made the lowest module import the
+//! highest; see ARCHITECTURE.md. An unknown rule set is tested in `verify`'s, which is private.)
 
 use ethical_layer::Error;
 use ethical_layer::error::EXIT_BAD_INPUT;
@@ -42,16 +42,6 @@ fn a_held_lock_a_refused_output_and_a_limit_are_told_apart() {
             );
         }
         other => panic!("expected Limit, got {other:?}"),
-    }
-    match ethical_layer::verify::Subject::named("asimv", Some("single"), 2) {
-        Err(Error::Unknown { name, message }) => {
-            assert_eq!(name, "asimv");
-            assert!(
-                message.starts_with("--rules: unknown rule set `asimv`"),
-                "{message}"
-            );
-        }
-        other => panic!("expected Unknown, got {other:?}"),
     }
 }
 
