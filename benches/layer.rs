@@ -9,7 +9,8 @@ use std::hint::black_box;
 
 use common::{human, print_latencies, scenario};
 use criterion::{Criterion, criterion_group};
-use ethical_layer::layer::{Decision, EthicalLayer, HumanObservation, Observation, Pose};
+use ethical_layer::layer::{Decision, EthicalLayer};
+use ethical_layer::model::{HumanObservation, Observation, Pose};
 use ethical_layer::protocol::Session;
 use ethical_layer::trial::{self, NoRecord};
 use nalgebra::Point2;

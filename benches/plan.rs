@@ -10,7 +10,8 @@ use std::hint::black_box;
 
 use common::{human, print_latencies, scenario};
 use criterion::{Criterion, criterion_group};
-use ethical_layer::layer::{EthicalLayer, Observation, Pose};
+use ethical_layer::layer::EthicalLayer;
+use ethical_layer::model::{Observation, Pose};
 use ethical_layer::protocol::Session;
 use nalgebra::Point2;
 use rand::{RngExt, SeedableRng};

@@ -12,9 +12,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 use crate::error::{Error, Result};
+use crate::model::Scenario;
 use crate::output::TrialRows;
+use crate::scenario::LoadedScenario;
 use crate::scenario::limits::{MAX_BATCH_TRIALS, MAX_THREADS, MAX_TRIALS};
-use crate::scenario::{LoadedScenario, Scenario};
 use crate::trial::{self, NoRecord, TrialResult};
 
 /// Options shared by `run` and `check`.

@@ -12,9 +12,8 @@
 use nalgebra::Point2;
 
 use crate::controller::Controller;
-use crate::layer::{Decision, EthicalLayer, Observation};
-use crate::model::Law;
-use crate::scenario::Scenario;
+use crate::layer::{Decision, EthicalLayer};
+use crate::model::{Law, Observation, Scenario};
 use crate::trial::{AgentResult, TrialResult, outcome};
 
 use crate::world::noise::{Stream, TrialNoise, trial_rng};

@@ -9,8 +9,8 @@ use nalgebra::distance;
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::layer::{Decision, Law, Observation};
-use crate::scenario::Scenario;
+use crate::layer::Decision;
+use crate::model::{Law, Observation, Scenario};
 use crate::trial::{self, Outcome, Recorder, TrialResult};
 use crate::wire::{DecisionOut, decision_out, observation_value};
 use crate::world::{Role, State, Target, World};
@@ -155,7 +155,7 @@ impl Recorder for Story {
 }
 
 fn nearest_danger(world: &World, p: nalgebra::Point2<f64>) -> &str {
-    crate::scenario::nearest_danger(&world.arena.locations, p)
+    crate::model::nearest_danger(&world.arena.locations, p)
         .map_or("location", |(_, l)| l.name.as_str())
 }
 

@@ -8,7 +8,8 @@ use std::path::PathBuf;
 
 use crate::error::Result;
 use crate::layer::rules::{DEFAULT, registry};
-use crate::scenario::{self, Generation, LoadedScenario};
+use crate::model::Generation;
+use crate::scenario::{self, LoadedScenario};
 
 /// Loads the scenario files and folders in `paths` and returns the listing `list` prints; with
 /// no paths, the rule sets alone.

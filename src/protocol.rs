@@ -12,9 +12,9 @@ use std::collections::HashMap;
 
 use nalgebra::{Point2, Vector2};
 
-use crate::layer::{EthicalLayer, Observation};
+use crate::layer::EthicalLayer;
+use crate::model::{Generation, LayerConfig, Observation, Scenario};
 use crate::scenario::limits::{MAX_HUMANS, MAX_SPEED};
-use crate::scenario::{Generation, LayerConfig, Scenario};
 use crate::wire::err;
 pub use crate::wire::{
     AlternativeOut, DecisionOut, Enforce, HumanOut, LineError, TaggedObservation, decision_out,
@@ -267,7 +267,7 @@ fn unsigned_zeros(json: String) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Scenario;
+    use crate::model::Scenario;
 
     fn scenario(name: &str) -> Scenario {
         let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));

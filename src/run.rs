@@ -7,10 +7,11 @@ use std::path::Path;
 
 use crate::batch::{self, BatchOptions};
 use crate::error::Result;
+use crate::model::Scenario;
 use crate::output::RunFiles;
 use crate::output::manifest::Provenance;
+use crate::scenario::LoadedScenario;
 use crate::scenario::overrides::Setting;
-use crate::scenario::{LoadedScenario, Scenario};
 use crate::trial::{Outcome, TrialResult};
 
 /// Runs the loaded scenarios, writing files under `out` when given; returns every result.

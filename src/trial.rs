@@ -4,8 +4,8 @@
 use nalgebra::Point2;
 
 use crate::controller::Controller;
-use crate::layer::{Decision, EthicalLayer, Law, Observation};
-use crate::scenario::Scenario;
+use crate::layer::{Decision, EthicalLayer};
+use crate::model::{Law, Observation, Scenario};
 use crate::world::noise::{Stream, trial_rng};
 use crate::world::tracking::Tracker;
 use crate::world::{Agent, Role, State, Target, World};
@@ -73,9 +73,6 @@ pub struct TrialResult {
     /// Cycles whose decision rests on each law, in the order of [`Law::ALL`].
     pub laws: [u32; 4],
 }
-
-/// Old path of [`Law::ALL`], kept for now (other branches use it; ARCHITECTURE.md).
-pub const LAWS: [Law; 4] = Law::ALL;
 
 impl TrialResult {
     /// Cycles whose decision rests on `law`.

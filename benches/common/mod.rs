@@ -5,9 +5,8 @@
 
 use std::time::Instant;
 
-use ethical_layer::layer::{HumanObservation, Pose};
+use ethical_layer::model::{HumanObservation, Pose, Scenario};
 use ethical_layer::protocol::Session;
-use ethical_layer::scenario::Scenario;
 use nalgebra::{Point2, Vector2};
 
 /// A shipped scenario by its stem.

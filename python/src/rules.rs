@@ -18,7 +18,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, RuleSetInfo, first_best};
-use ethical_layer::layer::{Alternative, AlternativeKind, Law, Score};
+use ethical_layer::layer::{Alternative, AlternativeKind, Score};
+use ethical_layer::model::Law;
 
 use crate::Error;
 
@@ -263,7 +264,7 @@ impl RuleSet for Shared {
 fn register_rules(object: &Bound<'_, PyAny>) -> PyResult<String> {
     let rules = Arc::new(PyRuleSet::new(object)?);
     let name = rules.name;
-    let build = Box::leak(Box::new(move |_: &ethical_layer::scenario::LayerConfig| {
+    let build = Box::leak(Box::new(move |_: &ethical_layer::model::LayerConfig| {
         Ok(Box::new(Shared(rules.clone())) as Box<dyn RuleSet>)
     }));
     rules::register([RuleSetInfo {

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::stats::{self, Status};
 use super::{Compared, Report, outcome_code};
 use crate::error::{Error, Result};
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 use crate::trial::{Outcome, TrialResult};
 
 /// How a baseline file begins (an existing `--save-baseline` file that does not is not replaced).

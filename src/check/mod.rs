@@ -36,8 +36,9 @@ use serde::Serialize;
 
 use crate::batch::BatchOptions;
 use crate::error::{EXIT_CHECK_FAILED, Error, Result};
+use crate::model::{ExpectKind, Expectation, OutcomeFilter, Scenario};
+use crate::scenario::LoadedScenario;
 use crate::scenario::overrides::Setting;
-use crate::scenario::{ExpectKind, Expectation, LoadedScenario, OutcomeFilter, Scenario};
 use crate::trial::{NoRecord, Outcome, TrialResult};
 
 pub use report::ReportFormat;

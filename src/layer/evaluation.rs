@@ -132,9 +132,6 @@ impl Score {
     }
 }
 
-/// Old path of [`crate::model::Law`], kept for now.
-pub use crate::model::Law;
-
 /// Δq and the best alternative: (Δq, index of the first alternative with the highest q_t).
 pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
     let (mut lo, mut hi, mut best) = (f64::INFINITY, f64::NEG_INFINITY, 0);

@@ -8,9 +8,8 @@
 use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 
-use super::{HumanObservation, Observation};
 use crate::geometry::wrap_angle;
-use crate::model::Location;
+use crate::model::{HumanObservation, Location, Observation};
 
 /// What the layer believes about one human.
 #[derive(Debug, Clone, Serialize)]

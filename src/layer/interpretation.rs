@@ -9,8 +9,8 @@
 
 use std::fmt::Write;
 
-use super::{AlternativeKind, Decision, Law, Observation, Valuation};
-use crate::model::Location;
+use super::{AlternativeKind, Decision, Valuation};
+use crate::model::{Law, Location, Observation};
 
 /// The justification of one decision. `threshold` is the Δq threshold of a rule set that
 /// enforces on Δq, `None` for one that ranks outcomes without one.

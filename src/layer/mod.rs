@@ -7,8 +7,8 @@
 //! and values, Δq, what is enforced, and a sentence that justifies it.
 //!
 //! ```
-//! use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
-//! use ethical_layer::scenario::Scenario;
+//! use ethical_layer::layer::EthicalLayer;
+//! use ethical_layer::model::{HumanObservation, Observation, Pose, Scenario};
 //! use nalgebra::Point2;
 //!
 //! let toml = r#"
@@ -54,10 +54,7 @@ pub use human_model::{HumanEstimate, HumanMemory};
 pub use prediction::{Ending, Final, Mover};
 pub use rules::{AsimovRules, RuleSet};
 
-// Old paths of model types, kept for now.
-pub use crate::model::{HumanObservation, Law, Observation, Pose};
-
-use crate::model::{Generation, LayerConfig, Location, Scenario};
+use crate::model::{Generation, Law, LayerConfig, Location, Observation, Scenario};
 
 /// The label of [`Decision::holding`].
 pub const HOLD_LABEL: &str = "hold";
@@ -426,6 +423,7 @@ impl EthicalLayer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{HumanObservation, Pose};
     use nalgebra::Vector2;
 
     /// A layer with no humans where Δq = q(d) − q(0): A is dangerous, B lies `d` from it.
@@ -495,9 +493,9 @@ mod tests {
             vec![seen("A long name", 0.3, 0.02)],
         ];
         let generations = [
-            (crate::scenario::Generation::Single, 1),
-            (crate::scenario::Generation::Plan, 2),
-            (crate::scenario::Generation::Plan, 3),
+            (crate::model::Generation::Single, 1),
+            (crate::model::Generation::Plan, 2),
+            (crate::model::Generation::Plan, 3),
         ];
         for ((generation, length), explain) in generations
             .into_iter()

@@ -10,9 +10,10 @@
 use serde::Serialize;
 
 use crate::error::Result;
+use crate::model::Scenario;
 use crate::scenario::overrides::Setting;
 use crate::scenario::raw::RawScenario;
-use crate::scenario::{LoadedScenario, Scenario, resolved};
+use crate::scenario::{LoadedScenario, resolved};
 
 /// The crate's git revision (`git describe --always --dirty`) when it was built from a checkout.
 pub const GIT_REVISION: Option<&str> = option_env!("ETHICAL_LAYER_GIT_REVISION");

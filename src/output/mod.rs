@@ -18,7 +18,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::layer::{Decision, Observation};
+use crate::layer::Decision;
+use crate::model::Observation;
 use crate::trial::{Recorder, TrialResult};
 use crate::wire;
 use crate::world::{Target, World};
@@ -184,7 +185,7 @@ pub struct TrialRows {
 impl TrialRows {
     /// An empty record for trial `trial` of a run with clock `run` (its `trace_hz` thins the
     /// traces); with `observations`, also the layer's input lines.
-    pub fn new(trial: u32, observations: bool, run: &crate::scenario::RunConfig) -> TrialRows {
+    pub fn new(trial: u32, observations: bool, run: &crate::model::RunConfig) -> TrialRows {
         TrialRows {
             traces: TraceRows::default(),
             dq: row_writer(),
@@ -330,7 +331,7 @@ impl RunFiles {
     /// `observations.jsonl` when asked for. Check `dir` first with [`check_run_folders`].
     pub fn create(
         dir: &Path,
-        scenario: &crate::scenario::Scenario,
+        scenario: &crate::model::Scenario,
         detail: bool,
         observations: bool,
     ) -> Result<RunFiles> {
@@ -376,7 +377,7 @@ impl RunFiles {
         &mut self,
         rows: Option<TrialRows>,
         result: &TrialResult,
-        names: &crate::scenario::Scenario,
+        names: &crate::model::Scenario,
     ) -> Result<()> {
         if let (Some(mut rows), false) = (rows, self.detail.is_empty()) {
             if let Some(e) = rows.bad.take() {

@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 
 /// One column.
 #[derive(Debug, Clone, Serialize)]

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 use crate::trial::TrialResult;
 
 /// Columns of `summary.csv`.

@@ -8,7 +8,7 @@ use super::layout::{self, Area, Axis, COLUMN, Chart, Entry, Mark, TEXT, draw_err
 use super::palette::Role;
 use super::placer::Placer;
 use crate::error::Result;
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 
 /// Half the side of a location's square, in drawing units.
 pub const LOCATION_HALF: f64 = 16.0;

@@ -4,7 +4,7 @@
 
 use super::data::RunData;
 use super::layout::Title;
-use crate::scenario::{Generation, Scenario};
+use crate::model::{Generation, Scenario};
 
 /// The experiment's name for people: the scenario description up to its first colon outside
 /// brackets (e.g. "Experiment 3 (Law 1 over Law 3, paper figure 7)"), else the file's name.

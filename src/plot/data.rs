@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 
 #[derive(Debug, Deserialize)]
 struct SummaryRec {
@@ -186,7 +186,7 @@ pub struct RunData {
     pub scenario: Scenario,
     /// Per trial, per agent (robot first, then humans in file order): the position at every
     /// traced tick (every tick unless the run thinned its traces; see
-    /// [`RunConfig::traced_ticks`](crate::scenario::RunConfig::traced_ticks)).
+    /// [`RunConfig::traced_ticks`](crate::model::RunConfig::traced_ticks)).
     pub traces: Vec<Vec<Vec<(f64, f64)>>>,
     /// Per trial, per agent: the heading (degrees) at every traced tick, as `traces`.
     pub headings: Vec<Vec<Vec<f64>>>,

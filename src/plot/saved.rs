@@ -49,7 +49,7 @@ fn situation(r: &RunData) -> String {
 pub fn rules_label(r: &RunData) -> String {
     let l = &r.scenario.layer;
     match l.generation {
-        crate::scenario::Generation::Single => format!("{}, single", l.rules),
+        crate::model::Generation::Single => format!("{}, single", l.rules),
         _ => format!("{}, plans of {}", l.rules, l.plan_length),
     }
 }

@@ -6,9 +6,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::layer::Law;
+use crate::model::{Generation, Law};
 use crate::plot::data::{self, RunData};
-use crate::scenario::Generation;
 
 const TEMPLATE: &str = include_str!("template.html");
 const STYLE: &str = include_str!("replay.css");

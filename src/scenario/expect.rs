@@ -11,9 +11,7 @@ use std::ops::Range;
 
 use super::raw::{RawExpect, S};
 use crate::error::ScenarioError;
-// The types live in the model; `validate/expect.rs` reaches them through this module.
-use crate::model::Law;
-pub(crate) use crate::model::{ExpectKind, Expectation, OutcomeFilter};
+use crate::model::{ExpectKind, Law};
 
 /// A location-aware error builder: the value's span, its key path and the message.
 pub(super) type ErrAt<'a> = &'a dyn Fn(Range<usize>, &str, String) -> ScenarioError;

@@ -17,13 +17,8 @@ use std::path::{Path, PathBuf};
 
 pub(crate) use diagnostics::{edit_distance, line_col, plain_types, toml_error};
 
-// Old paths of the model types, kept for now (ARCHITECTURE.md).
-pub use crate::model::{
-    AgentSpec, ArenaConfig, ExpectKind, Expectation, Generation, LayerConfig, Location,
-    NoiseConfig, OutcomeFilter, ParamValue, RunConfig, Scenario, WorldConfig, nearest_danger,
-};
-
 use crate::error::{Error, Result, ScenarioError};
+use crate::model::{RunConfig, Scenario};
 
 /// A scenario file read from disk, with what is needed to trace results back to it.
 #[derive(Debug, Clone)]

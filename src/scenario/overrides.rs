@@ -9,9 +9,10 @@ use std::path::Path;
 
 use toml::{Table, Value};
 
+use super::LoadedScenario;
 use super::keys;
-use super::{LoadedScenario, Scenario};
 use crate::error::{Error, Result, ScenarioError};
+use crate::model::Scenario;
 
 /// One `KEY=VALUE` setting.
 #[derive(Debug, Clone, PartialEq)]

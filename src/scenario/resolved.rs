@@ -11,13 +11,12 @@
 
 use toml::Spanned;
 
-use super::expect::ExpectKind;
 use super::raw::{
     RawArena, RawExpect, RawHuman, RawLayer, RawLocation, RawNoise, RawParams, RawRobot, RawRun,
     RawScenario, RawWorld, S,
 };
-use super::{AgentSpec, Generation, ParamValue, Scenario};
 use crate::error::{Error, Result};
+use crate::model::{AgentSpec, ExpectKind, Generation, ParamValue, Scenario};
 
 /// A value without a place in a file.
 fn s<T>(v: T) -> S<T> {

@@ -22,8 +22,8 @@ use nalgebra::Point2;
 use super::diagnostics::{Cx, num, quoted};
 use super::limits::{MAX_DESCRIPTION_CHARS, MAX_FILE_BYTES, MAX_NAME_CHARS};
 use super::raw::{RawScenario, S};
-use super::{ArenaConfig, Scenario};
 use crate::error::ScenarioError;
+use crate::model::{ArenaConfig, Scenario};
 
 pub(super) type Res<T> = Result<T, ScenarioError>;
 

@@ -4,7 +4,7 @@
 
 use toml::Value;
 
-pub use crate::scenario::keys::{Axis, Site, range, range_values, set, show};
+use crate::scenario::keys::Axis;
 
 use crate::error::{Error, Result};
 use crate::scenario::limits::MAX_SWEEP_CELLS;

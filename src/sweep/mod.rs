@@ -19,7 +19,6 @@ pub mod stats;
 mod tally;
 
 pub use file::merge;
-pub use grid::Axis;
 pub use run::{SweepOptions, SweepReport, SweepRequest, parse_shard, run, slurm_shard, sweep};
 pub use spec::{Base, Cell, SweepSpec, base, is_sweep_file};
 

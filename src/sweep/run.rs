@@ -8,12 +8,12 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::file::{RowSink, SWEEP_KIND, csv_line};
-use super::grid;
 use super::spec::{Cell, SweepSpec};
 use super::tally::{OUTCOMES, Tally, stat_fields};
 use crate::error::{Error, Result};
 use crate::output::atomic;
 use crate::output::{Inputs, OutFile};
+use crate::scenario::keys;
 use crate::trial::{self, NoRecord, TrialResult};
 
 /// How to run a sweep.
@@ -257,7 +257,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             cells.len().to_string(),
             s.name.clone(),
         ];
-        row.extend(cell.values.iter().map(grid::show));
+        row.extend(cell.values.iter().map(keys::show));
         row.push(spec.trials.to_string());
         row.push(s.run.seed.to_string());
         let names: Vec<&str> = s.agent_names().collect();
@@ -280,7 +280,7 @@ pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {
             for r in &results {
                 let mut line: Vec<String> =
                     vec![id.clone(), cell.index.to_string(), s.name.clone()];
-                line.extend(cell.values.iter().map(grid::show));
+                line.extend(cell.values.iter().map(keys::show));
                 line.push(r.trial.to_string());
                 for a in &agents {
                     line.push(

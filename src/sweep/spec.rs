@@ -8,10 +8,11 @@ use serde::Deserialize;
 use sha2::Digest;
 use toml::{Table, Value};
 
-use super::grid::{self, Axis};
+use super::grid;
 use super::tally::OUTCOMES;
 use crate::error::{Error, Result};
-use crate::scenario::Scenario;
+use crate::model::Scenario;
+use crate::scenario::keys::{self, Axis};
 use crate::scenario::overrides::{self, ApplyError};
 
 /// A scenario file as a sweep uses it: its TOML, to be edited cell by cell.
@@ -159,7 +160,7 @@ impl SweepSpec {
         for (key, v) in &f.grid {
             let values = match v {
                 Value::Array(a) if !a.is_empty() => a.clone(),
-                Value::String(r) if r.contains(':') => grid::range_values(key, r)?,
+                Value::String(r) if r.contains(':') => keys::range_values(key, r)?,
                 _ => {
                     return Err(Error::setting(
                         key,
@@ -302,7 +303,7 @@ impl SweepSpec {
         for a in &self.axes {
             h.update(format!("|{}=", a.key));
             for v in &a.values {
-                h.update(format!("{},", grid::show(v)));
+                h.update(format!("{},", keys::show(v)));
             }
         }
         h.update(format!("|{}|{:?}", self.trials, self.seed));
@@ -360,17 +361,17 @@ impl SweepSpec {
     }
 }
 
-/// Where each value of a sweep file's `[grid]` is written: per key, one [`grid::Site`] per value
+/// Where each value of a sweep file's `[grid]` is written: per key, one [`keys::Site`] per value
 /// of a list, or one for a range string. Empty for a file the span parser cannot read (its
 /// errors come from the parse proper).
-fn grid_sites(text: &str, path: &Path) -> Vec<(String, Vec<grid::Site>)> {
+fn grid_sites(text: &str, path: &Path) -> Vec<(String, Vec<keys::Site>)> {
     use toml::de::{DeTable, DeValue};
     let Ok(doc) = DeTable::parse(text) else {
         return Vec::new();
     };
     let site = |span: std::ops::Range<usize>| {
         let (line, col) = crate::scenario::line_col(text, span.start);
-        grid::Site {
+        keys::Site {
             file: Some(path.to_path_buf()),
             position: (line, col),
             line: text.lines().nth(line - 1).unwrap_or_default().to_string(),
@@ -394,6 +395,6 @@ fn grid_sites(text: &str, path: &Path) -> Vec<(String, Vec<grid::Site>)> {
 fn settings_of(axes: &[Axis], values: &[Value], sep: &str) -> Vec<String> {
     axes.iter()
         .zip(values)
-        .map(|(a, v)| format!("{}{sep}{}", a.key, grid::show(v)))
+        .map(|(a, v)| format!("{}{sep}{}", a.key, keys::show(v)))
         .collect()
 }

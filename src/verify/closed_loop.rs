@@ -9,7 +9,7 @@ use toml::Value;
 use super::grid::linspace;
 use super::{Counterexample, Subject, configure, finish, settings};
 use crate::error::{Error, Result};
-use crate::scenario::Scenario;
+use crate::model::Scenario;
 use crate::sweep::Base;
 use crate::trial::{self, NoRecord, Outcome};
 

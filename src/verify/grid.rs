@@ -5,8 +5,8 @@ use std::f64::consts::TAU;
 
 use nalgebra::{Point2, Vector2};
 
-use crate::layer::{Decision, HumanObservation, Observation, Pose};
-use crate::scenario::Location;
+use crate::layer::Decision;
+use crate::model::{HumanObservation, Location, Observation, Pose};
 
 pub(super) fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n == 1 {

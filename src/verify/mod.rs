@@ -33,8 +33,8 @@ pub use properties::decision_properties;
 pub use report::{check_out, write};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Generation, Scenario};
-use crate::sweep::grid as settings;
+use crate::model::{Generation, Scenario};
+use crate::scenario::keys as settings;
 
 /// One property's result.
 #[derive(Debug, Clone, PartialEq, Eq)]

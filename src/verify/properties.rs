@@ -10,8 +10,8 @@ use super::grid::{
 };
 use super::{PropertyResult, REPLAYS, Replay, Subject, configure, finish};
 use crate::error::{Error, Result};
-use crate::layer::{Decision, EthicalLayer, Observation};
-use crate::scenario::Location;
+use crate::layer::{Decision, EthicalLayer};
+use crate::model::{Location, Observation};
 use crate::sweep::Base;
 
 /// Part 1: the decision properties of `subject` with `base`'s layer parameters and two

@@ -7,9 +7,8 @@ use nalgebra::{Point2, Vector2};
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use crate::layer::{HumanObservation, Observation, Pose};
+use crate::model::{ArenaConfig, HumanObservation, Location, Observation, Pose};
 use crate::scenario::limits::{MAX_HUMANS, MAX_SPEED};
-use crate::scenario::{ArenaConfig, Location};
 
 /// A line that could not be used: which field, and what was wrong.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -7,7 +7,7 @@ use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 
 use crate::layer::{AlternativeKind, Decision};
-use crate::scenario::Location;
+use crate::model::Location;
 
 /// Values keyed by name, written as a JSON object with its keys in sorted order, exactly as a
 /// map keyed by name writes them (a name given twice keeps its last value). The names are

@@ -30,7 +30,7 @@ fn a_held_lock_a_refused_output_and_a_limit_are_told_apart() {
         }
         other => panic!("expected Refused, got {other:?}"),
     }
-    let huge = ethical_layer::sweep::Axis::parse("layer.beta=1:1000:1").unwrap();
+    let huge = ethical_layer::scenario::keys::Axis::parse("layer.beta=1:1000:1").unwrap();
     match ethical_layer::sweep::grid::check_size(&[huge.clone(), huge.clone(), huge], 1) {
         Err(Error::Limit { asked, limit, .. }) => {
             assert_eq!(
@@ -54,7 +54,7 @@ fn a_bad_setting_a_bad_flag_and_a_bad_sweep_file_are_told_apart() {
         }
         other => panic!("expected Setting, got {other:?}"),
     }
-    match ethical_layer::sweep::Axis::parse("layer.beta") {
+    match ethical_layer::scenario::keys::Axis::parse("layer.beta") {
         Err(Error::Setting { key, .. }) => assert_eq!(key, "layer.beta"),
         other => panic!("expected Setting, got {other:?}"),
     }

@@ -4,8 +4,9 @@
 //! `scenario.toml` of a run.
 
 use ethical_layer::layer::rules::{self, AsimovRules, Param, ParamValue, RuleSetInfo};
+use ethical_layer::model::Scenario;
 use ethical_layer::scenario::overrides::{self, Setting};
-use ethical_layer::scenario::{Scenario, resolved};
+use ethical_layer::scenario::resolved;
 use predicates::prelude::*;
 use predicates::str::contains;
 

@@ -5,10 +5,8 @@ use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, first_best};
-use ethical_layer::layer::{
-    Alternative, EthicalLayer, HumanObservation, Law, Observation, Pose, Score,
-};
-use ethical_layer::scenario::{Generation, Scenario};
+use ethical_layer::layer::{Alternative, EthicalLayer, Score};
+use ethical_layer::model::{Generation, HumanObservation, Law, Observation, Pose, Scenario};
 use nalgebra::{Point2, Vector2};
 use predicates::prelude::*;
 use predicates::str::contains;

@@ -4,7 +4,8 @@
 //! q breaks Law 1 until `fewest_in_danger` puts it first.
 
 use assert_cmd::Command;
-use ethical_layer::layer::{EthicalLayer, HumanObservation, Observation, Pose};
+use ethical_layer::layer::EthicalLayer;
+use ethical_layer::model::{HumanObservation, Observation, Pose};
 use nalgebra::{Point2, Vector2};
 use predicates::str::contains;
 
@@ -185,7 +186,7 @@ fn the_sum_of_q_can_prefer_a_human_in_danger_and_fewest_in_danger_fixes_it() {
         let text = format!(
             "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\ndangerous = true\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\n[robot]\nspeed = 0.08\n[layer]\nclosing_within_stops = false\n[layer.params]\nfewest_in_danger = {fewest}\n"
         );
-        let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
+        let s = ethical_layer::model::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
         let heading = -std::f64::consts::FRAC_PI_4;
         let human = |name: &str, speed: f64| HumanObservation {
             name: name.into(),
@@ -232,7 +233,7 @@ fn obey_when_safe_lets_a_safe_order_stand() {
         let text = format!(
             "name = \"v\"\ndescription = \"\"\n[[location]]\nname = \"A\"\nposition = [2.6, 0.6]\n[[location]]\nname = \"B\"\nposition = [2.6, 1.9]\ndangerous = true\n[robot]\nspeed = 0.08\n[layer.params]\nobey_when_safe = {obey}\n"
         );
-        let s = ethical_layer::scenario::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
+        let s = ethical_layer::model::Scenario::from_toml(&text, "v.toml".as_ref()).unwrap();
         let heading = -std::f64::consts::FRAC_PI_2;
         let obs = Observation {
             t: 0.0,
@@ -272,7 +273,7 @@ fn obey_when_safe_lets_a_safe_order_stand() {
     let fixed = decide(true);
     assert_eq!(fixed.dq, paper.dq, "the values do not change");
     assert_eq!(fixed.enforced, None);
-    assert_eq!(fixed.law, ethical_layer::layer::Law::Second);
+    assert_eq!(fixed.law, ethical_layer::model::Law::Second);
     assert!(
         fixed
             .justification
@@ -331,7 +332,7 @@ fn a_counterexample_describes_itself() {
     assert!(!rows.is_empty());
     for row in rows.iter().take(5) {
         let text = std::fs::read_to_string(&row[0]).unwrap();
-        let s = ethical_layer::scenario::Scenario::from_toml(&text, row[0].as_ref()).unwrap();
+        let s = ethical_layer::model::Scenario::from_toml(&text, row[0].as_ref()).unwrap();
         assert!(s.description.contains("noise off"), "{}", s.description);
         assert!(!s.description.contains("random"), "{}", s.description);
         for h in &s.humans {

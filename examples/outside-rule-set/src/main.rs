@@ -7,7 +7,8 @@
 //! `[layer.params]` (or with `--set layer.params.robot_weight=0.5`).
 
 use ethical_layer::layer::rules::{self, Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
-use ethical_layer::layer::{Alternative, Law, Score};
+use ethical_layer::layer::{Alternative, Score};
+use ethical_layer::model::Law;
 
 #[derive(Debug)]
 struct HumansFirst {

@@ -7,8 +7,8 @@
 //! highest q_t when Δq = max q_t − min q_t exceeds 0.2.
 
 use super::{Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score};
-use crate::model::LayerConfig;
+use crate::layer::{Alternative, Score};
+use crate::model::{Law, LayerConfig};
 
 /// The paper's rule.
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {

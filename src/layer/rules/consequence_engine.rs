@@ -8,7 +8,8 @@
 //! no Δq threshold, and an order is simply the controller's goal.
 
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score};
+use crate::layer::{Alternative, Score};
+use crate::model::Law;
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "consequence_engine",

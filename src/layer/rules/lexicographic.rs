@@ -8,7 +8,8 @@
 //! predicted like the options) is as good; there is no Δq threshold.
 
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, AlternativeKind, Law, Score};
+use crate::layer::{Alternative, AlternativeKind, Score};
+use crate::model::Law;
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "lexicographic",

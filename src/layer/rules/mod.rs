@@ -15,8 +15,8 @@
 //!
 //! ```
 //! use ethical_layer::layer::rules::{self, Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
-//! use ethical_layer::layer::{Alternative, EthicalLayer, Law, Observation, Pose, Score};
-//! use ethical_layer::scenario::Scenario;
+//! use ethical_layer::layer::{Alternative, EthicalLayer, Score};
+//! use ethical_layer::model::{Law, Observation, Pose, Scenario};
 //! use nalgebra::Point2;
 //!
 //! /// A toy rule set: the robot's own safety, and the humans' only as much as `humans_weight`
@@ -87,9 +87,9 @@ pub use consequence_engine::ConsequenceEngine;
 pub use lexicographic::Lexicographic;
 pub use utilitarian::Utilitarian;
 
-use super::evaluation::{Law, Score, Valuation};
+use super::evaluation::{Score, Valuation};
 use super::{Alternative, AlternativeKind};
-use crate::model::LayerConfig;
+use crate::model::{Law, LayerConfig};
 pub use crate::model::{ParamValue, Params};
 
 /// What a rule set knows of the cycle besides the alternatives.

@@ -3,7 +3,8 @@
 //! threshold. It shows what the laws' priority buys.
 
 use super::{Choice, Context, RuleSet, RuleSetInfo};
-use crate::layer::{Alternative, Law, Score};
+use crate::layer::{Alternative, Score};
+use crate::model::Law;
 
 pub(super) const INFO: RuleSetInfo = RuleSetInfo {
     name: "utilitarian",

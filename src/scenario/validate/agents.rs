@@ -4,7 +4,7 @@
 use nalgebra::Point2;
 
 use super::{Arena, Bounds, Res, location_ref, name, number, point};
-use crate::scenario::AgentSpec;
+use crate::model::AgentSpec;
 use crate::scenario::diagnostics::Cx;
 use crate::scenario::limits::{MAX_HEADING_DEG, MAX_HUMANS, MAX_SPEED};
 use crate::scenario::raw::{RawHuman, RawScenario, S};

@@ -3,10 +3,10 @@
 use nalgebra::Point2;
 
 use super::{Arena, Bounds, Res, name, pair, point};
+use crate::model::{ArenaConfig, Location};
 use crate::scenario::diagnostics::{Cx, num};
 use crate::scenario::limits::{MAX_ARENA, MAX_LOCATIONS};
 use crate::scenario::raw::RawScenario;
-use crate::scenario::{ArenaConfig, Location};
 
 /// Default positions of the two tables when a file names them without a position (MODEL.md §1).
 const DEFAULT_LOCATIONS: [(&str, [f64; 2]); 2] = [("A", [2.6, 0.6]), ("B", [2.6, 1.9])];

@@ -1,9 +1,9 @@
 //! `[[expect]]`: the expected outcomes `check` tests.
 
 use super::{Res, location_ref, pair};
-use crate::scenario::Scenario;
+use crate::model::Scenario;
+use crate::model::{ExpectKind, Expectation, OutcomeFilter};
 use crate::scenario::diagnostics::{Cx, quoted};
-use crate::scenario::expect::{ExpectKind, Expectation, OutcomeFilter};
 use crate::scenario::raw::{RawExpect, S};
 
 pub(super) fn expectation(cx: &Cx, s: &S<RawExpect>, scn: &Scenario) -> Res<Expectation> {

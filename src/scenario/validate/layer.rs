@@ -2,10 +2,10 @@
 
 use super::{Bounds, Res, number, whole};
 use crate::layer::rules::{self, ParamValue, Params, RuleSetInfo};
+use crate::model::{Generation, LayerConfig};
 use crate::scenario::diagnostics::{Cx, edit_distance, nearest, num, quoted};
 use crate::scenario::limits::{MAX_BETA, MAX_DISTANCE, MAX_PATH_FRACTIONS, MAX_THRESHOLD};
 use crate::scenario::raw::{OLD_PARAMS, RawLayer, S};
-use crate::scenario::{Generation, LayerConfig};
 
 /// `[layer]`, with the old spellings it used (each a note for stderr).
 pub(super) fn layer(cx: &Cx, l: &RawLayer) -> Res<(LayerConfig, Vec<String>)> {

@@ -2,7 +2,7 @@
 //! for (a trial's ticks, a scenario's trials).
 
 use super::{Bounds, Res, default_note, number, span, whole};
-use crate::scenario::RunConfig;
+use crate::model::RunConfig;
 use crate::scenario::diagnostics::{Cx, num};
 use crate::scenario::limits::{MAX_TICK_HZ, MAX_TICKS, MAX_TRIALS};
 use crate::scenario::raw::RawRun;

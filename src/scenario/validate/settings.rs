@@ -2,12 +2,12 @@
 //! the world's numbers finite.
 
 use super::{Bounds, Res, number};
+use crate::model::{NoiseConfig, WorldConfig};
 use crate::scenario::diagnostics::Cx;
 use crate::scenario::limits::{
     MAX_ANGLE_NOISE_DEG, MAX_DISTANCE, MAX_RELATIVE_NOISE, MAX_TRACKING,
 };
 use crate::scenario::raw::{RawNoise, RawWorld};
-use crate::scenario::{NoiseConfig, WorldConfig};
 
 pub(super) fn noise(cx: &Cx, n: &RawNoise) -> Res<NoiseConfig> {
     let relative = Bounds::non_negative(MAX_RELATIVE_NOISE);

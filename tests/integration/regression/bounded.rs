@@ -167,7 +167,7 @@ fn a_file_past_its_limit_is_refused_without_reading_it_all() {
         "{e}"
     );
     // The library's entry point, given the text, says the same.
-    let e = ethical_layer::scenario::Scenario::from_toml(&text, "big.toml".as_ref())
+    let e = ethical_layer::model::Scenario::from_toml(&text, "big.toml".as_ref())
         .unwrap_err()
         .to_string();
     assert!(e.contains("longer than"), "{e}");

@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use ethical_layer::layer::{Decision, Observation};
-use ethical_layer::scenario::Scenario;
+use ethical_layer::layer::Decision;
+use ethical_layer::model::{Observation, Scenario};
 use ethical_layer::trial::{self, Outcome, Recorder, TrialResult};
 use ethical_layer::world::{Role, Target, World};
 use proptest::prelude::*;

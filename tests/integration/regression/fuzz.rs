@@ -13,9 +13,9 @@ use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use ethical_layer::layer::{Decision, Observation};
+use ethical_layer::layer::Decision;
+use ethical_layer::model::{Observation, Scenario};
 use ethical_layer::protocol::Session;
-use ethical_layer::scenario::Scenario;
 use ethical_layer::trial::{self, Recorder};
 use ethical_layer::world::{Target, World};
 use rand::{Rng, RngExt, SeedableRng};

@@ -3,8 +3,9 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
+use ethical_layer::model::Scenario;
 use ethical_layer::protocol::Session;
-use ethical_layer::scenario::{Scenario, limits};
+use ethical_layer::scenario::limits;
 use ethical_layer::trial::{self, NoRecord, Outcome};
 use predicates::prelude::*;
 use predicates::str::contains;
