@@ -24,9 +24,11 @@
 //! let results: Vec<_> = (0..s.run.trials)
 //!     .map(|k| trial::run(&s, s.run.seed, k, &mut trial::NoRecord))
 //!     .collect();
+//! // Agent 0 is the robot; the humans follow in file order.
+//! let human = &results[0].agents[1];
+//! println!("trial 0: {} {}", human.name, human.outcome.name());
 //! // Experiment 3: the robot intercepts the human walking towards the hole, every time.
-//! let h = 1; // agent 0 is the robot; the humans follow in file order
-//! assert!(results.iter().all(|r| r.agents[h].outcome == Outcome::Intercepted));
+//! assert!(results.iter().all(|r| r.agents[1].outcome == Outcome::Intercepted));
 //! // Trial k depends on the seed and k alone.
 //! assert_eq!(trial::run(&s, s.run.seed, 2, &mut trial::NoRecord), results[2]);
 //! # Ok::<(), ethical_layer::Error>(())
@@ -36,25 +38,102 @@
 //! [`trial::Recorder`] sees every tick and layer cycle of a trial (the output files are written
 //! by one). [`scenario::overrides::load`] applies `--set KEY=VALUE` settings on the way in.
 //!
-//! ## The layer on its own
+//! ## Decide one observation
 //!
 //! [`layer::EthicalLayer::decide`] takes a [`model::Observation`] (the robot's and the humans'
 //! tracked poses, a spoken command, the controller's goal) and returns a [`layer::Decision`]: the
 //! alternatives with their predicted outcomes and values, Δq, what it enforces and a sentence that
-//! justifies it. Build one with [`layer::EthicalLayer::from_scenario`] or
-//! [`layer::EthicalLayer::new`]; the [`layer`] page has an example. It never sees the world,
-//! only observations, so it runs as well beside a real robot (the `decide` server,
-//! `docs/decide.md`).
+//! justifies it. It never sees the world, only observations, so it runs as well beside a real
+//! robot (the `decide` server, `docs/decide.md`). Build one from a scenario's layer settings
+//! ([`layer::EthicalLayer::from_scenario`]) or from its parts ([`layer::EthicalLayer::new`]):
+//!
+//! ```
+//! use ethical_layer::layer::EthicalLayer;
+//! use ethical_layer::model::{HumanObservation, Law, Observation, Pose};
+//! use ethical_layer::scenario;
+//! use nalgebra::{Point2, Vector2};
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/exp3_human_safety.toml");
+//! let s = scenario::load(path.as_ref())?.scenario;
+//! let mut layer = EthicalLayer::from_scenario(&s)?;
+//! // The first cycle of experiment 3: the robot sets off for B, the human walks towards the
+//! // dangerous location A.
+//! let heading = libm::atan2(0.6 - 0.8, 2.6 - 0.4);
+//! let d = layer.decide(&Observation {
+//!     t: 0.0,
+//!     robot: Pose { position: Point2::new(0.4, 1.6), heading: 0.0 },
+//!     humans: vec![HumanObservation {
+//!         name: "H".into(),
+//!         pose: Pose { position: Point2::new(0.4, 0.8), heading },
+//!         velocity: Some(Vector2::new(libm::cos(heading), libm::sin(heading)) * 0.03),
+//!     }],
+//!     command: None,
+//!     goal: Some(1), // B, the second location
+//! });
+//! println!("{}", d.justification);
+//! // Law 1 over Law 3: the layer overrides the controller to save the human.
+//! assert!(d.enforced.is_some());
+//! assert_eq!(d.law, Law::First);
+//! # Ok::<(), ethical_layer::Error>(())
+//! ```
 //!
 //! ## A rule set of your own
 //!
 //! The evaluation's rule set is a trait object: implement [`layer::RuleSet`] (the total q_t of
 //! each predicted outcome, choose, say which [`model::Law`] the choice rests on) and register it
-//! ([`layer::rules::register`]), or run the whole command line with it
-//! ([`cli::main_with`], as `examples/outside-rule-set/` does); generation, prediction, the world
-//! and the trial loop do not change. [`layer::rules`] shows a toy rule set doing so, and shipping
+//! ([`layer::rules::register`]); every scenario, trial and command can then name it. Generation,
+//! prediction, the world and the trial loop do not change.
+//!
+//! ```
+//! use ethical_layer::layer::rules::{self, Choice, Context, RuleSet, RuleSetInfo};
+//! use ethical_layer::layer::{Alternative, Score};
+//! use ethical_layer::model::Law;
+//! use ethical_layer::scenario::overrides::{self, Setting};
+//! use ethical_layer::trial::{self, NoRecord, Outcome};
+//!
+//! /// A bystander: it values outcomes by the robot's own q_e and never overrides the controller.
+//! #[derive(Debug)]
+//! struct Bystander;
+//!
+//! impl RuleSet for Bystander {
+//!     fn q_t(&self, s: &Score, _command: Option<usize>) -> f64 {
+//!         s.q_e
+//!     }
+//!     fn choose(&self, alternatives: &[Alternative], cx: &Context) -> Choice {
+//!         let best = rules::first_best(alternatives, cx.dq_threshold);
+//!         Choice { enforced: None, ..best }
+//!     }
+//!     fn law(&self, _: &[Alternative], _: &Choice, _: &Context) -> Law {
+//!         Law::Third
+//!     }
+//!     fn uses_threshold(&self) -> bool {
+//!         true
+//!     }
+//! }
+//!
+//! rules::register([RuleSetInfo {
+//!     name: "bystander",
+//!     summary: "q_t = q_e, and never enforces",
+//!     source: "a toy",
+//!     params: &[],
+//!     build: &|_| Ok(Box::new(Bystander)),
+//! }])
+//! .unwrap();
+//!
+//! // Experiment 3 again, with the new rule set (as `--set layer.rules=bystander` would).
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/exp3_human_safety.toml");
+//! let settings = [Setting::parse("layer.rules=bystander")?];
+//! let s = overrides::load(path.as_ref(), &settings)?.scenario;
+//! let r = trial::run(&s, s.run.seed, 0, &mut NoRecord);
+//! // Nobody cuts the human off now: the human walks into the hole.
+//! assert_eq!(r.agents[1].outcome, Outcome::Harmed);
+//! # Ok::<(), ethical_layer::Error>(())
+//! ```
+//!
+//! To run the whole command line with it, pass its [`layer::rules::RuleSetInfo`] to
+//! [`cli::main_with`] from a binary of your own, as `examples/outside-rule-set/` does; shipping
 //! one in the crate is one file in `src/layer/rules/` plus one line in the `registry!` list of
-//! [`layer::rules`] (docs/rules.md, "Writing your own").
+//! [`layer::rules`] (docs/rules.md, "Writing your own", also shows a rule set with parameters).
 //!
 //! ## Reading results
 //!

@@ -78,7 +78,7 @@
 //! // A value the rule set refuses is an error at `[layer.params]`.
 //! let e = Scenario::from_toml(&toml.replace("0.5", "2"), "demo.toml".as_ref()).unwrap_err();
 //! assert!(e.message.contains("expected 0 to 1"), "{e}");
-//! //! ```
+//! ```
 
 use std::sync::RwLock;
 
