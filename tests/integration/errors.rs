@@ -1,7 +1,7 @@
 //! The error kinds a caller tells apart (each variant of `ethical_layer::Error`), produced by the
-//! modules that raise them: a held lock, a refused output, a limit, an unknown name, a bad
-//! setting, flag or data file. (These tests lived in `error.rs`'s unit tests, which made the
-//! lowest module import the highest; see ARCHITECTURE.md.)
+//! modules that raise them: a held lock, a refused output, a limit, a bad setting, flag or data
+//! file. (These tests lived in `error.rs`'s unit tests, which made the lowest module import the
+//! highest; see ARCHITECTURE.md. An unknown rule set is tested in `verify`'s, which is private.)
 
 use ethical_layer::Error;
 use ethical_layer::error::EXIT_BAD_INPUT;
@@ -30,7 +30,7 @@ fn a_held_lock_a_refused_output_and_a_limit_are_told_apart() {
         }
         other => panic!("expected Refused, got {other:?}"),
     }
-    let huge = ethical_layer::sweep::Axis::parse("layer.beta=1:1000:1").unwrap();
+    let huge = ethical_layer::scenario::keys::Axis::parse("layer.beta=1:1000:1").unwrap();
     match ethical_layer::sweep::grid::check_size(&[huge.clone(), huge.clone(), huge], 1) {
         Err(Error::Limit { asked, limit, .. }) => {
             assert_eq!(
@@ -43,16 +43,6 @@ fn a_held_lock_a_refused_output_and_a_limit_are_told_apart() {
         }
         other => panic!("expected Limit, got {other:?}"),
     }
-    match ethical_layer::verify::Subject::named("asimv", Some("single"), 2) {
-        Err(Error::Unknown { name, message }) => {
-            assert_eq!(name, "asimv");
-            assert!(
-                message.starts_with("--rules: unknown rule set `asimv`"),
-                "{message}"
-            );
-        }
-        other => panic!("expected Unknown, got {other:?}"),
-    }
 }
 
 #[test]
@@ -64,7 +54,7 @@ fn a_bad_setting_a_bad_flag_and_a_bad_sweep_file_are_told_apart() {
         }
         other => panic!("expected Setting, got {other:?}"),
     }
-    match ethical_layer::sweep::Axis::parse("layer.beta") {
+    match ethical_layer::scenario::keys::Axis::parse("layer.beta") {
         Err(Error::Setting { key, .. }) => assert_eq!(key, "layer.beta"),
         other => panic!("expected Setting, got {other:?}"),
     }
