@@ -212,7 +212,7 @@ pub enum ParamValue {
 }
 
 impl ParamValue {
-    /// "a boolean" or "a number", for messages.
+    /// "a boolean (true or false)" or "a finite number", for messages.
     pub fn kind(&self) -> &'static str {
         match self {
             ParamValue::Bool(_) => "a boolean (true or false)",
@@ -220,13 +220,14 @@ impl ParamValue {
         }
     }
 
-    /// Whether `other` is of the same kind (both booleans or both numbers).
-    pub fn same_kind(&self, other: &ParamValue) -> bool {
-        matches!(
-            (self, other),
-            (ParamValue::Bool(_), ParamValue::Bool(_))
-                | (ParamValue::Number(_), ParamValue::Number(_))
-        )
+    /// Whether `value` is one a parameter with this default takes: of the same kind (both
+    /// booleans or both numbers), and finite if a number.
+    pub fn takes(&self, value: &ParamValue) -> bool {
+        match (self, value) {
+            (ParamValue::Bool(_), ParamValue::Bool(_)) => true,
+            (ParamValue::Number(_), ParamValue::Number(x)) => x.is_finite(),
+            _ => false,
+        }
     }
 }
 
@@ -291,8 +292,7 @@ impl Params {
                 }
             ));
         };
-        let finite = !matches!(value, ParamValue::Number(x) if !x.is_finite());
-        if !v.same_kind(&value) || !finite {
+        if !v.takes(&value) {
             return Err(format!("parameter `{name}` takes {}", v.kind()));
         }
         *v = value;

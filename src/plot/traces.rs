@@ -152,20 +152,19 @@ impl<'r> TracesPanel<'r> {
         let names = self.run.agents();
         let trials = self.run.outcomes.len();
         (1..names.len())
-            .filter(|a| {
-                self.run
-                    .outcomes
-                    .iter()
-                    .any(|o| o[*a].outcome == "intercepted")
-            })
-            .map(|a| {
-                let times: Vec<f64> = self
+            .filter_map(|a| {
+                // The trials in which this human was intercepted; none, no label.
+                let hits: Vec<_> = self
                     .run
                     .outcomes
                     .iter()
-                    .filter(|o| o[a].outcome == "intercepted")
-                    .filter_map(|o| o[a].halted_t)
+                    .map(|o| &o[a])
+                    .filter(|o| o.outcome == "intercepted")
                     .collect();
+                (!hits.is_empty()).then_some((a, hits))
+            })
+            .map(|(a, hits)| {
+                let times: Vec<f64> = hits.iter().filter_map(|o| o.halted_t).collect();
                 let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let when = if (hi - lo).abs() < 0.05 {
@@ -173,12 +172,7 @@ impl<'r> TracesPanel<'r> {
                 } else {
                     format!("{lo:.1}–{hi:.1} s")
                 };
-                let n = self
-                    .run
-                    .outcomes
-                    .iter()
-                    .filter(|o| o[a].outcome == "intercepted")
-                    .count();
+                let n = hits.len();
                 let of = if n < trials {
                     format!(" in {n} of {trials} trials")
                 } else {

@@ -203,8 +203,7 @@ impl RuleSetInfo {
             ));
         }
         for (p, (_, v)) in self.params.iter().zip(params.iter()) {
-            let finite = !matches!(v, ParamValue::Number(x) if !x.is_finite());
-            if !p.default.same_kind(&v) || !finite {
+            if !p.default.takes(&v) {
                 return Err(format!(
                     "parameter `{}` is {v}, expected {}",
                     p.name,
