@@ -79,7 +79,7 @@
 //!
 //! ## A rule set of your own
 //!
-//! The evaluation's rule set is a trait object: implement [`layer::RuleSet`] (the total q_t of
+//! The evaluation's rule set is a trait object: implement [`layer::rules::RuleSet`] (the total q_t of
 //! each predicted outcome, choose, say which [`model::Law`] the choice rests on) and register it
 //! ([`layer::rules::register`]); every scenario, trial and command can then name it. Generation,
 //! prediction, the world and the trial loop do not change.
@@ -145,7 +145,7 @@
 //!
 //! The same scenario and seed give byte-identical CSV files whatever the thread count or
 //! machine: every random draw of trial k comes from generators seeded by (scenario seed, k) alone
-//! ([`world::noise::trial_rng`]), and trials are written in order. The test suite checks it.
+//! (`world::noise::trial_rng`), and trials are written in order. The test suite checks it.
 //!
 //! ## Where things are
 //!

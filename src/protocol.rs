@@ -16,10 +16,7 @@ use crate::layer::EthicalLayer;
 use crate::model::{Generation, LayerConfig, Observation, Scenario};
 use crate::scenario::limits::{MAX_HUMANS, MAX_SPEED};
 use crate::wire::err;
-pub use crate::wire::{
-    AlternativeOut, DecisionOut, Enforce, HumanOut, LineError, TaggedObservation, decision_out,
-    observation_line, observation_value, parse_observation,
-};
+use crate::wire::{DecisionOut, LineError, decision_out, parse_observation};
 
 /// The most planner work `decide` takes on for one observation, in agent³ × plans: a plan's
 /// prediction costs about (agents)³, and a line may grow up to [`plan_count`] plans. With the

@@ -2,9 +2,9 @@
 //! it counts lies in the allowed range, running trials in rounds until every expectation is
 //! decided (or a cap); optionally also compares every outcome rate with a saved baseline. This is
 //! the regression test on scenario outcomes (MODEL.md §7) that CI runs. [`check`] returns the
-//! verdicts as data ([`Report`]); [`report`] renders them as text, JSON or JUnit XML.
+//! verdicts as data ([`Report`]); `report` renders them as text, JSON or JUnit XML.
 //!
-//! The test ([`stats`]): an expectation whose range is exactly `[0, 0]` or `[1, 1]` states
+//! The test (`stats`): an expectation whose range is exactly `[0, 0]` or `[1, 1]` states
 //! something of every trial, so one counterexample fails it and none passes it. Any other range
 //! `[lo, hi]` is a statement about the true probability p of what it counts, decided by an
 //! anytime-valid confidence sequence for p: wholly inside the range passes, wholly outside
@@ -25,9 +25,9 @@
 //! seed and k only), so a sequential check is as reproducible as a fixed one, and `--trials N`
 //! runs exactly N trials and decides once, at N.
 
-pub mod baseline;
-pub mod report;
-pub mod stats;
+pub(crate) mod baseline;
+pub(crate) mod report;
+pub(crate) mod stats;
 
 use std::path::{Path, PathBuf};
 
@@ -77,7 +77,7 @@ pub struct CheckOptions {
     pub min_trials: u32,
     /// Sequential: the most trials run per scenario.
     pub max_trials: u32,
-    /// Compare every outcome rate with this baseline (loaded with [`baseline::Baseline::load`]).
+    /// Compare every outcome rate with this baseline (loaded with `baseline::Baseline::load`).
     pub baseline: Option<baseline::Baseline>,
     /// Baseline comparisons: the largest change of a rate that passes.
     pub tolerance: f64,

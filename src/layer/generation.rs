@@ -41,17 +41,6 @@ pub struct Candidate {
     pub target: Point2<f64>,
 }
 
-/// Generates the alternatives for one cycle.
-pub fn generate(
-    locations: &[Location],
-    humans: &[HumanEstimate],
-    fractions: &[f64],
-) -> Vec<Candidate> {
-    let mut out = Vec::new();
-    generate_into(locations, humans, &Fractions::new(fractions), &mut out);
-    out
-}
-
 /// The path fractions with their labels' suffixes (`@0.25`), formatted once per layer instead of
 /// once per alternative and cycle.
 #[derive(Debug, Clone, Default)]
@@ -64,8 +53,8 @@ impl Fractions {
     }
 }
 
-/// [`generate`] into `out`, reusing its candidates' labels: the same candidates in the same
-/// order, without an allocation once `out` has held as many.
+/// Generates the alternatives for one cycle into `out`, reusing its candidates' labels: the
+/// same candidates in the same order, without an allocation once `out` has held as many.
 pub fn generate_into(
     locations: &[Location],
     humans: &[HumanEstimate],

@@ -40,6 +40,7 @@ pub struct HumanMemory {
 
 impl HumanMemory {
     /// Estimates every human in `obs` and remembers their positions for the next call.
+    #[cfg(test)]
     pub fn estimate(
         &mut self,
         obs: &Observation,

@@ -12,22 +12,10 @@ use std::fmt::Write;
 use super::{AlternativeKind, Decision, Valuation};
 use crate::model::{Law, Location, Observation};
 
-/// The justification of one decision. `threshold` is the Δq threshold of a rule set that
-/// enforces on Δq, `None` for one that ranks outcomes without one.
-pub fn justify(
-    d: &Decision,
-    obs: &Observation,
-    locations: &[Location],
-    valuation: &Valuation,
-    threshold: Option<f64>,
-) -> String {
-    let mut s = String::new();
-    justify_into(d, obs, locations, valuation, threshold, &mut s);
-    s
-}
-
-/// [`justify`] into `out` (cleared first), reusing its capacity: the layer writes a sentence
-/// every cycle. (`write!` into a `String` cannot fail.)
+/// The justification of one decision, into `out` (cleared first), reusing its capacity: the
+/// layer writes a sentence every cycle. `threshold` is the Δq threshold of a rule set that
+/// enforces on Δq, `None` for one that ranks outcomes without one. (`write!` into a `String`
+/// cannot fail.)
 pub fn justify_into(
     d: &Decision,
     obs: &Observation,

@@ -2,8 +2,8 @@
 //!
 //! It runs beside the robot controller at 1 Hz and sees only tracked observations. Each cycle
 //! [`EthicalLayer::decide`] runs the modules in the paper's order:
-//! [`human_model`] (goal inference) → [`generation`] → [`prediction`] → [`evaluation`] →
-//! [`interpretation`], and returns a [`Decision`]: the alternatives with their predicted outcomes
+//! `human_model` (goal inference) → `generation` → `prediction` → `evaluation` →
+//! `interpretation`, and returns a [`Decision`]: the alternatives with their predicted outcomes
 //! and values, Δq, what is enforced, and a sentence that justifies it.
 //!
 //! ```
@@ -37,22 +37,27 @@
 //! println!("{}", decision.justification);
 //! ```
 
-pub mod evaluation;
-pub mod generation;
-pub mod human_model;
-pub mod interpretation;
-pub mod planning;
-pub mod prediction;
+pub(crate) mod evaluation;
+pub(crate) mod generation;
+pub(crate) mod human_model;
+pub(crate) mod interpretation;
+pub(crate) mod planning;
+pub(crate) mod prediction;
 pub mod rules;
+
+/// The prediction module against a fine fixed-step simulation (a property test).
+#[cfg(test)]
+mod prediction_tests;
 
 use nalgebra::Point2;
 use serde::Serialize;
 
 pub use evaluation::{Score, Valuation};
 pub use generation::{AlternativeKind, Candidate};
-pub use human_model::{HumanEstimate, HumanMemory};
-pub use prediction::{Ending, Final, Mover};
-pub use rules::{AsimovRules, RuleSet};
+pub use human_model::HumanEstimate;
+use human_model::HumanMemory;
+use prediction::{Final, Mover};
+use rules::RuleSet;
 
 use crate::model::{Generation, Law, LayerConfig, Location, Observation, Scenario};
 

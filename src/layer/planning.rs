@@ -16,6 +16,7 @@ use super::prediction::{Contact, Ending, Final, Mover, Predictor};
 use super::{Alternative, AlternativeKind, Candidate, HumanEstimate, Score};
 
 /// A plan's predicted outcome.
+#[cfg(test)]
 #[derive(Debug, Clone)]
 pub struct PlanOutcome {
     /// Where everyone ends after the whole plan.
@@ -25,6 +26,7 @@ pub struct PlanOutcome {
 }
 
 /// Predicts a plan: `base` holds the robot (first; its destination is ignored) and the humans.
+#[cfg(test)]
 pub fn predict_plan(
     base: &[Mover],
     robot_speed: f64,
@@ -111,40 +113,6 @@ impl Opened {
     }
 }
 
-/// The planning generation's alternatives: every single target, then plans grown from the
-/// evaluation's feedback, in that order (the tie-break). `base` holds the robot (first) and the
-/// humans as the prediction sees them; `score` is the rule set's, applied to each plan's final
-/// state; `danger_q` says which humans a plan leaves in danger, so that it grows to save them.
-///
-/// Each plan costs one simulation: its last leg, started from where its prefix's last leg left
-/// everyone (kept from the prefix's own evaluation) and run on to the end. A fresh
-/// [`Planner`]'s [`Planner::plans_into`] with a fresh vector.
-#[allow(clippy::too_many_arguments)]
-pub fn plans(
-    base: &[Mover],
-    robot_speed: f64,
-    stop: Contact,
-    plan_length: usize,
-    humans: &[HumanEstimate],
-    candidates: Vec<Candidate>,
-    danger_q: f64,
-    mut score: impl FnMut(Point2<f64>, &[Point2<f64>]) -> Score,
-) -> Vec<Alternative> {
-    let mut out = Vec::new();
-    Planner::default().plans_into(
-        base,
-        robot_speed,
-        stop,
-        plan_length,
-        humans,
-        &candidates,
-        danger_q,
-        |robot, humans, s| *s = score(robot, humans),
-        &mut out,
-    );
-    out
-}
-
 /// The plan search's working state, kept between cycles (in the layer) so that a planning cycle
 /// allocates nothing once it has met one as large: the prediction's state, the plans of the
 /// current and the next depth, and each human's path points.
@@ -162,9 +130,17 @@ pub struct Planner {
 }
 
 impl Planner {
-    /// [`plans`] into `out`, reusing the alternatives it held (their labels, vectors and scores)
-    /// and this planner's working state: the same alternatives, field for field. `score` fills
-    /// the score it is given, as [`Score::fill`](super::Score::fill) does.
+    /// The planning generation's alternatives, into `out`: every single target, then plans
+    /// grown from the evaluation's feedback, in that order (the tie-break). `base` holds the
+    /// robot (first) and the humans as the prediction sees them; `score` is the rule set's,
+    /// applied to each plan's final state (it fills the score it is given, as
+    /// [`Score::fill`](super::Score::fill) does); `danger_q` says which humans a plan leaves in
+    /// danger, so that it grows to save them.
+    ///
+    /// Each plan costs one simulation: its last leg, started from where its prefix's last leg
+    /// left everyone (kept from the prefix's own evaluation) and run on to the end. It reuses
+    /// the alternatives `out` held (their labels, vectors and scores) and this planner's working
+    /// state, so a cycle allocates nothing once it has met one as large.
     #[allow(clippy::too_many_arguments)]
     pub fn plans_into(
         &mut self,

@@ -43,7 +43,7 @@ pub struct Observation {
 
 impl Default for Observation {
     /// Nothing seen: the robot at the origin, no humans, no order, no goal (for
-    /// [`Tracker::observe_into`](crate::world::tracking::Tracker::observe_into) to fill).
+    /// `world::tracking::Tracker::observe_into` to fill).
     fn default() -> Observation {
         Observation {
             t: 0.0,

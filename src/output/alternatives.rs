@@ -5,7 +5,7 @@ use serde::Serialize;
 use crate::layer::Decision;
 
 /// The fixed columns of `alternatives.csv`; each human then has two more,
-/// `<name>_final_x` and `<name>_final_y` in scenario order ([`header`]).
+/// `<name>_final_x` and `<name>_final_y` in scenario order (`header`).
 pub const HEADER: &[&str] = &[
     "trial",
     "cycle",
@@ -24,6 +24,7 @@ pub const HEADER: &[&str] = &[
 /// The columns of `alternatives.csv` for a scenario with these humans: [`HEADER`], then each
 /// human's predicted final position (`<name>_final_x`, `<name>_final_y`; a human may not be
 /// called `robot`, so these never clash with `robot_final_x`).
+#[cfg(test)]
 pub fn header<'a>(humans: impl IntoIterator<Item = &'a str>) -> Vec<String> {
     let mut h: Vec<String> = HEADER.iter().map(|s| s.to_string()).collect();
     for name in humans {

@@ -3,15 +3,15 @@
 //! Rows are formatted per trial on the worker that ran it (into a byte buffer, with the `csv`
 //! crate for quoting; every float through [`float`], the one float format of every CSV this
 //! tool writes), then appended in trial order. A run folder is built beside its destination and swapped in whole
-//! ([`atomic`]), so an interrupted run never leaves a half-written or mixed folder.
+//! (`atomic`), so an interrupted run never leaves a half-written or mixed folder.
 
-pub mod alternatives;
-pub mod atomic;
-pub mod dq;
-pub mod manifest;
-pub mod schema;
-pub mod summary;
-pub mod traces;
+pub(crate) mod alternatives;
+pub(crate) mod atomic;
+pub(crate) mod dq;
+pub(crate) mod manifest;
+pub(crate) mod schema;
+pub(crate) mod summary;
+pub(crate) mod traces;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -23,11 +23,12 @@ use crate::model::Observation;
 use crate::trial::{Recorder, TrialResult};
 use crate::wire;
 use crate::world::{Target, World};
-pub use atomic::{FolderSwap, Inputs, OutFile, check_out_folder, write_whole};
+pub(crate) use atomic::{FolderSwap, OutFile, check_out_folder};
+pub use atomic::{Inputs, write_whole};
 
 /// The CSV files a run writes, in this order: the detail files (not in a summaries-only run),
 /// then `summary.csv`. `alternatives.csv`'s header also has two columns per human
-/// ([`alternatives::header`]).
+/// (`<name>_final_x`, `<name>_final_y`).
 pub const CSV_FILES: [(&str, &[&str]); 4] = [
     ("traces.csv", traces::HEADER),
     ("dq.csv", dq::HEADER),
@@ -72,7 +73,7 @@ impl RunFile {
 }
 
 /// Whether `name` is a file `run` writes into a run folder, so that the next run may drop it. A
-/// `replay.html`, figures and anything else are carried over (see [`atomic::swap`]).
+/// `replay.html`, figures and anything else are carried over (see `atomic::swap`).
 pub fn is_run_file(name: &str) -> bool {
     CSV_FILES.iter().any(|(n, _)| *n == name)
         || name == "manifest.json"

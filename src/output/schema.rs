@@ -363,6 +363,7 @@ pub fn to_json(p: &Package) -> Vec<u8> {
 
 /// The column tables of `docs/formats.md` (a test holds the file to them), for a scenario with
 /// humans `H1` and `H2`.
+#[cfg(test)]
 pub fn markdown() -> String {
     let mut s = String::new();
     let p = Package {

@@ -194,7 +194,7 @@ pub struct RunData {
     /// from the first row on, for the trials whose traces were read.
     pub states: Vec<Vec<Vec<[usize; 2]>>>,
     /// The state names the indices of `states` refer to: the schema's
-    /// ([`STATES`](crate::output::schema::STATES)) first, then any other a file holds, in
+    /// (`output::schema::STATES`) first, then any other a file holds, in
     /// order of appearance (so an older or newer run still reads).
     pub state_names: Vec<String>,
     /// Per trial: its Δq history.

@@ -347,6 +347,14 @@ mod tests {
     use super::*;
 
     #[test]
+    fn an_axis_without_values_is_a_setting_error() {
+        match Axis::parse("layer.beta") {
+            Err(crate::Error::Setting { key, .. }) => assert_eq!(key, "layer.beta"),
+            other => panic!("expected Setting, got {other:?}"),
+        }
+    }
+
+    #[test]
     fn a_range_of_whole_numbers_is_whole_numbers_and_huge_floats_show_short() {
         let a = Axis::parse("layer.plan_length=1:3:1").unwrap();
         assert_eq!(

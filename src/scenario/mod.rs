@@ -6,7 +6,7 @@
 
 mod diagnostics;
 mod expect;
-pub mod keys;
+pub(crate) mod keys;
 pub mod limits;
 pub mod overrides;
 pub(crate) mod raw;

@@ -2,7 +2,7 @@
 //!
 //! `run`, `check`, `explain`, `verify` and every cell of a `sweep` change a scenario the same way:
 //! set key paths in the file's TOML (`layer.beta`, `human.H.speed`, `human.*.speed`,
-//! `location.A.position`; see [`super::keys::set`]), serialise it and validate the result
+//! `location.A.position`; see `super::keys::set`), serialise it and validate the result
 //! as if it had been written so, so a setting obeys every rule a file obeys.
 
 use std::path::Path;
@@ -119,7 +119,7 @@ pub struct Applied {
 
 /// Sets each `(key, value)` in a copy of `doc`, in order, and validates the result; `file` names
 /// the scenario in errors. A `layer.rules` setting that changes the rule set drops the file's
-/// `[layer.params]` first ([`keys::forget_params_if_rules_change`]).
+/// `[layer.params]` first (`keys::forget_params_if_rules_change`).
 pub fn apply<'a>(
     doc: &Table,
     settings: impl IntoIterator<Item = (&'a str, &'a Value)>,

@@ -69,6 +69,17 @@ mod tests {
     }
 
     #[test]
+    fn a_grid_beyond_the_cell_limit_is_a_limit_error() {
+        let huge = Axis::parse("layer.beta=1:1000:1").unwrap();
+        match check_size(&[huge.clone(), huge.clone(), huge], 1) {
+            Err(crate::Error::Limit { asked, limit, .. }) => {
+                assert_eq!((asked, limit), (1_000_000_000, MAX_SWEEP_CELLS));
+            }
+            other => panic!("expected Limit, got {other:?}"),
+        }
+    }
+
+    #[test]
     fn a_grid_beyond_the_cell_limit_is_refused_before_it_is_built() {
         let a = Axis::parse("a=0:999:1").unwrap();
         let b = Axis::parse("b=0:999:1").unwrap();

@@ -12,10 +12,10 @@
 //! writes, byte for byte.
 
 mod file;
-pub mod grid;
+pub(crate) mod grid;
 mod run;
 mod spec;
-pub mod stats;
+pub(crate) mod stats;
 mod tally;
 
 pub use file::merge;

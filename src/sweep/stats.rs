@@ -32,6 +32,7 @@ pub fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
 
 /// The z of a two-sided normal interval at `confidence` in (0, 1): P(|Z| > z) = 1 − confidence,
 /// solved by bisection on the complementary error function (P(|Z| > z) = erfc(z / √2)).
+#[cfg(test)]
 pub fn z_two_sided(confidence: f64) -> f64 {
     let alpha = 1.0 - confidence;
     let (mut lo, mut hi) = (0.0_f64, 40.0_f64);

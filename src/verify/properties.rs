@@ -267,7 +267,7 @@ fn replay(
     );
     let (text, _) = finish(&doc, base)?;
     let obs = observation(s, s.command, false);
-    let line = crate::protocol::observation_line(&obs, locs, None, None);
+    let line = crate::wire::observation_line(&obs, locs, None, None);
     Ok(Replay {
         name: stem.into(),
         scenario_toml: format!("# verify: \"{property}\" fails in this situation\n{text}"),

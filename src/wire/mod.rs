@@ -1,5 +1,5 @@
 //! The wire format of the layer's observations and decisions (documented in `docs/decide.md`):
-//! [`input`] parses an observation line (and writes one back), [`output`] holds the decision
+//! `input` parses an observation line (and writes one back), `output` holds the decision
 //! object that `decide` answers with and that `explain --format json` and `observations.jsonl`
 //! reuse. No server here: the session that reads lines, keeps memory between them and bounds the
 //! work a line may ask for is [`crate::protocol`].
@@ -7,8 +7,8 @@
 //! Observations name locations and humans; angles are radians (as ROS reports them), distances
 //! metres, times seconds.
 
-pub mod input;
-pub mod output;
+pub(crate) mod input;
+pub(crate) mod output;
 
 pub(crate) use input::err;
 pub use input::{

@@ -74,7 +74,7 @@ pub struct Agent {
     pub name: String,
     /// Robot or human.
     pub role: Role,
-    /// The number of its noise stream ([`super::noise::agent_key`]): its draws follow it, not its
+    /// The number of its noise stream (`super::noise::agent_key`): its draws follow it, not its
     /// place among the agents.
     pub stream: u64,
     /// True position, metres.

@@ -2,12 +2,12 @@
 //! (MODEL.md §1–§3; the paper's "Experimental Setup").
 //!
 //! One [`World::step`] is one 30 Hz tick: every agent that is not halted takes one noisy step
-//! towards its target, then [`collision`] detection halts and undoes what came too close.
+//! towards its target, then `collision` detection halts and undoes what came too close.
 
-pub mod agent;
-pub mod collision;
-pub mod noise;
-pub mod tracking;
+pub(crate) mod agent;
+pub(crate) mod collision;
+pub(crate) mod noise;
+pub(crate) mod tracking;
 mod ziggurat_tables;
 
 use nalgebra::{Point2, Vector2};
@@ -39,7 +39,7 @@ pub struct World {
 
 impl World {
     /// Sets up a trial: agents at their starts (robot first, then the humans in file order), each
-    /// with its speed factor drawn from `noise` (the trial's [`noise::Stream::World`] source).
+    /// with its speed factor drawn from `noise` (the trial's `noise::Stream::World` source).
     pub fn new(scenario: &Scenario, noise: &mut TrialNoise) -> World {
         let mut agents = Vec::with_capacity(scenario.humans.len() + 1);
         let specs = std::iter::once((&scenario.robot, Role::Robot))
@@ -114,7 +114,7 @@ impl World {
     }
 
     /// Advances the world by one tick, drawing the noise of the agents that step from `noise`
-    /// (the trial's [`noise::Stream::World`] source).
+    /// (the trial's `noise::Stream::World` source).
     #[inline]
     pub fn step(&mut self, noise: &mut TrialNoise) {
         if self.is_still() {

@@ -25,7 +25,8 @@ pub struct Tracker {
 impl Tracker {
     /// Samples the world as the layer sees it at layer cycle `cycle`, drawing from `noise` (the
     /// trial's [`super::noise::Stream::Tracking`] source). `command` and `goal` come from the
-    /// robot controller.
+    /// robot controller. (Tests use it; the trial loop uses [`Tracker::observe_into`].)
+    #[cfg(test)]
     pub fn observe(
         &self,
         world: &World,
@@ -39,8 +40,8 @@ impl Tracker {
         obs
     }
 
-    /// [`Tracker::observe`] into `obs`, reusing its humans and their names (the trial loop
-    /// observes 120 times a trial; the same draws).
+    /// Samples the world into `obs`, as `observe` does, reusing its humans and their names (the
+    /// trial loop observes 120 times a trial; the same draws).
     pub fn observe_into(
         &self,
         world: &World,

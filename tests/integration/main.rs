@@ -19,7 +19,6 @@ mod layering;
 mod params;
 mod planner;
 mod plot;
-mod prediction;
 mod provenance;
 mod regression;
 mod replay;

@@ -3,8 +3,8 @@
 //! grid), re-derived when `--set layer.rules` changes the rule set, and written back into the
 //! `scenario.toml` of a run.
 
-use ethical_layer::layer::rules::{self, AsimovRules, Param, ParamValue, RuleSetInfo};
-use ethical_layer::model::Scenario;
+use ethical_layer::layer::rules::{self, AsimovRules, Param, RuleSetInfo};
+use ethical_layer::model::{ParamValue, Scenario};
 use ethical_layer::scenario::overrides::{self, Setting};
 use ethical_layer::scenario::resolved;
 use predicates::prelude::*;

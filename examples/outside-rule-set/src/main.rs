@@ -6,9 +6,9 @@
 //! holding its position) ranks as high. `robot_weight` is its parameter, set in a scenario's
 //! `[layer.params]` (or with `--set layer.params.robot_weight=0.5`).
 
-use ethical_layer::layer::rules::{self, Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
+use ethical_layer::layer::rules::{self, Choice, Context, Param, RuleSet, RuleSetInfo};
 use ethical_layer::layer::{Alternative, Score};
-use ethical_layer::model::Law;
+use ethical_layer::model::{Law, ParamValue};
 
 #[derive(Debug)]
 struct HumansFirst {

@@ -14,9 +14,9 @@
 //! walks through both):
 //!
 //! ```
-//! use ethical_layer::layer::rules::{self, Choice, Context, Param, ParamValue, RuleSet, RuleSetInfo};
+//! use ethical_layer::layer::rules::{self, Choice, Context, Param, RuleSet, RuleSetInfo};
 //! use ethical_layer::layer::{Alternative, EthicalLayer, Score};
-//! use ethical_layer::model::{Law, Observation, Pose, Scenario};
+//! use ethical_layer::model::{Law, Observation, ParamValue, Pose, Scenario};
 //! use nalgebra::Point2;
 //!
 //! /// A toy rule set: the robot's own safety, and the humans' only as much as `humans_weight`
@@ -90,7 +90,7 @@ pub use utilitarian::Utilitarian;
 use super::evaluation::{Score, Valuation};
 use super::{Alternative, AlternativeKind};
 use crate::model::{Law, LayerConfig};
-pub use crate::model::{ParamValue, Params};
+use crate::model::{ParamValue, Params};
 
 /// What a rule set knows of the cycle besides the alternatives.
 #[derive(Debug, Clone, Copy)]

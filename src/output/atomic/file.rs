@@ -145,11 +145,6 @@ impl OutFile {
         })
     }
 
-    /// Whether the destination is a stream (written as it goes, nothing renamed).
-    pub fn is_stream(&self) -> bool {
-        matches!(self.out, Some(Sink::Stream(_)))
-    }
-
     /// Appends bytes.
     pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
         let r = match self.out.as_mut().expect("not yet committed") {
@@ -177,9 +172,26 @@ impl OutFile {
     }
 }
 
-/// Writes `bytes` to `path` whole (see [`OutFile`]).
+/// Writes `bytes` to `path` whole (see `OutFile`).
 pub fn write_whole(path: &Path, bytes: &[u8], kind: &[u8], inputs: &Inputs) -> Result<()> {
     let mut f = OutFile::create(path, kind, inputs, false)?;
     f.write(bytes)?;
     f.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_folder_as_an_output_file_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        match check_out_file(dir.path(), b"x") {
+            Err(Error::Refused { path, why }) => {
+                assert_eq!(path, dir.path());
+                assert!(why.starts_with("is a folder"), "{why}");
+            }
+            other => panic!("expected Refused, got {other:?}"),
+        }
+    }
 }

@@ -153,6 +153,23 @@ fn clean_leftovers(dir: &Path, name: &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::EXIT_BAD_INPUT;
+
+    #[test]
+    fn a_held_lock_is_an_error_naming_its_holder() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("sweep.csv");
+        let _held = Lock::take(&dest).unwrap();
+        match Lock::take(&dest) {
+            Err(e @ Error::Locked { pid, .. }) => {
+                assert_eq!(pid, Some(std::process::id()));
+                let holder = format!("process {} is writing it", std::process::id());
+                assert!(e.to_string().contains(&holder), "{e}");
+                assert_eq!(e.exit_code(), EXIT_BAD_INPUT);
+            }
+            other => panic!("expected Locked, got {other:?}"),
+        }
+    }
 
     #[test]
     fn leftovers_are_only_our_own_names() {

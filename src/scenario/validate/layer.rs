@@ -1,8 +1,8 @@
 //! `[layer]`: the Ethical Layer's parameters (MODEL.md §5).
 
 use super::{Bounds, Res, number, whole};
-use crate::layer::rules::{self, ParamValue, Params, RuleSetInfo};
-use crate::model::{Generation, LayerConfig};
+use crate::layer::rules::{self, RuleSetInfo};
+use crate::model::{Generation, LayerConfig, ParamValue, Params};
 use crate::scenario::diagnostics::{Cx, edit_distance, nearest, num, quoted};
 use crate::scenario::limits::{MAX_BETA, MAX_DISTANCE, MAX_PATH_FRACTIONS, MAX_THRESHOLD};
 use crate::scenario::raw::{OLD_PARAMS, RawLayer, S};

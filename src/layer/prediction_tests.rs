@@ -1,7 +1,7 @@
 //! The prediction module's exact event-by-event solution against a fine fixed-step simulation of
 //! the same rule (MODEL.md §5.4), on random situations.
 
-use ethical_layer::layer::prediction::{Ending, Final, Mover, predict};
+use super::prediction::{Ending, Final, Mover, predict};
 use nalgebra::{Point2, Vector2, distance};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
