@@ -45,6 +45,11 @@ pub fn verify(r: &VerifyRequest) -> Result<i32> {
     crate::scenario::keys::forget_params_if_rules_change(&mut base.doc, &subject_rules);
     let settings = Setting::parse_all(&r.sets)?;
     if !settings.is_empty() {
+        // Checked once against the subject's layer, so that a parameter its rule set does not
+        // declare is an error at the `--set` that names it, not at the first configuration.
+        let mut with_subject = base.doc.clone();
+        subject.apply(&mut with_subject)?;
+        overrides::apply_settings(&with_subject, &settings, &base.path)?;
         let applied = overrides::apply_settings(&base.doc, &settings, &base.path)?;
         (base.doc, base.scenario) = (applied.doc, applied.scenario);
     }

@@ -7,6 +7,7 @@ use assert_cmd::Command;
 use ethical_layer::layer::EthicalLayer;
 use ethical_layer::model::{HumanObservation, Observation, Pose};
 use nalgebra::{Point2, Vector2};
+use predicates::prelude::*;
 use predicates::str::contains;
 
 fn verify(rules: &str, out: &std::path::Path) -> assert_cmd::assert::Assert {
@@ -172,6 +173,22 @@ fn verify_rejects_bad_settings_with_exit_code_2() {
         .code(2)
         .stderr(contains("layer.beta"));
     verify_with("asimov", tmp.path(), &["--humans", "3"]).code(2);
+    assert!(!tmp.path().join("properties.csv").exists());
+}
+
+/// A parameter that the rule set under verification does not declare (`obey_when_safe` is
+/// asimov's, the scenario's own rule set) is an error at the `--set` that names it.
+#[test]
+fn verify_refuses_a_parameter_its_rule_set_does_not_declare_at_the_set() {
+    let tmp = tempfile::tempdir().unwrap();
+    let set = "layer.params.obey_when_safe=true";
+    verify_with("utilitarian", tmp.path(), &["--set", set])
+        .code(2)
+        .stderr(contains(format!(
+            "with --set {set}: key `layer.params.obey_when_safe`"
+        )))
+        .stderr(contains("rule set \"utilitarian\" has no parameters"))
+        .stderr(contains("a configuration is invalid").not());
     assert!(!tmp.path().join("properties.csv").exists());
 }
 
