@@ -69,7 +69,15 @@ impl Cx<'_> {
                 return self.err(Some(span), &key, unknown_key(field, known));
             }
         }
-        self.err(Some(span), &key, plain_types(e.message().trim()))
+        let message = match e.message().trim() {
+            // toml's words for an integer beyond i64 in a field of any type, without the value:
+            // the span holds it.
+            "u64 value was too large" => {
+                beyond_toml(&format!("integer `{}`", self.text[span.clone()].trim()))
+            }
+            m => plain_types(m),
+        };
+        self.err(Some(span), &key, message)
     }
 
     /// An error at a written value.
@@ -344,11 +352,25 @@ pub(crate) fn plain_types(message: &str) -> String {
     {
         m.replace_range(start..start + len, &format!("{x:e}"));
     }
-    if let Some(i) = m.find(" as i128, expected any valid TOML value") {
+    // An integer beyond what the field holds: toml reports it as an i128.
+    if let Some(i) = m.find(" as i128, expected ") {
         let n = m[..i].trim_start_matches("invalid type: ");
-        m = format!("{n} is beyond TOML's whole numbers (at most 9223372036854775807)");
+        let expected = &m[i + " as i128, expected ".len()..];
+        m = if expected == "any valid TOML value" {
+            beyond_toml(n)
+        } else {
+            format!("{n} is too large: expected {expected}")
+        };
     }
     m
+}
+
+/// The message for an integer TOML cannot hold (`what` names it).
+fn beyond_toml(what: &str) -> String {
+    format!(
+        "{what} is beyond TOML's whole numbers (at most {})",
+        i64::MAX
+    )
 }
 
 /// A number for a message: as written for ordinary magnitudes, in exponent form for huge and
@@ -485,6 +507,32 @@ mod tests {
         assert_eq!(
             cx("name = \"x\"\ndescription = \"\"\n[[human]]\nstart = [1.0, 1.0]\n"),
             ("human".into(), "missing field `name`".into(), Some((3, 1)))
+        );
+        // serde's huge floats in all their digits are shown short, and an integer beyond i64
+        // (which toml reports as an i128 no TOML value can hold) says what the limit is.
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[run]\ntrials = 1e300\n"),
+            (
+                "run.trials".into(),
+                "invalid type: floating point `1e300`, expected a whole number".into(),
+                Some((4, 10))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[run]\nseed = 99999999999999999999\n"),
+            (
+                "run.seed".into(),
+                "integer `99999999999999999999` is too large: expected a whole number".into(),
+                Some((4, 8))
+            )
+        );
+        assert_eq!(
+            cx("name = \"x\"\ndescription = \"\"\n[layer.params]\nobey_when_safe = 9223372036854775808\n"),
+            (
+                "layer.params.obey_when_safe".into(),
+                "integer `9223372036854775808` is beyond TOML's whole numbers (at most 9223372036854775807)".into(),
+                Some((4, 18))
+            )
         );
         assert_eq!(
             cx("name = \"x\"\n"),
