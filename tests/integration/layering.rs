@@ -65,7 +65,7 @@ fn describe(module: &str) -> String {
 
 /// `src`'s text with comments, strings and character literals blanked out (newlines kept, so
 /// line numbers hold).
-fn code_only(src: &str) -> String {
+pub(super) fn code_only(src: &str) -> String {
     let c: Vec<char> = src.chars().collect();
     let mut out = String::with_capacity(src.len());
     let blank = |out: &mut String, ch: char| out.push(if ch == '\n' { '\n' } else { ' ' });

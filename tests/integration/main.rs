@@ -24,5 +24,6 @@ mod regression;
 mod replay;
 mod rules;
 mod scenarios;
+mod surface;
 mod sweep;
 mod verify;
