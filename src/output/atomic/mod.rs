@@ -28,7 +28,10 @@ use std::fs::File;
 use std::path::Path;
 
 use crate::error::{Error, Result};
-pub use file::{Existing, OutFile, check_out_file, open_nofollow, temp_file, write_whole};
+// write_whole on a line of its own: `unreachable_pub` narrows a `use` group as a whole, and
+// write_whole is re-exported by `output` (cargo fix would otherwise break the build).
+pub use file::write_whole;
+pub use file::{Existing, OutFile, check_out_file, open_nofollow, temp_file};
 pub use inputs::Inputs;
 pub use lock::Lock;
 pub use swap::{FolderSwap, check_out_folder};
