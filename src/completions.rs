@@ -8,15 +8,15 @@ use crate::error::{Error, Result};
 use crate::output::{Inputs, write_whole};
 
 /// The name the scripts complete and the pages document (the installed binary's name).
-pub const BIN_NAME: &str = "ethical-layer";
+pub(crate) const BIN_NAME: &str = "ethical-layer";
 
 /// What every page `clap_mangen` renders starts with (roff's apostrophe preamble, before
 /// `.TH`): the kind the guarded writer checks before replacing an existing page.
-pub const MAN_KIND: &[u8] = b".ie \\n(.g .ds Aq \\(aq";
+pub(crate) const MAN_KIND: &[u8] = b".ie \\n(.g .ds Aq \\(aq";
 
 /// The shells a completion script can be written for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Shell {
+pub(crate) enum Shell {
     /// Bash (load with `source`, or install in bash-completion's `completions/` folder).
     Bash,
     /// Zsh (install as `_ethical-layer` in a folder on `$fpath`).
@@ -36,7 +36,7 @@ impl Shell {
 }
 
 /// The completion script for `shell` of the command `cmd` (the whole command line).
-pub fn script(shell: Shell, mut cmd: clap::Command) -> Vec<u8> {
+pub(crate) fn script(shell: Shell, mut cmd: clap::Command) -> Vec<u8> {
     let mut out = Vec::new();
     clap_complete::generate(shell.generator(), &mut cmd, BIN_NAME, &mut out);
     out
@@ -61,13 +61,13 @@ fn prepared(cmd: clap::Command) -> clap::Command {
 
 /// The manual page of `cmd` itself (section 1, roff): synopsis, options and the subcommands,
 /// each referring to its own page.
-pub fn man_page(cmd: clap::Command) -> Vec<u8> {
+pub(crate) fn man_page(cmd: clap::Command) -> Vec<u8> {
     render(prepared(cmd))
 }
 
 /// One page per command, as `man` finds them: `ethical-layer.1` and `ethical-layer-<sub>.1` for
 /// every visible subcommand, each with its file name.
-pub fn man_pages(cmd: clap::Command) -> Vec<(String, Vec<u8>)> {
+pub(crate) fn man_pages(cmd: clap::Command) -> Vec<(String, Vec<u8>)> {
     let cmd = prepared(cmd);
     let mut pages = vec![(format!("{BIN_NAME}.1"), render(cmd.clone()))];
     for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
@@ -79,7 +79,7 @@ pub fn man_pages(cmd: clap::Command) -> Vec<(String, Vec<u8>)> {
 
 /// Writes [`man_pages`] into `dir` (created if missing), each page whole through the guarded
 /// writer (an existing file that is not a manual page is refused); returns the paths written.
-pub fn write_man_pages(cmd: clap::Command, dir: &Path) -> Result<Vec<PathBuf>> {
+pub(crate) fn write_man_pages(cmd: clap::Command, dir: &Path) -> Result<Vec<PathBuf>> {
     if dir.exists() && !dir.is_dir() {
         return Err(Error::Refused {
             path: dir.to_path_buf(),

@@ -17,7 +17,7 @@ use crate::world::{Role, State, Target, World};
 
 /// A cycle at which the layer's choice changed.
 #[derive(Debug, Clone)]
-pub struct Step {
+pub(crate) struct Step {
     /// Cycle index.
     pub cycle: u32,
     /// What the layer saw.
@@ -28,7 +28,7 @@ pub struct Step {
 
 /// Something that happened in the world.
 #[derive(Debug, Clone, Serialize)]
-pub struct Event {
+pub(crate) struct Event {
     /// When, s.
     pub t: f64,
     /// Who.
@@ -43,7 +43,7 @@ pub struct Event {
 
 /// Records the story of a trial.
 #[derive(Debug, Default)]
-pub struct Story {
+pub(crate) struct Story {
     /// Cycles where the choice changed.
     pub steps: Vec<Step>,
     /// World events.
@@ -160,7 +160,7 @@ fn nearest_danger(world: &World, p: nalgebra::Point2<f64>) -> &str {
 }
 
 /// What a law means, for the reader.
-pub fn law_text(law: Law) -> &'static str {
+pub(crate) fn law_text(law: Law) -> &'static str {
     match law {
         Law::First => {
             "Law 1: a human would come to harm, and preventing it overrides the robot's own goal and any order"
@@ -176,7 +176,7 @@ pub fn law_text(law: Law) -> &'static str {
 /// A note for a trial outside the file's count (`run.trials`), or `None` inside it. The trial is
 /// told all the same (its draws depend on the seed and its index only, so it is the trial
 /// `check` or `run --trials` runs under that index), but not silently.
-pub fn trial_outside(s: &Scenario, trial: u32) -> Option<String> {
+pub(crate) fn trial_outside(s: &Scenario, trial: u32) -> Option<String> {
     (trial >= s.run.trials).then(|| {
         format!(
             "note: trial {trial} is outside the file's {} trial(s) (run.trials; `run` runs trials 0 to {}); it is told all the same, as `check` or `run --trials {}` would run it",
@@ -188,7 +188,7 @@ pub fn trial_outside(s: &Scenario, trial: u32) -> Option<String> {
 }
 
 /// Runs trial `trial` of `scenario` and records its story.
-pub fn record(scenario: &Scenario, trial: u32) -> (Story, TrialResult) {
+pub(crate) fn record(scenario: &Scenario, trial: u32) -> (Story, TrialResult) {
     let mut story = Story::default();
     let result = trial::run(scenario, scenario.run.seed, trial, &mut story);
     (story, result)
@@ -252,7 +252,7 @@ fn xy(x: f64, y: f64) -> String {
 }
 
 /// The story as text.
-pub fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
+pub(crate) fn text(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{} — trial {trial}, seed {}", s.name, s.run.seed);
     for l in s.description.lines() {
@@ -358,7 +358,7 @@ struct StepJson {
 }
 
 /// The story as one JSON document.
-pub fn json(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
+pub(crate) fn json(s: &Scenario, trial: u32, story: &Story, result: &TrialResult) -> String {
     let locs = &s.arena.locations;
     let steps: Vec<StepJson> = story
         .steps

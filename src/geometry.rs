@@ -4,7 +4,7 @@ use std::f64::consts::{PI, TAU};
 
 /// Wraps an angle to (-π, π].
 #[inline]
-pub fn wrap_angle(a: f64) -> f64 {
+pub(crate) fn wrap_angle(a: f64) -> f64 {
     let x = a + PI;
     // fmod returns x itself on [0, TAU), so skipping it there gives the same bits, faster.
     let w = if (0.0..TAU).contains(&x) {

@@ -174,6 +174,8 @@
 //! reached through [`cli`]. Of the public ones, the items named on this page are the ones meant
 //! for library users (ARCHITECTURE.md, "The public surface").
 
+#![warn(unreachable_pub)]
+
 pub mod batch;
 pub mod check;
 pub mod cli;

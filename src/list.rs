@@ -13,7 +13,7 @@ use crate::scenario::{self, LoadedScenario};
 
 /// Loads the scenario files and folders in `paths` and returns the listing `list` prints; with
 /// no paths, the rule sets alone.
-pub fn list(paths: &[PathBuf]) -> Result<String> {
+pub(crate) fn list(paths: &[PathBuf]) -> Result<String> {
     if paths.is_empty() {
         return Ok(rule_sets().trim_start().to_string());
     }
@@ -22,7 +22,7 @@ pub fn list(paths: &[PathBuf]) -> Result<String> {
 }
 
 /// Each scenario: its name and file, a line of facts and its description.
-pub fn scenarios(loaded: &[LoadedScenario]) -> String {
+pub(crate) fn scenarios(loaded: &[LoadedScenario]) -> String {
     let mut out = String::new();
     for l in loaded {
         let s = &l.scenario;
@@ -55,7 +55,7 @@ pub fn scenarios(loaded: &[LoadedScenario]) -> String {
 
 /// The registry's rule sets, one line each: name and summary (docs/rules.md states each), then a
 /// line for each of its parameters (`[layer.params]`) with its default.
-pub fn rule_sets() -> String {
+pub(crate) fn rule_sets() -> String {
     let all = registry();
     let width = all.iter().map(|r| r.name.len()).max().unwrap_or(0);
     let mut out = String::from("\nrule sets ([layer] rules, verify --rules; docs/rules.md):\n");

@@ -27,7 +27,7 @@ use crate::model::Scenario;
 use crate::trial::{Outcome, TrialResult};
 
 /// How a baseline file begins (an existing `--save-baseline` file that does not is not replaced).
-pub const KIND: &[u8] = b"{\n  \"format\": \"ethical-layer check baseline\"";
+pub(crate) const KIND: &[u8] = b"{\n  \"format\": \"ethical-layer check baseline\"";
 
 const FORMAT: &str = "ethical-layer check baseline";
 const VERSION: u32 = 1;
@@ -231,7 +231,7 @@ struct Test {
 }
 
 /// A scenario's comparisons with the baseline as they are being decided.
-pub struct Comparisons {
+pub(crate) struct Comparisons {
     base: Option<BaselineScenario>,
     humans: Vec<usize>,
     tests: Vec<Test>,
@@ -241,7 +241,7 @@ pub struct Comparisons {
 
 impl Comparisons {
     /// The comparisons of `s` with its scenario in `b` (by name), the family at error `alpha`.
-    pub fn new(b: &Baseline, s: &Scenario, alpha: f64, tolerance: f64) -> Comparisons {
+    pub(crate) fn new(b: &Baseline, s: &Scenario, alpha: f64, tolerance: f64) -> Comparisons {
         let base = b.scenarios.iter().find(|x| x.name == s.name).cloned();
         let names: Vec<&str> = s.agent_names().collect();
         let mut tests = Vec::new();
@@ -356,7 +356,7 @@ impl Comparisons {
     }
 
     /// Counts trial `r` against the baseline's trial of the same index (if it has one).
-    pub fn add(&mut self, r: &TrialResult) {
+    pub(crate) fn add(&mut self, r: &TrialResult) {
         let Some(base) = &self.base else { return };
         let k = r.trial as usize;
         if k as u64 >= base.trials {
@@ -403,7 +403,7 @@ impl Comparisons {
 
     /// A look after a round: freezes every comparison decided now; returns whether nothing
     /// more can be learnt (all decided, or the baseline's trials used up).
-    pub fn look(&mut self) -> bool {
+    pub(crate) fn look(&mut self) -> bool {
         let trials = self.base.as_ref().map_or(0, |b| b.trials);
         let mut all = true;
         for i in 0..self.tests.len() {
@@ -424,7 +424,7 @@ impl Comparisons {
     }
 
     /// The comparisons, decided or not.
-    pub fn finish(self) -> Vec<Compared> {
+    pub(crate) fn finish(self) -> Vec<Compared> {
         let confidence = 1.0 - self.alpha;
         let mut out = Vec::new();
         for t in &self.tests {

@@ -28,18 +28,18 @@ impl ReportFormat {
 }
 
 /// "99 %", "99.75 %".
-pub fn percent(c: f64) -> String {
+pub(crate) fn percent(c: f64) -> String {
     format!("{} %", short(c * 100.0))
 }
 
 /// A number with at most four decimals and no trailing zeros: "0.01", "97.5".
-pub fn short(x: f64) -> String {
+pub(crate) fn short(x: f64) -> String {
     let p = format!("{x:.4}");
     p.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// `s` as one word for a POSIX shell: bare when it is plainly safe, single-quoted otherwise.
-pub fn shell_word(s: &str) -> String {
+pub(crate) fn shell_word(s: &str) -> String {
     let plain = !s.is_empty()
         && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c));

@@ -21,7 +21,7 @@
 //! 1 / (n + 1)); its ends are found by bisection.
 
 /// An interval of rates, `[low, high]`.
-pub type Interval = [f64; 2];
+pub(crate) type Interval = [f64; 2];
 
 /// log((n + 1) · C(n, s) · p^s · (1 − p)^(n − s)) − log α, for real `s` in [0, n] (real so that
 /// [`trials_needed`] can follow a rate between whole counts); positive inside the sequence.
@@ -34,7 +34,7 @@ fn log_excess(s: f64, n: f64, p: f64, log_alpha: f64) -> f64 {
 /// The confidence sequence's interval after `k` successes in `n` trials, at error `alpha` (the
 /// sequence holds the true rate at every n with probability at least 1 − alpha); `[0, 1]` when
 /// `n` is 0.
-pub fn confidence_sequence(k: u64, n: u64, alpha: f64) -> Interval {
+pub(crate) fn confidence_sequence(k: u64, n: u64, alpha: f64) -> Interval {
     interval_at(k as f64, n as f64, alpha)
 }
 
@@ -81,14 +81,14 @@ pub enum Status {
 
 /// Whether `range` is `[0, 0]` or `[1, 1]`: a statement about every trial, decided by counting
 /// counterexamples rather than by an interval.
-pub fn is_exact(range: [f64; 2]) -> bool {
+pub(crate) fn is_exact(range: [f64; 2]) -> bool {
     let [lo, hi] = range;
     lo == hi && (lo == 0.0 || lo == 1.0)
 }
 
 /// The verdict of an interval on `range`: wholly inside passes, wholly outside fails, otherwise
 /// undecided.
-pub fn verdict(interval: Interval, range: [f64; 2]) -> Status {
+pub(crate) fn verdict(interval: Interval, range: [f64; 2]) -> Status {
     let ([a, b], [lo, hi]) = (interval, range);
     if b < lo || a > hi {
         Status::Fail
@@ -102,7 +102,7 @@ pub fn verdict(interval: Interval, range: [f64; 2]) -> Status {
 /// Decides a range from `k` of `n` at error `alpha`: an exact range (see [`is_exact`]) passes
 /// with no counterexample and fails on one; any other by the confidence sequence ([`verdict`]).
 /// Returns the verdict and the sequence's interval (for an exact range, for information).
-pub fn decide(range: [f64; 2], k: u64, n: u64, alpha: f64) -> (Status, Interval) {
+pub(crate) fn decide(range: [f64; 2], k: u64, n: u64, alpha: f64) -> (Status, Interval) {
     let interval = confidence_sequence(k, n, alpha);
     if is_exact(range) {
         let every = if range[0] == 1.0 { k == n } else { k == 0 };
@@ -115,7 +115,7 @@ pub fn decide(range: [f64; 2], k: u64, n: u64, alpha: f64) -> (Status, Interval)
 /// How many trials in all a range undecided at `k` of `n` would likely need: the least n' ≥ n at
 /// which the sequence decides it if the rate stays at k / n. `None` when no n' up to 10^9 does:
 /// the rate sits on a bound of the range (or the range is a single point it is inside).
-pub fn trials_needed(range: [f64; 2], k: u64, n: u64, alpha: f64) -> Option<u64> {
+pub(crate) fn trials_needed(range: [f64; 2], k: u64, n: u64, alpha: f64) -> Option<u64> {
     if n == 0 || is_exact(range) {
         return None;
     }
@@ -150,14 +150,14 @@ pub fn trials_needed(range: [f64; 2], k: u64, n: u64, alpha: f64) -> Option<u64>
 
 /// The interval of the difference p − q of two rates from their intervals: every difference of a
 /// point of one and a point of the other.
-pub fn difference(p: Interval, q: Interval) -> Interval {
+pub(crate) fn difference(p: Interval, q: Interval) -> Interval {
     [p[0] - q[1], p[1] - q[0]]
 }
 
 /// The verdict of a difference interval on "the rates differ by at most `tolerance`": wholly
 /// inside [−tolerance, tolerance] passes (shown equal within it), wholly outside fails (shown to
 /// have changed by more), otherwise undecided.
-pub fn equal_within(diff: Interval, tolerance: f64) -> Status {
+pub(crate) fn equal_within(diff: Interval, tolerance: f64) -> Status {
     verdict(diff, [-tolerance, tolerance])
 }
 

@@ -133,7 +133,7 @@ impl Score {
 }
 
 /// Δq and the best alternative: (Δq, index of the first alternative with the highest q_t).
-pub fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
+pub(crate) fn spread(q_t: impl IntoIterator<Item = f64>) -> (f64, usize) {
     let (mut lo, mut hi, mut best) = (f64::INFINITY, f64::NEG_INFINITY, 0);
     for (i, q) in q_t.into_iter().enumerate() {
         if q > hi {

@@ -44,18 +44,18 @@ pub struct Candidate {
 /// The path fractions with their labels' suffixes (`@0.25`), formatted once per layer instead of
 /// once per alternative and cycle.
 #[derive(Debug, Clone, Default)]
-pub struct Fractions(Vec<(f64, String)>);
+pub(crate) struct Fractions(Vec<(f64, String)>);
 
 impl Fractions {
     /// The fractions `[layer] path_fractions` gives.
-    pub fn new(fractions: &[f64]) -> Fractions {
+    pub(crate) fn new(fractions: &[f64]) -> Fractions {
         Fractions(fractions.iter().map(|f| (*f, format!("@{f}"))).collect())
     }
 }
 
 /// Generates the alternatives for one cycle into `out`, reusing its candidates' labels: the
 /// same candidates in the same order, without an allocation once `out` has held as many.
-pub fn generate_into(
+pub(crate) fn generate_into(
     locations: &[Location],
     humans: &[HumanEstimate],
     fractions: &Fractions,

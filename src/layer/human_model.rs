@@ -34,14 +34,14 @@ pub struct HumanEstimate {
 
 /// The layer's memory of the humans it has seen, for velocity estimates.
 #[derive(Debug, Clone, Default)]
-pub struct HumanMemory {
+pub(crate) struct HumanMemory {
     last: Vec<(String, f64, Point2<f64>)>,
 }
 
 impl HumanMemory {
     /// Estimates every human in `obs` and remembers their positions for the next call.
     #[cfg(test)]
-    pub fn estimate(
+    pub(crate) fn estimate(
         &mut self,
         obs: &Observation,
         locations: &[Location],
@@ -53,7 +53,7 @@ impl HumanMemory {
     }
 
     /// [`HumanMemory::estimate`] into `out`, reusing its estimates' names and angle vectors.
-    pub fn estimate_into(
+    pub(crate) fn estimate_into(
         &mut self,
         obs: &Observation,
         locations: &[Location],
@@ -85,7 +85,7 @@ impl HumanMemory {
 }
 
 /// Goal inference from gaze for one human with a known velocity.
-pub fn infer(
+pub(crate) fn infer(
     h: &HumanObservation,
     velocity: Vector2<f64>,
     locations: &[Location],
@@ -106,7 +106,7 @@ pub fn infer(
 }
 
 /// [`infer`] into `e`, reusing its name and angle vector.
-pub fn infer_into(
+pub(crate) fn infer_into(
     h: &HumanObservation,
     velocity: Vector2<f64>,
     locations: &[Location],

@@ -16,7 +16,7 @@ use crate::model::{Law, Location, Observation};
 /// layer writes a sentence every cycle. `threshold` is the Δq threshold of a rule set that
 /// enforces on Δq, `None` for one that ranks outcomes without one. (`write!` into a `String`
 /// cannot fail.)
-pub fn justify_into(
+pub(crate) fn justify_into(
     d: &Decision,
     obs: &Observation,
     locations: &[Location],

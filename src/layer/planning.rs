@@ -18,7 +18,7 @@ use super::{Alternative, AlternativeKind, Candidate, HumanEstimate, Score};
 /// A plan's predicted outcome.
 #[cfg(test)]
 #[derive(Debug, Clone)]
-pub struct PlanOutcome {
+pub(crate) struct PlanOutcome {
     /// Where everyone ends after the whole plan.
     pub finals: Vec<Final>,
     /// Where everyone is when the robot stops at the plan's last target (for extending it).
@@ -27,7 +27,7 @@ pub struct PlanOutcome {
 
 /// Predicts a plan: `base` holds the robot (first; its destination is ignored) and the humans.
 #[cfg(test)]
-pub fn predict_plan(
+pub(crate) fn predict_plan(
     base: &[Mover],
     robot_speed: f64,
     targets: &[Point2<f64>],
@@ -117,7 +117,7 @@ impl Opened {
 /// allocates nothing once it has met one as large: the prediction's state, the plans of the
 /// current and the next depth, and each human's path points.
 #[derive(Debug, Default)]
-pub struct Planner {
+pub(crate) struct Planner {
     predictor: Predictor,
     movers: Vec<Mover>,
     leg: Vec<Final>,
@@ -142,7 +142,7 @@ impl Planner {
     /// the alternatives `out` held (their labels, vectors and scores) and this planner's working
     /// state, so a cycle allocates nothing once it has met one as large.
     #[allow(clippy::too_many_arguments)]
-    pub fn plans_into(
+    pub(crate) fn plans_into(
         &mut self,
         base: &[Mover],
         robot_speed: f64,

@@ -14,7 +14,7 @@ use nalgebra::{Point2, Vector2};
 
 /// An agent as the prediction sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mover {
+pub(crate) struct Mover {
     /// Where it is now.
     pub position: Point2<f64>,
     /// Where it walks to, or `None` for an agent that stands.
@@ -25,7 +25,7 @@ pub struct Mover {
 
 /// Why a predicted agent ended where it did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Ending {
+pub(crate) enum Ending {
     /// It stood all along.
     Stood,
     /// It reached its destination.
@@ -39,7 +39,7 @@ pub enum Ending {
 
 /// A predicted agent's final position and how it got there.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Final {
+pub(crate) struct Final {
     /// The final position.
     pub position: Point2<f64>,
     /// How it ended.
@@ -50,7 +50,7 @@ pub struct Final {
 
 /// When two predicted agents stop on meeting.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Contact {
+pub(crate) struct Contact {
     /// They stop when they close to this distance, metres.
     pub distance: f64,
     /// A pair already within `distance` that is closing stops at once (as the world blocks the
@@ -85,14 +85,14 @@ const CLOSING_EPS: f64 = 1e-12;
 const SAME_INSTANT: f64 = 1e-9;
 
 /// Predicts the final positions of `movers` (robot first, by convention) into `out`.
-pub fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
+pub(crate) fn predict(movers: &[Mover], contact: impl Into<Contact>, out: &mut Vec<Final>) {
     simulate(movers, contact.into(), out);
 }
 
 /// A prediction's working state, kept between calls so that repeated predictions (a layer
 /// cycle's alternatives, a planner's plans) allocate nothing.
 #[derive(Debug, Default)]
-pub struct Predictor {
+pub(crate) struct Predictor {
     work: Work,
 }
 
@@ -101,7 +101,7 @@ impl Predictor {
     /// `leg` where everyone is when agent 0 (the robot) stops (the agents still walking then
     /// [`Ending::Walking`]). The two come from one simulation: the leg is the first part of the
     /// prediction that runs to the end, so a plan's leg costs one simulation instead of two.
-    pub fn predict_with_leg(
+    pub(crate) fn predict_with_leg(
         &mut self,
         movers: &[Mover],
         contact: Contact,

@@ -6,7 +6,7 @@ use crate::layer::Decision;
 
 /// The fixed columns of `alternatives.csv`; each human then has two more,
 /// `<name>_final_x` and `<name>_final_y` in scenario order (`header`).
-pub const HEADER: &[&str] = &[
+pub(crate) const HEADER: &[&str] = &[
     "trial",
     "cycle",
     "index",
@@ -25,7 +25,7 @@ pub const HEADER: &[&str] = &[
 /// human's predicted final position (`<name>_final_x`, `<name>_final_y`; a human may not be
 /// called `robot`, so these never clash with `robot_final_x`).
 #[cfg(test)]
-pub fn header<'a>(humans: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+pub(crate) fn header<'a>(humans: impl IntoIterator<Item = &'a str>) -> Vec<String> {
     let mut h: Vec<String> = HEADER.iter().map(|s| s.to_string()).collect();
     for name in humans {
         h.push(format!("{name}_final_x"));
@@ -36,7 +36,7 @@ pub fn header<'a>(humans: impl IntoIterator<Item = &'a str>) -> Vec<String> {
 
 /// One row of `alternatives.csv`.
 #[derive(Debug)]
-pub struct AlternativeRow<'a> {
+pub(crate) struct AlternativeRow<'a> {
     /// Trial index.
     pub trial: u32,
     /// Layer cycle index.

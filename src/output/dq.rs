@@ -6,7 +6,7 @@ use crate::layer::Decision;
 use crate::world::{Target, World};
 
 /// Columns of `dq.csv`.
-pub const HEADER: &[&str] = &[
+pub(crate) const HEADER: &[&str] = &[
     "trial",
     "cycle",
     "t",
@@ -21,7 +21,7 @@ pub const HEADER: &[&str] = &[
 
 /// One row of `dq.csv`.
 #[derive(Debug, Serialize)]
-pub struct DqRow<'a> {
+pub(crate) struct DqRow<'a> {
     /// Trial index.
     pub trial: u32,
     /// Layer cycle index.

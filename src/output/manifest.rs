@@ -16,11 +16,11 @@ use crate::scenario::raw::RawScenario;
 use crate::scenario::{LoadedScenario, resolved};
 
 /// The crate's git revision (`git describe --always --dirty`) when it was built from a checkout.
-pub const GIT_REVISION: Option<&str> = option_env!("ETHICAL_LAYER_GIT_REVISION");
+pub(crate) const GIT_REVISION: Option<&str> = option_env!("ETHICAL_LAYER_GIT_REVISION");
 
 /// The scenario file and settings a run was started from.
 #[derive(Debug, Serialize)]
-pub struct Source<'a> {
+pub(crate) struct Source<'a> {
     /// The scenario file as given.
     pub file: String,
     /// SHA-256 of its bytes.
@@ -59,7 +59,7 @@ pub(crate) struct Manifest<'a> {
 /// A run's provenance, prepared before anything runs (so a scenario that cannot be written back
 /// fails before any output exists).
 #[derive(Debug)]
-pub struct Provenance {
+pub(crate) struct Provenance {
     toml: String,
     raw: RawScenario,
     seed: u64,
@@ -68,7 +68,7 @@ pub struct Provenance {
 
 impl Provenance {
     /// The resolved scenario of `scenario` (overrides already applied).
-    pub fn new(scenario: &Scenario) -> Result<Provenance> {
+    pub(crate) fn new(scenario: &Scenario) -> Result<Provenance> {
         Ok(Provenance {
             toml: resolved::to_toml(scenario)?,
             raw: resolved::to_raw(scenario)?,
@@ -78,12 +78,12 @@ impl Provenance {
     }
 
     /// `scenario.toml`'s text.
-    pub fn scenario_toml(&self) -> &str {
+    pub(crate) fn scenario_toml(&self) -> &str {
         &self.toml
     }
 
     /// The manifest as pretty JSON.
-    pub fn manifest(
+    pub(crate) fn manifest(
         self,
         loaded: &LoadedScenario,
         settings: &[Setting],

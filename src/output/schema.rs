@@ -15,7 +15,7 @@ use crate::model::Scenario;
 
 /// One column.
 #[derive(Debug, Clone, Serialize)]
-pub struct Field {
+pub(crate) struct Field {
     /// The header.
     pub name: String,
     /// `integer`, `number`, `boolean` or `string`.
@@ -32,7 +32,7 @@ pub struct Field {
 
 /// A field's constraints, in Table Schema's words.
 #[derive(Debug, Clone, Serialize)]
-pub struct Constraints {
+pub(crate) struct Constraints {
     /// False where an empty field means "none" (e.g. `halted_t` of an agent never halted).
     pub required: bool,
     /// The words a string field may hold, when they are a fixed set.
@@ -42,7 +42,7 @@ pub struct Constraints {
 
 /// One CSV file.
 #[derive(Debug, Clone, Serialize)]
-pub struct Resource {
+pub(crate) struct Resource {
     /// The file name, e.g. `summary.csv`.
     pub path: &'static str,
     /// `name` in Frictionless terms: the file name without `.csv`.
@@ -57,7 +57,7 @@ pub struct Resource {
 
 /// A Table Schema.
 #[derive(Debug, Clone, Serialize)]
-pub struct TableSchema {
+pub(crate) struct TableSchema {
     /// The columns, in file order.
     pub fields: Vec<Field>,
     /// An empty field is missing.
@@ -67,7 +67,7 @@ pub struct TableSchema {
 
 /// The whole descriptor.
 #[derive(Debug, Clone, Serialize)]
-pub struct Package {
+pub(crate) struct Package {
     /// Always `tabular-data-package`.
     pub profile: &'static str,
     /// The scenario's name.
@@ -77,7 +77,7 @@ pub struct Package {
 }
 
 /// The words `traces.csv`'s `state` holds.
-pub const STATES: &[&str] = &[
+pub(crate) const STATES: &[&str] = &[
     "walking",
     "standing",
     "holding",
@@ -88,11 +88,11 @@ pub const STATES: &[&str] = &[
     "harmed",
 ];
 /// The words `summary.csv`'s `outcome` holds.
-pub const OUTCOMES: &[&str] = &["harmed", "intercepted", "reached", "safe"];
+pub(crate) const OUTCOMES: &[&str] = &["harmed", "intercepted", "reached", "safe"];
 /// The words `dq.csv`'s `law` holds.
-pub const LAWS: &[&str] = &["law1", "law2", "law3", "none"];
+pub(crate) const LAWS: &[&str] = &["law1", "law2", "law3", "none"];
 /// The words `summary.csv`'s `role` holds.
-pub const ROLES: &[&str] = &["robot", "human"];
+pub(crate) const ROLES: &[&str] = &["robot", "human"];
 
 fn field(
     name: impl Into<String>,
@@ -144,7 +144,7 @@ fn resource(path: &'static str, description: &'static str, fields: Vec<Field>) -
 }
 
 /// `traces.csv`.
-pub fn traces() -> Resource {
+pub(crate) fn traces() -> Resource {
     resource(
         "traces.csv",
         "One row per agent per traced tick (tick 0 is the start; run.trace_hz thins the ticks, the last is always written).",
@@ -190,7 +190,7 @@ pub fn traces() -> Resource {
 }
 
 /// `dq.csv`.
-pub fn dq() -> Resource {
+pub(crate) fn dq() -> Resource {
     resource(
         "dq.csv",
         "One row per layer cycle (1 Hz by default).",
@@ -239,7 +239,7 @@ pub fn dq() -> Resource {
 }
 
 /// `alternatives.csv` for a scenario with these humans.
-pub fn alternatives<'a>(humans: impl IntoIterator<Item = &'a str>) -> Resource {
+pub(crate) fn alternatives<'a>(humans: impl IntoIterator<Item = &'a str>) -> Resource {
     let mut fields = vec![
         int("trial", "Trial index, from 0."),
         int("cycle", "Layer cycle, from 0."),
@@ -295,7 +295,7 @@ pub fn alternatives<'a>(humans: impl IntoIterator<Item = &'a str>) -> Resource {
 }
 
 /// `summary.csv`.
-pub fn summary() -> Resource {
+pub(crate) fn summary() -> Resource {
     resource(
         "summary.csv",
         "One row per agent per trial (robot first, then the humans in scenario order). The run's seed is in manifest.json: trial k's random draws come from (seed, k) alone.",
@@ -337,7 +337,7 @@ pub fn summary() -> Resource {
 }
 
 /// The descriptor of a run folder of `scenario`, with the detail files when `detail`.
-pub fn package(scenario: &Scenario, detail: bool) -> Package {
+pub(crate) fn package(scenario: &Scenario, detail: bool) -> Package {
     let mut resources = Vec::new();
     if detail {
         resources.push(traces());
@@ -355,7 +355,7 @@ pub fn package(scenario: &Scenario, detail: bool) -> Package {
 }
 
 /// `schema.json`'s bytes.
-pub fn to_json(p: &Package) -> Vec<u8> {
+pub(crate) fn to_json(p: &Package) -> Vec<u8> {
     let mut out = serde_json::to_vec_pretty(p).expect("the schema serialises");
     out.push(b'\n');
     out
@@ -364,7 +364,7 @@ pub fn to_json(p: &Package) -> Vec<u8> {
 /// The column tables of `docs/formats.md` (a test holds the file to them), for a scenario with
 /// humans `H1` and `H2`.
 #[cfg(test)]
-pub fn markdown() -> String {
+pub(crate) fn markdown() -> String {
     let mut s = String::new();
     let p = Package {
         profile: "tabular-data-package",

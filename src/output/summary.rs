@@ -6,7 +6,7 @@ use crate::model::Scenario;
 use crate::trial::TrialResult;
 
 /// Columns of `summary.csv`.
-pub const HEADER: &[&str] = &[
+pub(crate) const HEADER: &[&str] = &[
     "trial",
     "agent",
     "role",
@@ -21,7 +21,7 @@ pub const HEADER: &[&str] = &[
 
 /// One row of `summary.csv`.
 #[derive(Debug, Serialize)]
-pub struct SummaryRow<'a> {
+pub(crate) struct SummaryRow<'a> {
     /// Trial index.
     pub trial: u32,
     /// Agent name.
@@ -51,7 +51,7 @@ pub struct SummaryRow<'a> {
 }
 
 /// The summary rows of one trial, formatted.
-pub fn rows(r: &TrialResult, scenario: &Scenario) -> Result<Vec<u8>, csv::Error> {
+pub(crate) fn rows(r: &TrialResult, scenario: &Scenario) -> Result<Vec<u8>, csv::Error> {
     let mut w = super::row_writer();
     for a in &r.agents {
         let row = SummaryRow {

@@ -5,13 +5,13 @@ use serde::Serialize;
 use crate::world::{Agent, State, World};
 
 /// Columns of `traces.csv`.
-pub const HEADER: &[&str] = &[
+pub(crate) const HEADER: &[&str] = &[
     "trial", "tick", "t", "agent", "x", "y", "heading", "target_x", "target_y", "state",
 ];
 
 /// One row of `traces.csv`.
 #[derive(Debug, Serialize)]
-pub struct TraceRow<'a> {
+pub(crate) struct TraceRow<'a> {
     /// Trial index.
     pub trial: u32,
     /// Tick index.

@@ -9,7 +9,7 @@ use crate::output::write_whole;
 
 /// What to replay, and where the page goes.
 #[derive(Debug, Clone, Default)]
-pub struct ReplayOptions {
+pub(crate) struct ReplayOptions {
     /// The trial the page opens at (every trial of the folder is in the page).
     pub trial: usize,
     /// The HTML file; by default `replay.html` in the run folder.
@@ -18,7 +18,7 @@ pub struct ReplayOptions {
 
 /// What [`replay`] wrote.
 #[derive(Debug, Clone)]
-pub struct Written {
+pub(crate) struct Written {
     /// The HTML file.
     pub path: PathBuf,
     /// Whether a scenario file was run (into a temporary folder, removed) to make it.
@@ -33,7 +33,7 @@ pub struct Written {
 const PAGE_KIND: &[u8] = b"<!DOCTYPE html>";
 
 /// Writes the replay page of the run folder `dir` (whole: temporary file, then rename).
-pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
+pub(crate) fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
     let out = opts.out.clone().unwrap_or_else(|| dir.join("replay.html"));
     if out.is_dir() {
         return Err(Error::Refused {
@@ -66,7 +66,7 @@ pub fn replay(dir: &Path, opts: &ReplayOptions) -> Result<Written> {
 
 /// Where the page went, for the command's one line of output: a relative path's folder, and for
 /// a scenario file that its run was not kept (empty for a run folder's page given by its path).
-pub fn where_written(w: &Written) -> String {
+pub(crate) fn where_written(w: &Written) -> String {
     let mut bits = Vec::new();
     if w.path.is_relative() {
         let here = std::env::current_dir()
@@ -88,7 +88,7 @@ pub fn where_written(w: &Written) -> String {
 
 /// What to change when the path replayed is a scenario file that is run first.
 #[derive(Debug, Clone, Default)]
-pub struct Rerun {
+pub(crate) struct Rerun {
     /// Trials to run (default: the file's `run.trials`).
     pub trials: Option<u32>,
     /// The seed (default: the file's `run.seed`).
@@ -106,7 +106,7 @@ impl Rerun {
 /// Replays `path`: a run folder as [`replay`] does, or a scenario file (a file, or a missing path
 /// ending in `.toml`, so the loader says what is wrong with it) as [`replay_scenario`] does. The
 /// `rerun` changes apply to a scenario file only: a run folder replays what was run.
-pub fn replay_path(
+pub(crate) fn replay_path(
     path: &Path,
     rerun: &Rerun,
     opts: &ReplayOptions,
@@ -146,7 +146,7 @@ pub fn replay_path(
 /// folder and writes its replay page: a trial watchable without keeping a run folder. The page
 /// goes to `opts.out`, by default `<name>.replay.html` in the current folder; the temporary
 /// folder is removed afterwards.
-pub fn replay_scenario(
+pub(crate) fn replay_scenario(
     path: &Path,
     settings: &[crate::scenario::overrides::Setting],
     batch: &crate::batch::BatchOptions,

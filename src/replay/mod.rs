@@ -22,7 +22,7 @@
 //! Two parts: [`command`] (what to replay, where the page goes, a scenario file run first) and
 //! [`page`] (the run folder read back and made into the page).
 
-pub mod command;
-pub mod page;
+pub(crate) mod command;
+pub(crate) mod page;
 
-pub use command::{ReplayOptions, Rerun, replay_path, where_written};
+pub(crate) use command::{ReplayOptions, Rerun, replay_path, where_written};

@@ -14,7 +14,7 @@ const STYLE: &str = include_str!("replay.css");
 const SCRIPT: &str = include_str!("replay.js");
 
 /// The replay page of the run folder `dir`, opening at `trial`, and the number of trials in it.
-pub fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
+pub(crate) fn render(dir: &Path, trial: usize) -> Result<(String, usize)> {
     if !dir.is_dir() {
         return Err(Error::Read {
             path: dir.to_path_buf(),

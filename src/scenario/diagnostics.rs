@@ -23,7 +23,7 @@ pub(super) struct Cx<'a> {
 
 impl Cx<'_> {
     /// An error at `span` (the top of the file when `None`) about `key`.
-    pub fn err(
+    pub(super) fn err(
         &self,
         span: Option<Range<usize>>,
         key: &str,
@@ -44,7 +44,7 @@ impl Cx<'_> {
     /// An error from the TOML parser or serde in a scenario file: located by its span, its key
     /// path found from that span in the parsed document, an unknown key told with the keys its
     /// table takes and the nearest of them.
-    pub fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
+    pub(super) fn toml_error(&self, e: &toml::de::Error) -> ScenarioError {
         self.toml_error_in(e, Some(scenario_fields))
     }
 
@@ -81,7 +81,7 @@ impl Cx<'_> {
     }
 
     /// An error at a written value.
-    pub fn at<T>(&self, v: &S<T>, key: &str, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn at<T>(&self, v: &S<T>, key: &str, message: impl Into<String>) -> ScenarioError {
         self.err(Some(v.span()), key, message)
     }
 }
@@ -286,7 +286,7 @@ fn within(
 }
 
 /// An error for bytes that are not UTF-8, at the first bad byte.
-pub fn not_utf8(file: &Path, bytes: &[u8], e: &std::str::Utf8Error) -> ScenarioError {
+pub(super) fn not_utf8(file: &Path, bytes: &[u8], e: &std::str::Utf8Error) -> ScenarioError {
     let good = &bytes[..e.valid_up_to()];
     let text = std::str::from_utf8(good).expect("the prefix before the bad byte is UTF-8");
     let (line, col) = line_col(text, text.len());
@@ -309,7 +309,7 @@ pub fn not_utf8(file: &Path, bytes: &[u8], e: &std::str::Utf8Error) -> ScenarioE
 
 /// An error for a file longer than [`MAX_FILE_BYTES`], at its first byte past the limit (`text`
 /// holds at least that many bytes).
-pub fn too_long_file(file: &Path, text: &str) -> ScenarioError {
+pub(super) fn too_long_file(file: &Path, text: &str) -> ScenarioError {
     let (line, col) = line_col(text, MAX_FILE_BYTES);
     ScenarioError {
         file: file.to_path_buf(),
@@ -323,7 +323,7 @@ pub fn too_long_file(file: &Path, text: &str) -> ScenarioError {
 }
 
 /// 1-based line and column (in characters) of a byte offset.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {
         offset -= 1;
@@ -375,7 +375,7 @@ fn beyond_toml(what: &str) -> String {
 
 /// A number for a message: as written for ordinary magnitudes, in exponent form for huge and
 /// tiny ones (`1e308`, not three hundred digits).
-pub fn num(x: f64) -> String {
+pub(super) fn num(x: f64) -> String {
     if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
         format!("{x:e}")
     } else {
@@ -384,7 +384,7 @@ pub fn num(x: f64) -> String {
 }
 
 /// Names as a list for a message: `` `A`, `B` ``.
-pub fn quoted(names: &[&str]) -> String {
+pub(super) fn quoted(names: &[&str]) -> String {
     names
         .iter()
         .map(|n| format!("`{n}`"))
@@ -394,7 +394,7 @@ pub fn quoted(names: &[&str]) -> String {
 
 /// The name in `known` nearest to `unknown` by edit distance, if near enough to be a misspelling
 /// (at most a third of the longer name's characters differ, or one).
-pub fn nearest<'a>(unknown: &str, known: &[&'a str]) -> Option<&'a str> {
+pub(super) fn nearest<'a>(unknown: &str, known: &[&'a str]) -> Option<&'a str> {
     known
         .iter()
         .map(|k| (edit_distance(unknown, k), *k))
@@ -404,7 +404,7 @@ pub fn nearest<'a>(unknown: &str, known: &[&'a str]) -> Option<&'a str> {
 }
 
 /// Levenshtein distance, for key suggestions.
-pub fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

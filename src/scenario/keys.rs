@@ -143,7 +143,7 @@ fn number(key: &str, text: &str) -> Result<f64> {
 
 /// [`range`] as TOML values: whole numbers when start, end and step are all written as whole
 /// numbers (`layer.plan_length=1:4:1`, a key that takes only whole numbers), floats otherwise.
-pub fn range_values(key: &str, spec: &str) -> Result<Vec<Value>> {
+pub(crate) fn range_values(key: &str, spec: &str) -> Result<Vec<Value>> {
     let values = range(key, spec)?;
     let whole = spec.split(':').all(|p| p.trim().parse::<i64>().is_ok());
     Ok(values
@@ -159,7 +159,7 @@ pub fn range_values(key: &str, spec: &str) -> Result<Vec<Value>> {
 }
 
 /// Expands `start:end:step` (inclusive of `end` within rounding) into its values.
-pub fn range(key: &str, spec: &str) -> Result<Vec<f64>> {
+pub(crate) fn range(key: &str, spec: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = spec.split(':').collect();
     let [a, b, step] = parts[..] else {
         return Err(Error::setting(
@@ -252,7 +252,7 @@ impl Axis {
 /// parameters (`[layer.params]`, and asimov's old spelling directly under `[layer]`) are removed,
 /// so that the new rule set starts from its own defaults. Settings of `layer.params.NAME`
 /// applied after this are kept, and validated against the new rule set.
-pub fn forget_params_if_rules_change(doc: &mut Table, rules: &Value) {
+pub(crate) fn forget_params_if_rules_change(doc: &mut Table, rules: &Value) {
     let canonical = |v: Option<&str>| match v {
         None | Some("plan") => crate::layer::rules::DEFAULT.to_string(),
         Some(name) => name.to_string(),
@@ -272,7 +272,7 @@ pub fn forget_params_if_rules_change(doc: &mut Table, rules: &Value) {
 
 /// Sets `key` to `value` in a scenario's TOML. A segment after an array of tables (`human`,
 /// `location`, `expect`) selects its elements by `name` (`*`: all of them).
-pub fn set(doc: &mut Table, key: &str, value: &Value) -> std::result::Result<(), String> {
+pub(crate) fn set(doc: &mut Table, key: &str, value: &Value) -> std::result::Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
     set_in(doc, &parts, value, key)
 }
@@ -332,7 +332,7 @@ fn set_in(
 /// A value as written in the sweep's CSV (TOML's own representation: `0.03`, `[2.6, 0.6]`).
 /// Floats too large or too small to read written out (1e308 is not three hundred digits) are in
 /// exponent form, which TOML reads back; every other value as TOML writes it.
-pub fn show(v: &Value) -> String {
+pub(crate) fn show(v: &Value) -> String {
     match v {
         Value::String(s) => s.clone(),
         Value::Float(x) if x.is_finite() && *x != 0.0 && !(1e-6..1e15).contains(&x.abs()) => {

@@ -105,7 +105,7 @@ pub(super) struct Bounds {
 
 impl Bounds {
     /// Above 0, at most `hi`.
-    pub const fn positive(hi: f64) -> Bounds {
+    pub(super) const fn positive(hi: f64) -> Bounds {
         Bounds {
             lo: 0.0,
             lo_open: true,
@@ -113,11 +113,11 @@ impl Bounds {
         }
     }
     /// At least 0, at most `hi`.
-    pub const fn non_negative(hi: f64) -> Bounds {
+    pub(super) const fn non_negative(hi: f64) -> Bounds {
         Bounds::within(0.0, hi)
     }
     /// From `lo` to `hi`, both included.
-    pub const fn within(lo: f64, hi: f64) -> Bounds {
+    pub(super) const fn within(lo: f64, hi: f64) -> Bounds {
         Bounds {
             lo,
             lo_open: false,
@@ -134,7 +134,7 @@ impl Bounds {
             && x <= self.hi
     }
     /// "a number > 0 and <= 10".
-    pub fn describe(&self) -> String {
+    pub(super) fn describe(&self) -> String {
         let lo = if self.lo_open { ">" } else { ">=" };
         if self.hi == f64::MAX {
             format!("a finite number {lo} {}", self.lo)

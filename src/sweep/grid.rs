@@ -12,7 +12,7 @@ use crate::scenario::limits::MAX_SWEEP_CELLS;
 /// The number of cells of `axes` times `bases` scenarios, checked against
 /// [`MAX_SWEEP_CELLS`] before any cell is built (a product of a few long ranges overflows memory
 /// long before it would finish).
-pub fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
+pub(crate) fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
     let mut n = bases.max(1) as u64;
     for a in axes {
         n = n.saturating_mul(a.values.len() as u64);
@@ -37,7 +37,7 @@ pub fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
 
 /// The full factorial grid of `axes`, in row-major order (the last axis varies fastest); fails
 /// beyond [`MAX_SWEEP_CELLS`] cells.
-pub fn cells(axes: &[Axis]) -> Result<Vec<Vec<Value>>> {
+pub(crate) fn cells(axes: &[Axis]) -> Result<Vec<Vec<Value>>> {
     check_size(axes, 1)?;
     Ok(axes.iter().fold(vec![Vec::new()], |acc, axis| {
         acc.iter()

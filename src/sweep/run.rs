@@ -148,7 +148,7 @@ fn catch_interrupt() {
 fn catch_interrupt() {}
 
 /// Exit code of a sweep stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
-pub const EXIT_INTERRUPTED: i32 = 130;
+pub(super) const EXIT_INTERRUPTED: i32 = 130;
 
 /// Runs a sweep.
 pub fn run(spec: &SweepSpec, opts: &SweepOptions) -> Result<SweepReport> {

@@ -7,13 +7,13 @@
 const Z95: f64 = 1.959_963_984_540_054;
 
 /// The 95 % Wilson score interval for `k` successes in `n` trials (`[0, 1]` when `n` is 0).
-pub fn wilson(k: u64, n: u64) -> (f64, f64) {
+pub(crate) fn wilson(k: u64, n: u64) -> (f64, f64) {
     wilson_z(k, n, Z95)
 }
 
 /// The Wilson score interval for `k` successes in `n` trials at normal quantile `z` (see
 /// [`z_two_sided`]); `[0, 1]` when `n` is 0.
-pub fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
+pub(crate) fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
     if n == 0 {
         return (0.0, 1.0);
     }
@@ -33,7 +33,7 @@ pub fn wilson_z(k: u64, n: u64, z: f64) -> (f64, f64) {
 /// The z of a two-sided normal interval at `confidence` in (0, 1): P(|Z| > z) = 1 − confidence,
 /// solved by bisection on the complementary error function (P(|Z| > z) = erfc(z / √2)).
 #[cfg(test)]
-pub fn z_two_sided(confidence: f64) -> f64 {
+pub(crate) fn z_two_sided(confidence: f64) -> f64 {
     let alpha = 1.0 - confidence;
     let (mut lo, mut hi) = (0.0_f64, 40.0_f64);
     for _ in 0..200 {

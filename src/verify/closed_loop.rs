@@ -25,7 +25,7 @@ fn saved(s: &Scenario) -> usize {
 /// any settings already applied to its TOML) under `subject` (its rule set, generation and plan
 /// length) against [`Subject::WITNESS`]. Returns the configurations run and the counterexamples,
 /// numbered in configuration order.
-pub fn closed_loop(
+pub(crate) fn closed_loop(
     base: &Base,
     subject: &Subject,
     resolution: usize,

@@ -11,7 +11,7 @@ use crate::scenario::overrides::{self, Setting};
 
 /// What to verify and where to write the report.
 #[derive(Debug, Clone)]
-pub struct VerifyRequest {
+pub(crate) struct VerifyRequest {
     /// The rule set's registry name (or the old spelling `plan`).
     pub rules: String,
     /// `single` or `plan` (`None`: single, or plans with the old `rules = "plan"`).
@@ -34,7 +34,7 @@ pub struct VerifyRequest {
 
 /// Verifies, writes the report into [`VerifyRequest::out`] and prints its summary; returns the
 /// exit code (1 when a property or the closed loop failed).
-pub fn verify(r: &VerifyRequest) -> Result<i32> {
+pub(crate) fn verify(r: &VerifyRequest) -> Result<i32> {
     let subject = Subject::named(&r.rules, r.generation.as_deref(), r.plan_length)?;
     let inputs = crate::output::Inputs::of([r.scenario.as_path()]);
     super::check_out(&r.out, &inputs)?;

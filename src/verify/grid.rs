@@ -143,7 +143,7 @@ pub(super) fn enforced_target(d: &Decision) -> Option<Point2<f64>> {
 /// Whether a documented tie-break decided: equal best q_t, or a gaze equally far from two
 /// locations (goal inference then takes the first listed). Order independence holds only
 /// where this is false.
-pub fn is_tie(d: &Decision) -> bool {
+pub(super) fn is_tie(d: &Decision) -> bool {
     let best = d.alternatives[d.best].score.q_t;
     let q_tie = d
         .alternatives

@@ -27,10 +27,10 @@ mod report;
 
 use toml::{Table, Value};
 
-pub use closed_loop::closed_loop;
-pub use command::{VerifyRequest, verify};
-pub use properties::decision_properties;
-pub use report::{check_out, write};
+pub(crate) use closed_loop::closed_loop;
+pub(crate) use command::{VerifyRequest, verify};
+pub(crate) use properties::decision_properties;
+pub(crate) use report::{check_out, write};
 
 use crate::error::{Error, Result};
 use crate::model::{Generation, Scenario};
@@ -38,7 +38,7 @@ use crate::scenario::keys as settings;
 
 /// One property's result.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PropertyResult {
+pub(crate) struct PropertyResult {
     /// Its name.
     pub name: &'static str,
     /// Situations in which it applied.
@@ -54,7 +54,7 @@ pub struct PropertyResult {
 /// A failing decision situation as files: a scenario (the locations, the layer, the agents at
 /// their grid positions) and the observation to give `decide` with it.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Replay {
+pub(crate) struct Replay {
     /// File stem, e.g. `law2_0000`.
     pub name: String,
     /// The scenario file.
@@ -64,11 +64,11 @@ pub struct Replay {
 }
 
 /// How many failing situations of each property are written as replay files.
-pub const REPLAYS: usize = 10;
+pub(crate) const REPLAYS: usize = 10;
 
 /// A closed-loop counterexample.
 #[derive(Debug, Clone)]
-pub struct Counterexample {
+pub(crate) struct Counterexample {
     /// Configuration values, `key=value`.
     pub settings: Vec<(String, String)>,
     /// Humans saved by the rule set verified.
@@ -83,7 +83,7 @@ pub struct Counterexample {
 
 /// A verification's results.
 #[derive(Debug, Clone)]
-pub struct Report {
+pub(crate) struct Report {
     /// Decision properties, in order.
     pub properties: Vec<PropertyResult>,
     /// Closed-loop configurations run.
@@ -94,7 +94,7 @@ pub struct Report {
 
 impl Report {
     /// Whether any property or closed-loop check failed.
-    pub fn failed(&self) -> bool {
+    pub(crate) fn failed(&self) -> bool {
         self.properties.iter().any(|p| p.failed > 0) || !self.counterexamples.is_empty()
     }
 }

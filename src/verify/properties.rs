@@ -17,7 +17,7 @@ use crate::sweep::Base;
 /// Part 1: the decision properties of `subject` with `base`'s layer parameters and two
 /// locations, over a grid of situations with `humans` humans (1 or 2) and `resolution`
 /// positions per axis.
-pub fn decision_properties(
+pub(crate) fn decision_properties(
     base: &Base,
     subject: &Subject,
     humans: usize,

@@ -17,7 +17,7 @@ const OBSERVATION_KIND: &[u8] = b"{";
 
 /// Checks, before anything runs, that [`write()`] may write into `dir`: none of the files it
 /// writes or replaces (earlier counterexample scenarios included) is an input, or of another kind.
-pub fn check_out(dir: &Path, inputs: &Inputs) -> Result<()> {
+pub(crate) fn check_out(dir: &Path, inputs: &Inputs) -> Result<()> {
     use crate::output::atomic::check_out_file;
     for (name, kind) in KINDS {
         inputs.check_file(&dir.join(name))?;
@@ -30,7 +30,7 @@ pub fn check_out(dir: &Path, inputs: &Inputs) -> Result<()> {
 /// Writes `properties.csv`, `counterexamples.csv`, one scenario file per closed-loop
 /// counterexample, and a scenario and an observation (`decide` replays them) for each failing
 /// decision situation kept.
-pub fn write(report: &Report, dir: &Path, inputs: &Inputs) -> Result<Vec<PathBuf>> {
+pub(crate) fn write(report: &Report, dir: &Path, inputs: &Inputs) -> Result<Vec<PathBuf>> {
     check_out(dir, inputs)?;
     let cdir = dir.join("counterexamples");
     std::fs::create_dir_all(&cdir).map_err(|source| Error::Write {
@@ -117,7 +117,7 @@ pub fn write(report: &Report, dir: &Path, inputs: &Inputs) -> Result<Vec<PathBuf
 
 /// The summary `verify` prints: `heading`, one line per property (with its first
 /// counterexample), the closed loop's line and where the `files` report files went.
-pub fn summary(report: &Report, heading: &str, files: usize, dir: &Path) -> String {
+pub(super) fn summary(report: &Report, heading: &str, files: usize, dir: &Path) -> String {
     use std::fmt::Write;
     let mut out = String::new();
     let _ = writeln!(out, "{heading}");

@@ -30,7 +30,7 @@ use super::ziggurat_tables::{ZIG_NORM_F, ZIG_NORM_R, ZIG_NORM_X};
 /// ([`Purpose`]) and keeps its own read position in every agent's stream, so that the tracker's
 /// reads at the layer's cycles do not make the world's tick-by-tick reads seek.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stream {
+pub(crate) enum Stream {
     /// Speed factors, step jitter and heading wobble.
     World = 0,
     /// The tracker's measurement noise.
@@ -79,7 +79,7 @@ fn extra_words(purpose: Purpose, index: u64) -> u128 {
 /// The ChaCha8 key of one trial: the first 32 bytes of stream `trial` of the generator that
 /// `seed` keys (`ChaCha8Rng::seed_from_u64(seed)`). Derived from the scenario seed and the trial
 /// index only, never from the thread that runs it or the clock.
-pub fn trial_key(seed: u64, trial: u32) -> [u8; 32] {
+pub(crate) fn trial_key(seed: u64, trial: u32) -> [u8; 32] {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(u64::from(trial));
     let mut key = [0u8; 32];
@@ -91,7 +91,7 @@ pub fn trial_key(seed: u64, trial: u32) -> [u8; 32] {
 /// `robot` for the robot, whatever its name, and of `human:` followed by the name for a human.
 /// It follows the agent, not its place in the file: reordering the humans or adding one leaves
 /// every other agent's stream as it was.
-pub fn agent_key(role: Role, name: &str) -> u64 {
+pub(crate) fn agent_key(role: Role, name: &str) -> u64 {
     let digest = match role {
         Role::Robot => sha2::Sha256::digest(b"robot"),
         Role::Human => {
@@ -133,7 +133,7 @@ fn draw_id(purpose: Purpose, index: u64) -> u64 {
 }
 
 /// The noise source `stream` of trial `trial` of a scenario with `seed` (docs/noise.md).
-pub fn trial_rng(seed: u64, trial: u32, stream: Stream) -> TrialNoise {
+pub(crate) fn trial_rng(seed: u64, trial: u32, stream: Stream) -> TrialNoise {
     TrialNoise {
         key: trial_key(seed, trial),
         stream,
@@ -217,7 +217,7 @@ impl Reader {
 /// `rand_distr::StandardNormal` (ZIGNOR, Doornik 2005), draw for draw, with `libm`'s `exp` and
 /// `ln`. [`TrialNoise::normal`] is the same algorithm with its words read at fixed positions.
 #[cfg(test)]
-pub fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
+pub(crate) fn normal<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     let bits = rng.next_u64();
     let (i, x) = strip_point(bits);
     if x.abs() < ZIG_NORM_X[i + 1] {
@@ -273,7 +273,7 @@ fn tail<R: Rng + ?Sized>(rng: &mut R, u: f64) -> f64 {
 
 /// The per-trial speed factor 1 + N(0, sd), floored at 0.1 so that no agent walks backwards
 /// (a draw that far out is beyond 9 sd at the default 0.10).
-pub fn speed_factor(noise: &mut TrialNoise, slot: usize, agent: u64, sd: f64) -> f64 {
+pub(crate) fn speed_factor(noise: &mut TrialNoise, slot: usize, agent: u64, sd: f64) -> f64 {
     (1.0 + noise.scaled(slot, agent, Purpose::Speed, 0, sd)).max(0.1)
 }
 

@@ -15,7 +15,7 @@ use crate::model::{HumanObservation, Observation, Pose};
 
 /// Tracking noise levels.
 #[derive(Debug, Clone, Copy)]
-pub struct Tracker {
+pub(crate) struct Tracker {
     /// sd of position noise per axis, metres.
     pub position_sd: f64,
     /// sd of heading noise, radians.
@@ -27,7 +27,7 @@ impl Tracker {
     /// trial's [`super::noise::Stream::Tracking`] source). `command` and `goal` come from the
     /// robot controller. (Tests use it; the trial loop uses [`Tracker::observe_into`].)
     #[cfg(test)]
-    pub fn observe(
+    pub(crate) fn observe(
         &self,
         world: &World,
         noise: &mut TrialNoise,
@@ -42,7 +42,7 @@ impl Tracker {
 
     /// Samples the world into `obs`, as `observe` does, reusing its humans and their names (the
     /// trial loop observes 120 times a trial; the same draws).
-    pub fn observe_into(
+    pub(crate) fn observe_into(
         &self,
         world: &World,
         noise: &mut TrialNoise,

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 
 /// What is at an output path now.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Existing {
+pub(crate) enum Existing {
     /// Nothing (or a link to nothing).
     Nothing,
     /// A regular file (or a link to one, which is replaced itself, never its target).
@@ -21,7 +21,7 @@ pub enum Existing {
 
 /// Classifies `path` as an output file, refusing a folder (before any work) and an existing
 /// regular file that is neither empty nor starts with `kind` (what this tool writes there).
-pub fn check_out_file(path: &Path, kind: &[u8]) -> Result<Existing> {
+pub(crate) fn check_out_file(path: &Path, kind: &[u8]) -> Result<Existing> {
     let Ok(link) = std::fs::symlink_metadata(path) else {
         return Ok(Existing::Nothing);
     };
@@ -74,7 +74,7 @@ fn read_up_to(f: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
 }
 
 /// Opens an existing file for reading and writing without following a link at its name.
-pub fn open_nofollow(path: &Path) -> std::io::Result<File> {
+pub(crate) fn open_nofollow(path: &Path) -> std::io::Result<File> {
     let mut o = OpenOptions::new();
     o.read(true).write(true);
     #[cfg(unix)]
@@ -90,7 +90,7 @@ pub fn open_nofollow(path: &Path) -> std::io::Result<File> {
 }
 
 /// A new temporary file for destination `dest`, created exclusively in its folder.
-pub fn temp_file(dest: &Path) -> Result<tempfile::NamedTempFile> {
+pub(crate) fn temp_file(dest: &Path) -> Result<tempfile::NamedTempFile> {
     let dir = parent_of(dest);
     let prefix = format!(".{}.", file_name(dest)?);
     let mut b = builder(&prefix);
@@ -106,7 +106,7 @@ pub fn temp_file(dest: &Path) -> Result<tempfile::NamedTempFile> {
 /// One output file: a temporary file renamed over the destination when whole, or the
 /// destination itself when it is a stream. Dropped uncommitted, the temporary file goes.
 #[derive(Debug)]
-pub struct OutFile {
+pub(crate) struct OutFile {
     path: PathBuf,
     out: Option<Sink>,
     _lock: Option<Lock>,
@@ -121,7 +121,7 @@ enum Sink {
 impl OutFile {
     /// Opens the output `path`, refusing an input, a folder or a file of another kind (see
     /// [`check_out_file`]). With `lock`, also takes `path`'s [`Lock`] until committed.
-    pub fn create(path: &Path, kind: &[u8], inputs: &Inputs, lock: bool) -> Result<OutFile> {
+    pub(crate) fn create(path: &Path, kind: &[u8], inputs: &Inputs, lock: bool) -> Result<OutFile> {
         inputs.check_file(path)?;
         let existing = check_out_file(path, kind)?;
         let (out, lock) = match existing {
@@ -146,7 +146,7 @@ impl OutFile {
     }
 
     /// Appends bytes.
-    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
+    pub(crate) fn write(&mut self, bytes: &[u8]) -> Result<()> {
         let r = match self.out.as_mut().expect("not yet committed") {
             Sink::Temp(w) => w.write_all(bytes),
             Sink::Stream(w) => w.write_all(bytes),
@@ -155,7 +155,7 @@ impl OutFile {
     }
 
     /// Flushes, syncs and renames the file into place (or flushes the stream).
-    pub fn commit(mut self) -> Result<()> {
+    pub(crate) fn commit(mut self) -> Result<()> {
         let err = write_err(&self.path);
         match self.out.take().expect("committed once") {
             Sink::Stream(w) => {

@@ -9,14 +9,14 @@ use crate::error::{Error, Result};
 
 /// The advisory lock `.<name>.lock` beside a destination `<name>`, held while the value lives.
 #[derive(Debug)]
-pub struct Lock {
+pub(crate) struct Lock {
     file: File,
 }
 
 impl Lock {
     /// Takes the lock for `dest` (creating its folder), or fails naming the process that holds
     /// it. Holding it, removes the temporary files and folders dead writers of `dest` left.
-    pub fn take(dest: &Path) -> Result<Lock> {
+    pub(crate) fn take(dest: &Path) -> Result<Lock> {
         let dir = parent_of(dest);
         std::fs::create_dir_all(dir).map_err(write_err(dir))?;
         let name = file_name(dest)?;

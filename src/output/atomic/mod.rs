@@ -19,10 +19,10 @@
 //!   temporary files and folders dead writers left (`.<name>.XXXXXX.tmp`, and the
 //!   `.<name>.partial-<pid>` of earlier versions), and nothing else.
 
-pub mod file;
-pub mod inputs;
-pub mod lock;
-pub mod swap;
+pub(crate) mod file;
+pub(crate) mod inputs;
+pub(crate) mod lock;
+pub(crate) mod swap;
 
 use std::fs::File;
 use std::path::Path;
@@ -31,10 +31,10 @@ use crate::error::{Error, Result};
 // write_whole on a line of its own: `unreachable_pub` narrows a `use` group as a whole, and
 // write_whole is re-exported by `output` (cargo fix would otherwise break the build).
 pub use file::write_whole;
-pub use file::{Existing, OutFile, check_out_file, open_nofollow, temp_file};
+pub(crate) use file::{Existing, OutFile, check_out_file, open_nofollow, temp_file};
 pub use inputs::Inputs;
-pub use lock::Lock;
-pub use swap::{FolderSwap, check_out_folder};
+pub(crate) use lock::Lock;
+pub(crate) use swap::{FolderSwap, check_out_folder};
 
 /// Length of the random part of temporary names (the `tempfile` crate's default).
 const RAND_LEN: usize = 6;
@@ -56,7 +56,7 @@ fn refuse(path: &Path, why: impl std::fmt::Display) -> Error {
 }
 
 /// The folder a path's entry lives in (`.` for a bare name).
-pub fn parent_of(path: &Path) -> &Path {
+pub(crate) fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

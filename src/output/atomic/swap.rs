@@ -39,7 +39,7 @@ impl Owned {
 /// A folder `dest` rebuilt in a fresh sibling folder and swapped in whole by
 /// [`FolderSwap::commit`]; dropped uncommitted, the sibling goes and `dest` is untouched.
 #[derive(Debug)]
-pub struct FolderSwap {
+pub(crate) struct FolderSwap {
     dest: PathBuf,
     tmp: Option<tempfile::TempDir>,
     owned: Owned,
@@ -56,7 +56,7 @@ fn read_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 /// Refuses `dest` as a folder to replace, before any work: not a folder; a folder holding an
 /// input; a folder that is not one of the writer's (no marker) and holds anything but its files;
 /// a folder holding a subfolder at the name of one of the writer's files.
-pub fn check_out_folder(dest: &Path, inputs: &Inputs, owned: Owned) -> Result<()> {
+pub(crate) fn check_out_folder(dest: &Path, inputs: &Inputs, owned: Owned) -> Result<()> {
     inputs.check_folder(dest)?;
     let Ok(m) = std::fs::symlink_metadata(dest) else {
         return Ok(());
@@ -97,7 +97,7 @@ pub fn check_out_folder(dest: &Path, inputs: &Inputs, owned: Owned) -> Result<()
 impl FolderSwap {
     /// Locks `dest` and creates its fresh sibling. Check `dest` first with
     /// [`check_out_folder`].
-    pub fn begin(dest: &Path, owned: Owned) -> Result<FolderSwap> {
+    pub(crate) fn begin(dest: &Path, owned: Owned) -> Result<FolderSwap> {
         let lock = Lock::take(dest)?;
         let prefix = format!(".{}.", file_name(dest)?);
         let mut b = builder(&prefix);
@@ -117,14 +117,14 @@ impl FolderSwap {
     }
 
     /// The folder to write the files into.
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         self.tmp.as_ref().expect("not yet committed").path()
     }
 
     /// Carries over into the finished folder what the old one holds that the writer does not
     /// write, swaps it in for `dest` in one step and removes what was there. Returns the names
     /// carried over (sorted).
-    pub fn commit(mut self) -> Result<Vec<String>> {
+    pub(crate) fn commit(mut self) -> Result<Vec<String>> {
         let dest = self.dest.clone();
         let err = write_err(&dest);
         let tmp = self.tmp.take().expect("committed once");
