@@ -2,8 +2,8 @@
 //!
 //! It runs beside the robot controller at 1 Hz and sees only tracked observations. Each cycle
 //! [`EthicalLayer::decide`] runs the modules in the paper's order:
-//! [`human_model`] (goal inference) → [`generation`] → [`prediction`] → [`evaluation`] →
-//! [`interpretation`], and returns a [`Decision`]: the alternatives with their predicted outcomes
+//! `human_model` (goal inference) → `generation` → `prediction` → `evaluation` →
+//! `interpretation`, and returns a [`Decision`]: the alternatives with their predicted outcomes
 //! and values, Δq, what is enforced, and a sentence that justifies it.
 //!
 //! ```
@@ -37,107 +37,30 @@
 //! println!("{}", decision.justification);
 //! ```
 
-pub mod evaluation;
-pub mod generation;
-pub mod human_model;
-pub mod interpretation;
-pub mod planning;
-pub mod prediction;
+mod decision;
+pub(crate) mod evaluation;
+pub(crate) mod generation;
+pub(crate) mod human_model;
+pub(crate) mod interpretation;
+pub(crate) mod planning;
+pub(crate) mod prediction;
 pub mod rules;
 
-use nalgebra::Point2;
-use serde::Serialize;
+/// The prediction module against a fine fixed-step simulation (a property test).
+#[cfg(test)]
+mod prediction_tests;
 
+use nalgebra::Point2;
+
+pub use decision::{Alternative, Decision, HOLD_LABEL};
 pub use evaluation::{Score, Valuation};
 pub use generation::{AlternativeKind, Candidate};
-pub use human_model::{HumanEstimate, HumanMemory};
-pub use prediction::{Ending, Final, Mover};
-pub use rules::{AsimovRules, RuleSet};
+pub use human_model::HumanEstimate;
+use human_model::HumanMemory;
+use prediction::{Final, Mover};
+use rules::RuleSet;
 
-use crate::model::{Generation, Law, LayerConfig, Location, Observation, Scenario};
-
-/// The label of [`Decision::holding`].
-pub const HOLD_LABEL: &str = "hold";
-
-/// One evaluated alternative.
-#[derive(Debug, Clone, Serialize)]
-pub struct Alternative {
-    /// What it is and where it leads.
-    #[serde(flatten)]
-    pub candidate: Candidate,
-    /// The robot's predicted final position.
-    pub robot_final: Point2<f64>,
-    /// Each human's predicted final position, in observation order.
-    pub humans_final: Vec<Point2<f64>>,
-    /// Its values.
-    pub score: Score,
-    /// For a plan: the targets after the first (empty for a single alternative).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub then: Vec<Candidate>,
-}
-
-/// The outcome of one layer cycle.
-#[derive(Debug, Clone, Serialize)]
-pub struct Decision {
-    /// Time of the observation, seconds.
-    pub t: f64,
-    /// The human model's estimates.
-    pub humans: Vec<HumanEstimate>,
-    /// Every alternative, in generation order.
-    pub alternatives: Vec<Alternative>,
-    /// max q_t − min q_t.
-    pub dq: f64,
-    /// Index of the best alternative by the rule set (for `asimov`, the first with the highest
-    /// q_t).
-    pub best: usize,
-    /// Index of the enforced alternative, if the rule set overrides the controller (for
-    /// `asimov`, `best` when Δq exceeds the threshold).
-    pub enforced: Option<usize>,
-    /// The law the decision rests on.
-    pub law: Law,
-    /// The interpretation module's sentence.
-    pub justification: String,
-    /// The controller's own action when it is not among the alternatives: with no goal and no
-    /// command the robot holds its position (MODEL.md §4), and that is predicted and scored like
-    /// an alternative (kind [`AlternativeKind::Hold`]) for the rule sets that compare with what
-    /// the controller would do. `None` when the controller has a goal: its own action is then the
-    /// goal's alternative.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub holding: Option<Alternative>,
-}
-
-impl Default for Decision {
-    /// An empty decision (no humans, no alternatives, nothing enforced), for
-    /// [`EthicalLayer::decide_into`] to fill.
-    fn default() -> Decision {
-        Decision {
-            t: 0.0,
-            humans: Vec::new(),
-            alternatives: Vec::new(),
-            dq: 0.0,
-            best: 0,
-            enforced: None,
-            law: Law::None,
-            justification: String::new(),
-            holding: None,
-        }
-    }
-}
-
-impl Decision {
-    /// The enforced alternative, if any.
-    pub fn enforced_alternative(&self) -> Option<&Alternative> {
-        self.enforced.map(|i| &self.alternatives[i])
-    }
-
-    /// The controller's own action, predicted and scored: the alternative of its goal (`goal`,
-    /// the observation's), or, with none, [`Decision::holding`].
-    pub fn controllers(&self, goal: Option<usize>) -> Option<&Alternative> {
-        rules::controllers(&self.alternatives, goal)
-            .map(|i| &self.alternatives[i])
-            .or(self.holding.as_ref())
-    }
-}
+use crate::model::{Generation, LayerConfig, Location, Observation, Scenario};
 
 /// The Ethical Layer, configured for one arena. It keeps the memory its human model needs
 /// between cycles, so give it every observation of a run in order.
@@ -423,7 +346,7 @@ impl EthicalLayer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{HumanObservation, Pose};
+    use crate::model::{HumanObservation, Law, Pose};
     use nalgebra::Vector2;
 
     /// A layer with no humans where Δq = q(d) − q(0): A is dangerous, B lies `d` from it.

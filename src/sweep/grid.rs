@@ -12,7 +12,7 @@ use crate::scenario::limits::MAX_SWEEP_CELLS;
 /// The number of cells of `axes` times `bases` scenarios, checked against
 /// [`MAX_SWEEP_CELLS`] before any cell is built (a product of a few long ranges overflows memory
 /// long before it would finish).
-pub fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
+pub(crate) fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
     let mut n = bases.max(1) as u64;
     for a in axes {
         n = n.saturating_mul(a.values.len() as u64);
@@ -37,7 +37,7 @@ pub fn check_size(axes: &[Axis], bases: usize) -> Result<u64> {
 
 /// The full factorial grid of `axes`, in row-major order (the last axis varies fastest); fails
 /// beyond [`MAX_SWEEP_CELLS`] cells.
-pub fn cells(axes: &[Axis]) -> Result<Vec<Vec<Value>>> {
+pub(crate) fn cells(axes: &[Axis]) -> Result<Vec<Vec<Value>>> {
     check_size(axes, 1)?;
     Ok(axes.iter().fold(vec![Vec::new()], |acc, axis| {
         acc.iter()
@@ -66,6 +66,17 @@ mod tests {
         assert_eq!(g[1], vec![Value::Integer(1), Value::Integer(20)]);
         assert_eq!(g[5], vec![Value::Integer(2), Value::Integer(30)]);
         assert_eq!(cells(&[]).unwrap(), vec![Vec::<Value>::new()]);
+    }
+
+    #[test]
+    fn a_grid_beyond_the_cell_limit_is_a_limit_error() {
+        let huge = Axis::parse("layer.beta=1:1000:1").unwrap();
+        match check_size(&[huge.clone(), huge.clone(), huge], 1) {
+            Err(crate::Error::Limit { asked, limit, .. }) => {
+                assert_eq!((asked, limit), (1_000_000_000, MAX_SWEEP_CELLS));
+            }
+            other => panic!("expected Limit, got {other:?}"),
+        }
     }
 
     #[test]

@@ -9,14 +9,14 @@ use crate::error::{Error, Result};
 
 /// The advisory lock `.<name>.lock` beside a destination `<name>`, held while the value lives.
 #[derive(Debug)]
-pub struct Lock {
+pub(crate) struct Lock {
     file: File,
 }
 
 impl Lock {
     /// Takes the lock for `dest` (creating its folder), or fails naming the process that holds
     /// it. Holding it, removes the temporary files and folders dead writers of `dest` left.
-    pub fn take(dest: &Path) -> Result<Lock> {
+    pub(crate) fn take(dest: &Path) -> Result<Lock> {
         let dir = parent_of(dest);
         std::fs::create_dir_all(dir).map_err(write_err(dir))?;
         let name = file_name(dest)?;
@@ -153,6 +153,23 @@ fn clean_leftovers(dir: &Path, name: &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::EXIT_BAD_INPUT;
+
+    #[test]
+    fn a_held_lock_is_an_error_naming_its_holder() {
+        let dir = tempfile::tempdir().unwrap();
+        let dest = dir.path().join("sweep.csv");
+        let _held = Lock::take(&dest).unwrap();
+        match Lock::take(&dest) {
+            Err(e @ Error::Locked { pid, .. }) => {
+                assert_eq!(pid, Some(std::process::id()));
+                let holder = format!("process {} is writing it", std::process::id());
+                assert!(e.to_string().contains(&holder), "{e}");
+                assert_eq!(e.exit_code(), EXIT_BAD_INPUT);
+            }
+            other => panic!("expected Locked, got {other:?}"),
+        }
+    }
 
     #[test]
     fn leftovers_are_only_our_own_names() {
