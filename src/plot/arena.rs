@@ -13,6 +13,13 @@ use crate::model::Scenario;
 /// Half the side of a location's square, in drawing units.
 pub const LOCATION_HALF: f64 = 16.0;
 
+/// The scale of the black frame around the location the robot is ordered to: close around the
+/// square, so that what else is drawn at the location goes around both.
+const ORDER_SCALE: f64 = 1.35;
+
+/// How far the order's frame reaches from the location (its corners), in drawing units.
+pub const ORDER_FRAME: f64 = 22.0 * ORDER_SCALE * 1.42 + 4.0;
+
 /// A chart of the arena to scale in `area`, with the locations' danger zones and squares and the
 /// ordered location's ring (their labels come last, from [`label_locations`], so that they can
 /// avoid what is drawn).
@@ -63,7 +70,7 @@ pub fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
         let p = (l.position.x, l.position.y);
         layout::mark_at(area, chart, p, Mark::Square(c), LOCATION_HALF / 20.0)?;
         if s.command == Some(i) {
-            layout::mark_at(area, chart, p, Mark::HollowSquare(BLACK), 2.0)?;
+            layout::mark_at(area, chart, p, Mark::HollowSquare(BLACK), ORDER_SCALE)?;
         }
     }
     Ok(())

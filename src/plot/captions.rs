@@ -19,14 +19,70 @@ pub fn experiment_title(s: &Scenario) -> String {
         match c {
             '(' => depth += 1,
             ')' => depth -= 1,
-            ':' | '.' if depth == 0 && i > 0 => return d[..i].to_string(),
+            ':' | '.' if depth == 0 && i > 0 => return unnest(&d[..i]),
             _ => {}
         }
     }
     if d.is_empty() || d.len() > 120 {
         s.name.clone()
     } else {
-        d
+        unnest(&d)
+    }
+}
+
+/// Parentheses inside parentheses become commas: "(H1 (to A) at robot speed)" → "(H1, to A,
+/// at robot speed)".
+fn unnest(text: &str) -> String {
+    let mut out = String::new();
+    let mut depth = 0i32;
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '(' if depth >= 1 => {
+                depth += 1;
+                while out.ends_with(' ') {
+                    out.pop();
+                }
+                out.push_str(", ");
+            }
+            ')' if depth >= 2 => {
+                depth -= 1;
+                if !matches!(chars.peek(), Some(')' | ',' | ':' | '.') | None) {
+                    out.push(',');
+                }
+            }
+            '(' => {
+                depth += 1;
+                out.push(c);
+            }
+            ')' => {
+                depth -= 1;
+                out.push(c);
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// How the layer generates its alternatives, when not the paper's single targets: "plans of 3
+/// targets" (empty for single targets).
+fn generation_words(s: &Scenario) -> String {
+    match s.layer.generation {
+        Generation::Single => String::new(),
+        Generation::Plan => format!("plans of {} targets", s.layer.plan_length),
+    }
+}
+
+/// The experiment with its generation when it is not the paper's: what tells scenario files
+/// that share a description apart ("Three humans … three sides, plans of 3 targets").
+fn experiment_and_generation(s: &Scenario) -> String {
+    let t = experiment_title(s);
+    let g = generation_words(s);
+    if g.is_empty() || t.contains(&g) {
+        t
+    } else {
+        format!("{t}, {g}")
     }
 }
 
@@ -40,13 +96,89 @@ pub fn rules_words(s: &Scenario) -> String {
     }
 }
 
-/// A run's figure title: the experiment, and a subtitle naming the scenario file, its rule set
-/// and generation (files that share a description differ there).
-pub fn figure_title(s: &Scenario) -> Title {
+/// A run's figure title: the experiment (with its generation, when not the paper's) and what
+/// the figure shows, `kind`; a subtitle naming the scenario file, its rule set and generation.
+pub fn figure_title(s: &Scenario, kind: &str) -> Title {
     Title {
-        main: experiment_title(s),
+        main: format!("{}: {kind}", experiment_and_generation(s)),
         sub: format!("{}.toml: {}", s.name, rules_words(s)),
     }
+}
+
+/// The title of several runs' traces side by side, from what the runs share and what tells
+/// them apart: "Two humans at equal speed (paper figure S2): paths with single targets (a) and
+/// plans of 2 targets (b)", "Two humans, one fast: paths in paper figure 9A (a) and 9B (b)".
+pub fn side_by_side_title(runs: &[&Scenario]) -> String {
+    let letter = |i: usize| char::from_u32('a' as u32 + i as u32).unwrap_or('?');
+    let listed = |parts: &[String]| -> String {
+        let v: Vec<String> = parts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| format!("{p} ({})", letter(i)))
+            .collect();
+        match v.as_slice() {
+            [] => String::new(),
+            [one] => one.clone(),
+            [init @ .., last] => format!("{} and {last}", init.join(", ")),
+        }
+    };
+    let Some(first) = runs.first() else {
+        return "Paths".to_string();
+    };
+    let gens: Vec<String> = runs
+        .iter()
+        .map(|s| {
+            let g = generation_words(s);
+            let g = if g.is_empty() {
+                "single targets".to_string()
+            } else {
+                g
+            };
+            if runs.iter().all(|o| o.layer.rules == s.layer.rules) {
+                g
+            } else {
+                format!("rule set {}, {g}", s.layer.rules)
+            }
+        })
+        .collect();
+    if gens.iter().any(|g| *g != gens[0]) {
+        return format!("{}: paths with {}", experiment_title(first), listed(&gens));
+    }
+    // The same generation: the titles' common beginning, then what differs in each.
+    let titles: Vec<String> = runs.iter().map(|s| experiment_title(s)).collect();
+    let mut common = titles[0].len();
+    for t in &titles[1..] {
+        common = titles[0]
+            .char_indices()
+            .zip(t.chars())
+            .find(|((_, a), b)| a != b)
+            .map_or(common.min(t.len()), |((i, _), _)| i.min(common));
+    }
+    // Back to a word's start, and out of an unclosed bracket.
+    let mut stem = &titles[0][..common];
+    if let Some(i) = stem.rfind(' ')
+        && common < titles[0].len()
+    {
+        stem = &stem[..i];
+    }
+    let cut = stem.rfind('(').filter(|&i| !stem[i..].contains(')'));
+    if let Some(i) = cut {
+        stem = &stem[..i];
+    }
+    let stem = stem.trim_end_matches([' ', ',', ':', '(']);
+    let rests: Vec<String> = titles
+        .iter()
+        .map(|t| {
+            t[stem.len()..]
+                .trim_matches([' ', ',', ':', '(', ')'])
+                .to_string()
+        })
+        .collect();
+    if stem.is_empty() || rests.iter().any(String::is_empty) {
+        let names: Vec<String> = runs.iter().map(|s| s.name.clone()).collect();
+        return format!("Paths of {}", listed(&names));
+    }
+    format!("{stem}: paths in {}", listed(&rests))
 }
 
 /// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ,

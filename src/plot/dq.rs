@@ -17,10 +17,15 @@ use crate::error::Result;
 /// Height of the law strip and its gap above, in drawing units.
 const STRIP: u32 = 120;
 
+/// The share of the y axis kept free above the data for the order's label.
+const ORDER_BAND: f64 = 0.14;
+
 /// Panel D of `run`, with `trial`'s line.
 pub struct DqPanel<'r> {
     run: &'r RunData,
     trial: usize,
+    /// Drawn beside panel B (whose trial it shows), not alone.
+    beside_state: bool,
 }
 
 /// The laws as `dq.csv` names them, with their numbers and names for people.
@@ -40,7 +45,19 @@ fn law_of(d: &DqRec) -> Option<(u8, &'static str)> {
 impl<'r> DqPanel<'r> {
     /// The Δq history of `run`, `trial`'s line drawn.
     pub fn new(run: &'r RunData, trial: usize) -> Self {
-        DqPanel { run, trial }
+        DqPanel {
+            run,
+            trial,
+            beside_state: false,
+        }
+    }
+
+    /// The same panel in a figure with panel B (the legend refers to it).
+    pub fn beside_state(self) -> Self {
+        DqPanel {
+            beside_state: true,
+            ..self
+        }
     }
 
     fn y_max(&self) -> f64 {
@@ -51,9 +68,33 @@ impl<'r> DqPanel<'r> {
             .flatten()
             .map(|d| d.dq)
             .fold(0.0f64, f64::max);
-        (top * 1.1)
+        let top = (top * 1.1)
             .max(self.run.scenario.layer.dq_threshold * 2.0)
-            .max(0.5)
+            .max(0.5);
+        // Room above the data for the order's label, so that it covers none.
+        if arena::order(&self.run.scenario).is_some() {
+            top / (1.0 - ORDER_BAND)
+        } else {
+            top
+        }
+    }
+
+    /// Whether the trials' Δq differ (by 0.001 or more) in a cycle drawn: the band of their
+    /// range is drawn, and in the legend, only then.
+    fn band_drawn(&self) -> bool {
+        self.run.dq.len() > 1
+            && (0..=self.x_end()).any(|c| {
+                let v = self.run.dq.iter().map(|d| d[c].dq);
+                let lo = v.clone().fold(f64::INFINITY, f64::min);
+                let hi = v.fold(f64::NEG_INFINITY, f64::max);
+                hi - lo >= 1e-3
+            })
+    }
+
+    /// The horizontal distance between two cycles, in drawing units.
+    fn pitch(area: &Area, end: f64) -> f64 {
+        let (w, _) = area.dim_in_pixel();
+        f64::from(w) * 0.9 / (end + 1.0)
     }
 
     /// The first cycle from which nothing changes in any trial: Δq within 0.001 of the cycle
@@ -137,9 +178,31 @@ impl Panel for DqPanel<'_> {
         let chart = layout::axes(&plot_area, &x, &Axis::nice(-0.06 * top..top, 5, "Δq"))?;
         let pa = chart.plotting_area();
         let th = s.layer.dq_threshold;
-        let n = self.run.dq.len();
         let upto = self.x_end() + 1;
-        if n > 1 {
+        // The order: a rule at the cycle it is given in (t = 0 s), labelled at the top.
+        if let Some((to, by)) = arena::order(s) {
+            let steps = 24;
+            for k in 0..steps {
+                let y0 = top * f64::from(k) / f64::from(steps);
+                let y1 = y0 + top * 0.55 / f64::from(steps);
+                pa.draw(&PathElement::new(
+                    [(0.0, y0), (0.0, y1)],
+                    rgb(Role::Ink).stroke_width(5),
+                ))
+                .map_err(layout::draw_err)?;
+            }
+            let (px, py) = layout::to_area(&plot_area, &chart, (0.0, top));
+            plot_area
+                .draw_text(
+                    &format!("order at t = 0 s: {by} tells the robot to go to {to}"),
+                    &layout::font(TEXT)
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Left, VPos::Top)),
+                    (px + 25, py + 15),
+                )
+                .map_err(layout::draw_err)?;
+        }
+        if self.band_drawn() {
             // The range over all trials, as a band.
             let lo: Vec<(f64, f64)> = (0..upto)
                 .map(|c| {
@@ -183,9 +246,13 @@ impl Panel for DqPanel<'_> {
             .take(upto)
             .map(|r| (f64::from(r.cycle), r.dq))
             .collect();
+        // Many cycles close together: a thinner line and dots that stay apart.
+        let pitch = Self::pitch(&plot_area, end);
         let ink = rgb(Role::Ink);
-        pa.draw(&PathElement::new(line, ink.stroke_width(8)))
+        let width = if pitch < 60.0 { 4 } else { 8 };
+        pa.draw(&PathElement::new(line, ink.stroke_width(width)))
             .map_err(layout::draw_err)?;
+        let dot = (pitch * 0.22 / 11.0).min(1.4);
         for r in self.run.dq[self.trial].iter().take(upto) {
             if r.enforced {
                 layout::mark_at(
@@ -193,22 +260,9 @@ impl Panel for DqPanel<'_> {
                     &chart,
                     (f64::from(r.cycle), r.dq),
                     Mark::SmallDot(ink),
-                    1.4,
+                    dot,
                 )?;
             }
-        }
-        if let Some((to, by)) = arena::order(s) {
-            let (px, py) = layout::to_area(&plot_area, &chart, (0.0, top));
-            layout::draw_mark(&plot_area, Mark::HollowSquare(BLACK), (px, py + 30), 0.9)?;
-            plot_area
-                .draw_text(
-                    &format!("order from {by}: go to {to} (t = 0 s)"),
-                    &layout::font(TEXT)
-                        .color(&BLACK)
-                        .pos(Pos::new(HPos::Left, VPos::Center)),
-                    (px + 50, py + 30),
-                )
-                .map_err(layout::draw_err)?;
         }
         // The law strip, aligned with the cycles above it, named on the left.
         let sy = 30;
@@ -272,11 +326,13 @@ impl Panel for DqPanel<'_> {
             Mark::Line(ink, 8, 1.0),
             if n == 1 {
                 "Δq of the trial".to_string()
+            } else if self.beside_state {
+                format!("Δq of trial {} (panel B's trial)", self.trial)
             } else {
-                format!("Δq of trial {} (as in panel B)", self.trial)
+                format!("Δq of trial {}", self.trial)
             },
         )];
-        if n > 1 {
+        if self.band_drawn() {
             v.push(entry(
                 Mark::Band(rgb(Role::Grey)),
                 format!("range of Δq over all {n} trials"),
@@ -289,16 +345,22 @@ impl Panel for DqPanel<'_> {
             Mark::Dashed(rgb(Role::Grey), 5),
             format!("enforcement threshold Δq = {th}"),
         ));
+        // The strip is one trial's; with several, it says which.
+        let strip = if n > 1 {
+            format!("law strip (trial {})", self.trial)
+        } else {
+            "law strip".to_string()
+        };
         for (k, name) in self.laws_used() {
             v.push(entry(
                 Mark::Bar(rgb(Role::Law(k))),
-                format!("strip: {name}"),
+                format!("{strip}: {name}"),
             ));
         }
-        if let Some((to, by)) = arena::order(&self.run.scenario) {
+        if let Some((to, _)) = arena::order(&self.run.scenario) {
             v.push(entry(
-                Mark::HollowSquare(BLACK),
-                format!("{by} orders the robot to {to}"),
+                Mark::Dashed(rgb(Role::Ink), 5),
+                format!("the order to go to {to} (vertical, at t = 0 s)"),
             ));
         }
         v

@@ -148,8 +148,13 @@ pub enum Mark {
     Ring(RGBColor),
     /// A filled diamond outlined in black (a behavioural alternative).
     Diamond(RGBColor),
-    /// A cross (harmed, or predicted to come to harm).
+    /// A cross (harmed).
     Cross(RGBColor),
+    /// A cross with an open centre, around the mark at its point (harmed, at an agent's end).
+    OpenCross(RGBColor),
+    /// A ring crossed by a cross whose centre is open, so that what lies at the point stays
+    /// visible (a human's predicted final position where it comes to harm).
+    RingCross(RGBColor),
     /// A filled, outlined square (a bar of a bar chart).
     Bar(RGBColor),
     /// A translucent band (a range).
@@ -342,6 +347,32 @@ pub fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64) -> Res
         Mark::Diamond(c) => area
             .draw(&Polygon::new(closed(&diamond), c.filled()))
             .and_then(|_| area.draw(&PathElement::new(closed(&diamond), BLACK.stroke_width(4)))),
+        Mark::RingCross(c) => {
+            let r = 26.0;
+            area.draw(&Circle::new((x, y), s(r), c.stroke_width(8)))
+                .map_err(draw_err)?;
+            // The arms along the diagonals, from 0.62 to 1.45 times the radius: through the ring.
+            let (a, b) = (r * 0.44, r * 1.03);
+            [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                .into_iter()
+                .try_for_each(|(u, v)| {
+                    area.draw(&PathElement::new(
+                        [(x + s(u * a), y + s(v * a)), (x + s(u * b), y + s(v * b))],
+                        c.stroke_width(9),
+                    ))
+                })
+        }
+        Mark::OpenCross(c) => [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+            .into_iter()
+            .try_for_each(|(u, v)| {
+                area.draw(&PathElement::new(
+                    [
+                        (x + s(u * 13.0), y + s(v * 13.0)),
+                        (x + s(u * 30.0), y + s(v * 30.0)),
+                    ],
+                    c.stroke_width(9),
+                ))
+            }),
         Mark::Cross(c) => area
             .draw(&PathElement::new(
                 [(x - s(20.0), y - s(20.0)), (x + s(20.0), y + s(20.0))],
@@ -747,10 +778,17 @@ pub fn axes<'a, 'b>(area: &'a Area<'b>, x: &Axis, y: &Axis) -> Result<Chart<'a, 
                 + TICK,
         ) as u32
     };
+    // A tick label at the right end of the x axis is centred on it: room for its half.
+    let last = x
+        .ticks
+        .iter()
+        .filter(|(v, _)| (*v - x.range.end).abs() < 1e-9 * x.range.end.abs().max(1.0))
+        .map(|(_, l)| font::width(l, TEXT) / 2.0 + 10.0)
+        .fold(0.0, f64::max);
     let chart = ChartBuilder::on(area)
         .margin_top(MARGIN)
         .margin_left(MARGIN / 2)
-        .margin_right(MARGIN * 2)
+        .margin_right((MARGIN * 2).max(last.ceil() as u32))
         .x_label_area_size(X_AREA)
         .y_label_area_size(y_area)
         .build_cartesian_2d(x.range.clone(), y.range.clone())

@@ -218,18 +218,23 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let cycle = check_trial_cycle(run, trial, opts.cycle)?;
             let dir = folder_of(run);
             let name = &run.scenario.name;
-            let title = captions::figure_title(&run.scenario);
             let footer = [captions::run_caption(run)];
             let b = state::StatePanel::new(run, trial, cycle);
             let c = traces::TracesPanel::new(run);
             let d = dq::DqPanel::new(run, trial);
-            let singles: [(&str, &dyn Panel); 3] = [("state", &b), ("traces", &c), ("dq", &d)];
-            for (what, panel) in singles {
+            let singles: [(&str, &str, &dyn Panel); 3] = [
+                ("state", "the layer's internal state", &b),
+                ("traces", "the paths of the trials", &c),
+                ("dq", "Δq and the law per layer cycle", &d),
+            ];
+            for (what, kind, panel) in singles {
                 figures.push((
                     dir.join(format!("{name}_{what}.{ext}")),
-                    layout::single(&title, panel, &footer)?,
+                    layout::single(&captions::figure_title(&run.scenario, kind), panel, &footer)?,
                 ));
             }
+            let title = captions::figure_title(&run.scenario, "internal state, paths and Δq");
+            let d = d.beside_state();
             // As the paper lays them out: B and C side by side, D under both.
             let letter = |l: &str| Some(l.to_string());
             figures.push((
@@ -246,10 +251,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             ));
         }
         let panel = sigmoid::SigmoidPanel::new(&runs);
-        let footer = match runs.as_slice() {
-            [one] => format!("Parameters of scenario {}.", one.scenario.name),
-            many => format!("Parameters of {} scenarios.", many.len()),
-        };
+        let footer = panel.footer(runs.len());
         figures.push((
             folder_of(&runs[0]).join(format!("sigmoid.{ext}")),
             layout::single(
@@ -291,8 +293,9 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
         })
         .collect();
     let names: Vec<&str> = runs.iter().map(|r| r.scenario.name.as_str()).collect();
+    let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let title = Title {
-        main: format!("Traces of {} runs side by side", runs.len()),
+        main: captions::side_by_side_title(&scenarios),
         sub: names.join(", "),
     };
     let width = if runs.len() > 1 {

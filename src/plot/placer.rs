@@ -10,6 +10,9 @@ use super::font;
 use super::layout::{Chart, draw_err, font as font_of, shown};
 use crate::error::Result;
 
+/// The data points an optional label (a time mark's) may cover at most.
+const OPTIONAL_COVER: usize = 2;
+
 /// An axis-aligned box in backend units.
 #[derive(Debug, Clone, Copy)]
 struct Rect {
@@ -147,7 +150,8 @@ impl Placer {
         let (ax, ay) = Self::px(chart, at);
         let (w, h) = (font::width(&text, size), size);
 
-        // Right, left, above, below, the diagonals; then the same farther out.
+        // Right, left, above, below, the diagonals; above and below also slid sideways (a long
+        // label near an edge still fits); then the same farther out.
         let rings: &[f64] = if always {
             &[1.0, 2.0, 3.5, 5.0, 7.0]
         } else {
@@ -165,6 +169,10 @@ impl Placer {
                 (-d * 0.7 - w, -d * 0.7 - h, *k),
                 (d * 0.7, d * 0.7, *k),
                 (-d * 0.7 - w, d * 0.7, *k),
+                (-gap * 0.5, -d - h, *k),
+                (gap * 0.5 - w, -d - h, *k),
+                (-gap * 0.5, d, *k),
+                (gap * 0.5 - w, d, *k),
             ]);
         }
         let pad = size * 0.15;
@@ -174,52 +182,84 @@ impl Placer {
             x1: ax + dx + w,
             y1: ay + dy + h,
         };
-        let score = |&(dx, dy, _): &(f64, f64, f64)| -> (bool, usize) {
+        let b = self.bounds;
+        // A label is kept inside the plot: one that fits nowhere near its point is slid in.
+        let inside = |(dx, dy): (f64, f64)| -> (f64, f64) {
             let r = rect(dx, dy);
-            let inside = r.x0 >= self.bounds.x0
-                && r.x1 <= self.bounds.x1
-                && r.y0 >= self.bounds.y0
-                && r.y1 <= self.bounds.y1;
-            let clear = inside && !self.placed.iter().any(|p| p.overlaps(&r));
+            let sx = if r.x0 < b.x0 {
+                b.x0 - r.x0
+            } else if r.x1 > b.x1 {
+                (b.x1 - r.x1).max(b.x0 - r.x0)
+            } else {
+                0.0
+            };
+            let sy = if r.y0 < b.y0 {
+                b.y0 - r.y0
+            } else if r.y1 > b.y1 {
+                (b.y1 - r.y1).max(b.y0 - r.y0)
+            } else {
+                0.0
+            };
+            (dx + sx, dy + sy)
+        };
+        let score = |&(dx, dy, _): &(f64, f64, f64)| -> (bool, bool, usize) {
+            let r = rect(dx, dy);
+            let out = r.x0 < b.x0 || r.x1 > b.x1 || r.y0 < b.y0 || r.y1 > b.y1;
             let padded = Rect {
                 x0: r.x0 - pad,
                 y0: r.y0 - pad,
                 x1: r.x1 + pad,
                 y1: r.y1 + pad,
             };
+            // Labels and markers keep a little space between them, not only apart.
+            let clear = !self.placed.iter().any(|p| p.overlaps(&padded));
             let covered = self
                 .obstacles
                 .iter()
                 .filter(|p| padded.contains(**p))
                 .count();
-            (!clear, covered)
+            (out, !clear, covered)
         };
         let best = candidates
             .iter()
             .enumerate()
             .min_by_key(|(i, c)| {
-                let (blocked, covered) = score(c);
-                (blocked, covered, *i)
+                let (out, blocked, covered) = score(c);
+                (out, blocked, covered, *i)
             })
             .map(|(_, c)| *c)
             .expect("candidates");
-        let clear = !score(&best).0;
-        if !clear && !always {
+        let (out, blocked, covered) = score(&best);
+        let clear = !out && !blocked;
+        // An optional label goes only where it is clear and covers next to no data.
+        if !always && (!clear || covered > OPTIONAL_COVER) {
             return Ok(false);
         }
-        let (dx, dy, k) = best;
+        let best = {
+            let (dx, dy) = inside((best.0, best.1));
+            (dx, dy, best.2)
+        };
+        let (dx, dy, _) = best;
         let r = rect(dx, dy);
+        // A leader starts outside the markers at its point.
+        let inner = self
+            .placed
+            .iter()
+            .filter(|p| p.contains((ax, ay)))
+            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
+            .fold(gap * 0.6, f64::max);
         self.placed.push(r);
         let area = chart.plotting_area();
-        if k > 2.0 {
-            // A leader from the point to the nearest point of the label's box.
-            let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
-            let (len, ux, uy) = {
-                let (vx, vy) = (nx - ax, ny - ay);
-                let l = (vx * vx + vy * vy).sqrt().max(1e-9);
-                (l, vx / l, vy / l)
-            };
-            let start = (ux * gap * 0.6, uy * gap * 0.6);
+        // The nearest point of the label's box to its point.
+        let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
+        let (len, ux, uy) = {
+            let (vx, vy) = (nx - ax, ny - ay);
+            let l = (vx * vx + vy * vy).sqrt().max(1e-9);
+            (l, vx / l, vy / l)
+        };
+        if len > gap * 1.8 && len > inner + 20.0 {
+            // A leader from the point to the label.
+            let start = (ux * inner, uy * inner);
             let end = (ux * (len - 8.0), uy * (len - 8.0));
             area.draw(
                 &(EmptyElement::at(at)

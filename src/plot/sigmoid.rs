@@ -1,6 +1,7 @@
 //! The paper's figure 4A: q(d) for each distinct (β, t) among the runs, with the danger line.
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::RunData;
 use super::layout::{self as chart, Area, Axis, Entry, Mark, Panel, entry, rgb};
@@ -30,6 +31,26 @@ impl SigmoidPanel {
         }
         let danger_q = runs.first().map_or(0.75, |r| r.scenario.layer.danger_q);
         SigmoidPanel { params, danger_q }
+    }
+
+    /// What the figure's footer says about the parameters.
+    pub fn footer(&self, scenarios: usize) -> String {
+        let of = if scenarios == 1 {
+            "the scenario plotted".to_string()
+        } else {
+            format!("the {scenarios} scenarios plotted")
+        };
+        match self.params.as_slice() {
+            [one] => format!(
+                "β = {} 1/m and t = {} m, as in {of}; danger threshold q = {}.",
+                one.beta, one.t, self.danger_q
+            ),
+            many => format!(
+                "One curve per distinct pair of β and t among {of} ({} pairs); danger threshold q = {}.",
+                many.len(),
+                self.danger_q
+            ),
+        }
     }
 }
 
@@ -77,6 +98,32 @@ impl Panel for SigmoidPanel {
                 chart.draw_series(DashedLineSeries::new(pts, on, off, c.stroke_width(10)))
             }
             .map_err(chart::draw_err)?;
+            // Where the curve crosses the danger line: the distance below which a human is in
+            // danger.
+            let q = self.danger_q;
+            if q > 0.0 && q < 1.0 {
+                let d = s.t + (q / (1.0 - q)).ln() / s.beta;
+                if (0.0..=1.5).contains(&d) {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            [(d, 0.0), (d, q)],
+                            20,
+                            16,
+                            c.stroke_width(5),
+                        ))
+                        .map_err(chart::draw_err)?;
+                    chart::mark_at(area, &chart, (d, q), Mark::Dot(c), 0.8)?;
+                    let (px, py) = chart::to_area(area, &chart, (d, q));
+                    area.draw_text(
+                        &format!("d = {d:.2} m"),
+                        &chart::font(chart::TEXT)
+                            .color(&c)
+                            .pos(Pos::new(HPos::Left, VPos::Top)),
+                        (px + 30, py + 20),
+                    )
+                    .map_err(chart::draw_err)?;
+                }
+            }
         }
         Ok(())
     }
@@ -99,6 +146,10 @@ impl Panel for SigmoidPanel {
         v.push(entry(
             Mark::Dashed(rgb(Role::Dangerous), 8),
             format!("q = {}: a human at or below is in danger", self.danger_q),
+        ));
+        v.push(entry(
+            Mark::Dot(rgb(Role::Series(0))),
+            format!("d where q = {}: nearer is in danger", self.danger_q),
         ));
         v
     }

@@ -156,35 +156,70 @@ impl<'r> StatePanel<'r> {
     }
 }
 
+/// The scale of an alternative's diamond drawn around a location's square (it shows around it).
+const DIAMOND_AROUND: f64 = 1.9;
+
+/// Whether two drawn points coincide (within a few drawing units).
+fn near(a: (i32, i32), b: (i32, i32)) -> bool {
+    (a.0 - b.0).abs() <= 6 && (a.1 - b.1).abs() <= 6
+}
+
+/// The marks drawn so far at each point, as the radius of the outermost.
+#[derive(Default)]
+struct Stack(Vec<((i32, i32), f64)>);
+
+impl Stack {
+    fn add(&mut self, p: (i32, i32), r: f64) {
+        self.0.push((p, r));
+    }
+
+    /// The radius of the outermost mark at `p` (0: none).
+    fn outer(&self, p: (i32, i32)) -> f64 {
+        self.0
+            .iter()
+            .filter(|(q, _)| near(*q, p))
+            .map(|(_, r)| *r)
+            .fold(0.0, f64::max)
+    }
+}
+
 /// A plan's first target: "H1@0.5" of "H1@0.5 then H2@0.25".
 fn first_step(label: &str) -> &str {
     label.split(" then ").next().unwrap_or(label)
 }
 
-/// An arrow from `from` to `to` whose head stops `short` drawing units before `to`, so that the
-/// marker at `to` stays visible.
+/// An arrow from `from` to `to` that starts `short.0` drawing units after `from` and whose head
+/// stops `short.1` before `to`, so that the marks at both ends stay visible (a short arrow keeps
+/// its head and gives up the gaps first).
 fn arrow(
     area: &Area,
-    chart: &mut Chart,
-    from: (f64, f64),
-    to: (f64, f64),
+    chart: &Chart,
+    (from, to): Segment,
     style: (bool, u32),
-    short: f64,
+    short: (f64, f64),
 ) -> Result<()> {
     let (dashed, width) = style;
     let a = layout::to_area(area, chart, from);
     let b = layout::to_area(area, chart, to);
     let (dx, dy) = (f64::from(b.0 - a.0), f64::from(b.1 - a.1));
     let len = (dx * dx + dy * dy).sqrt();
-    if len < short + 30.0 {
+    let head = 60.0;
+    let room = len - head - 20.0;
+    if room < 10.0 {
         return Ok(());
     }
+    let fit = (room / (short.0 + short.1)).min(1.0);
+    let (start, short) = (short.0 * fit, short.1 * fit);
     let (ux, uy) = (dx / len, dy / len);
+    let a = (
+        (f64::from(a.0) + ux * start) as i32,
+        (f64::from(a.1) + uy * start) as i32,
+    );
+    let len = len - start;
     let tip = (
         f64::from(a.0) + ux * (len - short),
         f64::from(a.1) + uy * (len - short),
     );
-    let head = 60.0;
     let base = (tip.0 - ux * head, tip.1 - uy * head);
     let side = |sign: f64| {
         (
@@ -254,47 +289,91 @@ impl Panel for StatePanel<'_> {
         let enforced = self.dq().enforced;
         let path = self.path();
         let mut from = robot;
-        for (k, to) in path.iter().enumerate() {
-            let style = if k == 0 { (!enforced, 9) } else { (true, 6) };
-            arrow(area, &mut chart, from, *to, style, 40.0)?;
+        for to in &path {
             placer.avoid_line(&chart, &[from, *to]);
             from = *to;
         }
-        // The alternatives (plans sharing a first target are one mark), then the locations
-        // again so that a square under a diamond still shows at its edge.
+        // Several marks often share a point (a location, the alternative that goes there, a
+        // predicted final position, the order): the only filled marks are the location's square
+        // and, under it and larger, the alternative's diamond; every mark drawn later at the
+        // point is an outline larger than what lies there already, so that each stays visible.
+        let mut stack = Stack::default();
+        let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
+        let squares: Vec<(f64, f64)> = s
+            .arena
+            .locations
+            .iter()
+            .map(|l| (l.position.x, l.position.y))
+            .collect();
         let alts = self.targets();
         for a in &alts {
+            let p = (a.x, a.y);
+            let on_location = squares.iter().any(|q| near(at(*q), at(p)));
+            let scale = if on_location { DIAMOND_AROUND } else { 0.85 };
             layout::mark_at(
                 area,
                 &chart,
-                (a.x, a.y),
+                p,
                 Mark::Diamond(rgb(Role::Alternative)),
-                0.85,
+                scale,
             )?;
-            placer.avoid_marker(&chart, (a.x, a.y), 24.0);
+            stack.add(at(p), 26.0 * scale);
+            placer.avoid_marker(&chart, p, 26.0 * scale);
         }
         arena::draw_locations(area, &chart, s)?;
+        for (i, q) in squares.iter().enumerate() {
+            let frame = if s.command == Some(i) {
+                arena::ORDER_FRAME
+            } else {
+                0.0
+            };
+            stack.add(at(*q), (arena::LOCATION_HALF * 1.42).max(frame));
+        }
         // The agents where they are.
         layout::mark_at(area, &chart, robot, Mark::Triangle(rgb(Role::Robot)), 1.2)?;
+        stack.add(at(robot), 36.0);
         placer.avoid_marker(&chart, robot, 34.0);
         for h in 1..self.run.agents().len() {
             let p = self.run.traces[self.trial][h][tick];
             layout::mark_at(area, &chart, p, Mark::Dot(rgb(Role::Human(h - 1))), 1.1)?;
+            stack.add(at(p), 25.0);
             placer.avoid_marker(&chart, p, 26.0);
         }
-        // The predicted final positions over everything, larger than any marker under them.
+        // The predicted final positions, outlined around whatever lies at their points.
         if let Some(b) = self.shown() {
             let p = (b.robot_final_x, b.robot_final_y);
-            layout::mark_at(area, &chart, p, Mark::HollowTriangle(rgb(Role::Robot)), 1.9)?;
-            placer.avoid_marker(&chart, p, 50.0);
+            // The outlined triangle's sides lie 15 units (times its scale) from its centre.
+            let scale = ((stack.outer(at(p)) + 12.0) / 15.0).max(1.9);
+            layout::mark_at(
+                area,
+                &chart,
+                p,
+                Mark::HollowTriangle(rgb(Role::Robot)),
+                scale,
+            )?;
+            stack.add(at(p), 30.0 * scale);
+            placer.avoid_marker(&chart, p, 26.0 * scale);
             for (i, (_, x, y)) in b.humans_final().iter().enumerate() {
-                let c = rgb(Role::Human(i));
-                layout::mark_at(area, &chart, (*x, *y), Mark::Ring(c), 1.75)?;
-                if self.in_danger((*x, *y)) {
-                    layout::mark_at(area, &chart, (*x, *y), Mark::Cross(c), 1.6)?;
-                }
-                placer.avoid_marker(&chart, (*x, *y), 50.0);
+                let (c, q) = (rgb(Role::Human(i)), (*x, *y));
+                let scale = ((stack.outer(at(q)) + 12.0) / 26.0).max(1.75);
+                let mark = if self.in_danger(q) {
+                    Mark::RingCross(c)
+                } else {
+                    Mark::Ring(c)
+                };
+                layout::mark_at(area, &chart, q, mark, scale)?;
+                stack.add(at(q), 26.0 * scale + 4.0);
+                placer.avoid_marker(&chart, q, 30.0 * scale);
             }
+        }
+        // The arrows last, each from outside the marks at its start to outside those at its
+        // end, so that no mark hides the head.
+        let mut from = robot;
+        for (k, to) in path.iter().enumerate() {
+            let style = if k == 0 { (!enforced, 9) } else { (true, 6) };
+            let short = (stack.outer(at(from)) + 8.0, stack.outer(at(*to)) + 12.0);
+            arrow(area, &chart, (from, *to), style, short)?;
+            from = *to;
         }
         arena::avoid_locations(&chart, &mut placer, s);
         arena::label_locations(&chart, &mut placer, s)?;
@@ -335,22 +414,31 @@ impl Panel for StatePanel<'_> {
         ));
         if let Some(b) = self.shown() {
             // A long plan's label ("H3@0.25 then H1@0.25 then …") would run off the page.
-            let which = if b.label.chars().count() > 24 {
-                "the best plan".to_string()
-            } else {
-                b.label.clone()
+            // (the notes name the enforced one in full).
+            let which = match (b.label.contains(" then "), self.dq().enforced) {
+                (false, _) => b.label.clone(),
+                (true, true) => "the enforced plan".to_string(),
+                (true, false) => "the best plan".to_string(),
             };
             v.push(entry(
                 Mark::HollowTriangle(rgb(Role::Robot)),
-                format!("outlined: predicted final positions ({which})"),
+                format!("outlined: the robot's predicted end ({which})"),
             ));
-            if b.humans_final()
+            let ends = b.humans_final();
+            let harmed = ends
                 .iter()
-                .any(|(_, x, y)| self.in_danger((*x, *y)))
-            {
+                .filter(|(_, x, y)| self.in_danger((*x, *y)))
+                .count();
+            if ends.len() > harmed {
                 v.push(entry(
-                    Mark::Cross(rgb(Role::Ink)),
-                    "predicted to come to harm (in danger there)",
+                    Mark::Ring(rgb(Role::Ink)),
+                    "ringed: a human's predicted end (in its colour)",
+                ));
+            }
+            if harmed > 0 {
+                v.push(entry(
+                    Mark::RingCross(rgb(Role::Ink)),
+                    "ringed and crossed: predicted to come to harm there",
                 ));
             }
         }

@@ -30,6 +30,9 @@ pub struct TracesPanel<'r> {
     compact: bool,
 }
 
+/// An agent's harm or interception: (the agent, its label, where the label goes).
+type Fate = (usize, String, Option<(f64, f64)>);
+
 /// Trials with the same outcome for every human: (what happened, the trials).
 type Group = (String, Vec<usize>);
 
@@ -146,31 +149,63 @@ impl<'r> TracesPanel<'r> {
         (step, marks)
     }
 
-    /// "H intercepted at 5.9 s" (or "at 5.9–6.3 s" over the trials), per human intercepted in
-    /// any trial, with "in 3 of 10 trials" when not in all of them.
-    fn interceptions(&self) -> Vec<(usize, String)> {
+    /// The time of the last move in trace `pts` (an agent that halted stops there), s.
+    fn halted_at(&self, pts: &[(f64, f64)]) -> Option<f64> {
+        let end = pts
+            .windows(2)
+            .rposition(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) > 1e-4)?;
+        Some(self.time(end + 1))
+    }
+
+    /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
+    /// (or "at 5.9–6.3 s" over the trials), "H2 harmed at B, 28.6 s", with "in 3 of 10 trials"
+    /// when not in all of them; per agent (the robot too) and outcome that happened in any
+    /// trial, with the end of the first drawn trial it happened in (where the label goes).
+    fn fates(&self) -> Vec<Fate> {
         let names = self.run.agents();
         let trials = self.run.outcomes.len();
-        (1..names.len())
-            .filter_map(|a| {
-                // The trials in which this human was intercepted; none, no label.
-                let hits: Vec<_> = self
-                    .run
-                    .outcomes
-                    .iter()
-                    .map(|o| &o[a])
-                    .filter(|o| o.outcome == "intercepted")
+        let mut v = Vec::new();
+        for (a, name) in names.iter().enumerate() {
+            for kind in ["harmed", "intercepted"] {
+                let hits: Vec<usize> = (0..trials)
+                    .filter(|&t| self.run.outcomes[t][a].outcome == kind)
                     .collect();
-                (!hits.is_empty()).then_some((a, hits))
-            })
-            .map(|(a, hits)| {
-                let times: Vec<f64> = hits.iter().filter_map(|o| o.halted_t).collect();
+                if hits.is_empty() {
+                    continue;
+                }
+                // A human's halt is in summary.csv; the robot's is where its trace stops.
+                let times: Vec<f64> = hits
+                    .iter()
+                    .filter_map(|&t| {
+                        self.run.outcomes[t][a].halted_t.or_else(|| {
+                            self.run
+                                .traces
+                                .get(t)
+                                .and_then(|tr| tr.get(a))
+                                .and_then(|p| self.halted_at(p))
+                        })
+                    })
+                    .collect();
                 let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let when = if (hi - lo).abs() < 0.05 {
+                let when = if times.is_empty() {
+                    String::new()
+                } else if (hi - lo).abs() < 0.05 {
                     format!("{lo:.1} s")
                 } else {
                     format!("{lo:.1}–{hi:.1} s")
+                };
+                let places: std::collections::BTreeSet<&str> = hits
+                    .iter()
+                    .map(|&t| self.run.outcomes[t][a].reached.as_str())
+                    .filter(|r| !r.is_empty())
+                    .collect();
+                let place = places.into_iter().collect::<Vec<_>>().join(" or ");
+                let what = match (kind, place.is_empty(), when.is_empty()) {
+                    ("harmed", false, false) => format!("harmed at {place}, {when}"),
+                    ("harmed", false, true) => format!("harmed at {place}"),
+                    (k, _, false) => format!("{k} at {when}"),
+                    (k, _, true) => k.to_string(),
                 };
                 let n = hits.len();
                 let of = if n < trials {
@@ -178,9 +213,15 @@ impl<'r> TracesPanel<'r> {
                 } else {
                     String::new()
                 };
-                (a, format!("{} intercepted at {when}{of}", names[a]))
-            })
-            .collect()
+                let end = hits
+                    .iter()
+                    .filter(|&&t| t < self.drawn())
+                    .filter_map(|&t| self.run.traces.get(t)?.get(a)?.last().copied())
+                    .next();
+                v.push((a, format!("{name} {what}{of}"), end));
+            }
+        }
+        v
     }
 }
 
@@ -274,6 +315,11 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_disc(&chart, pts[0], 20.0);
             }
         }
+        // Many trials' ends would clump into a chain of black rings and crosses: an end that
+        // coincides with one already marked is not marked again, and with many trials the
+        // marks are lighter (the label says how many trials and when).
+        let many = drawn > 5;
+        let mut marked: Vec<(usize, bool, (i32, i32))> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             for (a, pts) in trial.iter().enumerate() {
                 let end = pts[pts.len() - 1];
@@ -284,10 +330,16 @@ impl Panel for TracesPanel<'_> {
                     let c = rgb(Role::Human(a - 1));
                     layout::mark_at(area, &chart, end, Mark::Dot(c), 0.8)?;
                 }
-                if outcome == "harmed" {
-                    layout::mark_at(area, &chart, end, Mark::Cross(rgb(Role::Ink)), 1.2)?;
-                } else if outcome == "intercepted" {
-                    layout::mark_at(area, &chart, end, Mark::Ring(rgb(Role::Ink)), 1.35)?;
+                let harmed = outcome == "harmed";
+                if harmed || outcome == "intercepted" {
+                    let at = layout::to_area(area, &chart, end);
+                    let seen = marked.iter().any(|(b, h, p)| {
+                        *b == a && *h == harmed && (p.0 - at.0).abs() + (p.1 - at.1).abs() < 12
+                    });
+                    if !seen {
+                        marked.push((a, harmed, at));
+                        end_mark(area, at, harmed, many)?;
+                    }
                 }
                 placer.avoid_disc(&chart, end, 34.0);
             }
@@ -304,13 +356,9 @@ impl Panel for TracesPanel<'_> {
         }
         arena::avoid_locations(&chart, &mut placer, s);
         arena::label_locations(&chart, &mut placer, s)?;
-        for (a, text) in self.interceptions() {
-            // At the end of the first drawn trial in which this human was intercepted.
-            let drawn = self.run.traces.iter().zip(&self.run.outcomes);
-            let end = drawn
-                .filter(|(t, o)| o[a].outcome == "intercepted" && !t[a].is_empty())
-                .map(|(t, _)| t[a][t[a].len() - 1])
-                .next();
+        // Who was harmed or intercepted, and when: at the end of the first drawn trial it
+        // happened in.
+        for (_, text, end) in self.fates() {
             if let Some(end) = end {
                 placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
             }
@@ -356,10 +404,15 @@ impl Panel for TracesPanel<'_> {
             } else {
                 captions::human_label(s, i)
             };
-            v.push(entry(
-                Mark::Line(rgb(Role::Human(i)), 7, 1.0),
-                format!("{name} (● at the end)"),
-            ));
+            // A human that does not move has no path, only its dot.
+            v.push(if s.humans[i].goal.is_none() {
+                entry(Mark::Dot(rgb(Role::Human(i))), name)
+            } else {
+                entry(
+                    Mark::Line(rgb(Role::Human(i)), 7, 1.0),
+                    format!("{name} (● at the end)"),
+                )
+            });
         }
         v.push(entry(Mark::SmallDot(rgb(Role::Grey)), "start"));
         let outcomes = self.run.outcomes.iter().take(self.drawn()).flatten();
@@ -370,7 +423,7 @@ impl Panel for TracesPanel<'_> {
         }
         if harmed {
             v.push(entry(
-                Mark::Cross(rgb(Role::Ink)),
+                Mark::OpenCross(rgb(Role::Ink)),
                 format!(
                     "harmed: within {} m of a dangerous location",
                     s.world.collision_distance
@@ -425,17 +478,32 @@ impl Panel for TracesPanel<'_> {
         } else if let Some((what, _)) = groups.first() {
             v.push(format!("Outcome: {what}."));
         }
+        // The groups are the humans' outcomes; the robot's own harm is said too.
+        let robot: Vec<usize> = (0..n)
+            .filter(|&t| self.run.outcomes[t][0].outcome == "harmed")
+            .collect();
+        if !robot.is_empty() {
+            let r = s.world.collision_distance;
+            v.push(if robot.len() == n {
+                format!("The robot is harmed (comes within {r} m of a dangerous location) in every trial.")
+            } else {
+                format!(
+                    "The robot is harmed (comes within {r} m of a dangerous location) in {} of {n} ({}).",
+                    robot.len(),
+                    trial_list(&robot)
+                )
+            });
+        }
         if drawn > 1 && groups.len() < 2 {
             let d = spread(self.run, drawn);
             let cm = (d * 100.0).ceil().max(1.0);
+            // A distance from trial 0's path says something only while the paths coincide.
             v.push(if d < 0.05 {
                 format!(
                     "Trials drawn translucent, so coinciding paths show as one darker line: every path lies within {cm} cm of trial 0's."
                 )
             } else {
-                format!(
-                    "Trials drawn translucent (darker where they coincide); every path lies within {d:.2} m of trial 0's."
-                )
+                "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
         } else if groups.len() > 1 {
             v.push(
@@ -445,4 +513,21 @@ impl Panel for TracesPanel<'_> {
         }
         v
     }
+}
+
+/// The mark of a harm (a cross with an open centre, around the agent's end mark) or an
+/// interception (a ring), lighter when many trials are drawn.
+fn end_mark(area: &Area, (x, y): (i32, i32), harmed: bool, many: bool) -> Result<()> {
+    let ink = rgb(Role::Ink);
+    if harmed {
+        return layout::draw_mark(
+            area,
+            Mark::OpenCross(ink),
+            (x, y),
+            if many { 1.0 } else { 1.2 },
+        );
+    }
+    let (alpha, width) = if many { (0.6, 6) } else { (1.0, 9) };
+    area.draw(&Circle::new((x, y), 35, ink.mix(alpha).stroke_width(width)))
+        .map_err(layout::draw_err)
 }

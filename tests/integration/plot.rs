@@ -153,7 +153,7 @@ fn figures_hold_what_they_should() {
     let lines = polylines(&dq);
     assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 1);
     assert!(dq.contains("range of Δq over all 3 trials"));
-    assert!(dq.contains("strip: Law 1") && dq.contains("strip: Law 3"));
+    assert!(dq.contains("law strip (trial 0): Law 1") && dq.contains("law strip (trial 0): Law 3"));
     assert!(dq.contains("are not drawn: from cycle"), "the cut is said");
     let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
     for p in lines
@@ -903,7 +903,11 @@ fn an_order_and_a_zero_dq_are_drawn() {
     assert!(state.contains("H, standing") && !state.contains("H: 0.03 m/s"));
     assert!(state.contains("exp2_obedience.toml: rule set asimov, single targets"));
     let dq = svg(&dir.join("exp2_obedience_dq.svg"));
-    assert!(dq.contains("order from H: go to B (t = 0 s)"));
+    assert!(dq.contains("order at t = 0 s: H tells the robot to go to B"));
+    // Alone, the Δq figure has no panel B to refer to.
+    assert!(dq.contains("Δq of trial 0") && !dq.contains("panel B"));
+    // All trials agree: no band of their range is drawn, so the legend has none.
+    assert!(!dq.contains("range of Δq"));
     assert!(dq.contains("Δq = 0 in every cycle of every trial"));
     let lines = polylines(&dq);
     let axis = lines
@@ -959,4 +963,139 @@ fn png_output_is_1200_pixels_wide_and_reproducible() {
     plot(&["--format", "pdf"], &[&dir])
         .code(2)
         .stderr(contains("pdf"));
+}
+
+/// The points and half-sizes of the filled squares (`width` 32: the locations') and yellow
+/// diamonds (the alternatives) of a figure, with their places in drawing order, and its outlined
+/// circles (centre, radius).
+#[allow(clippy::type_complexity)]
+fn location_marks(
+    text: &str,
+) -> (
+    Vec<(usize, (f64, f64))>,
+    Vec<(usize, (f64, f64), f64)>,
+    Vec<((f64, f64), f64)>,
+) {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap_or("0").parse::<f64>().unwrap();
+    let (mut squares, mut diamonds, mut rings) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, n) in doc.descendants().enumerate() {
+        if n.has_tag_name("rect") && num(&n, "width") == 32.0 && n.attribute("fill") != Some("none")
+        {
+            squares.push((i, (num(&n, "x") + 16.0, num(&n, "y") + 16.0)));
+        }
+        if n.has_tag_name("polygon") && n.attribute("fill") == Some("#F0E442") {
+            let pts: Vec<(f64, f64)> = n
+                .attribute("points")
+                .unwrap()
+                .split_whitespace()
+                .filter_map(|p| p.split_once(','))
+                .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                .collect();
+            let xs = pts.iter().map(|p| p.0);
+            let (lo, hi) = (
+                xs.clone().fold(f64::INFINITY, f64::min),
+                xs.fold(f64::NEG_INFINITY, f64::max),
+            );
+            let ys = pts.iter().map(|p| p.1);
+            let (top, bottom) = (
+                ys.clone().fold(f64::INFINITY, f64::min),
+                ys.fold(f64::NEG_INFINITY, f64::max),
+            );
+            diamonds.push((i, ((lo + hi) / 2.0, (top + bottom) / 2.0), (hi - lo) / 2.0));
+        }
+        if n.has_tag_name("circle") && n.attribute("fill") == Some("none") {
+            rings.push(((num(&n, "cx"), num(&n, "cy")), num(&n, "r")));
+        }
+    }
+    (squares, diamonds, rings)
+}
+
+/// Panel B of figure 9A at cycle 1: at B lie the location's square, the alternative "B" and the
+/// fast H2's predicted end (harmed). The diamond is drawn under the square and large enough to
+/// show around it, and the ring goes around the diamond: every mark stays visible.
+#[test]
+fn marks_sharing_a_location_all_stay_visible() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_b", "2");
+    let dir = tmp.path().join("two_humans_fast_b");
+    plot(&["--cycle", "1"], &[&dir]).success();
+    let state = svg(&dir.join("two_humans_fast_b_state.svg"));
+    let (drawn, diamonds, rings) = location_marks(&state);
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 4.0 && (a.1 - b.1).abs() < 4.0;
+    // A location's square is drawn twice (under and over what lies there): one entry each.
+    let mut squares: Vec<(usize, (f64, f64))> = Vec::new();
+    for (i, p) in drawn {
+        match squares.iter_mut().find(|(_, q)| near(p, *q)) {
+            Some(s) => s.0 = s.0.max(i),
+            None => squares.push((i, p)),
+        }
+    }
+    let mut shared = 0;
+    for (i, p) in &squares {
+        let Some((j, _, half)) = diamonds.iter().find(|(_, q, _)| near(*p, *q)) else {
+            continue;
+        };
+        shared += 1;
+        // The diamond |x| + |y| <= half holds the square (half 16) with room to spare.
+        assert!(*half >= 2.0 * 16.0 + 8.0, "diamond half {half}");
+        // The last square drawn there comes after the diamond.
+        assert!(*i > *j, "the square is drawn over the diamond");
+    }
+    assert_eq!(
+        shared, 2,
+        "both locations are alternatives: {squares:?} {diamonds:?}"
+    );
+    // H2's predicted end at B: a ring wider than the diamond there.
+    let b = diamonds
+        .iter()
+        .filter(|(_, q, _)| squares.iter().any(|(_, p)| near(*p, *q)))
+        .map(|(_, q, h)| (*q, *h))
+        .collect::<Vec<_>>();
+    assert!(
+        b.iter()
+            .any(|(q, h)| rings.iter().any(|(c, r)| near(*c, *q) && *r > *h + 4.0)),
+        "a ring around a location's diamond: {rings:?}"
+    );
+    assert!(state.contains("ringed and crossed: predicted to come to harm there"));
+}
+
+/// Harms are labelled like interceptions (who, where, when, in how many trials), and every such
+/// label stays inside the plot, right of the y axis, even a long one.
+#[test]
+fn harms_are_labelled_and_labels_stay_inside_the_plot() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_a_plan", "20");
+    let dir = tmp.path().join("two_humans_fast_a_plan");
+    plot(&[], &[&dir]).success();
+    let traces = svg(&dir.join("two_humans_fast_a_plan_traces.svg"));
+    let axis = polylines(&traces)
+        .into_iter()
+        .find(|l| l.len() == 3 && l[0].0 == l[1].0 && l[1].1 == l[2].1)
+        .expect("the axes");
+    let (left, right, top, bottom) = (axis[0].0, axis[2].0, axis[0].1, axis[1].1);
+    let (boxes, _) = text_boxes(&traces);
+    let fates: Vec<_> = boxes
+        .iter()
+        .filter(|(s, _)| s.contains(" harmed at ") || s.contains(" intercepted at "))
+        .collect();
+    assert!(
+        fates
+            .iter()
+            .any(|(s, _)| s.starts_with("H1 harmed at A, ") && s.contains(" of 20 trials")),
+        "the harm labelled: {fates:?}"
+    );
+    assert!(
+        fates
+            .iter()
+            .any(|(s, _)| s.starts_with("H2 intercepted at "))
+    );
+    // Half a unit of tolerance, as in `assert_legible`.
+    let tol = 0.5;
+    for (s, b) in &fates {
+        assert!(
+            b.x0 >= left - tol && b.x1 <= right + tol && b.y0 >= top - tol && b.y1 <= bottom + tol,
+            "`{s}` {b:?} leaves the plot {left}..{right} × {top}..{bottom}"
+        );
+    }
 }
