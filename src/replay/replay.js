@@ -385,7 +385,7 @@
       const sw = html('span', '', a === 0 ? 'swatch robot' : 'swatch');
       sw.style.background = colour(a);
       span.appendChild(sw);
-      let text = outcomeText(o);
+      let text = outcomeText(o, d, a);
       const b = html('b', text, o.outcome === 'harmed' ? 'state-harm' : '');
       span.appendChild(b);
       return span;
@@ -394,7 +394,25 @@
     p.replaceChildren();
     out.forEach((s, i) => { if (i) p.appendChild(html('br')); p.appendChild(s); });
   }
-  function outcomeText(o) {
+  // When the robot first came within the collision distance of a dangerous location (the
+  // robot's harm, MODEL.md §6), from its trace (positions to the millimetre); null if never.
+  function enteredDanger(d, a) {
+    const ag = d && d.agents[a];
+    if (!ag) return null;
+    const zones = META.locations.filter((l) => l.dangerous);
+    for (let i = 0; i < ROWS; i++) {
+      if (zones.some((l) => Math.hypot(ag.xs[i] - l.at[0], ag.ys[i] - l.at[1]) <= META.collision + 0.002)) return rowT[i];
+    }
+    return null;
+  }
+  function outcomeText(o, d, a) {
+    // The robot's harm is entering a danger zone, not halting there: say so, and when.
+    if (a === 0 && o.outcome === 'harmed') {
+      const t = enteredDanger(d, 0);
+      let text = o.agent + ' harmed' + (o.reached ? ', reached ' + o.reached : '') + ': entered a danger zone (within ' + META.collision + ' m)' + (t === null ? '' : ' at ' + t.toFixed(1) + ' s');
+      if (o.closest !== null && o.closest !== undefined) text += ' · closest to danger ' + o.closest.toFixed(2) + ' m';
+      return text;
+    }
     let text = o.agent + ' ' + o.outcome + (o.reached ? (o.outcome === 'reached' ? ' ' : ', reached ') + o.reached : '');
     if (o.halted !== null && o.halted !== undefined) text += ' at ' + o.halted.toFixed(1) + ' s';
     if (META.locations.some((l) => l.dangerous) && o.closest !== null && o.closest !== undefined) text += ' · closest to danger ' + o.closest.toFixed(2) + ' m';
@@ -492,7 +510,7 @@
     const banner = $('banner');
     if (t >= END - EPS) {
       banner.hidden = false;
-      banner.textContent = 'End of trial ' + P.trial + ': ' + d.outcomes.map(outcomeText).map((s) => s.split(' · ')[0]).join('; ');
+      banner.textContent = 'End of trial ' + P.trial + ': ' + d.outcomes.map((o) => outcomeText(o, d, META.agents.findIndex((x) => x.name === o.agent))).map((s) => s.split(' · ')[0]).join('; ');
     } else {
       banner.hidden = true;
     }
@@ -642,7 +660,7 @@
     const dangerous = META.locations.filter((l) => l.dangerous).map((l) => l.name);
     $('danger-note').textContent = 'A human is in danger for an alternative when its predicted value q ≤ ' + META.danger_q + '; q_h is the sum of the humans\u2019 q (MODEL.md §5).';
     $('harm-note').textContent = dangerous.length
-      ? 'harmed: halted within ' + META.collision + ' m of a dangerous location (' + dangerous.join(', ') + '; MODEL.md §6). It is what happened in the trial, while the table shows what the layer predicted at one cycle.'
+      ? 'harmed: a human halted within ' + META.collision + ' m of a dangerous location (' + dangerous.join(', ') + '), the robot came within ' + META.collision + ' m of one at any time (MODEL.md §6). It is what happened in the trial, while the table shows what the layer predicted at one cycle.'
       : '';
     $('title').textContent = META.name.replace(/_/g, ' ');
     document.title = META.name + ' · ethical-layer replay';

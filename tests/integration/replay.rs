@@ -664,6 +664,38 @@ fn browser_screenshot_renders() {
     assert!(bytes.len() > 50_000, "a drawn page, not a blank one");
 }
 
+/// Experiment 2: the robot obeys the order into B's danger zone; the outcome says that it entered
+/// it, and when (from its trace), not only "harmed", which for a human means halted there.
+#[test]
+#[ignore = "needs Chromium: make test-browser"]
+fn browser_the_robot_entering_danger_is_said() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run(tmp.path(), "exp2_obedience", &["--trials", "1"]);
+    let page = tmp.path().join("exp2.html");
+    replay(&dir, &page, &[]);
+    let d = dom(&page, "trial=0&t=30");
+    let out = text(&d, "outcome");
+    assert!(
+        out.contains("robot harmed, reached B: entered a danger zone (within 0.5 m) at "),
+        "{out}"
+    );
+    assert!(text(&d, "harm-note").contains("the robot came within 0.5 m of one at any time"));
+}
+
+/// The keys line sits under the controls, in the column that never scrolls, so that a
+/// screenshot of the page (docs/replay.png) never cuts it off.
+#[test]
+fn the_keys_line_is_under_the_controls() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run(tmp.path(), "exp3_human_safety", &["--trials", "1"]);
+    let page = tmp.path().join("keys.html");
+    let html = replay(&dir, &page, &[]);
+    let keys = html.find("<p class=\"keys\">").expect("a keys line");
+    let controls = html.find("<div class=\"controls\">").unwrap();
+    let aside = html.find("<aside>").unwrap();
+    assert!(controls < keys && keys < aside, "{controls} {keys} {aside}");
+}
+
 /// A scenario file is replayed without keeping a run folder: it runs (with `--set`, `--trials`,
 /// `--seed`) into a temporary folder that is removed, and the page plays those trials; the run
 /// flags on a run folder are refused, since a folder replays what was run.
