@@ -186,20 +186,8 @@ impl Placer {
         // A label is kept inside the plot: one that fits nowhere near its point is slid in.
         let inside = |(dx, dy): (f64, f64)| -> (f64, f64) {
             let r = rect(dx, dy);
-            let sx = if r.x0 < b.x0 {
-                b.x0 - r.x0
-            } else if r.x1 > b.x1 {
-                (b.x1 - r.x1).max(b.x0 - r.x0)
-            } else {
-                0.0
-            };
-            let sy = if r.y0 < b.y0 {
-                b.y0 - r.y0
-            } else if r.y1 > b.y1 {
-                (b.y1 - r.y1).max(b.y0 - r.y0)
-            } else {
-                0.0
-            };
+            let sx = slide_into(r.x0, r.x1, b.x0, b.x1);
+            let sy = slide_into(r.y0, r.y1, b.y0, b.y1);
             (dx + sx, dy + sy)
         };
         let score = |&(dx, dy, _): &(f64, f64, f64)| -> (bool, bool, usize) {
@@ -279,5 +267,17 @@ impl Placer {
         area.draw(&(EmptyElement::at(at) + Text::new(text, (dx as i32, dy as i32), style)))
             .map_err(draw_err)?;
         Ok(clear)
+    }
+}
+
+/// How far to move the span `lo..hi` so that it lies inside `min..max`; a span longer than
+/// the bounds is aligned with `min`.
+fn slide_into(lo: f64, hi: f64, min: f64, max: f64) -> f64 {
+    if lo < min {
+        min - lo
+    } else if hi > max {
+        (max - hi).max(min - lo)
+    } else {
+        0.0
     }
 }
