@@ -11,19 +11,19 @@ use crate::error::Result;
 use crate::model::Scenario;
 
 /// Half the side of a location's square, in drawing units.
-pub const LOCATION_HALF: f64 = 16.0;
+pub(crate) const LOCATION_HALF: f64 = 16.0;
 
 /// The scale of the black frame around the location the robot is ordered to: close around the
 /// square, so that what else is drawn at the location goes around both.
 const ORDER_SCALE: f64 = 1.35;
 
 /// How far the order's frame reaches from the location (its corners), in drawing units.
-pub const ORDER_FRAME: f64 = 22.0 * ORDER_SCALE * 1.42 + 4.0;
+pub(crate) const ORDER_FRAME: f64 = 22.0 * ORDER_SCALE * 1.42 + 4.0;
 
 /// A chart of the arena to scale in `area`, with the locations' danger zones and squares and the
 /// ordered location's ring (their labels come last, from [`label_locations`], so that they can
 /// avoid what is drawn).
-pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
+pub(crate) fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
     let (w, h) = (s.arena.width, s.arena.height);
     let (pw, _) = area.dim_in_pixel();
     let ticks = if pw < COLUMN * 2 / 3 { 4 } else { 7 };
@@ -60,7 +60,7 @@ pub fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> 
 
 /// The locations' squares (drawn again over what covers them, so that a location stays visible),
 /// and a black ring around the location the robot is ordered to.
-pub fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
+pub(crate) fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
     for (i, l) in s.arena.locations.iter().enumerate() {
         let c = rgb(if l.dangerous {
             Role::Dangerous
@@ -77,13 +77,13 @@ pub fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
 }
 
 /// The location the robot is ordered to, and who orders it: ("B", "H").
-pub fn order(s: &Scenario) -> Option<(&str, &str)> {
+pub(crate) fn order(s: &Scenario) -> Option<(&str, &str)> {
     let l = s.arena.locations.get(s.command?)?;
     Some((l.name.as_str(), s.commander.as_deref().unwrap_or("a human")))
 }
 
 /// Keeps labels off the locations' squares.
-pub fn avoid_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) {
+pub(crate) fn avoid_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) {
     for l in &s.arena.locations {
         let half = if s.command.is_some() { 48.0 } else { 26.0 };
         placer.avoid_marker(chart, (l.position.x, l.position.y), half);
@@ -92,7 +92,7 @@ pub fn avoid_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) {
 
 /// Labels the arena's locations: "A (dangerous)", or "A" alone where the chart is narrow (the
 /// legend says what the colours mean); the ordered one also says so.
-pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) -> Result<()> {
+pub(crate) fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) -> Result<()> {
     let (xr, _) = chart.plotting_area().get_pixel_range();
     let narrow = xr.end - xr.start < 1400;
     for (i, l) in s.arena.locations.iter().enumerate() {
@@ -118,7 +118,7 @@ pub fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) -> Resu
 }
 
 /// The legend entries for the arena's locations (with their shaded zones) and the order.
-pub fn location_entries(s: &Scenario) -> Vec<Entry> {
+pub(crate) fn location_entries(s: &Scenario) -> Vec<Entry> {
     let mut v = Vec::new();
     let r = s.world.collision_distance;
     if s.arena.locations.iter().any(|l| l.dangerous) {
@@ -146,7 +146,7 @@ pub fn location_entries(s: &Scenario) -> Vec<Entry> {
 const TRACE_POINTS: usize = 600;
 
 /// A trace thinned to about 600 points, the last kept.
-pub fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+pub(crate) fn thin(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let step = (points.len() / TRACE_POINTS).max(1);
     let mut v: Vec<(f64, f64)> = points.iter().step_by(step).copied().collect();
     if let Some(last) = points.last()

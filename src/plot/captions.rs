@@ -8,7 +8,7 @@ use crate::model::{Generation, Scenario};
 
 /// The experiment's name for people: the scenario description up to its first colon outside
 /// brackets (e.g. "Experiment 3 (Law 1 over Law 3, paper figure 7)"), else the file's name.
-pub fn experiment_title(s: &Scenario) -> String {
+pub(crate) fn experiment_title(s: &Scenario) -> String {
     let d = s
         .description
         .split_whitespace()
@@ -88,7 +88,7 @@ fn experiment_and_generation(s: &Scenario) -> String {
 
 /// The rule set and generation in words: "rule set asimov, single targets", "rule set asimov,
 /// plans of 3 targets".
-pub fn rules_words(s: &Scenario) -> String {
+pub(crate) fn rules_words(s: &Scenario) -> String {
     let l = &s.layer;
     match l.generation {
         Generation::Single => format!("rule set {}, single targets", l.rules),
@@ -98,7 +98,7 @@ pub fn rules_words(s: &Scenario) -> String {
 
 /// A run's figure title: the experiment (with its generation, when not the paper's) and what
 /// the figure shows, `kind`; a subtitle naming the scenario file, its rule set and generation.
-pub fn figure_title(s: &Scenario, kind: &str) -> Title {
+pub(crate) fn figure_title(s: &Scenario, kind: &str) -> Title {
     Title {
         main: format!("{}: {kind}", experiment_and_generation(s)),
         sub: format!("{}.toml: {}", s.name, rules_words(s)),
@@ -108,7 +108,7 @@ pub fn figure_title(s: &Scenario, kind: &str) -> Title {
 /// The title of several runs' traces side by side, from what the runs share and what tells
 /// them apart: "Two humans at equal speed (paper figure S2): paths with single targets (a) and
 /// plans of 2 targets (b)", "Two humans, one fast: paths in paper figure 9A (a) and 9B (b)".
-pub fn side_by_side_title(runs: &[&Scenario]) -> String {
+pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
     let letter = |i: usize| char::from_u32('a' as u32 + i as u32).unwrap_or('?');
     let listed = |parts: &[String]| -> String {
         let v: Vec<String> = parts
@@ -183,7 +183,7 @@ pub fn side_by_side_title(runs: &[&Scenario]) -> String {
 
 /// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ,
 /// "H1: 0.06 m/s" when they are equal, "H, standing" for a human with no goal.
-pub fn human_label(s: &Scenario, i: usize) -> String {
+pub(crate) fn human_label(s: &Scenario, i: usize) -> String {
     let h = &s.humans[i];
     if h.goal.is_none() {
         return format!("{}, standing", h.name);
@@ -212,7 +212,7 @@ pub fn human_label(s: &Scenario, i: usize) -> String {
 }
 
 /// "5 trials, seed 3, scenario file exp3_human_safety.toml": what a figure was drawn from.
-pub fn run_caption(run: &RunData) -> String {
+pub(crate) fn run_caption(run: &RunData) -> String {
     let s = &run.scenario;
     format!(
         "{} trials, seed {}, scenario file {}.toml.",

@@ -21,7 +21,7 @@ const STRIP: u32 = 120;
 const ORDER_BAND: f64 = 0.14;
 
 /// Panel D of `run`, with `trial`'s line.
-pub struct DqPanel<'r> {
+pub(crate) struct DqPanel<'r> {
     run: &'r RunData,
     trial: usize,
     /// Drawn beside panel B (whose trial it shows), not alone.
@@ -44,7 +44,7 @@ fn law_of(d: &DqRec) -> Option<(u8, &'static str)> {
 
 impl<'r> DqPanel<'r> {
     /// The Δq history of `run`, `trial`'s line drawn.
-    pub fn new(run: &'r RunData, trial: usize) -> Self {
+    pub(crate) fn new(run: &'r RunData, trial: usize) -> Self {
         DqPanel {
             run,
             trial,
@@ -53,7 +53,7 @@ impl<'r> DqPanel<'r> {
     }
 
     /// The same panel in a figure with panel B (the legend refers to it).
-    pub fn beside_state(self) -> Self {
+    pub(crate) fn beside_state(self) -> Self {
         DqPanel {
             beside_state: true,
             ..self

@@ -6,10 +6,10 @@
 use std::sync::OnceLock;
 
 /// The family name the SVG files give (`font-family`).
-pub const FAMILY: &str = "DejaVu Sans";
+pub(crate) const FAMILY: &str = "DejaVu Sans";
 
 /// The TrueType file.
-pub static TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
+pub(crate) static TTF: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-subset.ttf");
 
 fn face() -> &'static ttf_parser::Face<'static> {
     static FACE: OnceLock<ttf_parser::Face<'static>> = OnceLock::new();
@@ -17,7 +17,7 @@ fn face() -> &'static ttf_parser::Face<'static> {
 }
 
 /// The advance width of `text` set at `size` (the SVG `font-size`), in the same units.
-pub fn width(text: &str, size: f64) -> f64 {
+pub(crate) fn width(text: &str, size: f64) -> f64 {
     let f = face();
     let em = f64::from(f.units_per_em());
     let advance: u32 = text
@@ -34,7 +34,7 @@ pub fn width(text: &str, size: f64) -> f64 {
 
 /// The longest prefix-by-words of `text` lines that fit in `max` at `size`: `text` wrapped at
 /// spaces and line breaks (never at a no-break space, U+00A0).
-pub fn wrap(text: &str, size: f64, max: f64) -> Vec<String> {
+pub(crate) fn wrap(text: &str, size: f64, max: f64) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     let mut line = String::new();
     let words = text

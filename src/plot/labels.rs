@@ -4,7 +4,7 @@
 
 /// A key's label on figures.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KeyLabel {
+pub(crate) struct KeyLabel {
     /// The key, `*` standing for an agent's name (`human.*.speed`).
     pub key: &'static str,
     /// What it is, for people; `*` is replaced by the agent's name.
@@ -26,7 +26,7 @@ const fn k(key: &'static str, label: &'static str, unit: &'static str) -> KeyLab
 }
 
 /// Every key a figure can name.
-pub const KEYS: &[KeyLabel] = &[
+pub(crate) const KEYS: &[KeyLabel] = &[
     k("scenario", "scenario", ""),
     k("run.duration", "trial length", "s"),
     k("run.layer_hz", "layer rate", "Hz"),
@@ -65,13 +65,13 @@ fn matches(pattern: &str, key: &str) -> Option<String> {
 }
 
 /// The table's entry for `key` and the name standing for `*`.
-pub fn lookup(key: &str) -> Option<(&'static KeyLabel, String)> {
+pub(crate) fn lookup(key: &str) -> Option<(&'static KeyLabel, String)> {
     KEYS.iter()
         .find_map(|l| matches(l.key, key).map(|name| (l, name)))
 }
 
 /// What `key` is, without its unit: "H2's speed"; the key itself when the table lacks it.
-pub fn name(key: &str) -> String {
+pub(crate) fn name(key: &str) -> String {
     lookup(key).map_or_else(
         || key.to_string(),
         |(l, n)| match n.as_str() {
@@ -86,7 +86,7 @@ pub fn name(key: &str) -> String {
 }
 
 /// An axis label: "H2's speed (m/s)".
-pub fn axis(key: &str) -> String {
+pub(crate) fn axis(key: &str) -> String {
     match lookup(key) {
         Some((l, _)) if !l.unit.is_empty() => format!("{} ({})", name(key), l.unit),
         _ => name(key),
@@ -95,7 +95,7 @@ pub fn axis(key: &str) -> String {
 
 /// A value of `key` for a legend: "rule set asimov", "H2's speed 0.08 m/s", "plans of 2
 /// targets" ("plans of 1 target (single actions)": the planner's plans of 1 are the paper's rule).
-pub fn value(key: &str, v: &str) -> String {
+pub(crate) fn value(key: &str, v: &str) -> String {
     if key == "layer.plan_length" {
         return match v {
             "1" => "plans of 1 target (single actions)".to_string(),
@@ -110,7 +110,7 @@ pub fn value(key: &str, v: &str) -> String {
 
 /// Whether `key` matters in a cell whose keys have the values `cell` (see
 /// [`KeyLabel::only_with`]).
-pub fn matters(key: &str, cell: &[(String, String)]) -> bool {
+pub(crate) fn matters(key: &str, cell: &[(String, String)]) -> bool {
     match lookup(key).and_then(|(l, _)| l.only_with) {
         None => true,
         Some((other, want)) => cell

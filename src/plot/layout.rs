@@ -18,17 +18,17 @@ use super::palette::Role;
 use crate::error::{Error, Result};
 
 /// A drawing area of the SVG backend.
-pub type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 /// A chart with metric axes.
-pub type Chart<'a, 'b> =
+pub(crate) type Chart<'a, 'b> =
     ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Width of a one-column figure, in drawing units (85 mm; 10 units to a point).
-pub const COLUMN: u32 = 2400;
+pub(crate) const COLUMN: u32 = 2400;
 /// Width of a two-column figure, in drawing units (174 mm, at the same scale as [`COLUMN`]).
-pub const DOUBLE: u32 = 4912;
+pub(crate) const DOUBLE: u32 = 4912;
 /// The print width of `width` drawing units, in millimetres (85 mm or 174 mm).
-pub fn print_mm(width: u32) -> f64 {
+pub(crate) fn print_mm(width: u32) -> f64 {
     if width == DOUBLE {
         174.0
     } else {
@@ -36,42 +36,42 @@ pub fn print_mm(width: u32) -> f64 {
     }
 }
 /// The tallest a figure may be, as a multiple of its width (a page's text block).
-pub const MAX_ASPECT: f64 = 1.35;
+pub(crate) const MAX_ASPECT: f64 = 1.35;
 /// Figure titles (9 pt).
-pub const TITLE: f64 = 90.0;
+pub(crate) const TITLE: f64 = 90.0;
 /// Panel captions and axis descriptions (8 pt).
-pub const LABEL: f64 = 80.0;
+pub(crate) const LABEL: f64 = 80.0;
 /// Tick labels, legends, notes and annotations (7 pt).
-pub const TEXT: f64 = 70.0;
+pub(crate) const TEXT: f64 = 70.0;
 /// Panel letters (11 pt bold).
-pub const LETTER: f64 = 110.0;
+pub(crate) const LETTER: f64 = 110.0;
 /// Outer margin of a panel.
-pub const MARGIN: u32 = 40;
+pub(crate) const MARGIN: u32 = 40;
 
 /// A colour of the palette as plotters' colour.
-pub fn rgb(role: Role) -> RGBColor {
+pub(crate) fn rgb(role: Role) -> RGBColor {
     let [r, g, b] = role.rgb();
     RGBColor(r, g, b)
 }
 
 /// A drawing error as the crate's error.
-pub fn draw_err<E: std::error::Error>(e: E) -> Error {
+pub(crate) fn draw_err<E: std::error::Error>(e: E) -> Error {
     Error::Render(format!("drawing a figure failed: {e}"))
 }
 
 /// A font of the embedded family at `size` (the SVG `font-size`: plotters divides by 1.24).
-pub fn font(size: f64) -> FontDesc<'static> {
+pub(crate) fn font(size: f64) -> FontDesc<'static> {
     (font::FAMILY, size * 1.24).into_font()
 }
 
 /// The bold variant.
-pub fn bold(size: f64) -> FontDesc<'static> {
+pub(crate) fn bold(size: f64) -> FontDesc<'static> {
     font(size).style(FontStyle::Bold)
 }
 
 /// Renders a figure of `w` × `h` units to an SVG string whose display size is its print size in
 /// millimetres (see [`print_mm`]).
-pub fn render(w: u32, h: u32, draw: impl FnOnce(&Area) -> Result<()>) -> Result<String> {
+pub(crate) fn render(w: u32, h: u32, draw: impl FnOnce(&Area) -> Result<()>) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -90,15 +90,15 @@ pub fn render(w: u32, h: u32, draw: impl FnOnce(&Area) -> Result<()>) -> Result<
 
 /// A space that text wrapping never breaks at (`"q_t = 3.00"` stays on one line); drawn and
 /// measured as a space.
-pub const NBSP: char = '\u{a0}';
+pub(crate) const NBSP: char = '\u{a0}';
 
 /// `text` as drawn: no-break spaces as spaces.
-pub fn shown(text: &str) -> String {
+pub(crate) fn shown(text: &str) -> String {
     text.replace(NBSP, " ")
 }
 
 /// Draws `lines` of text at `size` from (x, y) of `area`, top-aligned, one under the other.
-pub fn text_lines(
+pub(crate) fn text_lines(
     area: &Area,
     lines: &[String],
     size: f64,
@@ -115,17 +115,17 @@ pub fn text_lines(
 }
 
 /// Line spacing, in font sizes.
-pub const LINE: f64 = 1.3;
+pub(crate) const LINE: f64 = 1.3;
 
 /// Height of `n` lines of text at `size`.
-pub fn lines_height(n: usize, size: f64) -> u32 {
+pub(crate) fn lines_height(n: usize, size: f64) -> u32 {
     (n as f64 * size * LINE).ceil() as u32
 }
 
 /// A marker or a legend entry's sample. Roles keep their shapes everywhere (palette.rs): the
 /// robot a triangle, humans circles, locations squares, alternatives diamonds.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Mark {
+pub(crate) enum Mark {
     /// A line of the colour, width and opacity.
     Line(RGBColor, u32, f64),
     /// A dashed line.
@@ -148,8 +148,6 @@ pub enum Mark {
     Ring(RGBColor),
     /// A filled diamond outlined in black (a behavioural alternative).
     Diamond(RGBColor),
-    /// A cross (harmed).
-    Cross(RGBColor),
     /// A cross with an open centre, around the mark at its point (harmed, at an agent's end).
     OpenCross(RGBColor),
     /// A ring crossed by a cross whose centre is open, so that what lies at the point stays
@@ -167,7 +165,7 @@ pub enum Mark {
 
 /// One legend entry.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Entry {
+pub(crate) struct Entry {
     /// The sample.
     pub mark: Mark,
     /// What it means.
@@ -175,7 +173,7 @@ pub struct Entry {
 }
 
 /// A legend entry.
-pub fn entry(mark: Mark, text: impl Into<String>) -> Entry {
+pub(crate) fn entry(mark: Mark, text: impl Into<String>) -> Entry {
     Entry {
         mark,
         text: text.into(),
@@ -219,7 +217,7 @@ fn legend_rows(entries: &[Entry], width: f64) -> (Vec<Vec<usize>>, Vec<f64>) {
 }
 
 /// The height the legend of `entries` takes at `width`.
-pub fn legend_height(entries: &[Entry], width: u32) -> u32 {
+pub(crate) fn legend_height(entries: &[Entry], width: u32) -> u32 {
     if entries.is_empty() {
         return 0;
     }
@@ -229,7 +227,7 @@ pub fn legend_height(entries: &[Entry], width: u32) -> u32 {
 
 /// Draws the legend of `entries` in `area` (as tall as [`legend_height`]), below the data so it
 /// never hides any.
-pub fn draw_legend(area: &Area, entries: &[Entry]) -> Result<()> {
+pub(crate) fn draw_legend(area: &Area, entries: &[Entry]) -> Result<()> {
     let (w, _) = area.dim_in_pixel();
     let (rows, widths) = legend_rows(entries, f64::from(w - 2 * MARGIN));
     let style = font(TEXT).color(&BLACK);
@@ -281,7 +279,7 @@ fn draw_sample(area: &Area, mark: Mark, (x, y): (i32, i32)) -> Result<()> {
 
 /// Draws `mark` centred on (x, y) of `area`, at `scale` times its legend size (lines as a short
 /// stroke).
-pub fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64) -> Result<()> {
+pub(crate) fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64) -> Result<()> {
     let s = |v: f64| (v * scale).round() as i32;
     let closed = |pts: &[(f64, f64)]| -> Vec<(i32, i32)> {
         let mut v: Vec<(i32, i32)> = pts.iter().map(|(a, b)| (x + s(*a), y + s(*b))).collect();
@@ -373,35 +371,30 @@ pub fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64) -> Res
                     c.stroke_width(9),
                 ))
             }),
-        Mark::Cross(c) => area
-            .draw(&PathElement::new(
-                [(x - s(20.0), y - s(20.0)), (x + s(20.0), y + s(20.0))],
-                c.stroke_width(9),
-            ))
-            .and_then(|_| {
-                area.draw(&PathElement::new(
-                    [(x - s(20.0), y + s(20.0)), (x + s(20.0), y - s(20.0))],
-                    c.stroke_width(9),
-                ))
-            }),
     }
     .map_err(draw_err)
 }
 
 /// Draws `mark` at the data point `p` of `chart` (drawn on `area`, the chart's area).
-pub fn mark_at(area: &Area, chart: &Chart, p: (f64, f64), mark: Mark, scale: f64) -> Result<()> {
+pub(crate) fn mark_at(
+    area: &Area,
+    chart: &Chart,
+    p: (f64, f64),
+    mark: Mark,
+    scale: f64,
+) -> Result<()> {
     draw_mark(area, mark, to_area(area, chart, p), scale)
 }
 
 /// The point of `area` (relative to its corner) where the data point `p` of `chart` is drawn.
-pub fn to_area(area: &Area, chart: &Chart, p: (f64, f64)) -> (i32, i32) {
+pub(crate) fn to_area(area: &Area, chart: &Chart, p: (f64, f64)) -> (i32, i32) {
     let (x, y) = chart.backend_coord(&p);
     let (x0, y0) = area.get_base_pixel();
     (x - x0, y - y0)
 }
 
 /// One panel of a figure: a chart with its caption, legend and notes.
-pub trait Panel {
+pub(crate) trait Panel {
     /// The caption over the chart (e.g. "Internal state at t = 4 s").
     fn caption(&self) -> String;
     /// The chart's height when it is `width` wide.
@@ -477,7 +470,7 @@ fn draw_panel(area: &Area, p: &dyn Panel, letter: Option<&str>) -> Result<()> {
 }
 
 /// A figure's title: its first line at [`TITLE`], the rest (a subtitle) at [`LABEL`].
-pub struct Title {
+pub(crate) struct Title {
     /// The title.
     pub main: String,
     /// What tells this figure apart from its siblings (may be empty).
@@ -486,7 +479,7 @@ pub struct Title {
 
 impl Title {
     /// A title without a subtitle.
-    pub fn plain(main: impl Into<String>) -> Self {
+    pub(crate) fn plain(main: impl Into<String>) -> Self {
         Title {
             main: main.into(),
             sub: String::new(),
@@ -520,11 +513,16 @@ impl Title {
 
 /// A row of a figure's grid: its panels side by side (each lettered or not), sharing the row's
 /// width evenly.
-pub type Row<'p> = Vec<(Option<String>, &'p dyn Panel)>;
+pub(crate) type Row<'p> = Vec<(Option<String>, &'p dyn Panel)>;
 
 /// A figure `width` units wide ([`COLUMN`] or [`DOUBLE`]): a title, then rows of panels, each
 /// panel with its own caption, legend and notes, then a footer.
-pub fn grid(title: &Title, rows: &[Row<'_>], footer: &[String], width: u32) -> Result<String> {
+pub(crate) fn grid(
+    title: &Title,
+    rows: &[Row<'_>],
+    footer: &[String],
+    width: u32,
+) -> Result<String> {
     let footer = notes_lines(footer, width);
     let head = title.height(width);
     let heights: Vec<u32> = rows
@@ -556,7 +554,7 @@ pub fn grid(title: &Title, rows: &[Row<'_>], footer: &[String], width: u32) -> R
 /// A figure of one panel: one column wide (85 mm); or, where its legend and notes would make
 /// that taller than [`MAX_ASPECT`] times its width, two columns wide (174 mm) with the chart at
 /// one column's width on the left and the legend and notes beside it.
-pub fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Result<String> {
+pub(crate) fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Result<String> {
     let h = title.height(COLUMN)
         + panel_height(panel, None, COLUMN)
         + lines_height(notes_lines(footer, COLUMN).len(), TEXT)
@@ -599,7 +597,7 @@ pub fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Result<Str
 
 /// A figure `width` wide: a title, then panels in rows of `cols` sharing one legend (the entries
 /// of all, each once) and their notes, then a footer.
-pub fn shared(
+pub(crate) fn shared(
     title: &Title,
     panels: &[(Option<String>, &dyn Panel)],
     footer: &[String],
@@ -680,16 +678,16 @@ pub fn shared(
 }
 
 /// Space left of a chart for the y tick labels and description (at least).
-pub const Y_AREA: u32 = 290;
+pub(crate) const Y_AREA: u32 = 290;
 /// Space under a chart for the x tick labels and description.
-pub const X_AREA: u32 = 220;
+pub(crate) const X_AREA: u32 = 220;
 const TICK: i32 = 20;
 const TICK_GAP: i32 = 18;
 
 /// An axis: its range, its ticks (each labelled: a tick without a label is not drawn) and what
 /// it measures.
 #[derive(Debug, Clone)]
-pub struct Axis {
+pub(crate) struct Axis {
     /// The range shown.
     pub range: std::ops::Range<f64>,
     /// Ticks: (value, label).
@@ -701,7 +699,7 @@ pub struct Axis {
 impl Axis {
     /// An axis over `range` with about `n` ticks at round values, labelled with the decimals
     /// they need.
-    pub fn nice(range: std::ops::Range<f64>, n: usize, desc: impl Into<String>) -> Self {
+    pub(crate) fn nice(range: std::ops::Range<f64>, n: usize, desc: impl Into<String>) -> Self {
         let ticks = nice_ticks(range.start, range.end, n);
         let digits = ticks.iter().map(|v| decimals_of(*v)).max().unwrap_or(0);
         Axis {
@@ -715,7 +713,7 @@ impl Axis {
     }
 
     /// Ticks at exactly `values`, labelled with as many decimals as they need.
-    pub fn at(range: std::ops::Range<f64>, values: &[f64], desc: impl Into<String>) -> Self {
+    pub(crate) fn at(range: std::ops::Range<f64>, values: &[f64], desc: impl Into<String>) -> Self {
         let digits = values.iter().map(|v| decimals_of(*v)).max().unwrap_or(0);
         Axis {
             ticks: values
@@ -739,7 +737,7 @@ fn decimals_of(v: f64) -> usize {
 }
 
 /// About `n` round values from `lo` to `hi` (steps of 1, 2 or 5 times a power of ten).
-pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+pub(crate) fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let span = hi - lo;
     if span <= 0.0 || !span.is_finite() || n == 0 {
         return vec![lo];
@@ -761,7 +759,7 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 
 /// A chart over the axes' ranges with no grid: axis lines, each tick labelled at [`TEXT`] and
 /// the descriptions at [`LABEL`], the y description clear of the widest tick label.
-pub fn axes<'a, 'b>(area: &'a Area<'b>, x: &Axis, y: &Axis) -> Result<Chart<'a, 'b>> {
+pub(crate) fn axes<'a, 'b>(area: &'a Area<'b>, x: &Axis, y: &Axis) -> Result<Chart<'a, 'b>> {
     let widest = y
         .ticks
         .iter()
@@ -856,7 +854,7 @@ pub fn axes<'a, 'b>(area: &'a Area<'b>, x: &Axis, y: &Axis) -> Result<Chart<'a, 
 }
 
 /// The chart height that shows `y_span` at the same scale as `x_span` in a chart `width` wide.
-pub fn to_scale_height(width: u32, x_span: f64, y_span: f64) -> u32 {
+pub(crate) fn to_scale_height(width: u32, x_span: f64, y_span: f64) -> u32 {
     let plot_w = f64::from(width - Y_AREA - MARGIN / 2 - MARGIN * 2);
     (plot_w * y_span / x_span) as u32 + X_AREA + MARGIN
 }

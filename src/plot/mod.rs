@@ -1,12 +1,12 @@
 //! `ethical-layer plot`: the paper's results figures from a run's files (figures 4A, 5–9, S1, S2).
 //!
 //! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
-//! run plots as well as a fresh one. Each panel has its own module: [`state`] (the paper's panel
-//! B), [`traces`] (C), [`dq`] (D), [`sigmoid`] (figure 4A), [`saved`] and [`sweep_rates`] (rates).
-//! What they share is split by concept: [`layout`] (page sizes, fonts, axes, legends, the panel
-//! grid), [`arena`] (the arena drawn to scale), [`placer`] (label placement), [`captions`]
-//! (titles and labels from the scenario), [`palette`] (the colours, shared with the replay) and
-//! [`labels`] (the swept keys' names and units).
+//! run plots as well as a fresh one. Each panel has its own module: `state` (the paper's panel
+//! B), `traces` (C), `dq` (D), `sigmoid` (figure 4A), `saved` and `sweep_rates` (rates).
+//! What they share is split by concept: `layout` (page sizes, fonts, axes, legends, the panel
+//! grid), `arena` (the arena drawn to scale), `placer` (label placement), `captions`
+//! (titles and labels from the scenario), `palette` (the colours, shared with the replay) and
+//! `labels` (the swept keys' names and units).
 //!
 //! Print sizes: a run's `*_figure` (panels B and C side by side, D under them), figure 9 side by
 //! side and the sweeps with small multiples are drawn for two columns (174 mm); the single
@@ -14,29 +14,29 @@
 //! `width` and `height` are that print size, and no figure is taller than 1.35 times its width.
 //!
 //! Every figure is rendered in memory
-//! as SVG (and, with [`Format::Png`], to PNG by [`png`] with the embedded [`font`]) before any
+//! as SVG (and, with [`Format::Png`], to PNG by `png` with the embedded `font`) before any
 //! file is written, and each file is written whole (temporary name, then rename), never onto a file it
 //! reads nor over a file that is not a figure.
 
 // Pixels, not results: drawing may use the platform's trigonometry (clippy.toml bans it elsewhere).
 #![allow(clippy::disallowed_methods)]
 
-pub mod arena;
-pub mod captions;
+pub(crate) mod arena;
+pub(crate) mod captions;
 pub mod data;
-pub mod dq;
-pub mod font;
-pub mod labels;
-pub mod layout;
-pub mod palette;
-pub mod placer;
-pub mod png;
-pub mod saved;
-pub mod sigmoid;
-pub mod state;
-pub mod sweep;
-pub mod sweep_rates;
-pub mod traces;
+pub(crate) mod dq;
+pub(crate) mod font;
+pub(crate) mod labels;
+pub(crate) mod layout;
+pub(crate) mod palette;
+pub(crate) mod placer;
+pub(crate) mod png;
+pub(crate) mod saved;
+pub(crate) mod sigmoid;
+pub(crate) mod state;
+pub(crate) mod sweep;
+pub(crate) mod sweep_rates;
+pub(crate) mod traces;
 
 use layout::{Panel, Title};
 
@@ -49,7 +49,7 @@ use crate::output::{Inputs, write_whole};
 const SVG_KIND: &[u8] = b"<svg";
 /// What every PNG starts with (its signature).
 const PNG_KIND: &[u8] = b"\x89PNG";
-pub use data::RunData;
+pub(crate) use data::RunData;
 
 /// What to plot, and where.
 #[derive(Debug, Clone, Default)]

@@ -8,7 +8,7 @@
 
 /// A drawn role and its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
+pub(crate) enum Role {
     /// The robot that carries the layer: blue.
     Robot,
     /// Human `i` in scenario order: vermillion, reddish purple, black, then greys.
@@ -51,7 +51,7 @@ const LAWS: [[u8; 3]; 4] = [
 
 impl Role {
     /// The role's colour as red, green, blue.
-    pub fn rgb(self) -> [u8; 3] {
+    pub(crate) fn rgb(self) -> [u8; 3] {
         match self {
             Role::Robot => ROBOT,
             Role::Human(i) if i < HUMANS.len() => HUMANS[i],
@@ -67,7 +67,7 @@ impl Role {
     }
 
     /// The role's colour as `#RRGGBB`.
-    pub fn hex(self) -> String {
+    pub(crate) fn hex(self) -> String {
         let [r, g, b] = self.rgb();
         format!("#{r:02X}{g:02X}{b:02X}")
     }
@@ -76,7 +76,7 @@ impl Role {
 /// The scheme as CSS custom properties (`--robot`, `--human-0` … `--human-{n-1}`,
 /// `--dangerous`, `--safe`, `--alternative`, `--ink`, `--grey`, `--law0` (none) … `--law3`), for a
 /// page with `humans` humans.
-pub fn css_variables(humans: usize) -> String {
+pub(crate) fn css_variables(humans: usize) -> String {
     let mut s = String::from(":root {");
     let mut push = |name: &str, role: Role| s.push_str(&format!(" --{name}: {};", role.hex()));
     push("robot", Role::Robot);

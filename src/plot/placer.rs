@@ -32,7 +32,7 @@ impl Rect {
 }
 
 /// Places labels in a chart (see the module's documentation).
-pub struct Placer {
+pub(crate) struct Placer {
     bounds: Rect,
     /// Labels placed and markers: no label may overlap one.
     placed: Vec<Rect>,
@@ -42,7 +42,7 @@ pub struct Placer {
 
 impl Placer {
     /// A placer for the plotting area of `chart`.
-    pub fn new(chart: &Chart) -> Self {
+    pub(crate) fn new(chart: &Chart) -> Self {
         let (xr, yr) = chart.plotting_area().get_pixel_range();
         Placer {
             bounds: Rect {
@@ -62,7 +62,7 @@ impl Placer {
     }
 
     /// Marks the polyline through `points` (data units) as data to keep clear of.
-    pub fn avoid_line(&mut self, chart: &Chart, points: &[(f64, f64)]) {
+    pub(crate) fn avoid_line(&mut self, chart: &Chart, points: &[(f64, f64)]) {
         let px: Vec<(f64, f64)> = points.iter().map(|p| Self::px(chart, *p)).collect();
         if let [one] = px.as_slice() {
             self.obstacles.push(*one);
@@ -80,7 +80,7 @@ impl Placer {
     }
 
     /// Marks a disc of `radius` backend units around `p` (data units) as data to keep clear of.
-    pub fn avoid_disc(&mut self, chart: &Chart, p: (f64, f64), radius: f64) {
+    pub(crate) fn avoid_disc(&mut self, chart: &Chart, p: (f64, f64), radius: f64) {
         let (x, y) = Self::px(chart, p);
         let n = (radius / 6.0).ceil() as i32;
         for i in -n..=n {
@@ -95,7 +95,7 @@ impl Placer {
 
     /// Marks a marker of `half` backend units each way around `p` (data units): no label may
     /// overprint it (and it counts as data too).
-    pub fn avoid_marker(&mut self, chart: &Chart, p: (f64, f64), half: f64) {
+    pub(crate) fn avoid_marker(&mut self, chart: &Chart, p: (f64, f64), half: f64) {
         let (x, y) = Self::px(chart, p);
         self.placed.push(Rect {
             x0: x - half,
@@ -109,7 +109,7 @@ impl Placer {
     /// Draws `text` next to `at` (data units), `gap` backend units away, on the side where it
     /// covers least, with a leader line when it had to go farther than twice `gap`; returns
     /// whether it found a place clear of other labels and markers.
-    pub fn label(
+    pub(crate) fn label(
         &mut self,
         chart: &Chart,
         at: (f64, f64),
@@ -123,7 +123,7 @@ impl Placer {
 
     /// As [`Placer::label`], but draws nothing where no clear place is found near the point
     /// (for optional labels such as time marks).
-    pub fn label_if_clear(
+    pub(crate) fn label_if_clear(
         &mut self,
         chart: &Chart,
         at: (f64, f64),

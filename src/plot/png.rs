@@ -9,10 +9,10 @@ use super::font;
 use crate::error::{Error, Result};
 
 /// PNG pixels per drawing unit: a one-column figure (2400 units) is 1200 pixels wide.
-pub const PIXELS_PER_UNIT: f32 = 0.5;
+pub(crate) const PIXELS_PER_UNIT: f32 = 0.5;
 
 /// Renders `svg` (as the figures write it) to PNG bytes at [`PIXELS_PER_UNIT`].
-pub fn render(svg: &str) -> Result<Vec<u8>> {
+pub(crate) fn render(svg: &str) -> Result<Vec<u8>> {
     let mut db = usvg::fontdb::Database::new();
     db.load_font_data(font::TTF.to_vec());
     let opt = usvg::Options {

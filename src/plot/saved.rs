@@ -10,7 +10,7 @@ use super::palette::Role;
 use crate::error::Result;
 
 /// The saved-rates panel of some runs.
-pub struct SavedPanel<'r> {
+pub(crate) struct SavedPanel<'r> {
     runs: Vec<&'r RunData>,
     most: usize,
 }
@@ -46,7 +46,7 @@ fn situation(r: &RunData) -> String {
 }
 
 /// The run's rule set and generation for people: "asimov, single", "asimov, plans of 2".
-pub fn rules_label(r: &RunData) -> String {
+pub(crate) fn rules_label(r: &RunData) -> String {
     let l = &r.scenario.layer;
     match l.generation {
         crate::model::Generation::Single => format!("{}, single", l.rules),
@@ -57,7 +57,7 @@ pub fn rules_label(r: &RunData) -> String {
 impl<'r> SavedPanel<'r> {
     /// The panel, with the runs grouped by situation (in order of first appearance), rule sets
     /// in order within each group.
-    pub fn new(runs: &'r [RunData]) -> Self {
+    pub(crate) fn new(runs: &'r [RunData]) -> Self {
         let mut order: Vec<String> = Vec::new();
         for r in runs {
             let s = situation(r);

@@ -10,7 +10,7 @@ use crate::error::Result;
 use crate::layer::evaluation::Sigmoid;
 
 /// The sigmoid panel for the parameters found in some runs.
-pub struct SigmoidPanel {
+pub(crate) struct SigmoidPanel {
     /// Distinct (β, t) in order of first appearance.
     params: Vec<Sigmoid>,
     danger_q: f64,
@@ -18,7 +18,7 @@ pub struct SigmoidPanel {
 
 impl SigmoidPanel {
     /// The distinct sigmoids of `runs`.
-    pub fn new(runs: &[RunData]) -> Self {
+    pub(crate) fn new(runs: &[RunData]) -> Self {
         let mut params: Vec<Sigmoid> = Vec::new();
         for r in runs {
             let l = &r.scenario.layer;
@@ -34,7 +34,7 @@ impl SigmoidPanel {
     }
 
     /// What the figure's footer says about the parameters.
-    pub fn footer(&self, scenarios: usize) -> String {
+    pub(crate) fn footer(&self, scenarios: usize) -> String {
         let of = if scenarios == 1 {
             "the scenario plotted".to_string()
         } else {

@@ -18,7 +18,7 @@ use crate::layer::evaluation::Sigmoid;
 type Segment = ((f64, f64), (f64, f64));
 
 /// Panel B for `trial` at `cycle`.
-pub struct StatePanel<'r> {
+pub(crate) struct StatePanel<'r> {
     run: &'r RunData,
     trial: usize,
     cycle: usize,
@@ -26,7 +26,7 @@ pub struct StatePanel<'r> {
 
 impl<'r> StatePanel<'r> {
     /// The panel of `run`'s `trial` at `cycle` (both checked by the caller).
-    pub fn new(run: &'r RunData, trial: usize, cycle: usize) -> Self {
+    pub(crate) fn new(run: &'r RunData, trial: usize, cycle: usize) -> Self {
         StatePanel { run, trial, cycle }
     }
 
@@ -143,7 +143,7 @@ impl<'r> StatePanel<'r> {
     }
 
     /// The decision in words, for the notes.
-    pub fn decision(&self) -> String {
+    pub(crate) fn decision(&self) -> String {
         let d = self.dq();
         let th = self.run.scenario.layer.dq_threshold;
         match (d.enforced, self.best()) {

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 
 /// One point of a series: the swept value, the count, the trials and the rate's interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point {
+pub(crate) struct Point {
     /// The swept key's value.
     pub x: f64,
     /// Trials with the outcome.
@@ -27,11 +27,11 @@ pub struct Point {
 }
 
 /// The values of some swept keys in a cell: (key, value as written).
-pub type Cell = Vec<(String, String)>;
+pub(crate) type Cell = Vec<(String, String)>;
 
 /// What a sweep figure shows.
 #[derive(Debug, Clone)]
-pub struct SweepFigure {
+pub(crate) struct SweepFigure {
     /// The sweep's name (from the file name).
     pub name: String,
     /// The swept key on the x axis.
@@ -56,7 +56,7 @@ fn bad(path: &Path, message: impl Into<String>) -> Error {
 /// keys that tell the series apart; by default every other swept key (and the scenario) that
 /// takes more than one value. `filters` keeps only the cells whose key has the value given
 /// (compared as written in the CSV).
-pub fn read(
+pub(crate) fn read(
     path: &Path,
     x: &str,
     y: &str,
@@ -236,7 +236,7 @@ fn list(names: &[String]) -> String {
 
 /// A readable name for an outcome column: `humans_harmed.0` → "trials in which no human was
 /// harmed".
-pub fn describe_outcome(y: &str) -> String {
+pub(crate) fn describe_outcome(y: &str) -> String {
     match y.split_once('.') {
         Some(("humans_harmed", "0")) => "trials in which no human was harmed".to_string(),
         Some(("humans_harmed", "1")) => "trials in which exactly 1 human was harmed".to_string(),

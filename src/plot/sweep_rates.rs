@@ -17,7 +17,7 @@ use super::sweep::{Point, SweepFigure};
 use crate::error::Result;
 
 /// One panel of a sweep figure: the series of one value of the first `by` key (or all series).
-pub struct SweepPanel<'f> {
+pub(crate) struct SweepPanel<'f> {
     fig: &'f SweepFigure,
     /// The panel's caption ("rule set asimov"; empty for a figure of one panel).
     title: String,
@@ -62,7 +62,7 @@ fn same(a: &[Point], b: &[Point]) -> bool {
 
 /// The panels of `fig`: one per value of its first `by` key when there are two or more keys,
 /// else one.
-pub fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
+pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     let facet = fig.series.first().is_some_and(|(c, _)| c.len() >= 2);
     let mut xs: Vec<f64> = fig
         .series
@@ -217,7 +217,7 @@ impl Panel for SweepPanel<'_> {
 }
 
 /// The notes of a whole sweep figure: trials, intervals, what is the same in every cell.
-pub fn figure_notes(fig: &SweepFigure) -> Vec<String> {
+pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     let trials: Vec<u64> = fig
         .series
         .iter()

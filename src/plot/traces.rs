@@ -17,13 +17,13 @@ use super::placer::Placer;
 use crate::error::Result;
 
 /// Trials whose paths are drawn at most; the others are summarised in the notes.
-pub const DRAWN_TRIALS: usize = 20;
+pub(crate) const DRAWN_TRIALS: usize = 20;
 
 /// Line styles of the robot's path per outcome group: solid, dashed, dotted.
 const STYLES: [(u32, u32); 3] = [(1, 0), (50, 30), (12, 22)];
 
 /// Panel C for the trials of `run`.
-pub struct TracesPanel<'r> {
+pub(crate) struct TracesPanel<'r> {
     run: &'r RunData,
     caption: String,
     /// Beside other runs: the legend names the humans only, the notes give their speeds.
@@ -38,7 +38,7 @@ type Group = (String, Vec<usize>);
 
 impl<'r> TracesPanel<'r> {
     /// The traces of `run`, captioned "Traces of N trials".
-    pub fn new(run: &'r RunData) -> Self {
+    pub(crate) fn new(run: &'r RunData) -> Self {
         let n = run.dq.len();
         let caption = if n > DRAWN_TRIALS {
             format!("Traces of the first {DRAWN_TRIALS} of {n} trials")
@@ -54,7 +54,7 @@ impl<'r> TracesPanel<'r> {
 
     /// The panel beside other runs' (figure 9): captioned, its legend naming the humans only
     /// (their speeds, which differ between the runs, go into the notes).
-    pub fn beside_others(run: &'r RunData, caption: String) -> Self {
+    pub(crate) fn beside_others(run: &'r RunData, caption: String) -> Self {
         TracesPanel {
             run,
             caption,
@@ -227,7 +227,7 @@ impl<'r> TracesPanel<'r> {
 
 /// The greatest distance of a point of any of the first `trials` trials' paths from the same
 /// agent's path in trial 0 (metres; 0 with one trial).
-pub fn spread(run: &RunData, trials: usize) -> f64 {
+pub(crate) fn spread(run: &RunData, trials: usize) -> f64 {
     let Some(first) = run.traces.first() else {
         return 0.0;
     };
