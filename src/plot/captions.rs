@@ -19,14 +19,93 @@ pub(crate) fn experiment_title(s: &Scenario) -> String {
         match c {
             '(' => depth += 1,
             ')' => depth -= 1,
-            ':' | '.' if depth == 0 && i > 0 => return unnest(&d[..i]),
+            ':' | '.' if depth == 0 && i > 0 => return without_other_rules(&unnest(&d[..i]), s),
             _ => {}
         }
     }
     if d.is_empty() || d.len() > 120 {
         s.name.clone()
     } else {
-        unnest(&d)
+        without_other_rules(&unnest(&d), s)
+    }
+}
+
+/// A description's "with the planning rule set" dropped when it names a rule set the run does
+/// not use (the planner is a generation, and the subtitle says the rule set the run used).
+fn without_other_rules(title: &str, s: &Scenario) -> String {
+    const WITH: &str = " with the ";
+    const RULES: &str = " rule set";
+    let Some(i) = title.find(WITH) else {
+        return title.to_string();
+    };
+    let rest = &title[i + WITH.len()..];
+    match rest.split_once(RULES) {
+        Some((word, after))
+            if !word.contains(' ')
+                && word != s.layer.rules
+                && !after.starts_with(char::is_alphanumeric) =>
+        {
+            format!("{}{after}", &title[..i])
+        }
+        _ => title.to_string(),
+    }
+}
+
+/// A panel's title beside others: the experiment with its generation, and which human is fast
+/// when the humans' speeds differ ("Two humans, one fast (paper figure 9A): H2 is fast").
+pub(crate) fn panel_title(s: &Scenario) -> String {
+    let t = experiment_and_generation(s);
+    let walking: Vec<_> = s.humans.iter().filter(|h| h.goal.is_some()).collect();
+    let hi = walking
+        .iter()
+        .map(|h| h.speed)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let fast: Vec<&str> = walking
+        .iter()
+        .filter(|h| h.speed == hi)
+        .map(|h| h.name.as_str())
+        .collect();
+    if walking.len() < 2
+        || fast.len() != 1
+        || t.split(|c: char| !c.is_alphanumeric())
+            .any(|w| w == fast[0])
+    {
+        t
+    } else {
+        format!("{t}: {} is fast", fast[0])
+    }
+}
+
+/// The title of the rates of several runs: the rule set when they share one, and their
+/// generations ("Humans saved by rule set asimov: single targets and plans of 2 targets, on the
+/// same scenarios").
+pub(crate) fn saved_title(runs: &[&Scenario]) -> String {
+    let Some(first) = runs.first() else {
+        return "Humans saved".to_string();
+    };
+    let mut gens: Vec<String> = Vec::new();
+    for s in runs {
+        let g = generation_words(s);
+        let g = if g.is_empty() {
+            "single targets".to_string()
+        } else {
+            g
+        };
+        if !gens.contains(&g) {
+            gens.push(g);
+        }
+    }
+    let gens = match gens.as_slice() {
+        [init @ .., last] if !init.is_empty() => format!("{} and {last}", init.join(", ")),
+        _ => gens.join(""),
+    };
+    if runs.iter().all(|s| s.layer.rules == first.layer.rules) {
+        format!(
+            "Humans saved by rule set {}: {gens}, on the same scenarios",
+            first.layer.rules
+        )
+    } else {
+        "Humans saved: the rule sets on the same scenarios".to_string()
     }
 }
 

@@ -202,7 +202,9 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         figures.push((
             folder_of(&runs[0]).join(format!("{name}.{ext}")),
             layout::single(
-                &Title::plain("Humans saved: the rule sets on the same scenarios"),
+                &Title::plain(captions::saved_title(
+                    &runs.iter().map(|r| &r.scenario).collect::<Vec<_>>(),
+                )),
                 &panel,
                 &[],
             )?,
@@ -269,7 +271,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 fn side_by_side(runs: &[RunData]) -> Result<String> {
     let panels: Vec<traces::TracesPanel> = runs
         .iter()
-        .map(|r| traces::TracesPanel::beside_others(r, captions::experiment_title(&r.scenario)))
+        .map(|r| traces::TracesPanel::beside_others(r, captions::panel_title(&r.scenario)))
         .collect();
     let letters: Vec<(Option<String>, &dyn Panel)> = panels
         .iter()
@@ -292,7 +294,11 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
             )
         })
         .collect();
-    let names: Vec<&str> = runs.iter().map(|r| r.scenario.name.as_str()).collect();
+    let names: Vec<String> = runs
+        .iter()
+        .zip(&letters)
+        .map(|(r, (l, _))| format!("{}: {}.toml", l.as_deref().unwrap_or("?"), r.scenario.name))
+        .collect();
     let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let title = Title {
         main: captions::side_by_side_title(&scenarios),
@@ -336,18 +342,9 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         ));
         let panels = sweep_rates::panels(&fig);
         let notes = sweep_rates::figure_notes(&fig);
-        let what = sweep::describe_outcome(&fig.y);
-        let title = Title {
-            main: sweep_title(&fig.name),
-            sub: format!(
-                "{}{}, against {}",
-                what[..1].to_uppercase(),
-                &what[1..],
-                labels::name(&fig.x)
-            ),
-        };
+        let title = sweep_title(&fig);
         let svg = match panels.as_slice() {
-            [one] => layout::single(&Title::plain(sweep_title(&fig.name)), one, &notes)?,
+            [one] => layout::single(&title, one, &notes)?,
             many => {
                 let cells: Vec<(Option<String>, &dyn Panel)> =
                     many.iter().map(|p| (None, p as &dyn Panel)).collect();
@@ -364,12 +361,35 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     )
 }
 
-/// A sweep's name as a title: "planner_reach" → "Planner reach (sweep)".
-fn sweep_title(name: &str) -> String {
-    let words = name.replace(['_', '-'], " ");
-    let mut c = words.chars();
+/// A sweep figure's title: what is measured against what is swept, and by what the series
+/// differ ("Trials in which no human was harmed, against H2's speed, by the plans' length"); the
+/// subtitle names the sweep file.
+fn sweep_title(fig: &sweep::SweepFigure) -> Title {
+    let what = sweep::describe_outcome(&fig.y);
+    let mut c = what.chars();
     let first = c.next().map(|f| f.to_uppercase().collect::<String>());
-    format!("{}{} (sweep)", first.unwrap_or_default(), c.as_str())
+    let mut main = format!(
+        "{}{}, against {}",
+        first.unwrap_or_default(),
+        c.as_str(),
+        labels::name(&fig.x)
+    );
+    let mut by: Vec<String> = Vec::new();
+    for (cell, _) in &fig.series {
+        for (k, _) in cell {
+            let n = labels::name(k);
+            if !by.contains(&n) {
+                by.push(n);
+            }
+        }
+    }
+    if !by.is_empty() {
+        main.push_str(&format!(", by {}", by.join(" and ")));
+    }
+    Title {
+        main,
+        sub: format!("sweep {}", fig.name),
+    }
 }
 
 /// Writes figures rendered in memory, each whole; returns their paths in order.

@@ -233,7 +233,7 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
         format!("{tmin}–{tmax} trials a cell")
     };
     let mut notes = vec![format!(
-        "{per}; a point at each value a cell ran at (ticks mark them), with its 95 % Wilson interval (bars); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
+        "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
     )];
     if !fig.fixed.is_empty() {
         let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();

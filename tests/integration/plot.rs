@@ -400,6 +400,42 @@ fn saved_rates_figure() {
             && labels.iter().any(|l| l == "asimov, plans of 2")
     );
     assert!(labels.iter().any(|l| l == "H1 fast (0.08 m/s)"));
+    // Every row is asimov: the title names the one rule set and its two generations (issue 19).
+    let all = labels.join(" ");
+    assert!(
+        all.contains(
+            "Humans saved by rule set asimov: single targets and plans of 2 targets, on the same scenarios"
+        ),
+        "{labels:?}"
+    );
+}
+
+/// A plan scenario's description says "with the planning rule set"; its figures' titles drop
+/// that (the planner is a generation, the subtitle names the rule set), and side by side each
+/// panel says which human is fast (issue 19).
+#[test]
+fn titles_name_the_generation_and_the_fast_human() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "two_humans_fast_b", "2");
+    run(tmp.path(), "two_humans_fast_b_plan", "2");
+    let out = tmp.path().join("figs");
+    let dirs = [
+        tmp.path().join("two_humans_fast_b"),
+        tmp.path().join("two_humans_fast_b_plan"),
+    ];
+    plot(&["--out", out.to_str().unwrap()], &[&dirs[1]]).success();
+    let plan = svg(&out.join("two_humans_fast_b_plan_figure.svg"));
+    assert!(!plan.contains("planning rule set"));
+    assert!(plan.contains("plans of 2 targets: internal state"));
+    plot(
+        &["--side-by-side", "both", "--out", out.to_str().unwrap()],
+        &[&dirs[0], &dirs[1]],
+    )
+    .success();
+    let both = svg(&out.join("both.svg"));
+    assert!(both.contains("Two humans, one fast (paper figure 9A): H2 is fast"));
+    assert!(both.contains("a: two_humans_fast_b.toml, b: two_humans_fast_b_plan.toml"));
+    assert!(!both.contains("planning rule set"));
 }
 
 #[test]
