@@ -315,6 +315,17 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_disc(&chart, pts[0], 20.0);
             }
         }
+        // Time along the first trial's paths (labelled below where there is room), under the
+        // ends, so that a time dot landing on an end does not hide it.
+        let (_, marks) = self.time_marks();
+        let ink = rgb(Role::Ink);
+        for (a, rows) in marks.iter().enumerate() {
+            for (i, _) in rows {
+                let p = self.run.traces[0][a][*i];
+                layout::mark_at(area, &chart, p, Mark::Tick, 1.0)?;
+                placer.avoid_disc(&chart, p, 14.0);
+            }
+        }
         // Many trials' ends would clump into a chain of black rings and crosses: an end that
         // coincides with one already marked is not marked again, and with many trials the
         // marks are lighter (the label says how many trials and when).
@@ -342,16 +353,6 @@ impl Panel for TracesPanel<'_> {
                     }
                 }
                 placer.avoid_disc(&chart, end, 34.0);
-            }
-        }
-        // Time along the first trial's paths; the robot's marks labelled where there is room.
-        let (_, marks) = self.time_marks();
-        let ink = rgb(Role::Ink);
-        for (a, rows) in marks.iter().enumerate() {
-            for (i, _) in rows {
-                let p = self.run.traces[0][a][*i];
-                layout::mark_at(area, &chart, p, Mark::Tick, 1.0)?;
-                placer.avoid_disc(&chart, p, 14.0);
             }
         }
         arena::avoid_locations(&chart, &mut placer, s);
