@@ -415,7 +415,10 @@ impl Panel for TracesPanel<'_> {
                 )
             });
         }
-        v.push(entry(Mark::SmallDot(rgb(Role::Grey)), "start"));
+        v.push(entry(
+            Mark::SmallDot(rgb(Role::Grey)),
+            "start (in the path's colour)",
+        ));
         let outcomes = self.run.outcomes.iter().take(self.drawn()).flatten();
         let (mut harmed, mut intercepted) = (false, false);
         for o in outcomes {
@@ -432,10 +435,14 @@ impl Panel for TracesPanel<'_> {
             ));
         }
         if intercepted {
-            v.push(entry(
-                Mark::Ring(rgb(Role::Ink)),
-                "intercepted: halted by the robot",
-            ));
+            // As light as the rings drawn (see `end_mark`).
+            let ink = rgb(Role::Ink);
+            let ring = if self.drawn() > 5 {
+                on_white(ink, RING_ALPHA_MANY)
+            } else {
+                ink
+            };
+            v.push(entry(Mark::Ring(ring), "intercepted: halted by the robot"));
         }
         let (step, _) = self.time_marks();
         v.push(entry(
@@ -516,6 +523,15 @@ impl Panel for TracesPanel<'_> {
     }
 }
 
+/// How opaque an interception ring is when many trials are drawn.
+const RING_ALPHA_MANY: f64 = 0.6;
+
+/// Colour `c` drawn at opacity `alpha` over white, as one opaque colour (for a legend sample).
+fn on_white(c: RGBColor, alpha: f64) -> RGBColor {
+    let m = |v: u8| (alpha * f64::from(v) + (1.0 - alpha) * 255.0).round() as u8;
+    RGBColor(m(c.0), m(c.1), m(c.2))
+}
+
 /// The mark of a harm (a cross with an open centre, around the agent's end mark) or an
 /// interception (a ring), lighter when many trials are drawn.
 fn end_mark(area: &Area, (x, y): (i32, i32), harmed: bool, many: bool) -> Result<()> {
@@ -528,7 +544,7 @@ fn end_mark(area: &Area, (x, y): (i32, i32), harmed: bool, many: bool) -> Result
             if many { 1.0 } else { 1.2 },
         );
     }
-    let (alpha, width) = if many { (0.6, 6) } else { (1.0, 9) };
+    let (alpha, width) = if many { (RING_ALPHA_MANY, 6) } else { (1.0, 9) };
     area.draw(&Circle::new((x, y), 35, ink.mix(alpha).stroke_width(width)))
         .map_err(layout::draw_err)
 }
