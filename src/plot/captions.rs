@@ -85,12 +85,7 @@ pub(crate) fn saved_title(runs: &[&Scenario]) -> String {
     };
     let mut gens: Vec<String> = Vec::new();
     for s in runs {
-        let g = generation_words(s);
-        let g = if g.is_empty() {
-            "single targets".to_string()
-        } else {
-            g
-        };
+        let g = targets_words(s);
         if !gens.contains(&g) {
             gens.push(g);
         }
@@ -153,6 +148,15 @@ fn generation_words(s: &Scenario) -> String {
     }
 }
 
+/// How the layer generates its alternatives, single targets included: "single targets",
+/// "plans of 2 targets".
+fn targets_words(s: &Scenario) -> String {
+    match s.layer.generation {
+        Generation::Single => "single targets".to_string(),
+        Generation::Plan => generation_words(s),
+    }
+}
+
 /// The experiment with its generation when it is not the paper's: what tells scenario files
 /// that share a description apart ("Three humans … three sides, plans of 3 targets").
 fn experiment_and_generation(s: &Scenario) -> String {
@@ -168,11 +172,7 @@ fn experiment_and_generation(s: &Scenario) -> String {
 /// The rule set and generation in words: "rule set asimov, single targets", "rule set asimov,
 /// plans of 3 targets".
 pub(crate) fn rules_words(s: &Scenario) -> String {
-    let l = &s.layer;
-    match l.generation {
-        Generation::Single => format!("rule set {}, single targets", l.rules),
-        Generation::Plan => format!("rule set {}, plans of {} targets", l.rules, l.plan_length),
-    }
+    format!("rule set {}, {}", s.layer.rules, targets_words(s))
 }
 
 /// A run's figure title: the experiment (with its generation, when not the paper's) and what
@@ -207,12 +207,7 @@ pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
     let gens: Vec<String> = runs
         .iter()
         .map(|s| {
-            let g = generation_words(s);
-            let g = if g.is_empty() {
-                "single targets".to_string()
-            } else {
-                g
-            };
+            let g = targets_words(s);
             if runs.iter().all(|o| o.layer.rules == s.layer.rules) {
                 g
             } else {

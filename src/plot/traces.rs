@@ -329,7 +329,7 @@ impl Panel for TracesPanel<'_> {
         // Many trials' ends would clump into a chain of black rings and crosses: an end that
         // coincides with one already marked is not marked again, and with many trials the
         // marks are lighter (the label says how many trials and when).
-        let many = drawn > 5;
+        let many = drawn > MANY_DRAWN;
         let mut marked: Vec<(usize, bool, (i32, i32))> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             for (a, pts) in trial.iter().enumerate() {
@@ -437,7 +437,7 @@ impl Panel for TracesPanel<'_> {
         if intercepted {
             // As light as the rings drawn (see `end_mark`).
             let ink = rgb(Role::Ink);
-            let ring = if self.drawn() > 5 {
+            let ring = if self.drawn() > MANY_DRAWN {
                 on_white(ink, RING_ALPHA_MANY)
             } else {
                 ink
@@ -522,6 +522,9 @@ impl Panel for TracesPanel<'_> {
         v
     }
 }
+
+/// Beyond this many drawn trials their end marks are drawn lighter (and so is the legend's sample).
+const MANY_DRAWN: usize = 5;
 
 /// How opaque an interception ring is when many trials are drawn.
 const RING_ALPHA_MANY: f64 = 0.6;
