@@ -174,6 +174,12 @@ lint:
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets --locked -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --locked
+	@# The two crates outside this one (their own workspaces, built by CI with --locked) keep their
+	@# own Cargo.lock: fail here, not at CI's build, when a dependency change left one behind.
+	for m in examples/outside-rule-set/Cargo.toml python/Cargo.toml; do \
+	  $(CARGO) metadata --locked --format-version 1 --manifest-path $$m >/dev/null || { \
+	    echo "$$m: its Cargo.lock is out of date; run: cargo tree --offline --manifest-path $$m"; exit 1; }; \
+	done
 
 fmt:
 	$(CARGO) fmt
