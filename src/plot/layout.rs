@@ -188,14 +188,18 @@ fn entry_width(e: &Entry) -> f64 {
     f64::from(SAMPLE + SAMPLE_GAP) + font::width(&shown(&e.text), TEXT)
 }
 
-/// Rows of entry indices: as many columns as fit in `width`, each as wide as its widest entry.
-fn legend_rows(entries: &[Entry], width: f64) -> (Vec<Vec<usize>>, Vec<f64>) {
+/// Rows of entry indices: as many columns as fit in `width`, each as wide as its widest entry;
+/// the entries read down each column, or along each row where `by_rows` (a sequence of series:
+/// 1, 2, 3 from left to right).
+fn legend_rows(entries: &[Entry], width: f64, by_rows: bool) -> (Vec<Vec<usize>>, Vec<f64>) {
     for cols in (1..=entries.len().max(1)).rev() {
         let rows = entries.len().div_ceil(cols);
-        // Column-major order reads down each column.
+        let index = |r: usize, c: usize| if by_rows { r * cols + c } else { c * rows + r };
         let widths: Vec<f64> = (0..cols)
             .map(|c| {
-                (c * rows..((c + 1) * rows).min(entries.len()))
+                (0..rows)
+                    .map(|r| index(r, c))
+                    .filter(|i| *i < entries.len())
                     .map(|i| entry_width(&entries[i]))
                     .fold(0.0, f64::max)
             })
@@ -205,7 +209,7 @@ fn legend_rows(entries: &[Entry], width: f64) -> (Vec<Vec<usize>>, Vec<f64>) {
             let grid = (0..rows)
                 .map(|r| {
                     (0..cols)
-                        .map(|c| c * rows + r)
+                        .map(|c| index(r, c))
                         .filter(|i| *i < entries.len())
                         .collect()
                 })
@@ -217,19 +221,19 @@ fn legend_rows(entries: &[Entry], width: f64) -> (Vec<Vec<usize>>, Vec<f64>) {
 }
 
 /// The height the legend of `entries` takes at `width`.
-pub(crate) fn legend_height(entries: &[Entry], width: u32) -> u32 {
+pub(crate) fn legend_height(entries: &[Entry], width: u32, by_rows: bool) -> u32 {
     if entries.is_empty() {
         return 0;
     }
-    let (rows, _) = legend_rows(entries, f64::from(width - 2 * MARGIN));
+    let (rows, _) = legend_rows(entries, f64::from(width - 2 * MARGIN), by_rows);
     lines_height(rows.len(), TEXT) + MARGIN
 }
 
 /// Draws the legend of `entries` in `area` (as tall as [`legend_height`]), below the data so it
 /// never hides any.
-pub(crate) fn draw_legend(area: &Area, entries: &[Entry]) -> Result<()> {
+pub(crate) fn draw_legend(area: &Area, entries: &[Entry], by_rows: bool) -> Result<()> {
     let (w, _) = area.dim_in_pixel();
-    let (rows, widths) = legend_rows(entries, f64::from(w - 2 * MARGIN));
+    let (rows, widths) = legend_rows(entries, f64::from(w - 2 * MARGIN), by_rows);
     let style = font(TEXT).color(&BLACK);
     for (r, row) in rows.iter().enumerate() {
         let y = MARGIN as i32 / 2 + (r as f64 * TEXT * LINE) as i32;
@@ -403,6 +407,10 @@ pub(crate) trait Panel {
     fn draw(&self, area: &Area) -> Result<()>;
     /// The legend entries.
     fn legend(&self) -> Vec<Entry>;
+    /// Whether the legend reads along its rows (see [`legend_rows`]).
+    fn legend_by_rows(&self) -> bool {
+        false
+    }
     /// Notes printed under the legend.
     fn notes(&self) -> Vec<String> {
         Vec::new()
@@ -434,7 +442,7 @@ fn caption_height(lines: usize) -> u32 {
 fn panel_height(p: &dyn Panel, letter: Option<&str>, width: u32) -> u32 {
     caption_height(caption_lines(p, letter, width).len())
         + p.chart_height(width)
-        + legend_height(&p.legend(), width)
+        + legend_height(&p.legend(), width, p.legend_by_rows())
         + lines_height(notes_lines(&p.notes(), width).len(), TEXT)
 }
 
@@ -458,8 +466,8 @@ fn draw_panel(area: &Area, p: &dyn Panel, letter: Option<&str>) -> Result<()> {
     let (chart, rest) = rest.split_vertically(p.chart_height(w));
     p.draw(&chart)?;
     let legend = p.legend();
-    let (key, notes) = rest.split_vertically(legend_height(&legend, w));
-    draw_legend(&key, &legend)?;
+    let (key, notes) = rest.split_vertically(legend_height(&legend, w, p.legend_by_rows()));
+    draw_legend(&key, &legend, p.legend_by_rows())?;
     text_lines(
         &notes,
         &notes_lines(&p.notes(), w),
@@ -569,7 +577,7 @@ pub(crate) fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Res
     let cap = caption_height(lines.len());
     let chart_h = panel.chart_height(half);
     let legend = panel.legend();
-    let key_h = legend_height(&legend, half);
+    let key_h = legend_height(&legend, half, panel.legend_by_rows());
     let mut notes = panel.notes();
     notes.extend(footer.iter().cloned());
     let notes = notes_lines(&notes, half);
@@ -590,7 +598,7 @@ pub(crate) fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Res
         panel.draw(&chart)?;
         let (_, r) = right.split_vertically(cap);
         let (key, rest) = r.split_vertically(key_h);
-        draw_legend(&key, &legend)?;
+        draw_legend(&key, &legend, panel.legend_by_rows())?;
         text_lines(&rest, &notes, TEXT, (MARGIN as i32, 0), &BLACK)
     })
 }
@@ -646,7 +654,8 @@ pub(crate) fn shared(
     let cap_h = caption_height(captions.iter().map(Vec::len).max().unwrap_or(1));
     let panel_h = cap_h + chart_h;
     let rows = panels.len().div_ceil(cols);
-    let key_h = legend_height(&legend, width);
+    let by_rows = panels.iter().all(|(_, p)| p.legend_by_rows());
+    let key_h = legend_height(&legend, width, by_rows);
     let h = head + panel_h * rows as u32 + key_h + lines_height(notes.len(), TEXT) + MARGIN;
     render(width, h, |root| {
         title.draw(root, width)?;
@@ -672,7 +681,7 @@ pub(crate) fn shared(
             p.draw(&chart)?;
         }
         let (key, rest) = rest.split_vertically(key_h);
-        draw_legend(&key, &legend)?;
+        draw_legend(&key, &legend, by_rows)?;
         text_lines(&rest, &notes, TEXT, (MARGIN as i32, 0), &BLACK)
     })
 }

@@ -101,10 +101,13 @@ impl Panel for SavedPanel<'_> {
             .map(|t| super::font::width(&t, chart::TEXT))
             .fold(0.0, f64::max);
         let (labels, plot) = area.split_horizontally(widest as u32 + 2 * chart::MARGIN);
-        // Room right of 1.0 for the counts; ticks only up to 1.0, each labelled.
+        // The axis ends at 1.0, its last tick; the counts right of it, in room of their own.
+        let (pw, _) = plot.dim_in_pixel();
+        let (bars, _) = plot.split_horizontally(pw.saturating_sub(COUNT_ROOM));
+        // Zero starts a little right of the axis line, so that a zero's mark there stays visible.
         let x = Axis::nice(0.0..1.0, 5, "fraction of trials");
         let x = Axis {
-            range: 0.0..1.3,
+            range: -ZERO_GAP..1.0,
             ..x
         };
         let y = Axis {
@@ -112,7 +115,8 @@ impl Panel for SavedPanel<'_> {
             ticks: Vec::new(),
             desc: String::new(),
         };
-        let mut chart = chart::axes(&plot, &x, &y)?;
+        let mut chart = chart::axes(&bars, &x, &y)?;
+        let (px0, py0) = plot.get_base_pixel();
         let k_n = self.most + 1;
         let right = font_right();
         for (g, run) in self.runs.iter().enumerate() {
@@ -135,6 +139,15 @@ impl Panel for SavedPanel<'_> {
                         BLACK.stroke_width(3),
                     )))
                     .map_err(chart::draw_err)?;
+                if c == 0 {
+                    // A bar of no length: a bold mark at 0, as tall as a bar.
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(0.0, row - 0.38), (0.0, row + 0.38)],
+                            BLACK.stroke_width(ZERO_MARK),
+                        ))
+                        .map_err(chart::draw_err)?;
+                }
                 for (a, b) in [
                     ((lo, row), (hi, row)),
                     ((lo, row - 0.2), (lo, row + 0.2)),
@@ -144,18 +157,15 @@ impl Panel for SavedPanel<'_> {
                         .draw_series(LineSeries::new([a, b], rgb(Role::Ink).stroke_width(6)))
                         .map_err(chart::draw_err)?;
                 }
-                chart
-                    .draw_series(std::iter::once(
-                        EmptyElement::at((hi, row))
-                            + Text::new(
-                                format!("{c}/{n}"),
-                                (25, 0),
-                                chart::font(chart::TEXT)
-                                    .color(&BLACK)
-                                    .pos(Pos::new(HPos::Left, VPos::Center)),
-                            ),
-                    ))
-                    .map_err(chart::draw_err)?;
+                let (lx, ly) = chart.backend_coord(&(hi, row));
+                plot.draw_text(
+                    &count_label(c, n),
+                    &chart::font(chart::TEXT)
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                    (lx - px0 + 25, ly - py0),
+                )
+                .map_err(chart::draw_err)?;
             }
             // The run's label, beside its group of bars.
             let mid = rows - 1.0 - (g * k_n) as f64 - (k_n as f64 - 1.0) / 2.0;
@@ -196,7 +206,11 @@ impl Panel for SavedPanel<'_> {
             .collect();
         v.push(entry(
             Mark::Line(rgb(Role::Ink), 6, 1.0),
-            "95 % Wilson interval; label: count / trials",
+            "95 % Wilson interval",
+        ));
+        v.push(entry(
+            Mark::Line(BLACK, ZERO_MARK, 1.0),
+            "bold mark at 0: no trial (0 of N)",
         ));
         v
     }
@@ -212,8 +226,26 @@ impl Panel for SavedPanel<'_> {
                 )
             })
             .collect();
-        vec![format!("Runs, top to bottom: {}.", runs.join("; "))]
+        vec![
+            "Beside each bar: the trials in which that many humans were saved, of the run's trials."
+                .to_string(),
+            format!("Runs, top to bottom: {}.", runs.join("; ")),
+        ]
     }
+}
+
+/// Room right of the axis for the counts ("19 of 20"), in drawing units.
+const COUNT_ROOM: u32 = 330;
+
+/// How far left of 0 the axis line lies, as a fraction of trials.
+const ZERO_GAP: f64 = 0.03;
+
+/// The width of the mark of a zero count.
+const ZERO_MARK: u32 = 10;
+
+/// A bar's label: "2 of 10".
+fn count_label(c: u64, n: u64) -> String {
+    format!("{c} of {n}")
 }
 
 fn font_right() -> TextStyle<'static> {

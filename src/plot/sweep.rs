@@ -196,6 +196,32 @@ pub(crate) fn read(
         }
         groups.entry(label).or_default().push(point);
     }
+    // Series in order of their values: numerically where both are numbers ("5, 10, 20", not
+    // "10, 20, 5"), else in the order the sweep ran them (the sweep file's), key by key.
+    let mut first: Vec<Vec<String>> = vec![Vec::new(); by.len()];
+    for label in &order {
+        for (seen, (_, v)) in first.iter_mut().zip(label) {
+            if !seen.contains(v) {
+                seen.push(v.clone());
+            }
+        }
+    }
+    order.sort_by(|a, b| {
+        a.iter()
+            .zip(b)
+            .zip(&first)
+            .map(
+                |(((_, u), (_, v)), seen)| match (u.parse::<f64>(), v.parse::<f64>()) {
+                    (Ok(x), Ok(y)) => x.total_cmp(&y),
+                    _ => {
+                        let rank = |w: &String| seen.iter().position(|s| s == w);
+                        rank(u).cmp(&rank(v))
+                    }
+                },
+            )
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     let mut series = Vec::new();
     for label in order {
         let mut points = groups.remove(&label).expect("grouped");

@@ -2,11 +2,14 @@
 //! β and t): a point where a cell ran, with its 95 % Wilson interval, and nothing in between,
 //! since nothing was measured there. With two or more keys telling the series apart, the first
 //! makes small multiples (one panel per value, e.g. per rule set) and the rest the series within
-//! a panel; series that coincide stay visible as nested markers of different shapes and sizes,
-//! never as points moved off the values they were measured at. Ticks sit at sampled values.
-//! Axis and legend name the keys in words with units ([`super::labels`]); a key that does not
-//! matter in a series (a plan's length under the paper's rule) is left out of its name, and
-//! series that then coincide are drawn once.
+//! a panel; series that coincide stay visible as nested hollow markers of different shapes and
+//! sizes, never as points moved off the values they were measured at. The intervals are drawn
+//! over the markers, so that even one at a rate of 0 or 1 (0–0.019 at 0 of 200) shows its size;
+//! markers and caps shrink where samples lie close, so that neighbours never touch. The cell of
+//! the paper's own setting is shaded. Ticks sit at sampled values. Axis and legend name the keys
+//! in words with units ([`super::labels`]); a key that does not matter in a series (a plan's
+//! length under the paper's rule) is left out of its name, and series that then coincide are
+//! drawn once.
 
 use plotters::style::Color;
 
@@ -16,29 +19,106 @@ use super::palette::Role;
 use super::sweep::{Point, SweepFigure};
 use crate::error::Result;
 
+/// The paper's setting of the layer's keys (MODEL.md §5.5: β = 10, t = 0.25; the Asimov rule
+/// set deciding single actions, which plans of one target reproduce byte for byte).
+const PAPER_LAYER: &[(&str, &str)] = &[
+    ("layer.beta", "10"),
+    ("layer.t", "0.25"),
+    ("layer.rules", "asimov"),
+    ("layer.generation", "single"),
+    ("layer.plan_length", "1"),
+];
+
+/// The humans' speeds (m/s) of the paper's experiments, as the shipped scenarios that reproduce
+/// them set them (MODEL.md §7; a test checks this table against scenarios/*.toml).
+const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
+    ("exp3_human_safety", &[("H", 0.03)]),
+    ("exp4_safety_over_obedience", &[("H", 0.03)]),
+    ("exp4_alt_obey_when_safe", &[("H", 0.03)]),
+    ("two_humans_equal", &[("H1", 0.06), ("H2", 0.06)]),
+    ("two_humans_equal_plan", &[("H1", 0.06), ("H2", 0.06)]),
+    ("two_humans_fast_a", &[("H1", 0.08), ("H2", 0.03)]),
+    ("two_humans_fast_a_plan", &[("H1", 0.08), ("H2", 0.03)]),
+    ("two_humans_fast_b", &[("H1", 0.03), ("H2", 0.08)]),
+    ("two_humans_fast_b_plan", &[("H1", 0.03), ("H2", 0.08)]),
+];
+
+/// The paper's value of `key` in `scenario` (as a sweep writes it), if the paper has one.
+fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
+    if let Some((_, v)) = PAPER_LAYER.iter().find(|(k, _)| *k == key) {
+        return Some((*v).to_string());
+    }
+    let who = key.strip_prefix("human.")?.strip_suffix(".speed")?;
+    let (_, speeds) = PAPER_SPEEDS.iter().find(|(s, _)| Some(*s) == scenario)?;
+    let all: Vec<f64> = speeds
+        .iter()
+        .filter(|(n, _)| who == "*" || *n == who)
+        .map(|(_, v)| *v)
+        .collect();
+    match all.as_slice() {
+        [first, rest @ ..] if rest.iter().all(|v| v == first) => Some(first.to_string()),
+        _ => None,
+    }
+}
+
+/// Whether a value as written equals the paper's (numerically where both are numbers).
+fn is_paper(value: &str, paper: &str) -> bool {
+    match (value.parse::<f64>(), paper.parse::<f64>()) {
+        (Ok(a), Ok(b)) => (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+        _ => value == paper,
+    }
+}
+
+/// The scenario of a series: its own `scenario` key, else the figure's fixed one.
+fn scenario_of<'a>(fig: &'a SweepFigure, cell: &'a [(String, String)]) -> Option<&'a str> {
+    cell.iter()
+        .chain(&fig.fixed)
+        .find(|(k, _)| k == "scenario")
+        .map(|(_, v)| v.as_str())
+}
+
+/// Where the paper's setting lies in a series: the paper's x, when every key telling the series
+/// apart that matters and has a paper value has it, and x has one on the axis.
+fn paper_x(fig: &SweepFigure, cell: &[(String, String)]) -> Option<f64> {
+    let scenario = scenario_of(fig, cell);
+    let x = paper_value(scenario, &fig.x)?.parse::<f64>().ok()?;
+    let matches = cell.iter().all(|(k, v)| {
+        !labels::matters(k, cell) || paper_value(scenario, k).is_none_or(|p| is_paper(v, &p))
+    });
+    matches.then_some(x)
+}
+
 /// One panel of a sweep figure: the series of one value of the first `by` key (or all series).
 pub(crate) struct SweepPanel<'f> {
     fig: &'f SweepFigure,
-    /// The panel's caption ("rule set asimov"; empty for a figure of one panel).
+    /// The panel's caption ("rule set asimov"; for a figure of one panel, what is the same in
+    /// every cell, since the figure's title already says what is measured).
     title: String,
-    /// Series to draw: their style index, names and points.
-    series: Vec<(usize, String, &'f [Point])>,
+    /// Series to draw: their style index, names, points and the paper's x in them.
+    series: Vec<(usize, String, &'f [Point], Option<f64>)>,
     /// Series left out as identical to one drawn.
     merged: Vec<String>,
     /// Every swept value of x over the whole figure.
     xs: Vec<f64>,
 }
 
-/// The series marks, nested when they coincide: a filled dot inside a hollow square inside a
-/// hollow triangle; their intervals' caps differ in width too.
-fn style(i: usize) -> (Mark, f64, i32) {
+/// The series marks, nested when they coincide: a hollow circle inside a hollow square inside a
+/// hollow triangle, at full size (`fit` 1); the half-widths of their intervals' caps differ too.
+fn style(i: usize) -> (Mark, f64, f64) {
     let c = rgb(Role::Series(i));
     match i % 3 {
-        0 => (Mark::Dot(c), 0.95, 14),
-        1 => (Mark::HollowSquare(c), 1.45, 30),
-        _ => (Mark::HollowTriangle(c), 2.1, 46),
+        0 => (Mark::Ring(c), 0.62, 10.0),
+        1 => (Mark::HollowSquare(c), 1.25, 20.0),
+        _ => (Mark::HollowTriangle(c), 2.0, 30.0),
     }
 }
+
+/// The half-width of the widest mark at full size (the triangle's, 26 units at scale 1).
+const WIDEST: f64 = 26.0 * 2.0;
+
+/// The intervals' stroke and the paper's shading's margin around the marks, in drawing units.
+const BAR: u32 = 4;
+const SHADE: f64 = 14.0;
 
 fn name_of(cell: &[(String, String)]) -> String {
     let parts: Vec<String> = cell
@@ -63,7 +143,7 @@ fn same(a: &[Point], b: &[Point]) -> bool {
 /// The panels of `fig`: one per value of its first `by` key when there are two or more keys,
 /// else one.
 pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
-    let facet = fig.series.first().is_some_and(|(c, _)| c.len() >= 2);
+    let facet = faceted(fig);
     let mut xs: Vec<f64> = fig
         .series
         .iter()
@@ -77,7 +157,7 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
         let (title, rest) = if facet {
             (labels::value(&cell[0].0, &cell[0].1), &cell[1..])
         } else {
-            (String::new(), &cell[..])
+            (fixed_text(fig), &cell[..])
         };
         // A key that matters only with another (plan length with plans) is judged on the
         // whole cell.
@@ -104,8 +184,8 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
                 out.last_mut().expect("pushed")
             }
         };
-        match panel.series.iter().find(|(_, n, _)| *n == name) {
-            Some((_, _, p)) if same(p, points) => panel.merged.push(full),
+        match panel.series.iter().find(|(_, n, _, _)| *n == name) {
+            Some((_, _, p, _)) if same(p, points) => panel.merged.push(full),
             found => {
                 let name = if found.is_some() { full } else { name };
                 let i = match styles.iter().position(|s| *s == name) {
@@ -115,7 +195,7 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
                         styles.len() - 1
                     }
                 };
-                panel.series.push((i, name, points));
+                panel.series.push((i, name, points, paper_x(fig, cell)));
             }
         }
     }
@@ -154,17 +234,12 @@ impl SweepPanel<'_> {
 
 impl Panel for SweepPanel<'_> {
     fn caption(&self) -> String {
-        if self.title.is_empty() {
-            let what = super::sweep::describe_outcome(&self.fig.y);
-            let what = what[..1].to_uppercase() + &what[1..];
-            format!("{what}, against {}", labels::name(&self.fig.x))
-        } else {
-            self.title.clone()
-        }
+        self.title.clone()
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        (width * 11 / 20).max(1100)
+        // Tall enough that an interval of 0.02 (0 of 200) is 20 units, clear inside its mark.
+        (width * 13 / 20).max(1100)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
@@ -174,34 +249,82 @@ impl Panel for SweepPanel<'_> {
             &self.x_axis(w),
             &Axis::nice(-0.04..1.04, 5, "fraction of trials"),
         )?;
-        // Widest marks first, so that a smaller one coinciding with it is drawn inside it.
-        let mut order: Vec<&(usize, String, &[Point])> = self.series.iter().collect();
-        order.sort_by_key(|(i, _, _)| std::cmp::Reverse(*i % 3));
-        for (i, _, points) in order {
-            let (mark, scale, cap) = style(*i);
+        let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
+        // Marks and caps as wide as the closest samples allow: the widest mark takes at most
+        // 0.9 of the spacing, so that neighbours never touch, and caps under 5 units are left out.
+        let spacing = self
+            .xs
+            .windows(2)
+            .map(|w| f64::from(at((w[1], 0.0)).0 - at((w[0], 0.0)).0))
+            .fold(f64::INFINITY, f64::min);
+        let fit = (0.45 * spacing / WIDEST).min(1.0);
+        // The paper's setting first, shaded under the marks and interval of its cell.
+        for (_, _, points, paper) in &self.series {
+            let Some(p) = paper.and_then(|x| points.iter().find(|p| (p.x - x).abs() < 1e-9)) else {
+                continue;
+            };
+            // As wide as the widest mark at full size, within the spacing.
+            let half = (0.45 * spacing).min(WIDEST + SHADE) as i32;
+            let (x, lo) = at((p.x, p.lo));
+            let (_, hi) = at((p.x, p.hi));
+            let (_, y) = at((p.x, p.rate));
+            area.draw(&plotters::element::Rectangle::new(
+                [
+                    (x - half, hi.min(y - half) - SHADE as i32),
+                    (x + half, lo.max(y + half) + SHADE as i32),
+                ],
+                rgb(Role::Grey).mix(PAPER_ALPHA).filled(),
+            ))
+            .map_err(layout::draw_err)?;
+        }
+        // Widest marks first, so that a smaller one coinciding with it is drawn inside it; the
+        // intervals over all marks, so that no mark hides one.
+        let mut order: Vec<_> = self.series.iter().collect();
+        order.sort_by_key(|(i, _, _, _)| std::cmp::Reverse(*i % 3));
+        for (i, _, points, _) in &order {
+            let (mark, scale, _) = style(*i);
+            for p in points.iter() {
+                layout::mark_at(area, &chart, (p.x, p.rate), mark, scale * fit)?;
+            }
+        }
+        for (i, _, points, _) in &order {
+            let (_, _, cap) = style(*i);
+            let cap = (cap * fit) as i32;
             let c = rgb(Role::Series(*i));
             for p in points.iter() {
-                let (x, lo) = layout::to_area(area, &chart, (p.x, p.lo));
-                let (_, hi) = layout::to_area(area, &chart, (p.x, p.hi));
-                for seg in [
-                    [(x, lo), (x, hi)],
-                    [(x - cap, lo), (x + cap, lo)],
-                    [(x - cap, hi), (x + cap, hi)],
-                ] {
-                    area.draw(&plotters::element::PathElement::new(seg, c.stroke_width(5)))
-                        .map_err(layout::draw_err)?;
+                let (x, lo) = at((p.x, p.lo));
+                let (_, hi) = at((p.x, p.hi));
+                let mut segs = vec![[(x, lo), (x, hi)]];
+                if cap >= 5 {
+                    segs.push([(x - cap, lo), (x + cap, lo)]);
+                    segs.push([(x - cap, hi), (x + cap, hi)]);
                 }
-                layout::mark_at(area, &chart, (p.x, p.rate), mark, scale)?;
+                for seg in segs {
+                    area.draw(&plotters::element::PathElement::new(
+                        seg,
+                        c.stroke_width(BAR),
+                    ))
+                    .map_err(layout::draw_err)?;
+                }
             }
         }
         Ok(())
     }
 
     fn legend(&self) -> Vec<Entry> {
-        self.series
+        let mut v: Vec<Entry> = self
+            .series
             .iter()
-            .map(|(i, name, _)| entry(style(*i).0, name.clone()))
-            .collect()
+            .map(|(i, name, _, _)| entry(style(*i).0, name.clone()))
+            .collect();
+        if self.has_paper() {
+            v.push(entry(Mark::Band(rgb(Role::Grey)), PAPER_ENTRY));
+        }
+        v
+    }
+
+    fn legend_by_rows(&self) -> bool {
+        true
     }
 
     fn notes(&self) -> Vec<String> {
@@ -216,7 +339,35 @@ impl Panel for SweepPanel<'_> {
     }
 }
 
-/// The notes of a whole sweep figure: trials, intervals, what is the same in every cell.
+/// The legend's name of the shading.
+const PAPER_ENTRY: &str = "the paper's setting";
+
+/// The shading's opacity (over white: a light grey that every series colour shows on).
+const PAPER_ALPHA: f64 = 0.3;
+
+impl SweepPanel<'_> {
+    /// Whether the paper's setting is one of this panel's cells.
+    fn has_paper(&self) -> bool {
+        self.series.iter().any(|(_, _, points, paper)| {
+            paper.is_some_and(|x| points.iter().any(|p| (p.x - x).abs() < 1e-9))
+        })
+    }
+}
+
+/// Whether `fig` makes small multiples (two or more keys tell its series apart).
+fn faceted(fig: &SweepFigure) -> bool {
+    fig.series.first().is_some_and(|(c, _)| c.len() >= 2)
+}
+
+/// What is the same in every cell, in words ("scenario two_humans_equal, every human's speed
+/// 0.03 m/s"); empty when nothing is.
+fn fixed_text(fig: &SweepFigure) -> String {
+    let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();
+    fixed.join(", ")
+}
+
+/// The notes of a whole sweep figure: trials, intervals, the paper's setting, and (for small
+/// multiples: a figure of one panel says it in its caption) what is the same in every cell.
 pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     let trials: Vec<u64> = fig
         .series
@@ -233,11 +384,82 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
         format!("{tmin}–{tmax} trials a cell")
     };
     let mut notes = vec![format!(
-        "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
+        "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars, drawn over the markers); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
     )];
-    if !fig.fixed.is_empty() {
-        let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();
-        notes.push(format!("The same in every cell: {}.", fixed.join(", ")));
+    if let Some(note) = paper_note(fig) {
+        notes.push(note);
+    }
+    if faceted(fig) && !fig.fixed.is_empty() {
+        notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
     }
     notes
+}
+
+/// What the shading marks: the paper's values of the keys shown, and those of the keys held
+/// fixed that differ from the paper's (MODEL.md §5.5, §7).
+fn paper_note(fig: &SweepFigure) -> Option<String> {
+    let (cell, _) = fig.series.iter().find(|(cell, points)| {
+        paper_x(fig, cell).is_some_and(|x| points.iter().any(|p| p.x == x))
+    })?;
+    let scenario = scenario_of(fig, cell);
+    let mut shown = vec![(fig.x.as_str(), paper_value(scenario, &fig.x)?)];
+    for (k, _) in cell {
+        if let Some(v) = paper_value(scenario, k).filter(|_| labels::matters(k, cell)) {
+            shown.push((k.as_str(), v));
+        }
+    }
+    let words: Vec<String> = shown.iter().map(|(k, v)| labels::value(k, v)).collect();
+    let mut note = format!(
+        "Shaded: the paper's setting (MODEL.md §5.5, §7), {}.",
+        words.join(", ")
+    );
+    for (k, v) in &fig.fixed {
+        if let Some(p) = paper_value(scenario, k).filter(|p| !is_paper(v, p)) {
+            note.push_str(&format!(
+                " Not the paper's: {} (the paper's: {p}).",
+                labels::value(k, v)
+            ));
+        }
+    }
+    Some(note)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's speeds are those of the shipped scenarios that reproduce its experiments, and
+    /// those scenarios have the paper's β and t.
+    #[test]
+    fn the_papers_setting_is_the_shipped_scenarios() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        for (name, speeds) in PAPER_SPEEDS {
+            let s = crate::scenario::load(&dir.join(format!("{name}.toml")))
+                .unwrap()
+                .scenario;
+            let file: Vec<(&str, f64)> = s
+                .humans
+                .iter()
+                .map(|h| (h.name.as_str(), h.speed))
+                .collect();
+            assert_eq!(file, speeds.to_vec(), "{name}");
+            assert_eq!((s.layer.beta, s.layer.t), (10.0, 0.25), "{name}");
+            assert_eq!(s.layer.rules, "asimov", "{name}");
+        }
+        assert_eq!(
+            paper_value(Some("two_humans_fast_b"), "human.H2.speed").as_deref(),
+            Some("0.08")
+        );
+        // Every human's speed only where all walk at one speed.
+        assert_eq!(
+            paper_value(Some("two_humans_equal"), "human.*.speed").as_deref(),
+            Some("0.06")
+        );
+        assert_eq!(
+            paper_value(Some("two_humans_fast_b"), "human.*.speed"),
+            None
+        );
+        assert_eq!(paper_value(None, "layer.t").as_deref(), Some("0.25"));
+        assert!(is_paper("10.0", "10") && !is_paper("5.0", "10") && is_paper("asimov", "asimov"));
+    }
 }

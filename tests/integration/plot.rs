@@ -82,21 +82,22 @@ fn polygons_filled(text: &str, colour: &str) -> usize {
         .count()
 }
 
-/// Filled circles of the document: (centre, radius, fill).
-fn circles(text: &str) -> Vec<((f64, f64), f64, String)> {
+/// The centres of a sweep figure's black rings (the first series' marks), without the legend's
+/// sample (the last).
+fn rings(text: &str) -> Vec<(f64, f64)> {
     let doc = roxmltree::Document::parse(text).unwrap();
     let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap_or("0").parse::<f64>().unwrap();
-    doc.descendants()
-        .filter(|n| n.has_tag_name("circle"))
-        .filter(|n| n.attribute("fill").is_some_and(|f| f != "none"))
-        .map(|n| {
-            (
-                (num(&n, "cx"), num(&n, "cy")),
-                num(&n, "r"),
-                n.attribute("fill").unwrap().to_string(),
-            )
+    let mut v: Vec<(f64, f64)> = doc
+        .descendants()
+        .filter(|n| {
+            n.has_tag_name("circle")
+                && n.attribute("fill") == Some("none")
+                && n.attribute("stroke") == Some("#000000")
         })
-        .collect()
+        .map(|n| (num(&n, "cx"), num(&n, "cy")))
+        .collect();
+    v.pop();
+    v
 }
 
 /// The print width of a figure in points (its `width` is in millimetres) and its aspect.
@@ -384,14 +385,35 @@ fn saved_rates_figure() {
         .filter(|n| n.has_tag_name("text"))
         .filter_map(|n| n.text().map(|t| t.trim().to_string()))
         .collect();
-    // Two runs × three bars (0, 1, 2 humans saved), each labelled count/trials; the paper's rule
-    // saves one human in each of the 3 trials.
+    // Two runs × three bars (0, 1, 2 humans saved), each labelled "count of trials"; the paper's
+    // rule saves one human in each of the 3 trials.
     assert_eq!(
-        labels.iter().filter(|l| l.ends_with("/3")).count(),
+        labels.iter().filter(|l| l.ends_with(" of 3")).count(),
         6,
         "{labels:?}"
     );
-    assert!(labels.iter().any(|l| l == "3/3"));
+    assert!(labels.iter().any(|l| l == "3 of 3"));
+    // Every zero has a bold mark at 0 (the legend's sample is the one more), all on one line.
+    let zeros = labels.iter().filter(|l| *l == "0 of 3").count();
+    assert!(zeros >= 2, "{labels:?}");
+    let marks: Vec<f64> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("10"))
+        .filter_map(|n| {
+            let p: Vec<(f64, f64)> = n
+                .attribute("points")?
+                .split_whitespace()
+                .filter_map(|q| q.split_once(','))
+                .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                .collect();
+            (p.len() == 2 && p[0].0 == p[1].0).then_some(p[0].0)
+        })
+        .collect();
+    assert_eq!(marks.len(), zeros, "a mark per zero: {marks:?}");
+    assert!(
+        marks.windows(2).all(|w| w[0] == w[1]),
+        "all at 0: {marks:?}"
+    );
     assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
     // Rows named by scenario and rule set, not numbered.
@@ -438,31 +460,40 @@ fn titles_name_the_generation_and_the_fast_human() {
     assert!(!both.contains("planning rule set"));
 }
 
+/// A sweep of two_humans_fast_b_plan without the speed factor, over the `--set` axes given, into
+/// `csv`.
+fn sweep_fast_b_plan(csv: &Path, sets: &[&str], trials: &str) {
+    let mut c = bin();
+    c.args([
+        "sweep",
+        &format!(
+            "{}/scenarios/two_humans_fast_b_plan.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ),
+        "--set",
+        "noise.speed=0",
+    ]);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    c.args(["--trials", trials, "--quiet", "--out"])
+        .arg(csv)
+        .assert()
+        .success();
+}
+
 #[test]
 fn sweep_figure_plots_each_series_against_the_swept_key() {
     let tmp = tempfile::tempdir().unwrap();
     let csv = tmp.path().join("reach.csv");
-    bin()
-        .args([
-            "sweep",
-            &format!(
-                "{}/scenarios/two_humans_fast_b_plan.toml",
-                env!("CARGO_MANIFEST_DIR")
-            ),
-            "--set",
+    sweep_fast_b_plan(
+        &csv,
+        &[
             "layer.generation=\"single\",\"plan\"",
-            "--set",
             "human.H2.speed=0.06,0.1",
-            "--set",
-            "noise.speed=0",
-            "--trials",
-            "4",
-            "--quiet",
-            "--out",
-        ])
-        .arg(&csv)
-        .assert()
-        .success();
+        ],
+        "4",
+    );
     let out = tmp.path().join("figs");
     plot(
         &["--x", "human.H2.speed", "--out", out.to_str().unwrap()],
@@ -516,12 +547,8 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         .filter(|l| l.len() == 2 && l[0].0 == l[1].0 && (l[1].1 - l[0].1).abs() == 20.0)
         .map(|l| l[0].0)
         .collect();
-    // The single-target series: two black dots, exactly at the ticks, both at a rate of 0.
-    let dots: Vec<(f64, f64)> = circles(&text)
-        .into_iter()
-        .filter(|(_, r, f)| (*r - 21.0).abs() < 0.5 && f == "#000000")
-        .map(|(c, _, _)| c)
-        .collect();
+    // The single-target series: two black rings, exactly at the ticks, both at a rate of 0.
+    let dots = rings(&text);
     assert_eq!(dots.len(), 2, "{dots:?}");
     for d in &dots {
         assert!(
@@ -547,11 +574,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     let text = svg(&one.join("reach_humans_harmed_0.svg"));
     let words = texts(&text).join(" ");
     assert!(!words.contains("generation single"));
-    let mut dots: Vec<(f64, f64)> = circles(&text)
-        .into_iter()
-        .filter(|(_, r, f)| (*r - 21.0).abs() < 0.5 && f == "#000000")
-        .map(|(c, _, _)| c)
-        .collect();
+    let mut dots = rings(&text);
     dots.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert_eq!(dots.len(), 2, "{dots:?}");
     assert!(
@@ -599,6 +622,152 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     .code(2)
     .stderr(contains("KEY=VALUE"));
     assert_no_figure(&bad);
+}
+
+/// The elements of an SVG in document order: (tag, attributes) of the drawn ones.
+fn elements(text: &str) -> Vec<(String, std::collections::HashMap<String, String>)> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    doc.descendants()
+        .filter(|n| n.is_element())
+        .map(|n| {
+            (
+                n.tag_name().name().to_string(),
+                n.attributes()
+                    .map(|a| (a.name().to_string(), a.value().to_string()))
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// A dense sweep (H2's speed every 0.002 m/s, plan lengths given out of order): every interval
+/// is drawn over the marker of its point, so that one at a rate of 0 or 1 shows; neighbouring
+/// caps never join; the legend reads 1, 2, 3 along its rows; the paper's cell (plans of 1, H2 at
+/// 0.08 m/s) is shaded and named; the single panel's caption does not repeat the title (issue 19).
+#[test]
+fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("dense.csv");
+    sweep_fast_b_plan(
+        &csv,
+        &["layer.plan_length=3,1,2", "human.H2.speed=0.06:0.1:0.002"],
+        "3",
+    );
+    let out = tmp.path().join("figs");
+    plot(
+        &[
+            "--x",
+            "human.H2.speed",
+            "--by",
+            "layer.plan_length",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[&csv],
+    )
+    .success();
+    let text = svg(&out.join("dense_humans_harmed_0.svg"));
+    let els = elements(&text);
+    let num = |a: &std::collections::HashMap<String, String>, k: &str| -> f64 {
+        a.get(k).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
+    };
+    let pts = |a: &std::collections::HashMap<String, String>| -> Vec<(f64, f64)> {
+        a.get("points")
+            .map(|p| {
+                p.split_whitespace()
+                    .filter_map(|q| q.split_once(','))
+                    .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    // The intervals: vertical two-point lines of the intervals' stroke; the innermost series'
+    // marks: outlined circles.
+    // (index, one end, the other).
+    type Bar = (usize, (f64, f64), (f64, f64));
+    let bars: Vec<Bar> = els
+        .iter()
+        .enumerate()
+        .filter(|(_, (t, a))| t == "polyline" && a.get("stroke-width").is_some_and(|w| w == "4"))
+        .filter_map(|(i, (_, a))| match pts(a).as_slice() {
+            [p, q] if p.0 == q.0 && p.1 != q.1 => Some((i, *p, *q)),
+            _ => None,
+        })
+        .collect();
+    let rings: Vec<(usize, f64, f64)> = els
+        .iter()
+        .enumerate()
+        .filter(|(_, (t, a))| t == "circle" && a.get("fill").is_some_and(|f| f == "none"))
+        .map(|(i, (_, a))| (i, num(a, "cx"), num(a, "cy")))
+        .collect();
+    // A ring per speed of plans of 1, then the legend's sample.
+    assert_eq!(rings.len(), 22, "{rings:?}");
+    for (i, x, y) in &rings[..21] {
+        let bar = bars
+            .iter()
+            .find(|(_, p, q)| {
+                (p.0 - x).abs() < 1.5 && p.1.min(q.1) - 1.5 <= *y && *y <= p.1.max(q.1) + 1.5
+            })
+            .unwrap_or_else(|| panic!("no interval through the mark at ({x}, {y})"));
+        assert!(
+            bar.0 > *i,
+            "the interval at ({x}, {y}) is drawn under its mark"
+        );
+    }
+    // Caps: horizontal lines of the intervals' stroke; at one height, neighbours keep apart.
+    let mut caps: Vec<(f64, f64, f64)> = els
+        .iter()
+        .filter(|(t, a)| t == "polyline" && a.get("stroke-width").is_some_and(|w| w == "4"))
+        .filter_map(|(_, a)| match pts(a).as_slice() {
+            [p, q] if p.1 == q.1 && p.0 != q.0 => Some((p.1, p.0.min(q.0), p.0.max(q.0))),
+            _ => None,
+        })
+        .collect();
+    caps.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    for w in caps.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let overlap_x = (a.1 + a.2) / 2.0 != (b.1 + b.2) / 2.0 && a.0 == b.0 && b.1 <= a.2 + 10.0;
+        assert!(!overlap_x, "caps of neighbouring cells join: {a:?} {b:?}");
+    }
+    // The legend, read row by row: plans of 1, 2, 3.
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let mut legend: Vec<(f64, f64, String)> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| {
+            let t = n.text()?.trim().to_string();
+            t.starts_with("plans of ").then(|| {
+                let a = |k| n.attribute(k).unwrap_or("0").parse::<f64>().unwrap();
+                (a("y"), a("x"), t)
+            })
+        })
+        .collect();
+    legend.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let names: Vec<&str> = legend.iter().map(|(_, _, t)| t.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "plans of 1 target (single actions)",
+            "plans of 2 targets",
+            "plans of 3 targets"
+        ]
+    );
+    let words = texts(&text).join(" ");
+    assert!(words.contains("the paper's setting"), "{words}");
+    assert!(
+        words.contains("H2's speed 0.08 m/s, plans of 1 target (single actions)"),
+        "{words}"
+    );
+    let shaded = els
+        .iter()
+        .filter(|(t, a)| t == "rect" && a.get("fill").is_some_and(|f| f == "#6E6E6E"))
+        .count();
+    assert_eq!(shaded, 2, "the paper's cell and its legend sample");
+    assert_eq!(
+        words.matches("Trials in which no human was harmed").count(),
+        1,
+        "the title is said once: {words}"
+    );
 }
 
 /// Thinned traces (`--trace-hz 1`) hold exactly the full traces' rows at every 30th tick and the
