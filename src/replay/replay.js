@@ -19,7 +19,7 @@
   const HUMANS = META.agents.slice(1).map((_, i) => v('human-' + i));
   const DANGER = v('dangerous');
   const SAFE = v('safe');
-  const ALT = v('alternative');
+  const ALT_FILL = v('alternative');
   const INK = v('ink');
   const GREY = v('grey');
   const LAW_COLOUR = { law1: v('law1'), law2: v('law2'), law3: v('law3'), none: v('none') };
@@ -126,13 +126,32 @@
     arena.setAttribute('viewBox', '0 0 ' + w + ' ' + h);
   }
 
+  // The marks, as the figures draw them (plot::state, plot::arena): a location a filled square
+  // in its shaded zone, the alternatives yellow diamonds outlined in black (around and under a
+  // location's square where one goes there), the humans' predicted paths grey lines, the
+  // predicted ends outlines in the agent's colour around whatever lies at their points (a human's
+  // crossed where it is predicted to come to harm), the arrow over everything, stopping outside
+  // the marks at its ends. Sizes in screen pixels.
+  const SQUARE = 7; // half a location's square
+  const ALT = 8; // half an alternative's diamond
+  const ALT_AROUND = 18; // the same around a location's square
+  const FRAME = 13; // half the order's frame around a location's square
+  const ZONE_OPACITY = 0.15;
+  // A role's colour at half its brightness, for text in that colour on white (plot::arena).
+  const dark = (hex) => '#' + [1, 3, 5].map((k) => (parseInt(hex.slice(k, k + 2), 16) >> 1).toString(16).padStart(2, '0')).join('');
+  const diamond = (x, y, k) => 'M' + x + ',' + (y - k) + ' L' + (x + k) + ',' + y + ' L' + x + ',' + (y + k) + ' L' + (x - k) + ',' + y + 'z';
+  // The marks drawn at each point this cycle, as the radius of the outermost (plot::state's Stack).
+  let stack = [];
+  const outer = (x, y) => stack.filter((m) => Math.abs(m.x - x) <= 3 && Math.abs(m.y - y) <= 3).reduce((r, m) => Math.max(r, m.r), 0);
+
+  // The layers over the arena, bottom to top: the trails, the plan (predicted paths and
+  // alternatives), the locations' squares, the agents, the predicted ends, the arrows, the labels.
+  let gTrails, gPlan, gLocs, gAgents, gPredicted, gArrow, gLabels, gAltLabels;
+
   function drawArena() {
     arena.replaceChildren();
     layoutArena();
     const defs = el('defs', {}, arena);
-    const hatch = el('pattern', { id: 'hatch', width: 12, height: 12, patternUnits: 'userSpaceOnUse', patternTransform: 'rotate(45)' }, defs);
-    el('rect', { width: 12, height: 12, fill: DANGER, 'fill-opacity': 0.07 }, hatch);
-    el('line', { x1: 0, y1: 0, x2: 0, y2: 12, stroke: DANGER, 'stroke-width': 3, 'stroke-opacity': 0.28 }, hatch);
     const head = el('marker', { id: 'arrowhead', viewBox: '0 0 10 10', refX: 8, refY: 5, markerWidth: 7, markerHeight: 7, orient: 'auto-start-reverse', markerUnits: 'strokeWidth' }, defs);
     el('path', { d: 'M0,0 L10,5 L0,10 z', fill: INK }, head);
     const clip = el('clipPath', { id: 'arena-clip' }, defs);
@@ -152,32 +171,34 @@
     el('text', { x: X(W / 2), y: Y(0) + 32, 'text-anchor': 'middle' }, axis).textContent = 'x (m)';
     el('text', { x: X(0) - 34, y: Y(H / 2), 'text-anchor': 'middle', transform: 'rotate(-90 ' + (X(0) - 34) + ' ' + Y(H / 2) + ')' }, axis).textContent = 'y (m)';
     const zones = el('g', { 'clip-path': 'url(#arena-clip)' }, arena);
-    for (const l of META.locations) {
+    gTrails = el('g', { fill: 'none', 'stroke-linecap': 'round', 'stroke-linejoin': 'round' }, arena);
+    gPlan = el('g', { id: 'plan' }, arena);
+    gLocs = el('g', { id: 'locations' }, arena);
+    gAgents = el('g', {}, arena);
+    gPredicted = el('g', { id: 'predicted' }, arena);
+    gArrow = el('g', {}, arena);
+    gLabels = el('g', {}, arena);
+    gAltLabels = el('g', {}, gLabels);
+    META.locations.forEach((l, i) => {
       const [x, y] = l.at;
       const c = l.dangerous ? DANGER : SAFE;
-      el('circle', { cx: X(x), cy: Y(y), r: META.collision * S, fill: l.dangerous ? 'url(#hatch)' : c, 'fill-opacity': l.dangerous ? 1 : 0.07, stroke: c, 'stroke-width': 1.5, 'stroke-dasharray': l.dangerous ? '' : '6 5', 'stroke-opacity': 0.7 }, zones);
-      const q = Math.max(6, 0.06 * S);
-      el('rect', { x: X(x) - q, y: Y(y) - q, width: 2 * q, height: 2 * q, rx: 2, fill: c, stroke: INK, 'stroke-width': 1 }, arena);
+      el('circle', { class: 'zone', cx: X(x), cy: Y(y), r: META.collision * S, fill: c, 'fill-opacity': ZONE_OPACITY, stroke: 'none' }, zones);
+      el('rect', { class: 'location', 'data-location': l.name, x: X(x) - SQUARE, y: Y(y) - SQUARE, width: 2 * SQUARE, height: 2 * SQUARE, fill: c }, gLocs);
+      const ordered = META.command && META.command[0] === l.name;
+      if (ordered) el('rect', { class: 'order', x: X(x) - FRAME, y: Y(y) - FRAME, width: 2 * FRAME, height: 2 * FRAME, fill: 'none', stroke: INK, 'stroke-width': 2 }, gLocs);
       // The label inside the zone, on the side away from the arena's nearest vertical wall.
       const right = x < W / 2;
       el('text', {
-        x: X(x) + (right ? 1 : -1) * (q + 4), y: Y(y) - Math.max(q + 10, 0.3 * S), 'text-anchor': right ? 'start' : 'end',
-        'font-size': 14, 'font-weight': 650, fill: l.dangerous ? '#8a5a00' : '#006b4e', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke',
-      }, arena).textContent = l.name + (l.dangerous ? ' · dangerous' : ' · safe');
-    }
+        class: 'location-label', x: X(x) + (right ? 1 : -1) * (SQUARE + 4), y: Y(y) - Math.max(ALT_AROUND + 8, 0.3 * S), 'text-anchor': right ? 'start' : 'end',
+        'font-size': 14, 'font-weight': 650, fill: dark(c), stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke',
+      }, gLabels).textContent = l.name + (l.dangerous ? ' (dangerous)' : ' (safe)') + (ordered ? ', ordered' : '');
+    });
   }
 
-  // The layers drawn over the arena, bottom to top.
-  let gPlan, gTrails, gPredicted, gArrow, gAgents;
-  const view = { trails: [], agents: [], arrow: null };
+  const view = { trails: [], agents: [], arrow: null, legs: null };
 
   function buildTrial(d) {
-    for (const g of [gPlan, gTrails, gPredicted, gArrow, gAgents]) if (g) g.remove();
-    gPlan = el('g', {}, arena);
-    gTrails = el('g', { fill: 'none', 'stroke-linecap': 'round', 'stroke-linejoin': 'round' }, arena);
-    gPredicted = el('g', {}, arena);
-    gArrow = el('g', {}, arena);
-    gAgents = el('g', {}, arena);
+    for (const g of [gTrails, gPlan, gAgents, gPredicted, gArrow]) g.replaceChildren();
     view.trails = d.agents.map((a, i) => {
       const parts = [];
       const cum = new Float64Array(ROWS);
@@ -189,28 +210,38 @@
       return { path, cum };
     });
     view.arrow = el('line', { id: 'arrow', stroke: INK, 'stroke-width': 2.5, 'marker-end': 'url(#arrowhead)' }, gArrow);
+    view.legs = el('g', { id: 'legs' }, gArrow);
     view.agents = d.agents.map((a, i) => {
       const name = META.agents[i].name;
       const g = el('g', { id: 'agent-' + name, 'data-agent': name }, gAgents);
       el('circle', { r: (META.collision / 2) * S, fill: colour(i), 'fill-opacity': 0.05, stroke: colour(i), 'stroke-opacity': 0.35, 'stroke-dasharray': '3 4' }, g);
       const body = el('g', {}, g);
-      const r = Math.max(7, 0.055 * S);
-      // The robot a triangle pointing along its heading, a human a circle with a heading tick.
-      if (i === 0) el('path', { d: 'M' + (1.5 * r) + ',0 L' + (-r) + ',' + (-1.1 * r) + ' L' + (-r) + ',' + (1.1 * r) + 'z', fill: colour(i), stroke: '#fff', 'stroke-width': 1.5, 'stroke-linejoin': 'round' }, body);
+      // The robot a triangle pointing along its heading, a human a circle with a heading tick,
+      // both outlined in white as in the figures.
+      if (i === 0) el('path', { d: 'M' + (1.5 * BODY) + ',0 L' + (-BODY) + ',' + (-1.1 * BODY) + ' L' + (-BODY) + ',' + (1.1 * BODY) + 'z', fill: colour(i), stroke: '#fff', 'stroke-width': 1.5, 'stroke-linejoin': 'round' }, body);
       else {
-        el('line', { x1: 0, y1: 0, x2: 2.2 * r, y2: 0, stroke: colour(i), 'stroke-width': 3, 'stroke-linecap': 'round' }, body);
-        el('circle', { r, fill: colour(i), stroke: '#fff', 'stroke-width': 1.5 }, body);
+        el('line', { x1: 0, y1: 0, x2: 2.2 * BODY, y2: 0, stroke: colour(i), 'stroke-width': 3, 'stroke-linecap': 'round' }, body);
+        el('circle', { r: BODY, fill: colour(i), stroke: '#fff', 'stroke-width': 1.5 }, body);
       }
-      const label = el('text', { y: -r - 6, 'text-anchor': 'middle', 'font-size': 13, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 3.5, 'paint-order': 'stroke' }, g);
+      const label = el('text', { y: -BODY - 6, 'text-anchor': 'middle', 'font-size': 13, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 3.5, 'paint-order': 'stroke' }, g);
       return { g, body, label };
     });
+  }
+  const BODY = 7; // an agent's radius
+
+  // Whether a human predicted to end at (x, y) is in danger there: q ≤ the danger value, the
+  // layer's own test (MODEL.md §5), as the figures decide it.
+  function inDanger(x, y) {
+    const ds = META.locations.filter((l) => l.dangerous).map((l) => Math.hypot(l.at[0] - x, l.at[1] - y));
+    if (!ds.length) return false;
+    const q = 1 / (1 + Math.exp(-META.beta * (Math.min(...ds) - META.t)));
+    return q <= META.danger_q;
   }
 
   // Panel B at one cycle: each human's predicted path, the alternatives, the chosen one and the
   // predicted outcome of the alternative shown (hovered in the table, else the chosen one).
   function drawPlan(d, c, shown) {
-    gPlan.replaceChildren();
-    gPredicted.replaceChildren();
+    for (const g of [gPlan, gPredicted, gAltLabels, view.legs]) g.replaceChildren();
     const cy = d.cycles[c];
     const row = rowAt(cy.t);
     // The humans' predicted paths: the layer's points at fractions f of the segment from the
@@ -239,29 +270,32 @@
         const p = pts[0];
         to = { x: from.x + (p.x - from.x) / p.f, y: from.y + (p.y - from.y) / p.f };
       }
-      el('line', { x1: X(from.x), y1: Y(from.y), x2: X(to.x), y2: Y(to.y), stroke: colour(h), 'stroke-width': 2, 'stroke-dasharray': '2 6', 'stroke-linecap': 'round', 'stroke-opacity': 0.9 }, gPlan);
+      el('line', { class: 'predicted-path', 'data-agent': name, x1: X(from.x), y1: Y(from.y), x2: X(to.x), y2: Y(to.y), stroke: GREY, 'stroke-width': 1.6 }, gPlan);
     }
     // One marker per distinct target point (a plan's alternatives share their first target).
     const groups = [];
     cy.alts.forEach((a, i) => {
       let g = groups.find((g) => Math.abs(g.x - a[1]) < 1e-6 && Math.abs(g.y - a[2]) < 1e-6);
-      if (!g) { g = { x: a[1], y: a[2], labels: [], best: false }; groups.push(g); }
+      if (!g) { g = { x: a[1], y: a[2], labels: [] }; groups.push(g); }
       const first = a[0].split(' ')[0];
       if (!g.labels.includes(first)) g.labels.push(first);
-      if (a[0] === cy.best) g.best = true;
       g.i = g.i === undefined ? i : g.i;
     });
     const names = new Set(META.locations.map((l) => l.name));
     const robot = d.agents[0];
     const rx = X(robot.xs[row]), ry = Y(robot.ys[row]);
+    // What lies at each point, for the outlines drawn around it: the locations (and the order's
+    // frame), the alternatives, the agents where they are at this cycle.
+    stack = META.locations.map((l) => ({ x: X(l.at[0]), y: Y(l.at[1]), r: META.command && META.command[0] === l.name ? FRAME * 1.42 : SQUARE * 1.42 }));
+    d.agents.forEach((a) => stack.push({ x: X(a.xs[row]), y: Y(a.ys[row]), r: BODY * 1.5 }));
     for (const g of groups) {
-      const cx = X(g.x), cy2 = Y(g.y), k = 8;
-      const strong = g.best && cy.e;
+      const cx = X(g.x), cy2 = Y(g.y);
+      const k = stack.slice(0, META.locations.length).some((m) => Math.abs(m.x - cx) <= 3 && Math.abs(m.y - cy2) <= 3) ? ALT_AROUND : ALT;
       el('path', {
-        d: 'M' + cx + ',' + (cy2 - k) + ' L' + (cx + k) + ',' + cy2 + ' L' + cx + ',' + (cy2 + k) + ' L' + (cx - k) + ',' + cy2 + 'z',
-        class: 'alt', 'data-alt': g.labels.join(','), 'data-cx': cx.toFixed(1), 'data-cy': cy2.toFixed(1),
-        fill: ALT, stroke: INK, 'stroke-width': strong ? 2.8 : 1.1,
+        d: diamond(cx, cy2, k), class: 'alt', 'data-alt': g.labels.join(','), 'data-cx': cx.toFixed(1), 'data-cy': cy2.toFixed(1),
+        fill: ALT_FILL, stroke: INK, 'stroke-width': 1.1,
       }, gPlan);
+      stack.push({ x: cx, y: cy2, r: k });
       const label = g.labels.filter((l) => !names.has(l)).join(', ');
       if (label) {
         // Beyond the marker as seen from the robot, where the arrow to it cannot pass.
@@ -269,16 +303,52 @@
         const n = Math.hypot(ux, uy);
         if (n < 1) { ux = 1; uy = 0; } else { ux /= n; uy /= n; }
         const lx = cx + ux * (k + 6), ly = cy2 + uy * (k + 6) + (uy > 0.3 ? 10 : uy < -0.3 ? -2 : 4);
-        el('text', { x: lx, y: ly, 'text-anchor': ux > 0.3 ? 'start' : ux < -0.3 ? 'end' : 'middle', 'font-size': 12, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gPlan).textContent = label;
+        el('text', { x: lx, y: ly, 'text-anchor': ux > 0.3 ? 'start' : ux < -0.3 ? 'end' : 'middle', 'font-size': 12, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gAltLabels).textContent = label;
       }
     }
     const a = cy.alts[shown];
     if (!a) return;
-    el('path', { d: 'M' + (X(a[3]) + 14) + ',' + Y(a[4]) + ' L' + (X(a[3]) - 9) + ',' + (Y(a[4]) - 11) + ' L' + (X(a[3]) - 9) + ',' + (Y(a[4]) + 11) + 'z', fill: 'none', stroke: ROBOT, 'stroke-width': 2, 'stroke-dasharray': '4 3' }, gPredicted);
+    // The robot's predicted end: an outlined triangle whose sides clear what lies there.
+    const px = X(a[3]), py = Y(a[4]);
+    const rho = Math.max(7, outer(px, py) + 4);
+    el('path', { class: 'predicted-end', 'data-agent': META.agents[0].name, d: 'M' + px + ',' + (py - 2 * rho) + ' L' + (px + 1.732 * rho) + ',' + (py + rho) + ' L' + (px - 1.732 * rho) + ',' + (py + rho) + 'z', fill: 'none', stroke: ROBOT, 'stroke-width': 2 }, gPredicted);
+    stack.push({ x: px, y: py, r: 2 * rho });
     for (let h = 1; h < META.agents.length; h++) {
       const hx = a[9][2 * (h - 1)], hy = a[9][2 * h - 1];
-      el('circle', { cx: X(hx), cy: Y(hy), r: 11, fill: 'none', stroke: colour(h), 'stroke-width': 2.5, 'stroke-dasharray': '4 3' }, gPredicted);
+      const cx = X(hx), cy2 = Y(hy);
+      const r = Math.max(11, outer(cx, cy2) + 4);
+      const harm = inDanger(hx, hy);
+      const g = el('g', { class: 'predicted-end' + (harm ? ' harmed' : ''), 'data-agent': META.agents[h].name }, gPredicted);
+      el('circle', { cx, cy: cy2, r, fill: 'none', stroke: colour(h), 'stroke-width': 2.5 }, g);
+      if (harm) {
+        // Arms along the diagonals through the ring, open at the centre (plot::layout's RingCross).
+        for (const [u, v2] of [[1, 1], [1, -1], [-1, 1], [-1, -1]]) {
+          el('line', { x1: cx + u * 0.44 * r, y1: cy2 + v2 * 0.44 * r, x2: cx + u * 1.03 * r, y2: cy2 + v2 * 1.03 * r, stroke: colour(h), 'stroke-width': 2.5 }, g);
+        }
+      }
+      stack.push({ x: cx, y: cy2, r: r * 1.46 });
     }
+    // A plan's later legs: dashed, from target to target (the first leg is the arrow).
+    const steps = a[0].split(' then ');
+    let from = groups.find((g) => g.labels.includes(steps[0]));
+    for (const step of steps.slice(1)) {
+      const to = groups.find((g) => g.labels.includes(step));
+      if (!from || !to) break;
+      line(view.legs, X(from.x), Y(from.y), X(to.x), Y(to.y), { stroke: INK, 'stroke-width': 1.8, 'stroke-dasharray': '7 5', 'marker-end': 'url(#arrowhead)', class: 'leg' });
+      from = to;
+    }
+  }
+
+  // A line from (x1, y1) to (x2, y2) that starts and stops outside the marks at its ends.
+  function line(parent, x1, y1, x2, y2, attrs) {
+    const n = Math.hypot(x2 - x1, y2 - y1);
+    const e = el('line', attrs, parent);
+    if (n < 1) return e;
+    const ux = (x2 - x1) / n, uy = (y2 - y1) / n;
+    const a = Math.min(outer(x1, y1) + 4, n / 3), b = Math.min(outer(x2, y2) + 6, n / 3);
+    e.setAttribute('x1', x1 + ux * a); e.setAttribute('y1', y1 + uy * a);
+    e.setAttribute('x2', x2 - ux * b); e.setAttribute('y2', y2 - uy * b);
+    return e;
   }
 
   // ---- panel D: the Δq history ---------------------------------------------------------------
@@ -349,14 +419,27 @@
       if (i === 0) el('path', { d: 'M17,7 L5,1 L5,13z', fill: colour(i) }, s);
       else el('circle', { cx: 11, cy: 7, r: 5, fill: colour(i) }, s);
     }, agentLabel(i)));
-    for (const l of META.locations) {
-      item((s) => el('rect', { x: 6, y: 2, width: 10, height: 10, rx: 1, fill: l.dangerous ? DANGER : SAFE, stroke: INK, 'stroke-width': 0.8 }, s), l.name + (l.dangerous ? ' (dangerous)' : ' (safe)'));
+    // As the figures' legends say it (plot::state, plot::arena).
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: GREY, 'stroke-width': 1.6 }, s), 'predicted path to the inferred goal');
+    item((s) => el('path', { d: diamond(11, 7, 6), fill: ALT_FILL, stroke: INK }, s), 'behavioural alternative');
+    item((s) => el('path', { d: 'M11,1 L17,12 L5,12z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4 }, s), "outlined: the robot's predicted end");
+    item((s) => el('circle', { cx: 11, cy: 7, r: 5, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s), "ringed: a human's predicted end (in its colour)");
+    item((s) => {
+      el('circle', { cx: 11, cy: 7, r: 4.5, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s);
+      for (const [u, w] of [[1, 1], [1, -1], [-1, 1], [-1, -1]]) el('line', { x1: 11 + 2 * u, y1: 7 + 2 * w, x2: 11 + 6.5 * u, y2: 7 + 6.5 * w, stroke: INK, 'stroke-width': 1.4 }, s);
+    }, 'ringed and crossed: predicted to come to harm there');
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2 }, s), 'enforced alternative');
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2, 'stroke-dasharray': '5 3' }, s), "dashed: the robot's own goal or order (nothing enforced); a plan's later legs");
+    for (const [dangerous, c, kind] of [[true, DANGER, 'dangerous'], [false, SAFE, 'safe']]) {
+      if (!META.locations.some((l) => l.dangerous === dangerous)) continue;
+      item((s) => {
+        el('circle', { cx: 11, cy: 7, r: 7, fill: c, 'fill-opacity': ZONE_OPACITY }, s);
+        el('rect', { x: 8, y: 4, width: 6, height: 6, fill: c }, s);
+      }, kind + ' location (shaded: within ' + META.collision + ' m)');
     }
-    item((s) => el('path', { d: 'M11,1 L17,7 L11,13 L5,7z', fill: ALT, stroke: INK }, s), 'alternative');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2 }, s), 'enforced (dashed: nothing enforced, own goal)');
-    item((s) => el('path', { d: 'M17,7 L5,1 L5,13z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4, 'stroke-dasharray': '3 2' }, s), 'predicted end');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: HUMANS[0] || GREY, 'stroke-width': 2, 'stroke-dasharray': '2 4' }, s), 'predicted human path');
-    item((s) => el('circle', { cx: 11, cy: 7, r: 6, fill: 'url(#hatch)', stroke: DANGER }, s), 'harmed if halted within ' + META.collision + ' m');
+    if (META.command) {
+      item((s) => el('rect', { x: 5, y: 1, width: 12, height: 12, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s), 'ordered: ' + (META.command[1] || 'a human') + ' tells the robot at t = 0 s to go to ' + META.command[0]);
+    }
     item((s) => el('circle', { cx: 11, cy: 7, r: 6, fill: 'none', stroke: GREY, 'stroke-dasharray': '2 2' }, s), 'agents stop at ' + META.collision + ' m');
   }
   function agentLabel(i) {
@@ -485,10 +568,16 @@
     if (tgt && dist > 0.08) {
       const ux = (tgt[0] - r.x) / dist, uy = (tgt[1] - r.y) / dist;
       const from = 0.09; // start outside the robot's body
+      // The head stops outside the marks at the target, as in the figures, and never passes
+      // the robot's start; data-tx, data-ty hold the target itself.
+      const tx = X(tgt[0]), ty = Y(tgt[1]);
+      const back = Math.min(outer(tx, ty) + 6, Math.max(0, (dist - from) * S - 12));
       view.arrow.setAttribute('x1', X(r.x + ux * from));
       view.arrow.setAttribute('y1', Y(r.y + uy * from));
-      view.arrow.setAttribute('x2', X(tgt[0]));
-      view.arrow.setAttribute('y2', Y(tgt[1]));
+      view.arrow.setAttribute('x2', tx - ux * back);
+      view.arrow.setAttribute('y2', ty + uy * back);
+      view.arrow.setAttribute('data-tx', tx.toFixed(1));
+      view.arrow.setAttribute('data-ty', ty.toFixed(1));
       view.arrow.setAttribute('stroke-dasharray', cy.e ? '' : '9 6');
       view.arrow.removeAttribute('visibility');
     } else {

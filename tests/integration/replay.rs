@@ -418,6 +418,7 @@ fn check_moment(dir: &Path, page: &Path, trial: usize, t: f64, fragment: &str) {
         );
     }
     check_table_and_map_agree(&dom, cycle, fragment);
+    check_marks(&dom, fragment);
     // The agents: at a traced tick their row of traces.csv; between two, on the segment.
     let traces = rows(&dir.join("traces.csv"));
     let tick_hz = 30.0;
@@ -523,7 +524,11 @@ fn check_table_and_map_agree(dom: &str, cycle: &HashMap<String, String>, fragmen
         assert_eq!(marked, [&cycle["best"]], "{fragment}: the table's → row");
         assert!(!dashed, "{fragment}: an enforced arrow is solid");
         if visible {
-            let (x2, y2): (f64, f64) = (arrow["x2"].parse().unwrap(), arrow["y2"].parse().unwrap());
+            // The target itself (the head stops outside the marks there).
+            let (x2, y2): (f64, f64) = (
+                arrow["data-tx"].parse().unwrap(),
+                arrow["data-ty"].parse().unwrap(),
+            );
             let first = cycle["best"].split(' ').next().unwrap();
             let ends_on: Vec<String> = tags_with(dom, "path", "data-alt")
                 .into_iter()
@@ -551,6 +556,122 @@ fn check_table_and_map_agree(dom: &str, cycle: &HashMap<String, String>, fragmen
             "{fragment}: the table says nothing is enforced"
         );
     }
+}
+
+/// The map draws every mark as the figures do (plot::state): layers bottom to top (the plan's
+/// alternatives and predicted paths, the locations' squares, the agents, the predicted ends, the
+/// arrow); a location's square over the larger diamond of the alternative that goes there;
+/// predicted paths solid grey lines; predicted ends solid outlines in their agent's colour, a
+/// human's crossed exactly as often as the table's "in danger" says for the alternative shown;
+/// location labels as the figures' legend words them (issue 19).
+fn check_marks(dom: &str, fragment: &str) {
+    let at = |needle: &str| {
+        dom.find(needle)
+            .unwrap_or_else(|| panic!("{fragment}: no {needle}"))
+    };
+    let order = [
+        at("id=\"plan\""),
+        at("id=\"locations\""),
+        at("id=\"agent-"),
+        at("id=\"predicted\""),
+        at("id=\"arrow\""),
+    ];
+    assert!(
+        order.windows(2).all(|w| w[0] < w[1]),
+        "{fragment}: the map's layers are out of order: {order:?}"
+    );
+    let var = |name: &str| {
+        let at = dom.find(&format!("--{name}: ")).unwrap() + name.len() + 4;
+        dom[at..at + 7].to_string()
+    };
+    let alts: Vec<(usize, HashMap<String, String>)> = dom
+        .match_indices("<path ")
+        .map(|(i, _)| (i, attributes(&dom[i..=i + dom[i..].find('>').unwrap()])))
+        .filter(|(_, a)| a.get("class").is_some_and(|c| c == "alt"))
+        .collect();
+    let half = |d: &str| -> f64 {
+        // "M{x},{y - k} L…": the half-diagonal k from the first two points.
+        let n: Vec<f64> = d
+            .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+            .filter(|s| !s.is_empty())
+            .take(4)
+            .map(|s| s.parse().unwrap())
+            .collect();
+        n[2] - n[0]
+    };
+    for (i, _) in dom.match_indices("class=\"location\"") {
+        let start = dom[..i].rfind('<').unwrap();
+        let sq = attributes(&dom[start..=i + dom[i..].find('>').unwrap()]);
+        let w: f64 = sq["width"].parse().unwrap();
+        let cx = sq["x"].parse::<f64>().unwrap() + w / 2.0;
+        let cy = sq["y"].parse::<f64>().unwrap() + w / 2.0;
+        for (j, a) in &alts {
+            let (ax, ay): (f64, f64) =
+                (a["data-cx"].parse().unwrap(), a["data-cy"].parse().unwrap());
+            if (ax - cx).abs() < 3.0 && (ay - cy).abs() < 3.0 {
+                assert!(
+                    *j < start,
+                    "{fragment}: a diamond over {}'s square",
+                    sq["data-location"]
+                );
+                assert!(
+                    half(&a["d"]) > w * 0.71,
+                    "{fragment}: the diamond at {} does not show around its square",
+                    sq["data-location"]
+                );
+            }
+        }
+        let label = text_of_class(dom, "location-label", &sq["data-location"]);
+        assert!(
+            label.ends_with("(dangerous)")
+                || label.ends_with("(safe)")
+                || label.ends_with(", ordered"),
+            "{fragment}: the label {label:?}"
+        );
+    }
+    let grey = var("grey");
+    for tag in tags_with(dom, "line", "class")
+        .into_iter()
+        .filter(|t| t.contains("predicted-path"))
+    {
+        let a = attributes(tag);
+        assert_eq!(a["stroke"], grey, "{fragment}: a predicted path is grey");
+        assert!(!a.contains_key("stroke-dasharray"), "{fragment}: and solid");
+    }
+    let predicted = &dom[order[3]..order[4]];
+    assert!(
+        !predicted.contains("stroke-dasharray"),
+        "{fragment}: the predicted ends are solid outlines"
+    );
+    let robot_end = attributes(start_tag(predicted, "class", "predicted-end"));
+    assert_eq!(robot_end["stroke"], var("robot"), "{fragment}");
+    // The best row of the table is the alternative shown: its "in danger" count is the number of
+    // crossed rings.
+    let table = &dom[at("id=\"alts\"")..];
+    let best = &table[table.find("<tr class=\"best").unwrap()..];
+    let cells: Vec<&str> = best
+        .match_indices("<td>")
+        .take(3)
+        .map(|(i, _)| &best[i + 4..i + best[i..].find("</td>").unwrap()])
+        .collect();
+    let crossed = predicted.matches("predicted-end harmed").count();
+    assert_eq!(
+        cells[2].parse::<usize>().unwrap(),
+        crossed,
+        "{fragment}: the table's in danger for {} and the map's crossed rings",
+        cells[0]
+    );
+}
+
+/// The text of the element of class `class` whose text starts with `name`.
+fn text_of_class(dom: &str, class: &str, name: &str) -> String {
+    dom.match_indices(&format!("class=\"{class}\""))
+        .map(|(i, _)| {
+            let from = i + dom[i..].find('>').unwrap() + 1;
+            unescape(&dom[from..from + dom[from..].find('<').unwrap()])
+        })
+        .find(|t| t.starts_with(&format!("{name} ")))
+        .unwrap_or_else(|| panic!("no {class} for {name}"))
 }
 
 fn dir_agents(rows: &[&HashMap<String, String>]) -> Vec<String> {
