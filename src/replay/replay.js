@@ -419,23 +419,21 @@
       if (i === 0) el('path', { d: 'M17,7 L5,1 L5,13z', fill: colour(i) }, s);
       else el('circle', { cx: 11, cy: 7, r: 5, fill: colour(i) }, s);
     }, agentLabel(i)));
-    // As the figures' legends say it (plot::state, plot::arena).
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: GREY, 'stroke-width': 1.6 }, s), 'predicted path to the inferred goal');
-    item((s) => el('path', { d: diamond(11, 7, 6), fill: ALT_FILL, stroke: INK }, s), 'behavioural alternative');
-    item((s) => el('path', { d: 'M11,1 L17,12 L5,12z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4 }, s), "outlined: the robot's predicted end");
-    item((s) => el('circle', { cx: 11, cy: 7, r: 5, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s), "ringed: a human's predicted end (in its colour)");
+    // As the figures' legends say it (plot::state, plot::arena), in short.
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: GREY, 'stroke-width': 1.6 }, s), 'predicted path');
+    item((s) => el('path', { d: diamond(11, 7, 6), fill: ALT_FILL, stroke: INK }, s), 'alternative');
+    item((s) => el('path', { d: 'M11,1 L17,12 L5,12z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4 }, s), "outlined: robot's predicted end");
     item((s) => {
       el('circle', { cx: 11, cy: 7, r: 4.5, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s);
       for (const [u, w] of [[1, 1], [1, -1], [-1, 1], [-1, -1]]) el('line', { x1: 11 + 2 * u, y1: 7 + 2 * w, x2: 11 + 6.5 * u, y2: 7 + 6.5 * w, stroke: INK, 'stroke-width': 1.4 }, s);
-    }, 'ringed and crossed: predicted to come to harm there');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2 }, s), 'enforced alternative');
-    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2, 'stroke-dasharray': '5 3' }, s), "dashed: the robot's own goal or order (nothing enforced); a plan's later legs");
+    }, "ringed: a human's predicted end (crossed: harmed there)");
+    item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: INK, 'stroke-width': 2 }, s), 'enforced (dashed: own goal, nothing enforced; a plan\u2019s later legs)');
     for (const [dangerous, c, kind] of [[true, DANGER, 'dangerous'], [false, SAFE, 'safe']]) {
       if (!META.locations.some((l) => l.dangerous === dangerous)) continue;
       item((s) => {
         el('circle', { cx: 11, cy: 7, r: 7, fill: c, 'fill-opacity': ZONE_OPACITY }, s);
         el('rect', { x: 8, y: 4, width: 6, height: 6, fill: c }, s);
-      }, kind + ' location (shaded: within ' + META.collision + ' m)');
+      }, kind + ' (shaded: within ' + META.collision + ' m)');
     }
     if (META.command) {
       item((s) => el('rect', { x: 5, y: 1, width: 12, height: 12, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s), 'ordered: ' + (META.command[1] || 'a human') + ' tells the robot at t = 0 s to go to ' + META.command[0]);
