@@ -19,35 +19,14 @@ pub(crate) fn experiment_title(s: &Scenario) -> String {
         match c {
             '(' => depth += 1,
             ')' => depth -= 1,
-            ':' | '.' if depth == 0 && i > 0 => return without_other_rules(&unnest(&d[..i]), s),
+            ':' | '.' if depth == 0 && i > 0 => return unnest(&d[..i]),
             _ => {}
         }
     }
     if d.is_empty() || d.len() > 120 {
         s.name.clone()
     } else {
-        without_other_rules(&unnest(&d), s)
-    }
-}
-
-/// A description's "with the planning rule set" dropped when it names a rule set the run does
-/// not use (the planner is a generation, and the subtitle says the rule set the run used).
-fn without_other_rules(title: &str, s: &Scenario) -> String {
-    const WITH: &str = " with the ";
-    const RULES: &str = " rule set";
-    let Some(i) = title.find(WITH) else {
-        return title.to_string();
-    };
-    let rest = &title[i + WITH.len()..];
-    match rest.split_once(RULES) {
-        Some((word, after))
-            if !word.contains(' ')
-                && word != s.layer.rules
-                && !after.starts_with(char::is_alphanumeric) =>
-        {
-            format!("{}{after}", &title[..i])
-        }
-        _ => title.to_string(),
+        unnest(&d)
     }
 }
 
@@ -292,4 +271,37 @@ pub(crate) fn run_caption(run: &RunData) -> String {
         "{} trials, seed {}, scenario file {}.toml.",
         s.run.trials, s.run.seed, s.name
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every shipped scenario's figures have a title of their own (the three-human files once
+    /// shared one), and a title names no rule set but the one the run uses (the plan files once
+    /// said "with the planning rule set" of an asimov run).
+    #[test]
+    fn every_shipped_scenario_has_its_own_title_naming_its_own_rule_set() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let all = crate::scenario::load_all(&[dir]).expect("the shipped scenarios load");
+        assert!(all.len() > 10);
+        let mut seen = std::collections::BTreeMap::new();
+        for l in &all {
+            let s = &l.scenario;
+            let t = figure_title(s, "x").main;
+            if let Some(other) = seen.insert(t.clone(), s.name.clone()) {
+                panic!("{} and {other} share the title {t:?}", s.name);
+            }
+            for (i, _) in t.match_indices(" rule set") {
+                let before = t[..i].rsplit(' ').next().unwrap_or("");
+                let after = t[i + " rule set".len()..].split([' ', ',']).nth(1);
+                assert!(
+                    before == s.layer.rules || after == Some(s.layer.rules),
+                    "{}: {t:?} names a rule set other than {}",
+                    s.name,
+                    s.layer.rules
+                );
+            }
+        }
+    }
 }

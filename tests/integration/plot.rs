@@ -410,9 +410,9 @@ fn saved_rates_figure() {
     );
 }
 
-/// A plan scenario's description says "with the planning rule set"; its figures' titles drop
-/// that (the planner is a generation, the subtitle names the rule set), and side by side each
-/// panel says which human is fast (issue 19).
+/// A plan scenario's title names its experiment as its single-target sibling does, with the
+/// generation (the planner is a generation of rule set asimov, which the subtitle names), and
+/// side by side each panel says which human is fast (issue 19).
 #[test]
 fn titles_name_the_generation_and_the_fast_human() {
     let tmp = tempfile::tempdir().unwrap();
@@ -426,7 +426,9 @@ fn titles_name_the_generation_and_the_fast_human() {
     plot(&["--out", out.to_str().unwrap()], &[&dirs[1]]).success();
     let plan = svg(&out.join("two_humans_fast_b_plan_figure.svg"));
     assert!(!plan.contains("planning rule set"));
-    assert!(plan.contains("plans of 2 targets: internal state"));
+    assert!(
+        plan.contains("Two humans, one fast (paper figure 9A), plans of 2 targets: internal state")
+    );
     plot(
         &["--side-by-side", "both", "--out", out.to_str().unwrap()],
         &[&dirs[0], &dirs[1]],
