@@ -11,11 +11,13 @@
 pub(crate) enum Role {
     /// The robot that carries the layer: blue.
     Robot,
-    /// Human `i` in scenario order: vermillion, reddish purple, black, then greys.
+    /// Human `i` in scenario order: vermillion, reddish purple, bluish green, then greys (never
+    /// black, the colour of the ink marks: the order's frame, the harm cross, the rules).
     Human(usize),
     /// A dangerous location: orange, always with a hatched or shaded square.
     Dangerous,
-    /// A safe location: bluish green.
+    /// A safe location: sky blue (only ever a shaded zone and a square, never a path, so it is
+    /// not read as the robot's darker blue; bluish green goes to the third human's path).
     Safe,
     /// A behavioural alternative: yellow, outlined in black.
     Alternative,
@@ -33,10 +35,10 @@ pub(crate) enum Role {
 }
 
 const ROBOT: [u8; 3] = [0x00, 0x72, 0xB2];
-const HUMANS: [[u8; 3]; 3] = [[0xD5, 0x5E, 0x00], [0xCC, 0x79, 0xA7], [0x00, 0x00, 0x00]];
+const HUMANS: [[u8; 3]; 3] = [[0xD5, 0x5E, 0x00], [0xCC, 0x79, 0xA7], [0x00, 0x9E, 0x73]];
 const MORE_HUMANS: [[u8; 3]; 2] = [[0x6E, 0x6E, 0x6E], [0xA0, 0xA0, 0xA0]];
 const DANGEROUS: [u8; 3] = [0xE6, 0x9F, 0x00];
-const SAFE: [u8; 3] = [0x00, 0x9E, 0x73];
+const SAFE: [u8; 3] = [0x56, 0xB4, 0xE9];
 const ALTERNATIVE: [u8; 3] = [0xF0, 0xE4, 0x42];
 const INK: [u8; 3] = [0x00, 0x00, 0x00];
 const GREY: [u8; 3] = [0x6E, 0x6E, 0x6E];
@@ -114,6 +116,16 @@ mod tests {
             for b in &roles[i + 1..] {
                 assert_ne!(a.rgb(), b.rgb(), "{a:?} and {b:?} share a colour");
             }
+        }
+        // No human is drawn in the ink of the marks (order frame, harm cross, rules), nor in
+        // a grey of the laws' strip.
+        for h in 0..5 {
+            let c = Role::Human(h).rgb();
+            assert_ne!(c, Role::Ink.rgb(), "human {h} is drawn in ink");
+            assert!(
+                (0..=3).all(|n| Role::Law(n).rgb() != c),
+                "human {h} is a law's grey"
+            );
         }
         assert!(css_variables(2).contains("--human-1: #CC79A7;"));
         // The laws' greys differ from each other and from every role's colour.
