@@ -1,7 +1,11 @@
 //! The label placer: puts each label next to its point where it overprints no other label and no
-//! marker, stays inside the plot and covers as little of the data as possible; a label that had
-//! to go farther out is joined to its point by a thin leader line, so it is never read as
-//! another point's.
+//! marker, crosses no drawn line (a path's segments, an arrow, another label's leader), stays
+//! inside the plot and covers as little of the data as possible; a label that had to go farther
+//! out is joined to its point by a thin leader line that crosses no other label (and as few
+//! lines as can be), so it is never read as another point's. Where nothing near the point is
+//! free, a grid around it is searched; only where nothing is free at all does a label cross
+//! something, the least it can. The geometry ([`Room`]) is apart from the drawing, so that its
+//! rules are tested over random plots.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -13,31 +17,369 @@ use crate::error::Result;
 /// The data points an optional label (a time mark's) may cover at most.
 const OPTIONAL_COVER: usize = 2;
 
+/// A point in backend units.
+type Pt = (f64, f64);
+
 /// An axis-aligned box in backend units.
-#[derive(Debug, Clone, Copy)]
-struct Rect {
-    x0: f64,
-    y0: f64,
-    x1: f64,
-    y1: f64,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Rect {
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
 }
 
 impl Rect {
     fn overlaps(&self, o: &Rect) -> bool {
         self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
     }
-    fn contains(&self, (x, y): (f64, f64)) -> bool {
+    fn contains(&self, (x, y): Pt) -> bool {
         x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1
+    }
+    fn grown(&self, by: f64) -> Rect {
+        Rect {
+            x0: self.x0 - by,
+            y0: self.y0 - by,
+            x1: self.x1 + by,
+            y1: self.y1 + by,
+        }
+    }
+    /// Whether the segment from `a` to `b` passes through the box (Liang–Barsky clipping).
+    pub(crate) fn hit_by(&self, a: Pt, b: Pt) -> bool {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for (p, q) in [
+            (-dx, a.0 - self.x0),
+            (dx, self.x1 - a.0),
+            (-dy, a.1 - self.y0),
+            (dy, self.y1 - a.1),
+        ] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return false;
+                }
+            } else {
+                let t = q / p;
+                if p < 0.0 {
+                    lo = lo.max(t);
+                } else {
+                    hi = hi.min(t);
+                }
+                if lo > hi {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Where a label goes: its box, the leader line to it (if it needs one) and whether it is clear
+/// of every other label, marker and drawn line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Spot {
+    pub rect: Rect,
+    pub leader: Option<(Pt, Pt)>,
+    pub clear: bool,
+    covered: usize,
+}
+
+/// What a candidate box hits: (outside the plot, labels and markers overprinted or crossed by
+/// its leader, drawn lines crossed by the box, drawn lines crossed by its leader, data points
+/// covered). Ordered: the least bad first.
+type Cost = (bool, usize, usize, usize, usize);
+
+/// A candidate's rank: (outside the plot, not clear), then its cost.
+type Rank = ((bool, bool), Cost);
+
+/// The room labels have in a plot, in backend units: the labels placed so far, the markers,
+/// every drawn line (a path's segments, an arrow, a leader) and the data points to cover as few
+/// of as can be. Pure geometry, so that its rules can be tested without drawing.
+#[derive(Debug, Clone)]
+pub(crate) struct Room {
+    bounds: Rect,
+    labels: Vec<Rect>,
+    markers: Vec<Rect>,
+    segments: Vec<(Pt, Pt)>,
+    points: Vec<Pt>,
+}
+
+impl Room {
+    /// An empty plot of `bounds`.
+    pub(crate) fn new(bounds: Rect) -> Self {
+        Room {
+            bounds,
+            labels: Vec::new(),
+            markers: Vec::new(),
+            segments: Vec::new(),
+            points: Vec::new(),
+        }
+    }
+
+    /// A drawn line from `a` to `b`: no label box may cross it.
+    pub(crate) fn add_segment(&mut self, a: Pt, b: Pt) {
+        self.segments.push((a, b));
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let steps = (len / 8.0).ceil().max(1.0) as usize;
+        for k in 0..=steps {
+            let f = k as f64 / steps as f64;
+            self.points
+                .push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+        }
+    }
+
+    /// A disc of data of `radius` around `p`, to cover as little of as can be.
+    pub(crate) fn add_disc(&mut self, (x, y): Pt, radius: f64) {
+        let n = (radius / 6.0).ceil() as i32;
+        for i in -n..=n {
+            for j in -n..=n {
+                let (dx, dy) = (f64::from(i) * 6.0, f64::from(j) * 6.0);
+                if dx * dx + dy * dy <= radius * radius {
+                    self.points.push((x + dx, y + dy));
+                }
+            }
+        }
+    }
+
+    /// A marker of `half` units each way around `p`: no label may overprint it.
+    pub(crate) fn add_marker(&mut self, p: Pt, half: f64) {
+        self.markers.push(Rect {
+            x0: p.0 - half,
+            y0: p.1 - half,
+            x1: p.0 + half,
+            y1: p.1 + half,
+        });
+        self.add_disc(p, half);
+    }
+
+    /// Every label box placed so far.
+    #[cfg(test)]
+    pub(crate) fn labels(&self) -> &[Rect] {
+        &self.labels
+    }
+
+    /// Every drawn line, leaders included.
+    #[cfg(test)]
+    pub(crate) fn segments(&self) -> &[(Pt, Pt)] {
+        &self.segments
+    }
+
+    /// The part of the room that lies in `region` (the bounds kept whole).
+    fn within(&self, region: Rect) -> Room {
+        let keep = |r: &&Rect| r.overlaps(&region);
+        Room {
+            bounds: self.bounds,
+            labels: self.labels.iter().filter(keep).copied().collect(),
+            markers: self.markers.iter().filter(keep).copied().collect(),
+            segments: self
+                .segments
+                .iter()
+                .filter(|(a, b)| region.hit_by(*a, *b))
+                .copied()
+                .collect(),
+            points: self
+                .points
+                .iter()
+                .filter(|p| region.contains(**p))
+                .copied()
+                .collect(),
+        }
+    }
+
+    /// What a label box `r` with leader `leader` would hit.
+    fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64) -> Cost {
+        let b = &self.bounds;
+        let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
+        let padded = r.grown(pad);
+        let mut blocked = self
+            .labels
+            .iter()
+            .chain(&self.markers)
+            .filter(|p| p.overlaps(&padded))
+            .count();
+        let mut led = 0;
+        if let Some((a, e)) = leader {
+            blocked += self
+                .labels
+                .iter()
+                .filter(|l| l.grown(pad * 0.5).hit_by(a, e))
+                .count();
+            led = self
+                .segments
+                .iter()
+                .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
+                .count();
+        }
+        let crossed = self
+            .segments
+            .iter()
+            .filter(|(a, e)| padded.hit_by(*a, *e))
+            .count();
+        let covered = self.points.iter().filter(|p| padded.contains(**p)).count();
+        (out, blocked, crossed, led, covered)
+    }
+
+    /// The leader from the point `at` to the box `r`, when the box lies farther than twice
+    /// `gap` from it (starting `inner` units out, outside the markers at the point).
+    fn leader(at: Pt, r: &Rect, gap: f64, inner: f64) -> Option<(Pt, Pt)> {
+        let (ax, ay) = at;
+        let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
+        let (vx, vy) = (nx - ax, ny - ay);
+        let len = vx.hypot(vy).max(1e-9);
+        let (ux, uy) = (vx / len, vy / len);
+        (len > gap * 1.8 && len > inner + 20.0).then_some((
+            (ax + ux * inner, ay + uy * inner),
+            (ax + ux * (len - 8.0), ay + uy * (len - 8.0)),
+        ))
+    }
+
+    /// Where a label `w` × `h` units for the point `at` goes, `gap` units away: the candidate
+    /// (next to the point, then farther out, then anywhere on a grid around it) that stays inside
+    /// the plot, overprints no label or marker (its leader crossing none either) and crosses no
+    /// drawn line, and of those the one that covers least data, nearest first; when none is
+    /// clear, the least bad one. An optional label (`always` false) tries only near places and
+    /// is `None` where it would not be clear or would cover data.
+    pub(crate) fn find(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
+        let (ax, ay) = at;
+        let pad = h * 0.15;
+        // Only what lies within reach matters (the grid below tries thousands of boxes).
+        let reach = gap * 7.0 + w + h;
+        let near = self.within(Rect {
+            x0: ax - reach,
+            y0: ay - reach,
+            x1: ax + reach,
+            y1: ay + reach,
+        });
+        // A leader starts outside the markers at its point.
+        let inner = self
+            .markers
+            .iter()
+            .filter(|p| p.contains(at))
+            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
+            .fold(gap * 0.6, f64::max);
+        let b = self.bounds;
+        // A box that does not fit is slid into the plot before it is judged, so that what is
+        // judged is what is drawn.
+        let boxed = |dx: f64, dy: f64| -> Rect {
+            let (x0, y0) = (ax + dx, ay + dy);
+            let sx = slide_into(x0, x0 + w, b.x0, b.x1);
+            let sy = slide_into(y0, y0 + h, b.y0, b.y1);
+            Rect {
+                x0: x0 + sx,
+                y0: y0 + sy,
+                x1: x0 + sx + w,
+                y1: y0 + sy + h,
+            }
+        };
+        // Right, left, above, below, the diagonals; above and below also slid sideways (a long
+        // label near an edge still fits); then the same farther out.
+        let rings: &[f64] = if always {
+            &[1.0, 1.5, 2.0, 3.5, 5.0, 7.0]
+        } else {
+            &[1.0, 2.0]
+        };
+        let mut offsets = Vec::new();
+        for k in rings {
+            let d = gap * k;
+            offsets.extend([
+                (d, -h / 2.0),
+                (-d - w, -h / 2.0),
+                (-w / 2.0, -d - h),
+                (-w / 2.0, d),
+                (d * 0.7, -d * 0.7 - h),
+                (-d * 0.7 - w, -d * 0.7 - h),
+                (d * 0.7, d * 0.7),
+                (-d * 0.7 - w, d * 0.7),
+                (-gap * 0.5, -d - h),
+                (gap * 0.5 - w, -d - h),
+                (-gap * 0.5, d),
+                (gap * 0.5 - w, d),
+            ]);
+        }
+        let judge = |r: Rect| -> (Cost, Spot) {
+            let leader = Self::leader(at, &r, gap, inner);
+            let cost = near.cost(&r, leader, pad);
+            let (out, blocked, crossed, _, covered) = cost;
+            let clear = !out && blocked == 0 && crossed == 0;
+            (
+                cost,
+                Spot {
+                    rect: r,
+                    leader,
+                    clear,
+                    covered,
+                },
+            )
+        };
+        // Clear first, then the fewest overprinted, the fewest lines crossed (by the box, then by
+        // the leader), the least data.
+        let rank = |c: &Cost| -> Rank { ((c.0, c.1 > 0 || c.2 > 0), *c) };
+        let mut best: Option<(Rank, Spot)> = None;
+        for (dx, dy) in offsets {
+            let (cost, spot) = judge(boxed(dx, dy));
+            if best.as_ref().is_none_or(|(r, _)| rank(&cost) < *r) {
+                best = Some((rank(&cost), spot));
+            }
+        }
+        // Nothing clear near the point: a grid around it, nearest first, half a line apart.
+        if always && !best.as_ref().is_some_and(|(_, s)| s.clear) {
+            let reach = gap * 7.0 + w / 2.0;
+            let step = h / 2.0;
+            let n = (reach / step).ceil() as i32;
+            let mut grid: Vec<(f64, f64)> = Vec::new();
+            for i in -n..=n {
+                for j in -n..=n {
+                    grid.push((f64::from(i) * step, f64::from(j) * step));
+                }
+            }
+            let dist = |&(x, y): &(f64, f64)| {
+                let r = boxed(x - w / 2.0, y - h / 2.0);
+                let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
+                (nx - ax).hypot(ny - ay)
+            };
+            grid.sort_by(|p, q| dist(p).total_cmp(&dist(q)));
+            // The first clear box, or one a little farther out whose leader crosses fewer lines.
+            let mut until = f64::INFINITY;
+            for p in grid {
+                let d = dist(&p);
+                if d > until {
+                    break;
+                }
+                if d < gap * 0.5 {
+                    continue;
+                }
+                let (cost, spot) = judge(boxed(p.0 - w / 2.0, p.1 - h / 2.0));
+                if spot.clear {
+                    until = until.min(d + h * 2.0);
+                    if best
+                        .as_ref()
+                        .is_none_or(|(r, s)| !s.clear || rank(&cost) < *r)
+                    {
+                        best = Some((rank(&cost), spot));
+                    }
+                }
+            }
+        }
+        let (_, spot) = best?;
+        // An optional label goes only where it is clear and covers next to no data.
+        if !always && (!spot.clear || spot.covered > OPTIONAL_COVER) {
+            return None;
+        }
+        Some(spot)
+    }
+
+    /// Takes `spot`: its box and leader are what later labels keep clear of.
+    pub(crate) fn take(&mut self, spot: &Spot) {
+        self.labels.push(spot.rect);
+        if let Some((a, b)) = spot.leader {
+            self.segments.push((a, b));
+        }
     }
 }
 
 /// Places labels in a chart (see the module's documentation).
 pub(crate) struct Placer {
-    bounds: Rect,
-    /// Labels placed and markers: no label may overlap one.
-    placed: Vec<Rect>,
-    /// Data points a label should cover as few of as it can.
-    obstacles: Vec<(f64, f64)>,
+    room: Room,
 }
 
 impl Placer {
@@ -45,70 +387,45 @@ impl Placer {
     pub(crate) fn new(chart: &Chart) -> Self {
         let (xr, yr) = chart.plotting_area().get_pixel_range();
         Placer {
-            bounds: Rect {
+            room: Room::new(Rect {
                 x0: f64::from(xr.start),
                 y0: f64::from(yr.start),
                 x1: f64::from(xr.end),
                 y1: f64::from(yr.end),
-            },
-            placed: Vec::new(),
-            obstacles: Vec::new(),
+            }),
         }
     }
 
-    fn px(chart: &Chart, p: (f64, f64)) -> (f64, f64) {
+    fn px(chart: &Chart, p: (f64, f64)) -> Pt {
         let (x, y) = chart.backend_coord(&p);
         (f64::from(x), f64::from(y))
     }
 
-    /// Marks the polyline through `points` (data units) as data to keep clear of.
+    /// Marks the polyline through `points` (data units) as drawn: no label crosses it.
     pub(crate) fn avoid_line(&mut self, chart: &Chart, points: &[(f64, f64)]) {
-        let px: Vec<(f64, f64)> = points.iter().map(|p| Self::px(chart, *p)).collect();
+        let px: Vec<Pt> = points.iter().map(|p| Self::px(chart, *p)).collect();
         if let [one] = px.as_slice() {
-            self.obstacles.push(*one);
+            self.room.add_disc(*one, 1.0);
         }
         for w in px.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
-            let steps = (len / 8.0).ceil().max(1.0) as usize;
-            for k in 0..=steps {
-                let f = k as f64 / steps as f64;
-                self.obstacles
-                    .push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
-            }
+            self.room.add_segment(w[0], w[1]);
         }
     }
 
     /// Marks a disc of `radius` backend units around `p` (data units) as data to keep clear of.
     pub(crate) fn avoid_disc(&mut self, chart: &Chart, p: (f64, f64), radius: f64) {
-        let (x, y) = Self::px(chart, p);
-        let n = (radius / 6.0).ceil() as i32;
-        for i in -n..=n {
-            for j in -n..=n {
-                let (dx, dy) = (f64::from(i) * 6.0, f64::from(j) * 6.0);
-                if dx * dx + dy * dy <= radius * radius {
-                    self.obstacles.push((x + dx, y + dy));
-                }
-            }
-        }
+        self.room.add_disc(Self::px(chart, p), radius);
     }
 
     /// Marks a marker of `half` backend units each way around `p` (data units): no label may
     /// overprint it (and it counts as data too).
     pub(crate) fn avoid_marker(&mut self, chart: &Chart, p: (f64, f64), half: f64) {
-        let (x, y) = Self::px(chart, p);
-        self.placed.push(Rect {
-            x0: x - half,
-            y0: y - half,
-            x1: x + half,
-            y1: y + half,
-        });
-        self.avoid_disc(chart, p, half);
+        self.room.add_marker(Self::px(chart, p), half);
     }
 
-    /// Draws `text` next to `at` (data units), `gap` backend units away, on the side where it
-    /// covers least, with a leader line when it had to go farther than twice `gap`; returns
-    /// whether it found a place clear of other labels and markers.
+    /// Draws `text` next to `at` (data units), `gap` backend units away, where it crosses no
+    /// drawn line and overprints no label or marker (see [`Room::find`]), with a leader line
+    /// when it had to go farther than twice `gap`; returns whether it found such a place.
     pub(crate) fn label(
         &mut self,
         chart: &Chart,
@@ -149,125 +466,34 @@ impl Placer {
         let text = shown(text);
         let (ax, ay) = Self::px(chart, at);
         let (w, h) = (font::width(&text, size), size);
-
-        // Right, left, above, below, the diagonals; above and below also slid sideways (a long
-        // label near an edge still fits); then the same farther out.
-        let rings: &[f64] = if always {
-            &[1.0, 2.0, 3.5, 5.0, 7.0]
-        } else {
-            &[1.0, 2.0]
-        };
-        let mut candidates = Vec::new();
-        for k in rings {
-            let d = gap * k;
-            candidates.extend([
-                (d, -h / 2.0, *k),
-                (-d - w, -h / 2.0, *k),
-                (-w / 2.0, -d - h, *k),
-                (-w / 2.0, d, *k),
-                (d * 0.7, -d * 0.7 - h, *k),
-                (-d * 0.7 - w, -d * 0.7 - h, *k),
-                (d * 0.7, d * 0.7, *k),
-                (-d * 0.7 - w, d * 0.7, *k),
-                (-gap * 0.5, -d - h, *k),
-                (gap * 0.5 - w, -d - h, *k),
-                (-gap * 0.5, d, *k),
-                (gap * 0.5 - w, d, *k),
-            ]);
-        }
-        let pad = size * 0.15;
-        let rect = |dx: f64, dy: f64| Rect {
-            x0: ax + dx,
-            y0: ay + dy,
-            x1: ax + dx + w,
-            y1: ay + dy + h,
-        };
-        let b = self.bounds;
-        // A label is kept inside the plot: one that fits nowhere near its point is slid in.
-        let inside = |(dx, dy): (f64, f64)| -> (f64, f64) {
-            let r = rect(dx, dy);
-            let sx = slide_into(r.x0, r.x1, b.x0, b.x1);
-            let sy = slide_into(r.y0, r.y1, b.y0, b.y1);
-            (dx + sx, dy + sy)
-        };
-        let score = |&(dx, dy, _): &(f64, f64, f64)| -> (bool, bool, usize) {
-            let r = rect(dx, dy);
-            let out = r.x0 < b.x0 || r.x1 > b.x1 || r.y0 < b.y0 || r.y1 > b.y1;
-            let padded = Rect {
-                x0: r.x0 - pad,
-                y0: r.y0 - pad,
-                x1: r.x1 + pad,
-                y1: r.y1 + pad,
-            };
-            // Labels and markers keep a little space between them, not only apart.
-            let clear = !self.placed.iter().any(|p| p.overlaps(&padded));
-            let covered = self
-                .obstacles
-                .iter()
-                .filter(|p| padded.contains(**p))
-                .count();
-            (out, !clear, covered)
-        };
-        let best = candidates
-            .iter()
-            .enumerate()
-            .min_by_key(|(i, c)| {
-                let (out, blocked, covered) = score(c);
-                (out, blocked, covered, *i)
-            })
-            .map(|(_, c)| *c)
-            .expect("candidates");
-        let (out, blocked, covered) = score(&best);
-        let clear = !out && !blocked;
-        // An optional label goes only where it is clear and covers next to no data.
-        if !always && (!clear || covered > OPTIONAL_COVER) {
+        let Some(spot) = self.room.find((ax, ay), w, h, gap, always) else {
             return Ok(false);
-        }
-        let best = {
-            let (dx, dy) = inside((best.0, best.1));
-            (dx, dy, best.2)
         };
-        let (dx, dy, _) = best;
-        let r = rect(dx, dy);
-        // A leader starts outside the markers at its point.
-        let inner = self
-            .placed
-            .iter()
-            .filter(|p| p.contains((ax, ay)))
-            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
-            .fold(gap * 0.6, f64::max);
-        self.placed.push(r);
+        self.room.take(&spot);
         let area = chart.plotting_area();
-        // The nearest point of the label's box to its point.
-        let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
-        let (len, ux, uy) = {
-            let (vx, vy) = (nx - ax, ny - ay);
-            let l = (vx * vx + vy * vy).sqrt().max(1e-9);
-            (l, vx / l, vy / l)
-        };
-        if len > gap * 1.8 && len > inner + 20.0 {
-            // A leader from the point to the label.
-            let start = (ux * inner, uy * inner);
-            let end = (ux * (len - 8.0), uy * (len - 8.0));
+        let rel = |(x, y): Pt| ((x - ax) as i32, (y - ay) as i32);
+        if let Some((a, b)) = spot.leader {
             area.draw(
-                &(EmptyElement::at(at)
-                    + PathElement::new(
-                        [
-                            (start.0 as i32, start.1 as i32),
-                            (end.0 as i32, end.1 as i32),
-                        ],
-                        fill.stroke_width(3),
-                    )),
+                &(EmptyElement::at(at) + PathElement::new([rel(a), rel(b)], fill.stroke_width(3))),
             )
             .map_err(draw_err)?;
         }
         let style = font_of(size)
             .color(fill)
             .pos(Pos::new(HPos::Left, VPos::Top));
-        area.draw(&(EmptyElement::at(at) + Text::new(text, (dx as i32, dy as i32), style)))
+        let corner = rel((spot.rect.x0, spot.rect.y0));
+        area.draw(&(EmptyElement::at(at) + Text::new(text, corner, style)))
             .map_err(draw_err)?;
-        Ok(clear)
+        Ok(spot.clear)
     }
+}
+
+/// Whether two segments cross (touching at an end counts).
+fn segments_cross((a, b): (Pt, Pt), (c, d): (Pt, Pt)) -> bool {
+    let side = |p: Pt, q: Pt, r: Pt| (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0);
+    let (d1, d2) = (side(c, d, a), side(c, d, b));
+    let (d3, d4) = (side(a, b, c), side(a, b, d));
+    d1 * d2 <= 0.0 && d3 * d4 <= 0.0 && (d1 != 0.0 || d2 != 0.0 || d3 != 0.0 || d4 != 0.0)
 }
 
 /// How far to move the span `lo..hi` so that it lies inside `min..max`; a span longer than
@@ -279,5 +505,140 @@ fn slide_into(lo: f64, hi: f64, min: f64, max: f64) -> f64 {
         (max - hi).max(min - lo)
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (the test must not depend on a random seed).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    fn rect(x: f64, y: f64, w: f64, h: f64) -> Rect {
+        Rect {
+            x0: x,
+            y0: y,
+            x1: x + w,
+            y1: y + h,
+        }
+    }
+
+    /// Whether a box of `w` × `h` lies within `gap`..1.3 `gap` of `at`, with room to spare
+    /// (half a line each way) from every line, label and marker and the plot's edges.
+    fn free_box_exists(room: &Room, at: Pt, w: f64, h: f64, gap: f64) -> bool {
+        let step = h / 4.0;
+        let n = ((gap * 1.3 + w) / step).ceil() as i32;
+        for i in -n..=n {
+            for j in -n..=n {
+                let r = rect(
+                    at.0 + f64::from(i) * step - w / 2.0,
+                    at.1 + f64::from(j) * step - h / 2.0,
+                    w,
+                    h,
+                );
+                let d = (at.0.clamp(r.x0, r.x1) - at.0).hypot(at.1.clamp(r.y0, r.y1) - at.1);
+                if d < gap || d > gap * 1.3 {
+                    continue;
+                }
+                let spare = r.grown(h / 2.0);
+                let b = room.bounds;
+                let inside =
+                    spare.x0 > b.x0 && spare.x1 < b.x1 && spare.y0 > b.y0 && spare.y1 < b.y1;
+                if inside
+                    && !room.segments.iter().any(|(a, e)| spare.hit_by(*a, *e))
+                    && !room
+                        .labels
+                        .iter()
+                        .chain(&room.markers)
+                        .any(|l| l.overlaps(&spare))
+                {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Over many random plots (lines, markers, labels of many lengths): wherever a place free
+    /// of every drawn line, label and marker exists near a point, its label goes to a free
+    /// place, and a label said to be clear crosses no line, overprints no label and its
+    /// leader crosses no label (issue 19: labels crossed by paths and leaders).
+    #[test]
+    fn labels_cross_no_line_and_no_label_where_there_is_room() {
+        let mut g = Lcg(19);
+        let (mut free, mut placed) = (0, 0);
+        for _ in 0..300 {
+            let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
+            for _ in 0..(2 + (g.next() * 8.0) as usize) {
+                let a = (g.range(0.0, 2000.0), g.range(0.0, 1600.0));
+                // Polylines, as paths are drawn: a few segments in one general direction.
+                let mut p = a;
+                let heading = g.range(0.0, std::f64::consts::TAU);
+                for _ in 0..(1 + (g.next() * 6.0) as usize) {
+                    let t = heading + g.range(-0.6, 0.6);
+                    let l = g.range(40.0, 500.0);
+                    let q = (p.0 + l * t.cos(), p.1 + l * t.sin());
+                    room.add_segment(p, q);
+                    p = q;
+                }
+            }
+            for _ in 0..(g.next() * 5.0) as usize {
+                room.add_marker((g.range(0.0, 2000.0), g.range(0.0, 1600.0)), 26.0);
+            }
+            for _ in 0..8 {
+                let at = (g.range(100.0, 1900.0), g.range(100.0, 1500.0));
+                let (w, h, gap) = (g.range(120.0, 900.0), 70.0, 60.0);
+                let room_for_it = free_box_exists(&room, at, w, h, gap);
+                let spot = room.find(at, w, h, gap, true).expect("a label always goes");
+                if room_for_it {
+                    free += 1;
+                    assert!(spot.clear, "a free place existed near {at:?} for {w} × {h}");
+                }
+                if spot.clear {
+                    placed += 1;
+                    let r = spot.rect;
+                    let b = room.bounds.grown(0.5);
+                    assert!(r.x0 >= b.x0 && r.x1 <= b.x1 && r.y0 >= b.y0 && r.y1 <= b.y1);
+                    assert!(!room.segments().iter().any(|(a, e)| r.hit_by(*a, *e)));
+                    assert!(!room.labels().iter().any(|l| l.overlaps(&r)));
+                    if let Some((a, e)) = spot.leader {
+                        assert!(!room.labels().iter().any(|l| l.hit_by(a, e)));
+                    }
+                }
+                room.take(&spot);
+            }
+        }
+        // The plots are neither all empty nor all full.
+        assert!(free > 500 && placed > free, "{free} free, {placed} placed");
+    }
+
+    #[test]
+    fn a_segment_hits_a_box_it_passes_through_and_not_one_it_passes_by() {
+        let r = rect(10.0, 10.0, 10.0, 10.0);
+        assert!(r.hit_by((0.0, 15.0), (30.0, 15.0)));
+        assert!(r.hit_by((12.0, 12.0), (13.0, 13.0)));
+        assert!(!r.hit_by((0.0, 0.0), (30.0, 5.0)));
+        assert!(!r.hit_by((0.0, 25.0), (25.0, 30.0)));
+        assert!(segments_cross(
+            ((0.0, 0.0), (10.0, 10.0)),
+            ((0.0, 10.0), (10.0, 0.0))
+        ));
+        assert!(!segments_cross(
+            ((0.0, 0.0), (10.0, 0.0)),
+            ((0.0, 1.0), (10.0, 1.0))
+        ));
     }
 }
