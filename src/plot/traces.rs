@@ -157,6 +157,34 @@ impl<'r> TracesPanel<'r> {
         Some(self.time(end + 1))
     }
 
+    /// The interceptions of the drawn trials in clusters: an end whose ring would come within
+    /// half a ring of another's (at one column's scale) shares its cluster.
+    fn rings(&self) -> Vec<Cluster> {
+        let a = &self.run.scenario.arena;
+        let per_metre =
+            f64::from(layout::COLUMN - layout::Y_AREA - layout::MARGIN * 5 / 2) / a.width;
+        let within = f64::from(5 * RING / 2) / per_metre;
+        let mut ends = Vec::new();
+        for (t, trial) in self.run.traces.iter().enumerate().take(self.drawn()) {
+            for (agent, pts) in trial.iter().enumerate() {
+                if self.run.outcomes[t][agent].outcome == "intercepted" {
+                    ends.push((agent, pts[pts.len() - 1]));
+                }
+            }
+        }
+        clusters(&ends, within)
+    }
+
+    /// Whether an outline is drawn round more than one trial's end, and whether a count is
+    /// written beside one.
+    fn shared_rings(&self) -> (bool, bool) {
+        let rings = self.rings();
+        (
+            rings.iter().any(|c| c.ends.len() > 1),
+            rings.iter().any(|c| c.counted && c.ends.len() > 1),
+        )
+    }
+
     /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
     /// (or "at 5.9–6.3 s" over the trials), "H2 harmed at B, 28.6 s", with "in 3 of 10 trials"
     /// when not in all of them; per agent (the robot too) and outcome that happened in any
@@ -326,11 +354,12 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_disc(&chart, p, 14.0);
             }
         }
-        // Many trials' ends would clump into a chain of black rings and crosses: an end that
-        // coincides with one already marked is not marked again, and with many trials the
-        // marks are lighter (the label says how many trials and when).
+        // Many trials' ends would clump into a chain of black rings and crosses: a harm's end
+        // that coincides with one already marked is not marked again; interceptions near each
+        // other share one ring round all of them, with the number of trials beside it; with
+        // many trials the marks are lighter (the label says how many trials and when).
         let many = drawn > MANY_DRAWN;
-        let mut marked: Vec<(usize, bool, (i32, i32))> = Vec::new();
+        let mut crossed: Vec<(usize, (i32, i32))> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             for (a, pts) in trial.iter().enumerate() {
                 let end = pts[pts.len() - 1];
@@ -341,28 +370,65 @@ impl Panel for TracesPanel<'_> {
                     let c = rgb(Role::Human(a - 1));
                     layout::mark_at(area, &chart, end, Mark::Dot(c), 0.8)?;
                 }
-                let harmed = outcome == "harmed";
-                if harmed || outcome == "intercepted" {
-                    let at = layout::to_area(area, &chart, end);
-                    let seen = marked.iter().any(|(b, h, p)| {
-                        *b == a && *h == harmed && (p.0 - at.0).abs() + (p.1 - at.1).abs() < 12
-                    });
+                let at = layout::to_area(area, &chart, end);
+                if outcome == "harmed" {
+                    let seen = crossed
+                        .iter()
+                        .any(|(b, p)| *b == a && (p.0 - at.0).abs() + (p.1 - at.1).abs() < 12);
                     if !seen {
-                        marked.push((a, harmed, at));
-                        end_mark(area, at, harmed, many)?;
+                        crossed.push((a, at));
+                        harm_mark(area, at, many)?;
                     }
                 }
                 placer.avoid_disc(&chart, end, 34.0);
+                placer.avoid_marker(&chart, end, 20.0);
             }
+        }
+        // Interceptions that lie together share one outline (a ring, stretched along the path
+        // where they spread), so that rings never merge into a blob; where an agent's fall into
+        // several, each says how many trials it holds.
+        let rings = self.rings();
+        let metre = {
+            let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+            let (x1, _) = chart.backend_coord(&(1.0, 0.0));
+            f64::from((x1 - x0).max(1))
+        };
+        let (alpha, width) = if many { (RING_ALPHA_MANY, 6) } else { (1.0, 9) };
+        for c in &rings {
+            let outline = c.outline(f64::from(RING) / metre);
+            chart
+                .draw_series(LineSeries::new(
+                    outline.clone(),
+                    ink.mix(alpha).stroke_width(width),
+                ))
+                .map_err(layout::draw_err)?;
+            placer.avoid_line(&chart, &outline);
         }
         arena::avoid_locations(&chart, &mut placer, s);
         arena::label_locations(&chart, &mut placer, s)?;
         // Who was harmed or intercepted, and when: at the end of the first drawn trial it
         // happened in.
-        for (_, text, end) in self.fates() {
+        // The longest first: it has the fewest places it fits.
+        let mut fates = self.fates();
+        fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
+        for (_, text, end) in fates {
             if let Some(end) = end {
                 placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
             }
+        }
+        // A count beside the outline's right end (a single end needs none).
+        for c in rings.iter().filter(|c| c.counted && c.ends.len() > 1) {
+            let ring = f64::from(RING) / metre;
+            let (p, q, off) = c.spine();
+            let right = if q.0 >= p.0 { q } else { p };
+            placer.label(
+                &chart,
+                right,
+                &format!("×{}", c.ends.len()),
+                TEXT,
+                &ink,
+                (ring + off) * metre + 8.0,
+            )?;
         }
         for (i, t) in &marks[0] {
             let p = self.run.traces[0][0][*i];
@@ -435,14 +501,19 @@ impl Panel for TracesPanel<'_> {
             ));
         }
         if intercepted {
-            // As light as the rings drawn (see `end_mark`).
+            // As light as the rings drawn (see `ring`).
             let ink = rgb(Role::Ink);
             let ring = if self.drawn() > MANY_DRAWN {
                 on_white(ink, RING_ALPHA_MANY)
             } else {
                 ink
             };
-            v.push(entry(Mark::Ring(ring), "intercepted: halted by the robot"));
+            let text = match self.shared_rings() {
+                (true, true) => "intercepted by the robot; nearby ends share a ring, ×n: n trials",
+                (true, false) => "intercepted by the robot; nearby ends share a ring",
+                _ => "intercepted: halted by the robot",
+            };
+            v.push(entry(Mark::Ring(ring), text));
         }
         let (step, _) = self.time_marks();
         v.push(entry(
@@ -535,19 +606,182 @@ fn on_white(c: RGBColor, alpha: f64) -> RGBColor {
     RGBColor(m(c.0), m(c.1), m(c.2))
 }
 
-/// The mark of a harm (a cross with an open centre, around the agent's end mark) or an
-/// interception (a ring), lighter when many trials are drawn.
-fn end_mark(area: &Area, (x, y): (i32, i32), harmed: bool, many: bool) -> Result<()> {
-    let ink = rgb(Role::Ink);
-    if harmed {
-        return layout::draw_mark(
-            area,
-            Mark::OpenCross(ink),
-            (x, y),
-            if many { 1.0 } else { 1.2 },
-        );
+/// Interceptions that lie together: one outline round all of them.
+struct Cluster {
+    agent: usize,
+    /// The ends, metres.
+    ends: Vec<(f64, f64)>,
+    /// Whether the agent's interceptions fall into several clusters, so that each of more than
+    /// one end says how many trials it holds.
+    counted: bool,
+}
+
+/// The radius of an interception's ring, in drawing units.
+const RING: i32 = 35;
+
+impl Cluster {
+    /// The two ends farthest apart, and how far the others lie off the line between them.
+    fn spine(&self) -> ((f64, f64), (f64, f64), f64) {
+        let mut best = (self.ends[0], self.ends[0], 0.0);
+        for (i, p) in self.ends.iter().enumerate() {
+            for q in &self.ends[i + 1..] {
+                let d = (q.0 - p.0).hypot(q.1 - p.1);
+                if d > best.2 {
+                    best = (*p, *q, d);
+                }
+            }
+        }
+        let (p, q, len) = best;
+        let off = self
+            .ends
+            .iter()
+            .map(|e| {
+                if len == 0.0 {
+                    0.0
+                } else {
+                    ((q.0 - p.0) * (e.1 - p.1) - (q.1 - p.1) * (e.0 - p.0)).abs() / len
+                }
+            })
+            .fold(0.0, f64::max);
+        (p, q, off)
     }
-    let (alpha, width) = if many { (RING_ALPHA_MANY, 6) } else { (1.0, 9) };
-    area.draw(&Circle::new((x, y), 35, ink.mix(alpha).stroke_width(width)))
-        .map_err(layout::draw_err)
+
+    /// The middle of the outline, metres.
+    fn centre(&self) -> (f64, f64) {
+        let (p, q, _) = self.spine();
+        ((p.0 + q.0) / 2.0, (p.1 + q.1) / 2.0)
+    }
+
+    /// The outline round every end (metres): a ring of radius `ring` round a single end, a
+    /// capsule round several, closed.
+    fn outline(&self, ring: f64) -> Vec<(f64, f64)> {
+        let (p, q, off) = self.spine();
+        let r = ring + off;
+        let len = (q.0 - p.0).hypot(q.1 - p.1);
+        let (ux, uy) = if len > 0.0 {
+            ((q.0 - p.0) / len, (q.1 - p.1) / len)
+        } else {
+            (1.0, 0.0)
+        };
+        let (nx, ny) = (-uy, ux);
+        let mut v = Vec::new();
+        // Half a turn round q (from +n through +u to −n), then round p (from −n through −u).
+        for (c, sign) in [(q, 1.0), (p, -1.0)] {
+            // Eight steps a half turn: round enough at a ring's size.
+            for k in 0..=8 {
+                let a = std::f64::consts::PI * f64::from(k) / 8.0;
+                let (cos, sin) = (a.cos(), a.sin());
+                v.push((
+                    c.0 + r * sign * (nx * cos + ux * sin),
+                    c.1 + r * sign * (ny * cos + uy * sin),
+                ));
+            }
+        }
+        v.push(v[0]);
+        v
+    }
+}
+
+/// Agents' ends (metres) in clusters: an end within `within` of one of a cluster's (the same
+/// agent's) joins it, so clusters of an agent lie at least `within` apart; in order of agent and
+/// place, whatever the order the ends came in. An agent's clusters are counted when it has
+/// several.
+fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
+    let mut rings: Vec<Cluster> = Vec::new();
+    for &(agent, end) in ends {
+        let near = |c: &Cluster| {
+            c.agent == agent
+                && c.ends
+                    .iter()
+                    .any(|p| (p.0 - end.0).hypot(p.1 - end.1) < within)
+        };
+        // The end joins every cluster it is near, which then become one.
+        let mut joined = Cluster {
+            agent,
+            ends: vec![end],
+            counted: false,
+        };
+        let mut rest = Vec::new();
+        for c in rings.drain(..) {
+            if near(&c) {
+                joined.ends.extend(c.ends);
+            } else {
+                rest.push(c);
+            }
+        }
+        rest.push(joined);
+        rings = rest;
+    }
+    for i in 0..rings.len() {
+        let agent = rings[i].agent;
+        rings[i].counted = rings.iter().filter(|c| c.agent == agent).count() > 1;
+    }
+    rings.sort_by(|x, y| {
+        (x.agent, x.centre().0, x.centre().1)
+            .partial_cmp(&(y.agent, y.centre().0, y.centre().1))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    rings
+}
+
+/// The mark of a harm: a cross with an open centre, around the agent's end mark, lighter when
+/// many trials are drawn.
+fn harm_mark(area: &Area, (x, y): (i32, i32), many: bool) -> Result<()> {
+    layout::draw_mark(
+        area,
+        Mark::OpenCross(rgb(Role::Ink)),
+        (x, y),
+        if many { 1.0 } else { 1.2 },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Interceptions that lie together share one outline round all of them, and outlines of
+    /// one agent stay apart (issue 19: rings merged into blobs in experiments 3 and 4).
+    #[test]
+    fn nearby_interceptions_share_one_outline_round_all_of_them() {
+        let ring = 0.05;
+        let within = 2.5 * ring;
+        // Five ends 2 cm apart (experiment 3's), one far off, another agent's on top of them.
+        let mut ends: Vec<(usize, (f64, f64))> = (0..5)
+            .map(|i| (1, (0.55 + 0.02 * f64::from(i), 0.78)))
+            .collect();
+        ends.push((1, (1.5, 0.9)));
+        ends.push((2, (0.57, 0.78)));
+        let c = clusters(&ends, within);
+        let sizes: Vec<(usize, usize, bool)> = c
+            .iter()
+            .map(|c| (c.agent, c.ends.len(), c.counted))
+            .collect();
+        assert_eq!(sizes, [(1, 5, true), (1, 1, true), (2, 1, false)]);
+        // The outline goes round every end of its cluster, at least a ring's radius out.
+        for cl in &c {
+            let outline = cl.outline(ring);
+            for e in &cl.ends {
+                let nearest = outline
+                    .iter()
+                    .map(|p| (p.0 - e.0).hypot(p.1 - e.1))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    nearest >= ring * 0.99,
+                    "{e:?} is {nearest} from its outline"
+                );
+            }
+        }
+        // Any order of the same ends gives the same clusters.
+        let mut rev = ends.clone();
+        rev.reverse();
+        let again: Vec<(usize, usize)> = clusters(&rev, within)
+            .iter()
+            .map(|c| (c.agent, c.ends.len()))
+            .collect();
+        assert_eq!(again, [(1, 5), (1, 1), (2, 1)]);
+        // Ends that chain (each near the next) make one cluster, however long.
+        let chain: Vec<(usize, (f64, f64))> =
+            (0..20).map(|i| (1, (0.1 * f64::from(i), 0.0))).collect();
+        assert_eq!(clusters(&chain, within).len(), 1);
+    }
 }

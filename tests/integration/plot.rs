@@ -67,6 +67,15 @@ fn polylines(text: &str) -> Vec<Vec<(f64, f64)>> {
         .collect()
 }
 
+/// The open polylines of more than `points` points: the drawn paths and Δq lines (an
+/// interception's outline is closed, a legend's sample short).
+fn open_lines(text: &str, points: usize) -> usize {
+    polylines(text)
+        .into_iter()
+        .filter(|p| p.len() > points && p.first() != p.last())
+        .count()
+}
+
 fn texts(text: &str) -> Vec<String> {
     let doc = roxmltree::Document::parse(text).unwrap();
     doc.descendants()
@@ -124,10 +133,7 @@ fn figures_hold_what_they_should() {
 
     // Traces: one long path per agent per trial (2 agents × 3 trials); legend samples are short.
     let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
-    let long = polylines(&traces)
-        .into_iter()
-        .filter(|p| p.len() > 20)
-        .count();
+    let long = open_lines(&traces, 20);
     assert_eq!(long, 6);
     assert!(traces.contains("3 trials, seed 3, scenario file exp3_human_safety.toml"));
     assert!(
@@ -189,10 +195,7 @@ fn figures_hold_what_they_should() {
         );
     }
     assert_eq!(
-        polylines(&combined)
-            .into_iter()
-            .filter(|p| p.len() > 10)
-            .count(),
+        open_lines(&combined, 10),
         6 + 1,
         "the traces and the Δq line"
     );
@@ -231,13 +234,7 @@ fn side_by_side_and_sigmoid_snapshot() {
     .success();
     let fig9 = svg(&out.join("fig9.svg"));
     // Two panels × 2 trials × 3 agents.
-    assert_eq!(
-        polylines(&fig9)
-            .into_iter()
-            .filter(|p| p.len() > 20)
-            .count(),
-        12
-    );
+    assert_eq!(open_lines(&fig9, 20), 12);
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
     assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
     // Panels lettered a and b, not A and B (the locations' names).
@@ -910,10 +907,7 @@ fn a_large_run_draws_twenty_trials_and_summarises_the_rest() {
     let dir = tmp.path().join("exp3_human_safety");
     plot(&["--trial", "25"], &[&dir]).success();
     let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
-    let long = polylines(&traces)
-        .into_iter()
-        .filter(|p| p.len() > 20)
-        .count();
+    let long = open_lines(&traces, 20);
     assert_eq!(long, 20 * 2, "20 trials × 2 agents");
     assert!(traces.contains("Traces of the first 20 of 30 trials"));
     assert!(traces.contains("Outcome: H intercepted in all 30 trials."));
