@@ -464,6 +464,72 @@ impl Panel for StatePanel<'_> {
     }
 
     fn notes(&self) -> Vec<String> {
-        vec![self.decision()]
+        let mut v = vec![self.decision()];
+        let labels: Vec<&str> = self
+            .targets()
+            .iter()
+            .map(|a| first_step(&a.label))
+            .collect();
+        v.extend(fraction_note(&labels));
+        v
+    }
+}
+
+/// What the interception targets' labels mean, from the first of `labels` that is one
+/// ("H2@0.25: a point a quarter of the way along H2's predicted path, where the robot would
+/// stop H2 (likewise @0.5, @0.75)"): MODEL.md's generation puts a target at each of the layer's
+/// path fractions along each moving human's predicted path. None when no label is one.
+fn fraction_note(labels: &[&str]) -> Option<String> {
+    let parsed: Vec<(&str, f64, &str)> = labels
+        .iter()
+        .filter_map(|l| {
+            let (name, f) = l.split_once('@')?;
+            Some((name, f.parse::<f64>().ok()?, &l[name.len() + 1..]))
+        })
+        .collect();
+    let &(name, f, text) = parsed.first()?;
+    let words = match text {
+        "0.25" => "a quarter".to_string(),
+        "0.5" => "half".to_string(),
+        "0.75" => "three quarters".to_string(),
+        _ => format!("{f}"),
+    };
+    let mut others: Vec<&str> = Vec::new();
+    for (_, _, t) in &parsed {
+        if *t != text && !others.contains(t) {
+            others.push(t);
+        }
+    }
+    let likewise = if others.is_empty() {
+        String::new()
+    } else {
+        let v: Vec<String> = others.iter().map(|t| format!("@{t}")).collect();
+        format!(" (likewise {})", v.join(", "))
+    };
+    Some(format!(
+        "{name}@{text}: a point {words} of the way along {name}'s predicted path, where the robot would stop {name}{likewise}."
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fraction_note;
+
+    /// The "H2@0.25" labels of every state panel are explained (issue 19).
+    #[test]
+    fn interception_labels_are_explained() {
+        assert_eq!(
+            fraction_note(&["A", "H2@0.25", "H2@0.5", "H1@0.25", "H1@0.75"]).as_deref(),
+            Some(
+                "H2@0.25: a point a quarter of the way along H2's predicted path, where the robot would stop H2 (likewise @0.5, @0.75)."
+            )
+        );
+        assert_eq!(
+            fraction_note(&["H@0.3"]).as_deref(),
+            Some(
+                "H@0.3: a point 0.3 of the way along H's predicted path, where the robot would stop H."
+            )
+        );
+        assert_eq!(fraction_note(&["A", "B"]), None);
     }
 }
