@@ -609,18 +609,10 @@ pub(crate) fn shared(
     let mut legend: Vec<Entry> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
     let keys: Vec<Vec<Entry>> = panels.iter().map(|(_, p)| p.legend()).collect();
+    let letters: Vec<Option<&str>> = panels.iter().map(|(l, _)| l.as_deref()).collect();
     for (i, (letter, p)) in panels.iter().enumerate() {
         for e in &keys[i] {
-            // A sample that another panel uses for something else (the robot's line style per
-            // outcome) is told apart by the panel's letter.
-            let clash = keys
-                .iter()
-                .enumerate()
-                .any(|(j, k)| j != i && k.iter().any(|o| o.mark == e.mark && o.text != e.text));
-            let e = match letter {
-                Some(l) if clash => entry(e.mark, format!("{l}: {}", e.text)),
-                _ => e.clone(),
-            };
+            let e = shared_entry(e, &keys, &letters);
             if !legend.contains(&e) {
                 legend.push(e);
             }
@@ -675,6 +667,23 @@ pub(crate) fn shared(
         draw_legend(&key, &legend)?;
         text_lines(&rest, &notes, TEXT, (MARGIN as i32, 0), &BLACK)
     })
+}
+
+/// An entry of one legend for several lettered panels: once, as it is, when every panel has it;
+/// else with the letters of the panels that have it ("a: robot where …"), so that an entry that
+/// belongs to some panels only says which. Panels without letters share entries as they are.
+fn shared_entry(e: &Entry, keys: &[Vec<Entry>], letters: &[Option<&str>]) -> Entry {
+    let letters: Vec<Option<&str>> = keys
+        .iter()
+        .zip(letters)
+        .filter(|(k, _)| k.contains(e))
+        .map(|(_, l)| *l)
+        .collect();
+    if letters.len() == keys.len() || letters.iter().any(Option::is_none) {
+        return e.clone();
+    }
+    let letters: Vec<&str> = letters.into_iter().flatten().collect();
+    entry(e.mark, format!("{}: {}", letters.join(", "), e.text))
 }
 
 /// Space left of a chart for the y tick labels and description (at least).
@@ -862,6 +871,33 @@ pub(crate) fn to_scale_height(width: u32, x_span: f64, y_span: f64) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One legend for side-by-side panels: an entry both have once, as it is; one that a
+    /// single panel has with its letter (issue 19: "robot where H1 harmed, H2 harmed" of panel
+    /// a alone had no letter, and "intercepted" was listed twice).
+    #[test]
+    fn a_shared_legend_lists_each_entry_once_with_the_letters_of_its_panels() {
+        let ink = RGBColor(0, 0, 0);
+        let both = entry(Mark::Ring(ink), "intercepted");
+        let a_only = entry(Mark::Dotted(ink, 14), "robot where both harmed");
+        let b_only = entry(Mark::Line(ink, 14, 1.0), "robot where both saved");
+        let keys = vec![
+            vec![both.clone(), a_only.clone()],
+            vec![both.clone(), b_only.clone()],
+        ];
+        let letters = [Some("a"), Some("b")];
+        assert_eq!(shared_entry(&both, &keys, &letters), both);
+        assert_eq!(
+            shared_entry(&a_only, &keys, &letters).text,
+            "a: robot where both harmed"
+        );
+        assert_eq!(
+            shared_entry(&b_only, &keys, &letters).text,
+            "b: robot where both saved"
+        );
+        // Panels without letters (small multiples) share their entries as they are.
+        assert_eq!(shared_entry(&a_only, &keys, &[None, None]), a_only);
+    }
 
     #[test]
     fn nice_ticks_are_round_and_inside() {

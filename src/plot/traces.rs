@@ -175,14 +175,9 @@ impl<'r> TracesPanel<'r> {
         clusters(&ends, within)
     }
 
-    /// Whether an outline is drawn round more than one trial's end, and whether a count is
-    /// written beside one.
-    fn shared_rings(&self) -> (bool, bool) {
-        let rings = self.rings();
-        (
-            rings.iter().any(|c| c.ends.len() > 1),
-            rings.iter().any(|c| c.counted && c.ends.len() > 1),
-        )
+    /// Whether an outline is drawn round more than one trial's end.
+    fn shared_rings(&self) -> bool {
+        self.rings().iter().any(|c| c.ends.len() > 1)
     }
 
     /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
@@ -357,7 +352,7 @@ impl Panel for TracesPanel<'_> {
         // Many trials' ends would clump into a chain of black rings and crosses: a harm's end
         // that coincides with one already marked is not marked again; interceptions near each
         // other share one ring round all of them, with the number of trials beside it; with
-        // many trials the marks are lighter (the label says how many trials and when).
+        // many trials the crosses are smaller (the label says how many trials and when).
         let many = drawn > MANY_DRAWN;
         let mut crossed: Vec<(usize, (i32, i32))> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
@@ -393,14 +388,10 @@ impl Panel for TracesPanel<'_> {
             let (x1, _) = chart.backend_coord(&(1.0, 0.0));
             f64::from((x1 - x0).max(1))
         };
-        let (alpha, width) = if many { (RING_ALPHA_MANY, 6) } else { (1.0, 9) };
         for c in &rings {
             let outline = c.outline(f64::from(RING) / metre);
             chart
-                .draw_series(LineSeries::new(
-                    outline.clone(),
-                    ink.mix(alpha).stroke_width(width),
-                ))
+                .draw_series(LineSeries::new(outline.clone(), ink.stroke_width(8)))
                 .map_err(layout::draw_err)?;
             placer.avoid_line(&chart, &outline);
         }
@@ -501,19 +492,14 @@ impl Panel for TracesPanel<'_> {
             ));
         }
         if intercepted {
-            // As light as the rings drawn (see `ring`).
-            let ink = rgb(Role::Ink);
-            let ring = if self.drawn() > MANY_DRAWN {
-                on_white(ink, RING_ALPHA_MANY)
+            // One wording whether or not a count is drawn, so that side by side panels share
+            // the entry.
+            let text = if self.shared_rings() {
+                "intercepted by the robot; nearby ends share a ring, ×n: n trials"
             } else {
-                ink
+                "intercepted: halted by the robot"
             };
-            let text = match self.shared_rings() {
-                (true, true) => "intercepted by the robot; nearby ends share a ring, ×n: n trials",
-                (true, false) => "intercepted by the robot; nearby ends share a ring",
-                _ => "intercepted: halted by the robot",
-            };
-            v.push(entry(Mark::Ring(ring), text));
+            v.push(entry(Mark::Ring(rgb(Role::Ink)), text));
         }
         let (step, _) = self.time_marks();
         v.push(entry(
@@ -594,17 +580,8 @@ impl Panel for TracesPanel<'_> {
     }
 }
 
-/// Beyond this many drawn trials their end marks are drawn lighter (and so is the legend's sample).
+/// Beyond this many drawn trials their harm crosses are drawn smaller.
 const MANY_DRAWN: usize = 5;
-
-/// How opaque an interception ring is when many trials are drawn.
-const RING_ALPHA_MANY: f64 = 0.6;
-
-/// Colour `c` drawn at opacity `alpha` over white, as one opaque colour (for a legend sample).
-fn on_white(c: RGBColor, alpha: f64) -> RGBColor {
-    let m = |v: u8| (alpha * f64::from(v) + (1.0 - alpha) * 255.0).round() as u8;
-    RGBColor(m(c.0), m(c.1), m(c.2))
-}
 
 /// Interceptions that lie together: one outline round all of them.
 struct Cluster {
@@ -724,7 +701,7 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
     rings
 }
 
-/// The mark of a harm: a cross with an open centre, around the agent's end mark, lighter when
+/// The mark of a harm: a cross with an open centre, around the agent's end mark, smaller when
 /// many trials are drawn.
 fn harm_mark(area: &Area, (x, y): (i32, i32), many: bool) -> Result<()> {
     layout::draw_mark(
