@@ -20,6 +20,11 @@ const STRIP: u32 = 120;
 /// The share of the y axis kept free above the data for the order's label.
 const ORDER_BAND: f64 = 0.14;
 
+/// What panel D shows: its caption, and the title of the panel drawn alone (which then has no
+/// caption of its own).
+pub(crate) const CAPTION: &str =
+    "Δq = max q_t − min q_t, per layer cycle, and the law each cycle rests on";
+
 /// Panel D of `run`, with `trial`'s line.
 pub(crate) struct DqPanel<'r> {
     run: &'r RunData,
@@ -152,7 +157,7 @@ fn agreeing_cycles(run: &RunData) -> usize {
 
 impl Panel for DqPanel<'_> {
     fn caption(&self) -> String {
-        "Δq = max q_t − min q_t, per layer cycle, and the law each cycle rests on".to_string()
+        CAPTION.to_string()
     }
 
     fn chart_height(&self, width: u32) -> u32 {

@@ -428,7 +428,33 @@ fn caption_lines(p: &dyn Panel, letter: Option<&str>, width: u32) -> Vec<String>
 }
 
 fn caption_height(lines: usize) -> u32 {
-    (LETTER * 1.4) as u32 + lines.saturating_sub(1) as u32 * lines_height(1, LABEL)
+    match lines {
+        // No caption (a figure's title says it): the chart's own top margin is enough.
+        0 => 0,
+        _ => (LETTER * 1.4) as u32 + (lines - 1) as u32 * lines_height(1, LABEL),
+    }
+}
+
+/// A panel drawn under a title that already ends with its caption: the same panel without the
+/// caption, so that the chart starts right under the title.
+struct Uncaptioned<'p>(&'p dyn Panel);
+
+impl Panel for Uncaptioned<'_> {
+    fn caption(&self) -> String {
+        String::new()
+    }
+    fn chart_height(&self, width: u32) -> u32 {
+        self.0.chart_height(width)
+    }
+    fn draw(&self, area: &Area) -> Result<()> {
+        self.0.draw(area)
+    }
+    fn legend(&self) -> Vec<Entry> {
+        self.0.legend()
+    }
+    fn notes(&self) -> Vec<String> {
+        self.0.notes()
+    }
 }
 
 fn panel_height(p: &dyn Panel, letter: Option<&str>, width: u32) -> u32 {
@@ -555,6 +581,13 @@ pub(crate) fn grid(
 /// that taller than [`MAX_ASPECT`] times its width, two columns wide (174 mm) with the chart at
 /// one column's width on the left and the legend and notes beside it.
 pub(crate) fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Result<String> {
+    let caption = panel.caption();
+    let bare = Uncaptioned(panel);
+    let panel: &dyn Panel = if !caption.is_empty() && title.main.ends_with(&caption) {
+        &bare
+    } else {
+        panel
+    };
     let h = title.height(COLUMN)
         + panel_height(panel, None, COLUMN)
         + lines_height(notes_lines(footer, COLUMN).len(), TEXT)

@@ -227,7 +227,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let singles: [(&str, &str, &dyn Panel); 3] = [
                 ("state", "the layer's internal state", &b),
                 ("traces", "the paths of the trials", &c),
-                ("dq", "Δq and the law per layer cycle", &d),
+                ("dq", dq::CAPTION, &d),
             ];
             for (what, kind, panel) in singles {
                 figures.push((

@@ -1131,3 +1131,37 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
         );
     }
 }
+
+/// A Δq figure drawn alone has its title and subtitle over the chart and nothing between: its
+/// panel's caption is the title's end and is not repeated under it (issue 19: the chart started
+/// some 22 mm under the titles of two_humans_fast_a_plan_dq at one column). The combined figure's
+/// panel D keeps its lettered caption.
+#[test]
+fn a_dq_figure_starts_its_chart_under_its_titles() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp3_human_safety", "2");
+    let dir = tmp.path().join("exp3_human_safety");
+    plot(&[], &[&dir]).success();
+    let text = svg(&dir.join("exp3_human_safety_dq.svg"));
+    // The chart's frame is the first polyline: its top left corner.
+    let top = polylines(&text)[0][0].1;
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let header: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter(|n| n.attribute("y").and_then(|y| y.parse::<f64>().ok()) < Some(top))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect();
+    let header = header.join(" ");
+    assert!(
+        header.ends_with("exp3_human_safety.toml: rule set asimov, single targets"),
+        "the subtitle is the last line over the chart: {header:?}"
+    );
+    assert_eq!(header.matches("rests on").count(), 1, "{header:?}");
+    let combined = svg(&dir.join("exp3_human_safety_figure.svg"));
+    assert!(
+        texts(&combined)
+            .iter()
+            .any(|t| t.contains("each cycle rests on"))
+    );
+}
