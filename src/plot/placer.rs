@@ -84,10 +84,10 @@ pub(crate) struct Spot {
     covered: usize,
 }
 
-/// What a candidate box hits: (outside the plot, labels and markers overprinted or crossed by
-/// its leader, drawn lines crossed by the box, drawn lines crossed by its leader, data points
-/// covered). Ordered: the least bad first.
-type Cost = (bool, usize, usize, usize, usize);
+/// What a candidate box hits: (outside the plot, labels overprinted or crossed by its leader,
+/// markers overprinted, drawn lines crossed by the box, drawn lines crossed by its leader, data
+/// points covered). Ordered: the least bad first, overprinting text the worst.
+type Cost = (bool, usize, usize, usize, usize, usize);
 
 /// A candidate's rank: (outside the plot, not clear), then its cost.
 type Rank = ((bool, bool), Cost);
@@ -191,15 +191,11 @@ impl Room {
         let b = &self.bounds;
         let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
         let padded = r.grown(pad);
-        let mut blocked = self
-            .labels
-            .iter()
-            .chain(&self.markers)
-            .filter(|p| p.overlaps(&padded))
-            .count();
+        let mut labels = self.labels.iter().filter(|p| p.overlaps(&padded)).count();
+        let markers = self.markers.iter().filter(|p| p.overlaps(&padded)).count();
         let mut led = 0;
         if let Some((a, e)) = leader {
-            blocked += self
+            labels += self
                 .labels
                 .iter()
                 .filter(|l| l.grown(pad * 0.5).hit_by(a, e))
@@ -216,7 +212,7 @@ impl Room {
             .filter(|(a, e)| padded.hit_by(*a, *e))
             .count();
         let covered = self.points.iter().filter(|p| padded.contains(**p)).count();
-        (out, blocked, crossed, led, covered)
+        (out, labels, markers, crossed, led, covered)
     }
 
     /// The leader from the point `at` to the box `r`, when the box lies farther than twice
@@ -241,7 +237,8 @@ impl Room {
     /// is `None` where it would not be clear or would cover data.
     pub(crate) fn find(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
         let (ax, ay) = at;
-        let pad = h * 0.15;
+        // Labels, markers and lines keep a little space between them, not only apart.
+        let pad = h * 0.22;
         // Only what lies within reach matters (the grid below tries thousands of boxes).
         let reach = gap * 7.0 + w + h;
         let near = self.within(Rect {
@@ -299,8 +296,8 @@ impl Room {
         let judge = |r: Rect| -> (Cost, Spot) {
             let leader = Self::leader(at, &r, gap, inner);
             let cost = near.cost(&r, leader, pad);
-            let (out, blocked, crossed, _, covered) = cost;
-            let clear = !out && blocked == 0 && crossed == 0;
+            let (out, labels, markers, crossed, _, covered) = cost;
+            let clear = !out && labels == 0 && markers == 0 && crossed == 0;
             (
                 cost,
                 Spot {
@@ -313,7 +310,7 @@ impl Room {
         };
         // Clear first, then the fewest overprinted, the fewest lines crossed (by the box, then by
         // the leader), the least data.
-        let rank = |c: &Cost| -> Rank { ((c.0, c.1 > 0 || c.2 > 0), *c) };
+        let rank = |c: &Cost| -> Rank { ((c.0, c.1 > 0 || c.2 > 0 || c.3 > 0), *c) };
         let mut best: Option<(Rank, Spot)> = None;
         for (dx, dy) in offsets {
             let (cost, spot) = judge(boxed(dx, dy));
@@ -351,12 +348,10 @@ impl Room {
                 let (cost, spot) = judge(boxed(p.0 - w / 2.0, p.1 - h / 2.0));
                 if spot.clear {
                     until = until.min(d + h * 2.0);
-                    if best
-                        .as_ref()
-                        .is_none_or(|(r, s)| !s.clear || rank(&cost) < *r)
-                    {
-                        best = Some((rank(&cost), spot));
-                    }
+                }
+                // Where nothing is clear, the least bad box of all.
+                if best.as_ref().is_none_or(|(r, _)| rank(&cost) < *r) {
+                    best = Some((rank(&cost), spot));
                 }
             }
         }
