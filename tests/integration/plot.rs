@@ -67,6 +67,15 @@ fn polylines(text: &str) -> Vec<Vec<(f64, f64)>> {
         .collect()
 }
 
+/// The open polylines of more than `points` points: the drawn paths and Δq lines (an
+/// interception's outline is closed, a legend's sample short).
+fn open_lines(text: &str, points: usize) -> usize {
+    polylines(text)
+        .into_iter()
+        .filter(|p| p.len() > points && p.first() != p.last())
+        .count()
+}
+
 fn texts(text: &str) -> Vec<String> {
     let doc = roxmltree::Document::parse(text).unwrap();
     doc.descendants()
@@ -125,10 +134,7 @@ fn figures_hold_what_they_should() {
 
     // Traces: one long path per agent per trial (2 agents × 3 trials); legend samples are short.
     let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
-    let long = polylines(&traces)
-        .into_iter()
-        .filter(|p| p.len() > 20)
-        .count();
+    let long = open_lines(&traces, 20);
     assert_eq!(long, 6);
     assert!(traces.contains("3 trials, seed 3, scenario file exp3_human_safety.toml"));
     assert!(
@@ -190,10 +196,7 @@ fn figures_hold_what_they_should() {
         );
     }
     assert_eq!(
-        polylines(&combined)
-            .into_iter()
-            .filter(|p| p.len() > 10)
-            .count(),
+        open_lines(&combined, 10),
         6 + 1,
         "the traces and the Δq line"
     );
@@ -232,13 +235,7 @@ fn side_by_side_and_sigmoid_snapshot() {
     .success();
     let fig9 = svg(&out.join("fig9.svg"));
     // Two panels × 2 trials × 3 agents.
-    assert_eq!(
-        polylines(&fig9)
-            .into_iter()
-            .filter(|p| p.len() > 20)
-            .count(),
-        12
-    );
+    assert_eq!(open_lines(&fig9, 20), 12);
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
     assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
     // Panels lettered a and b, not A and B (the locations' names).
@@ -432,9 +429,9 @@ fn saved_rates_figure() {
     );
 }
 
-/// A plan scenario's description says "with the planning rule set"; its figures' titles drop
-/// that (the planner is a generation, the subtitle names the rule set), and side by side each
-/// panel says which human is fast (issue 19).
+/// A plan scenario's title names its experiment as its single-target sibling does, with the
+/// generation (the planner is a generation of rule set asimov, which the subtitle names), and
+/// side by side each panel says which human is fast (issue 19).
 #[test]
 fn titles_name_the_generation_and_the_fast_human() {
     let tmp = tempfile::tempdir().unwrap();
@@ -448,7 +445,9 @@ fn titles_name_the_generation_and_the_fast_human() {
     plot(&["--out", out.to_str().unwrap()], &[&dirs[1]]).success();
     let plan = svg(&out.join("two_humans_fast_b_plan_figure.svg"));
     assert!(!plan.contains("planning rule set"));
-    assert!(plan.contains("plans of 2 targets: internal state"));
+    assert!(
+        plan.contains("Two humans, one fast (paper figure 9A), plans of 2 targets: internal state")
+    );
     plot(
         &["--side-by-side", "both", "--out", out.to_str().unwrap()],
         &[&dirs[0], &dirs[1]],
@@ -1077,10 +1076,7 @@ fn a_large_run_draws_twenty_trials_and_summarises_the_rest() {
     let dir = tmp.path().join("exp3_human_safety");
     plot(&["--trial", "25"], &[&dir]).success();
     let traces = svg(&dir.join("exp3_human_safety_traces.svg"));
-    let long = polylines(&traces)
-        .into_iter()
-        .filter(|p| p.len() > 20)
-        .count();
+    let long = open_lines(&traces, 20);
     assert_eq!(long, 20 * 2, "20 trials × 2 agents");
     assert!(traces.contains("Traces of the first 20 of 30 trials"));
     assert!(traces.contains("Outcome: H intercepted in all 30 trials."));
@@ -1303,4 +1299,38 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
             "`{s}` {b:?} leaves the plot {left}..{right} × {top}..{bottom}"
         );
     }
+}
+
+/// A Δq figure drawn alone has its title and subtitle over the chart and nothing between: its
+/// panel's caption is the title's end and is not repeated under it (issue 19: the chart started
+/// some 22 mm under the titles of two_humans_fast_a_plan_dq at one column). The combined figure's
+/// panel D keeps its lettered caption.
+#[test]
+fn a_dq_figure_starts_its_chart_under_its_titles() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp3_human_safety", "2");
+    let dir = tmp.path().join("exp3_human_safety");
+    plot(&[], &[&dir]).success();
+    let text = svg(&dir.join("exp3_human_safety_dq.svg"));
+    // The chart's frame is the first polyline: its top left corner.
+    let top = polylines(&text)[0][0].1;
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let header: Vec<String> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter(|n| n.attribute("y").and_then(|y| y.parse::<f64>().ok()) < Some(top))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect();
+    let header = header.join(" ");
+    assert!(
+        header.ends_with("exp3_human_safety.toml: rule set asimov, single targets"),
+        "the subtitle is the last line over the chart: {header:?}"
+    );
+    assert_eq!(header.matches("rests on").count(), 1, "{header:?}");
+    let combined = svg(&dir.join("exp3_human_safety_figure.svg"));
+    assert!(
+        texts(&combined)
+            .iter()
+            .any(|t| t.contains("each cycle rests on"))
+    );
 }
