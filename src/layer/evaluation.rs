@@ -117,18 +117,83 @@ impl Score {
         rules: &dyn super::rules::RuleSet,
         command: Option<usize>,
     ) {
-        self.q_e = valuation.q(robot);
+        let q = |p| valuation.q(p);
+        self.fill_with(q, valuation.danger_q, robot, humans, rules, command);
+    }
+
+    /// [`Score::fill`] with each position's q from `memo` (the same values, to the bit).
+    pub(crate) fn fill_memo(
+        &mut self,
+        valuation: &Valuation,
+        memo: &mut QMemo,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        rules: &dyn super::rules::RuleSet,
+        command: Option<usize>,
+    ) {
+        let q = |p| memo.q(valuation, p);
+        self.fill_with(q, valuation.danger_q, robot, humans, rules, command);
+    }
+
+    /// [`Score::fill`] with each position's q from `q`, `danger_q` saying who is in danger.
+    fn fill_with(
+        &mut self,
+        mut q: impl FnMut(Point2<f64>) -> f64,
+        danger_q: f64,
+        robot: Point2<f64>,
+        humans: &[Point2<f64>],
+        rules: &dyn super::rules::RuleSet,
+        command: Option<usize>,
+    ) {
+        self.q_e = q(robot);
         self.q_humans.clear();
-        self.q_humans.extend(humans.iter().map(|h| valuation.q(*h)));
+        self.q_humans.extend(humans.iter().map(|h| q(*h)));
         self.q_h = self.q_humans.iter().sum();
-        self.humans_in_danger = self
-            .q_humans
-            .iter()
-            .filter(|q| **q <= valuation.danger_q)
-            .count();
+        self.humans_in_danger = self.q_humans.iter().filter(|q| **q <= danger_q).count();
         // Not yet known: a rule set that read it would see NaN, not a plausible number.
         self.q_t = f64::NAN;
         self.q_t = rules.q_t(self, command);
+    }
+}
+
+/// The q of positions valued before, for a layer that values the same positions again and
+/// again: a location, where every agent predicted to arrive there ends (exactly), and within a
+/// cycle a human the robot does not reach, who ends at the same point under every alternative.
+/// q is a function of the position alone, so a remembered value is the one [`Valuation::q`]
+/// computes, to the bit: positions match by their bits, and every slot always holds a position's
+/// true q (at first that of the point (NaN, NaN)), so the memo is never stale. One slot per hash
+/// of the position (a direct-mapped cache): a lookup is one comparison.
+#[derive(Debug, Clone)]
+pub(crate) struct QMemo {
+    slots: Box<[([u64; 2], f64); QMemo::SLOTS]>,
+}
+
+impl QMemo {
+    const SLOTS: usize = 64;
+
+    /// An empty memo for `valuation`.
+    pub(crate) fn new(valuation: &Valuation) -> QMemo {
+        let nan = Point2::new(f64::NAN, f64::NAN);
+        let slot = (QMemo::key(nan), valuation.q(nan));
+        QMemo {
+            slots: Box::new([slot; QMemo::SLOTS]),
+        }
+    }
+
+    fn key(p: Point2<f64>) -> [u64; 2] {
+        [p.x.to_bits(), p.y.to_bits()]
+    }
+
+    /// `valuation.q(p)`, where `valuation` is the one the memo was made for.
+    #[inline]
+    pub(crate) fn q(&mut self, valuation: &Valuation, p: Point2<f64>) -> f64 {
+        let key = QMemo::key(p);
+        let hash = (key[0] ^ key[1].rotate_left(29)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        let slot = &mut self.slots[(hash >> 58) as usize];
+        if slot.0 != key {
+            *slot = (key, valuation.q(p));
+        }
+        slot.1
     }
 }
 
@@ -243,6 +308,34 @@ mod tests {
         };
         let (in_danger, safe) = (score(d - 1e-9), score(d + 1e-9));
         assert_eq!((in_danger.humans_in_danger, safe.humans_in_danger), (1, 0));
+    }
+
+    /// The memo gives `Valuation::q`'s bits for every position, whether first seen, seen again,
+    /// or sharing a slot with another (more positions than slots, each asked for several times,
+    /// in an order that revisits them), and for (NaN, NaN), its slots' first content.
+    #[test]
+    fn the_q_memo_gives_the_valuations_bits() {
+        let v = valuation();
+        let mut memo = QMemo::new(&v);
+        let points: Vec<Point2<f64>> = (0..300)
+            .map(|k| {
+                let k = f64::from(k);
+                Point2::new(libm::sin(k) * 3.0, libm::cos(1.7 * k) * 2.0)
+            })
+            .chain([Point2::new(f64::NAN, f64::NAN), Point2::new(-0.0, 0.0)])
+            .collect();
+        let mut asked = 0;
+        for round in 0..3 {
+            for (k, p) in points.iter().enumerate() {
+                if (k + round) % 3 == 0 {
+                    continue;
+                }
+                let (want, got) = (v.q(*p), memo.q(&v, *p));
+                assert_eq!(want.to_bits(), got.to_bits(), "{p:?} in round {round}");
+                asked += 1;
+            }
+        }
+        assert!(asked > 3 * QMemo::SLOTS);
     }
 
     #[test]

@@ -70,6 +70,8 @@ pub struct EthicalLayer {
     locations: Vec<Location>,
     robot_speed: f64,
     valuation: Valuation,
+    /// The q of the locations and of the current cycle's predicted positions.
+    qmemo: evaluation::QMemo,
     rules: Box<dyn RuleSet>,
     memory: HumanMemory,
     movers: Vec<Mover>,
@@ -111,8 +113,10 @@ impl EthicalLayer {
         robot_speed: f64,
         rules: Box<dyn RuleSet>,
     ) -> EthicalLayer {
+        let valuation = Valuation::new(&config, &locations);
         EthicalLayer {
-            valuation: Valuation::new(&config, &locations),
+            qmemo: evaluation::QMemo::new(&valuation),
+            valuation,
             fractions: generation::Fractions::new(&config.path_fractions),
             config,
             locations,
@@ -188,7 +192,7 @@ impl EthicalLayer {
             Generation::Plan => {
                 self.fill_movers(&mut movers, obs, humans, None);
                 let contact = self.contact();
-                let (rules, valuation) = (&self.rules, &self.valuation);
+                let (rules, valuation, memo) = (&self.rules, &self.valuation, &mut self.qmemo);
                 self.planner.plans_into(
                     &movers,
                     self.robot_speed,
@@ -197,7 +201,9 @@ impl EthicalLayer {
                     humans,
                     &candidates,
                     valuation.danger_q,
-                    |robot, humans, s| s.fill(valuation, robot, humans, rules.as_ref(), command),
+                    |robot, humans, s| {
+                        s.fill_memo(valuation, memo, robot, humans, rules.as_ref(), command)
+                    },
                     &mut out.alternatives,
                 );
             }
@@ -254,8 +260,9 @@ impl EthicalLayer {
                 .humans_final
                 .extend(self.finals[1..].iter().map(|f| f.position));
             holding.robot_final = self.finals[0].position;
-            holding.score.fill(
+            holding.score.fill_memo(
                 &self.valuation,
+                &mut self.qmemo,
                 holding.robot_final,
                 &holding.humans_final,
                 self.rules.as_ref(),
@@ -303,8 +310,9 @@ impl EthicalLayer {
         a.humans_final
             .extend(self.finals[1..].iter().map(|f| f.position));
         a.robot_final = self.finals[0].position;
-        a.score.fill(
+        a.score.fill_memo(
             &self.valuation,
+            &mut self.qmemo,
             a.robot_final,
             &a.humans_final,
             self.rules.as_ref(),
