@@ -22,6 +22,8 @@ pub(super) fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 pub(super) struct Walker {
     pub(super) position: Point2<f64>,
     pub(super) heading: f64,
+    /// (cos, sin) of the heading, computed once per grid heading rather than per situation.
+    pub(super) direction: Vector2<f64>,
     pub(super) speed: f64,
 }
 
@@ -84,8 +86,13 @@ pub(super) fn human_name(i: usize, n: usize) -> String {
 fn push_human_name(to: &mut String, i: usize, n: usize) {
     use std::fmt::Write;
     to.push('H');
-    if n != 1 {
-        write!(to, "{}", i + 1).expect("a String takes any text");
+    if n == 1 {
+        return;
+    }
+    // One digit without the formatting machinery (the grid names its humans twice a situation).
+    match u8::try_from(i + 1) {
+        Ok(k) if k < 10 => to.push(char::from(b'0' + k)),
+        _ => write!(to, "{}", i + 1).expect("a String takes any text"),
     }
 }
 
@@ -114,7 +121,7 @@ pub(super) fn observation_into(
             position: h.position,
             heading: h.heading,
         };
-        let velocity = Some(Vector2::new(libm::cos(h.heading), libm::sin(h.heading)) * h.speed);
+        let velocity = Some(h.direction * h.speed);
         match out.humans.get_mut(k) {
             Some(o) => {
                 o.name.clear();
@@ -162,7 +169,8 @@ pub(super) fn is_tie(d: &Decision) -> bool {
 /// millions of situations takes no memory.
 pub(super) struct Grid {
     pub(super) points: Vec<Point2<f64>>,
-    pub(super) headings: Vec<f64>,
+    /// Each heading and its (cos, sin).
+    pub(super) headings: Vec<(f64, Vector2<f64>)>,
     pub(super) speeds: Vec<f64>,
     pub(super) humans: usize,
 }
@@ -205,11 +213,12 @@ impl Grid {
         out.humans.clear();
         for _ in 0..self.humans {
             let speed = self.speeds[digit(self.speeds.len())];
-            let heading = self.headings[digit(self.headings.len())];
+            let (heading, direction) = self.headings[digit(self.headings.len())];
             let position = self.points[digit(self.points.len())];
             out.humans.push(Walker {
                 position,
                 heading,
+                direction,
                 speed,
             });
         }
@@ -229,6 +238,7 @@ impl Grid {
                 .collect(),
             headings: (0..8)
                 .map(|k| k as f64 * TAU / 8.0 - std::f64::consts::PI)
+                .map(|a| (a, Vector2::new(libm::cos(a), libm::sin(a))))
                 .collect(),
             speeds: vec![0.0, 0.03, 0.08],
             humans,
@@ -267,6 +277,23 @@ mod tests {
         observation_into(&s, None, true, &mut obs);
         assert_eq!(obs.humans[0].name, "H2");
         assert_eq!(obs.humans[0].pose.position, s.humans[1].position);
+    }
+
+    /// The humans' names are H alone for one human and H1, H2, … otherwise, past one digit too;
+    /// and a walker's direction is the (cos, sin) of its heading.
+    #[test]
+    fn names_and_directions() {
+        assert_eq!(human_name(0, 1), "H");
+        for i in 0..120 {
+            assert_eq!(human_name(i, 120), format!("H{}", i + 1));
+        }
+        let grid = Grid::new(3.0, 2.5, 2, 2);
+        for i in (0..grid.len()).step_by(97) {
+            for h in &grid.situation(i).humans {
+                let want = Vector2::new(libm::cos(h.heading), libm::sin(h.heading));
+                assert_eq!(h.direction, want);
+            }
+        }
     }
 
     /// A layer over A and B (listed in that order, or the other way round), with `obey_when_safe`.
