@@ -197,7 +197,8 @@ pub fn try_run(
         until_cycle -= 1;
         left -= 1;
         rec.tick(&world);
-        world.step(&mut world_noise);
+        // Not still (checked above): the full step, without `World::step`'s second check.
+        world.step_agents(&mut world_noise);
     }
     rec.tick(&world);
     Ok(TrialResult {

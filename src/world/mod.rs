@@ -149,9 +149,11 @@ impl World {
             })
     }
 
-    /// One tick in full: every agent steps, then collision detection.
+    /// One tick in full: every agent steps, then collision detection. What [`World::step`] does
+    /// when the world is not [`World::is_still`], for a caller that has just checked that (the
+    /// trial loop), so that the check is not made twice.
     #[inline(never)]
-    fn step_agents(&mut self, noise: &mut TrialNoise) {
+    pub(crate) fn step_agents(&mut self, noise: &mut TrialNoise) {
         if self.config.resume {
             collision::release_humans(self);
         }
