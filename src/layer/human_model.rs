@@ -125,7 +125,10 @@ pub(crate) fn infer_into(
         .iter()
         .enumerate()
         .fold(0, |best, (i, a)| if *a < angles[best] { i } else { best });
-    e.name.clone_from(&h.name);
+    // The same human cycle after cycle: copy the name only when it changed.
+    if e.name != h.name {
+        e.name.clone_from(&h.name);
+    }
     e.position = p;
     e.gaze = h.pose.heading;
     e.velocity = velocity;

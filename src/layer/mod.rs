@@ -224,7 +224,10 @@ impl EthicalLayer {
                         });
                     }
                     let a = &mut out.alternatives[i];
-                    a.candidate.label.clone_from(&c.label);
+                    // Most cycles have the same candidates: copy a label only when it changed.
+                    if a.candidate.label != c.label {
+                        a.candidate.label.clone_from(&c.label);
+                    }
                     (a.candidate.kind, a.candidate.target) = (c.kind, c.target);
                     a.then.clear();
                     self.evaluate(a, command);

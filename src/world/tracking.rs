@@ -69,7 +69,10 @@ impl Tracker {
                 Role::Human => {
                     match obs.humans.get_mut(seen) {
                         Some(h) => {
-                            h.name.clone_from(&a.name);
+                            // The same agent report after report: copy only a new name.
+                            if h.name != a.name {
+                                h.name.clone_from(&a.name);
+                            }
                             h.pose = p;
                             h.velocity = None;
                         }
