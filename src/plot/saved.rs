@@ -1,5 +1,6 @@
 //! The rule sets compared: for each run, the fraction of trials in which 0, 1, 2, … humans were
-//! saved, with 95 % Wilson intervals; rows grouped by scenario (the humans' speeds) and rule set.
+//! saved, with 95 % Wilson intervals; rows grouped by scenario (the humans' speeds), rule set and
+//! generation, a gap between the groups.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -80,20 +81,84 @@ impl<'r> SavedPanel<'r> {
     fn rows(&self) -> usize {
         self.runs.len() * (self.most + 1)
     }
+
+    /// The y span of the bars: a row each, a gap of [`GROUP_GAP`] rows between runs.
+    fn span(&self) -> f64 {
+        self.rows() as f64 + self.runs.len().saturating_sub(1) as f64 * GROUP_GAP
+    }
+
+    /// The y of run `g`'s bar of `k` humans saved: the first run's 0 saved at the top.
+    fn row_y(&self, g: usize, k: usize) -> f64 {
+        self.span() - 1.0 - (g * (self.most + 1) + k) as f64 - g as f64 * GROUP_GAP
+    }
+
+    /// What the runs are: "per scenario and generation" when they share a rule set.
+    fn grouping(&self) -> &'static str {
+        match self.runs.split_first() {
+            Some((f, rest))
+                if rest
+                    .iter()
+                    .all(|r| r.scenario.layer.rules == f.scenario.layer.rules) =>
+            {
+                "per scenario and generation"
+            }
+            _ => "per scenario, rule set and generation",
+        }
+    }
+}
+
+/// The trials of each generation ("single targets: 5 or 10 trials; plans of 2: 20 trials"), and
+/// whether they differ between runs.
+fn trials_by_generation(runs: &[&RunData]) -> (String, bool) {
+    let mut gens: Vec<(String, Vec<usize>)> = Vec::new();
+    for r in runs {
+        let l = &r.scenario.layer;
+        let g = match l.generation {
+            crate::model::Generation::Single => "Single targets (as in the paper)".to_string(),
+            _ => format!("plans of {}", l.plan_length),
+        };
+        let n = r.humans_saved.len();
+        match gens.iter_mut().find(|(name, _)| *name == g) {
+            Some((_, ns)) if !ns.contains(&n) => ns.push(n),
+            Some(_) => {}
+            None => gens.push((g, vec![n])),
+        }
+    }
+    let mut all: Vec<usize> = gens.iter().flat_map(|(_, ns)| ns.iter().copied()).collect();
+    all.sort_unstable();
+    all.dedup();
+    let text = gens
+        .iter_mut()
+        .map(|(g, ns)| {
+            ns.sort_unstable();
+            let ns: Vec<String> = ns.iter().map(usize::to_string).collect();
+            format!("{g}: {} trials", ns.join(" or "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    (text, all.len() > 1)
 }
 
 impl Panel for SavedPanel<'_> {
     fn caption(&self) -> String {
-        "Fraction of trials by how many humans were saved, per scenario and rule set".to_string()
+        let (trials, differ) = trials_by_generation(&self.runs);
+        let warn = if differ {
+            " \u{2014} compare intervals, not bar lengths"
+        } else {
+            ""
+        };
+        format!(
+            "Fraction of trials by how many humans were saved, {}. {trials}{warn}",
+            self.grouping()
+        )
     }
 
     fn chart_height(&self, _width: u32) -> u32 {
-        (self.rows() as u32 * 95 + self.runs.len() as u32 * 40).max(600) + chart::X_AREA
+        ((self.span() * f64::from(ROW)) as u32).max(600) + chart::X_AREA
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
-        let rows = self.rows() as f64;
-        let (area, _) = (area, ());
+        let rows = self.span();
         let widest = self
             .runs
             .iter()
@@ -122,8 +187,7 @@ impl Panel for SavedPanel<'_> {
         for (g, run) in self.runs.iter().enumerate() {
             let n = run.humans_saved.len() as u64;
             for k in 0..k_n {
-                // Top to bottom: the first run's 0 saved at the top.
-                let row = rows - 1.0 - (g * k_n + k) as f64;
+                let row = self.row_y(g, k);
                 let c = run.humans_saved.iter().filter(|s| **s == k).count() as u64;
                 let rate = c as f64 / n.max(1) as f64;
                 let (lo, hi) = crate::sweep::stats::wilson(c, n);
@@ -168,7 +232,7 @@ impl Panel for SavedPanel<'_> {
                 .map_err(chart::draw_err)?;
             }
             // The run's label, beside its group of bars.
-            let mid = rows - 1.0 - (g * k_n) as f64 - (k_n as f64 - 1.0) / 2.0;
+            let mid = self.row_y(g, 0) - (k_n as f64 - 1.0) / 2.0;
             let (_, y) = chart.backend_coord(&(0.0, mid));
             let (_, y0) = labels.get_base_pixel();
             let (w, _) = labels.dim_in_pixel();
@@ -233,6 +297,12 @@ impl Panel for SavedPanel<'_> {
         ]
     }
 }
+
+/// The height of a bar's row, in drawing units.
+const ROW: u32 = 75;
+
+/// The gap between two runs' groups of bars, in rows.
+const GROUP_GAP: f64 = 0.9;
 
 /// Room right of the axis for the counts ("19 of 20"), in drawing units.
 const COUNT_ROOM: u32 = 330;

@@ -361,21 +361,27 @@ fn truncated_and_edited_files() {
     assert_no_figure(&dir);
 }
 
-#[test]
-fn saved_rates_figure() {
-    let tmp = tempfile::tempdir().unwrap();
-    run(tmp.path(), "two_humans_fast_a", "3");
-    run(tmp.path(), "two_humans_fast_a_plan", "3");
-    let out = tmp.path().join("figs");
+/// The saved rates of `two_humans_fast_a` (3 trials) and its plan sibling (`plan` trials), run
+/// into `tmp`: the figure's SVG text.
+fn saved_rates(tmp: &Path, plan: &str, name: &str) -> String {
+    run(tmp, "two_humans_fast_a", "3");
+    run(tmp, "two_humans_fast_a_plan", plan);
+    let out = tmp.join("figs");
     plot(
-        &["--saved-rates", "rates", "--out", out.to_str().unwrap()],
+        &["--saved-rates", name, "--out", out.to_str().unwrap()],
         &[
-            &tmp.path().join("two_humans_fast_a"),
-            &tmp.path().join("two_humans_fast_a_plan"),
+            &tmp.join("two_humans_fast_a"),
+            &tmp.join("two_humans_fast_a_plan"),
         ],
     )
     .success();
-    let text = svg(&out.join("rates.svg"));
+    svg(&out.join(format!("{name}.svg")))
+}
+
+#[test]
+fn saved_rates_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = saved_rates(tmp.path(), "3", "rates");
     let doc = roxmltree::Document::parse(&text).expect("XML");
     let labels: Vec<String> = doc
         .descendants()
@@ -427,6 +433,51 @@ fn saved_rates_figure() {
         ),
         "{labels:?}"
     );
+}
+
+/// Runs of different sizes: the caption says each generation's trials and to compare intervals,
+/// it names the grouping by what the runs have (one rule set: scenario and generation), and a
+/// gap parts each run's bars from the next run's (issue 19).
+#[test]
+fn saved_rates_say_the_trials_and_part_the_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = saved_rates(tmp.path(), "4", "rates");
+    let doc = roxmltree::Document::parse(&text).expect("XML");
+    let texts: Vec<(String, f64)> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| {
+            let y = n.attribute("y")?.parse().ok()?;
+            Some((n.text()?.trim().to_string(), y))
+        })
+        .collect();
+    let all = texts
+        .iter()
+        .map(|(t, _)| t.as_str())
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(all.contains("per scenario and generation."), "{all}");
+    assert!(!all.contains("rule set and generation"), "{all}");
+    assert!(
+        all.contains("Single targets (as in the paper): 3 trials; plans of 2: 4 trials")
+            && all.contains("compare intervals, not bar lengths"),
+        "{all}"
+    );
+    // The bars' counts top to bottom: three of 3, then three of 4, farther apart between runs.
+    let ys: Vec<f64> = texts
+        .iter()
+        .filter(|(t, _)| t.ends_with(" of 3") || t.ends_with(" of 4"))
+        .map(|(_, y)| *y)
+        .collect();
+    assert_eq!(ys.len(), 6, "{texts:?}");
+    let step = ys[1] - ys[0];
+    assert!(step > 0.0 && (ys[2] - ys[1] - step).abs() < 1.0, "{ys:?}");
+    assert!(ys[3] - ys[2] > 1.5 * step, "a gap between the runs: {ys:?}");
+
+    // Runs of one size: no warning.
+    let same = saved_rates(tmp.path(), "3", "same");
+    assert!(same.contains("3 trials"), "{same}");
+    assert!(!same.contains("compare intervals"), "{same}");
 }
 
 /// A plan scenario's title names its experiment as its single-target sibling does, with the
