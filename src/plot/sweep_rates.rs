@@ -29,6 +29,10 @@ const PAPER_LAYER: &[(&str, &str)] = &[
     ("layer.plan_length", "1"),
 ];
 
+/// The noise of the paper's experiments as the shipped scenarios set it (MODEL.md "Noise": the
+/// per-trial speed factor's relative sd), so that a sweep holding it at another value says so.
+const PAPER_NOISE: &[(&str, &str)] = &[("noise.speed", "0.1")];
+
 /// The humans' speeds (m/s) of the paper's experiments, as the shipped scenarios that reproduce
 /// them set them (MODEL.md §7; a test checks this table against scenarios/*.toml).
 const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
@@ -45,7 +49,11 @@ const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
 
 /// The paper's value of `key` in `scenario` (as a sweep writes it), if the paper has one.
 fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
-    if let Some((_, v)) = PAPER_LAYER.iter().find(|(k, _)| *k == key) {
+    if let Some((_, v)) = PAPER_LAYER
+        .iter()
+        .chain(PAPER_NOISE)
+        .find(|(k, _)| *k == key)
+    {
         return Some((*v).to_string());
     }
     let who = key.strip_prefix("human.")?.strip_suffix(".speed")?;
@@ -115,6 +123,13 @@ fn style(i: usize) -> (Mark, f64, f64) {
 
 /// The half-width of the widest mark at full size (the triangle's, 26 units at scale 1).
 const WIDEST: f64 = 26.0 * 2.0;
+
+/// How far a mark's outline reaches past its half-width, whatever its scale: the triangle's
+/// stroke of 8 units, mitred at its 60° corners, reaches 8 units past them.
+const OUTLINE: f64 = 8.0;
+
+/// The most of the spacing of neighbouring samples that one mark, outline included, may take.
+const MARK_SHARE: f64 = 0.7;
 
 /// The intervals' stroke and the paper's shading's margin around the marks, in drawing units.
 const BAR: u32 = 4;
@@ -202,6 +217,41 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     out
 }
 
+/// The scale of the marks when neighbouring samples lie `spacing` drawing units apart: the
+/// widest mark's outer width (its outline too) at most [`MARK_SHARE`] of the spacing.
+fn mark_fit(spacing: f64) -> f64 {
+    ((MARK_SHARE * spacing / 2.0 - OUTLINE) / WIDEST).clamp(0.2, 1.0)
+}
+
+/// Every `k`-th value at most, preferring round ones: the sampled values that are multiples of
+/// the smallest step of 1, 2 or 5 times a power of ten at least `k` samples wide (0.06, 0.07,
+/// 0.08… of samples every 0.002), where that leaves two or more; else every `k`-th sample.
+fn round_ticks(xs: &[f64], step: f64, k: usize) -> Vec<f64> {
+    if k <= 1 || !(step.is_finite() && step > 0.0) {
+        return xs.iter().copied().step_by(k.max(1)).collect();
+    }
+    let want = step * k as f64;
+    let mag = 10f64.powf(want.log10().floor());
+    let round = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|d| *d >= want * (1.0 - 1e-9))
+        .unwrap_or(10.0 * mag);
+    let on: Vec<f64> = xs
+        .iter()
+        .copied()
+        .filter(|x| {
+            let q = x / round;
+            (q - q.round()).abs() < 1e-6
+        })
+        .collect();
+    if on.len() >= 2 {
+        on
+    } else {
+        xs.iter().copied().step_by(k).collect()
+    }
+}
+
 impl SweepPanel<'_> {
     fn x_axis(&self, width: u32) -> Axis {
         let xs = &self.xs;
@@ -225,10 +275,11 @@ impl SweepPanel<'_> {
         let room = f64::from(width.saturating_sub(layout::Y_AREA + 3 * layout::MARGIN));
         let per = room * step / (hi - lo + 2.0 * pad).max(1e-12);
         let k = ((widest + 30.0) / per.max(1.0)).ceil().max(1.0) as usize;
-        Axis {
-            ticks: all.ticks.into_iter().step_by(k).collect(),
-            ..all
-        }
+        Axis::at(
+            lo - pad..hi + pad,
+            &round_ticks(xs, step, k),
+            labels::axis(&self.fig.x),
+        )
     }
 }
 
@@ -250,14 +301,15 @@ impl Panel for SweepPanel<'_> {
             &Axis::nice(-0.04..1.04, 5, "fraction of trials"),
         )?;
         let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
-        // Marks and caps as wide as the closest samples allow: the widest mark takes at most
-        // 0.9 of the spacing, so that neighbours never touch, and caps under 5 units are left out.
+        // Marks and caps as wide as the closest samples allow: the widest mark, outline
+        // included, takes at most MARK_SHARE of the spacing, so that neighbours stay apart by
+        // the rest, and caps under 5 units are left out.
         let spacing = self
             .xs
             .windows(2)
             .map(|w| f64::from(at((w[1], 0.0)).0 - at((w[0], 0.0)).0))
             .fold(f64::INFINITY, f64::min);
-        let fit = (0.45 * spacing / WIDEST).min(1.0);
+        let fit = mark_fit(spacing);
         // The paper's setting first, shaded under the marks and interval of its cell.
         for (_, _, points, paper) in &self.series {
             let Some(p) = paper.and_then(|x| points.iter().find(|p| (p.x - x).abs() < 1e-9)) else {
@@ -428,6 +480,43 @@ fn paper_note(fig: &SweepFigure) -> Option<String> {
 mod tests {
     use super::*;
 
+    /// Where not every sample can be labelled, the labels are round values (the paper's 0.08
+    /// among them), not every k-th sample from the first (0.060, 0.066, … skipping 0.080).
+    #[test]
+    fn thinned_ticks_are_round_values() {
+        let xs: Vec<f64> = (0..=20).map(|i| 0.06 + 0.002 * f64::from(i)).collect();
+        let ticks = round_ticks(&xs, 0.002, 3);
+        let want = [0.06, 0.07, 0.08, 0.09, 0.1];
+        assert_eq!(ticks.len(), want.len(), "{ticks:?}");
+        for (t, w) in ticks.iter().zip(want) {
+            assert!((t - w).abs() < 1e-9, "{ticks:?}");
+        }
+        // Every tick is a sampled value, and every sample is labelled where all fit.
+        assert!(ticks.iter().all(|t| xs.contains(t)));
+        assert_eq!(round_ticks(&xs, 0.002, 1), xs);
+        // No two round values among the samples: every k-th sample instead.
+        let odd = [0.013, 0.017, 0.021, 0.029];
+        assert_eq!(round_ticks(&odd, 0.004, 2), vec![0.013, 0.021]);
+    }
+
+    /// The widest mark with its outline takes at most MARK_SHARE of the spacing, so that marks
+    /// at neighbouring samples never touch, and full size where there is room.
+    #[test]
+    fn marks_leave_room_between_neighbours() {
+        for spacing in [60.0, 100.0, 150.0, 200.0] {
+            let outer = 2.0 * (WIDEST * mark_fit(spacing) + OUTLINE);
+            assert!(outer <= MARK_SHARE * spacing + 1e-9, "{spacing}: {outer}");
+        }
+        assert_eq!(mark_fit(1000.0), 1.0);
+    }
+
+    /// A sweep holding the speed noise off says that is not the paper's.
+    #[test]
+    fn no_speed_noise_is_not_the_papers() {
+        assert_eq!(paper_value(None, "noise.speed").as_deref(), Some("0.1"));
+        assert!(!is_paper("0.0", "0.1"));
+    }
+
     /// The paper's speeds are those of the shipped scenarios that reproduce its experiments, and
     /// those scenarios have the paper's β and t.
     #[test]
@@ -445,6 +534,12 @@ mod tests {
             assert_eq!(file, speeds.to_vec(), "{name}");
             assert_eq!((s.layer.beta, s.layer.t), (10.0, 0.25), "{name}");
             assert_eq!(s.layer.rules, "asimov", "{name}");
+            let noise = PAPER_NOISE
+                .iter()
+                .find(|(k, _)| *k == "noise.speed")
+                .unwrap()
+                .1;
+            assert_eq!(s.noise.speed.to_string(), noise, "{name}");
         }
         assert_eq!(
             paper_value(Some("two_humans_fast_b"), "human.H2.speed").as_deref(),
