@@ -363,7 +363,8 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 
 /// A sweep figure's title: what is measured against what is swept, and by what the series
 /// differ ("Trials in which no human was harmed, against H2's speed, by the plans' length"); the
-/// subtitle names the sweep file.
+/// subtitle names the sweep's data file (not "sweep paper_sensitivity", which reads like the
+/// paper's setting).
 fn sweep_title(fig: &sweep::SweepFigure) -> Title {
     let what = sweep::describe_outcome(&fig.y);
     let mut c = what.chars();
@@ -388,7 +389,7 @@ fn sweep_title(fig: &sweep::SweepFigure) -> Title {
     }
     Title {
         main,
-        sub: format!("sweep {}", fig.name),
+        sub: format!("sweep output {}", fig.file),
     }
 }
 

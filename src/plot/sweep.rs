@@ -34,6 +34,8 @@ pub(crate) type Cell = Vec<(String, String)>;
 pub(crate) struct SweepFigure {
     /// The sweep's name (from the file name).
     pub name: String,
+    /// The sweep file's name ("paper_sensitivity.csv"), without its folder.
+    pub file: String,
     /// The swept key on the x axis.
     pub x: String,
     /// The outcome column (e.g. `humans_harmed.0`).
@@ -246,8 +248,12 @@ pub(crate) fn read(
     let name = path
         .file_stem()
         .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    let file = path
+        .file_name()
+        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
     Ok(SweepFigure {
         name,
+        file,
         x: x.to_string(),
         y: y.to_string(),
         series,

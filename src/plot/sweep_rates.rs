@@ -289,8 +289,9 @@ impl Panel for SweepPanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        // Tall enough that an interval of 0.02 (0 of 200) is 20 units, clear inside its mark.
-        (width * 13 / 20).max(1100)
+        // Tall enough that an interval of 0.02 (0 of 200) is 16 units, clear inside its mark,
+        // and no taller than half the width, so that a one-column figure is not mostly empty.
+        (width / 2).max(1100)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
@@ -444,7 +445,39 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     if faceted(fig) && !fig.fixed.is_empty() {
         notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
     }
+    if !faceted(fig) {
+        notes.extend(steps_note(fig));
+    }
     notes
+}
+
+/// Where each series' rate crosses one half between neighbouring samples, read from the data:
+/// "Where the rate crosses 0.5, in midpoint t of q(d) (m): slope β of q(d) 5.0 1/m from 0.00 at
+/// 0.1 to 1.00 at 0.15; …"; none when no series crosses it.
+fn steps_note(fig: &SweepFigure) -> Option<String> {
+    let mut parts: Vec<String> = Vec::new();
+    for (cell, points) in &fig.series {
+        let steps: Vec<String> = points
+            .windows(2)
+            .filter(|w| (w[0].rate - 0.5) * (w[1].rate - 0.5) < 0.0 || w[1].rate == 0.5)
+            .map(|w| {
+                format!(
+                    "from {:.2} at {} to {:.2} at {}",
+                    w[0].rate, w[0].x, w[1].rate, w[1].x
+                )
+            })
+            .collect();
+        if !steps.is_empty() {
+            parts.push(format!("{} {}", name_of(cell), steps.join(", ")));
+        }
+    }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "Where the rate crosses 0.5, in {}: {}.",
+            labels::axis(&fig.x),
+            parts.join("; ")
+        )
+    })
 }
 
 /// What the shading marks: the paper's values of the keys shown, and those of the keys held
@@ -508,6 +541,43 @@ mod tests {
             assert!(outer <= MARK_SHARE * spacing + 1e-9, "{spacing}: {outer}");
         }
         assert_eq!(mark_fit(1000.0), 1.0);
+    }
+
+    /// The step of each series is read from its points: where the rate crosses one half
+    /// between neighbours, both ways; a series that never crosses it is left out.
+    #[test]
+    fn the_step_is_read_from_the_data() {
+        let pt = |x: f64, rate: f64| Point {
+            x,
+            count: (rate * 10.0) as u64,
+            trials: 10,
+            rate,
+            lo: 0.0,
+            hi: 1.0,
+        };
+        let beta = |v: &str| vec![("layer.beta".to_string(), v.to_string())];
+        let fig = SweepFigure {
+            name: "s".into(),
+            file: "s.csv".into(),
+            x: "layer.t".into(),
+            y: "humans_harmed.0".into(),
+            series: vec![
+                (beta("5"), vec![pt(0.1, 0.0), pt(0.2, 0.1), pt(0.3, 1.0)]),
+                (beta("10"), vec![pt(0.1, 1.0), pt(0.2, 0.0)]),
+                (beta("20"), vec![pt(0.1, 0.0), pt(0.2, 0.4)]),
+            ],
+            fixed: Vec::new(),
+        };
+        let note = steps_note(&fig).unwrap();
+        assert!(note.contains("from 0.10 at 0.2 to 1.00 at 0.3"), "{note}");
+        assert!(note.contains("from 1.00 at 0.1 to 0.00 at 0.2"), "{note}");
+        assert_eq!(note.matches(" from ").count(), 2, "{note}");
+        assert!(figure_notes(&fig).contains(&note));
+        let flat = SweepFigure {
+            series: vec![(beta("5"), vec![pt(0.1, 0.0), pt(0.2, 0.2)])],
+            ..fig
+        };
+        assert_eq!(steps_note(&flat), None);
     }
 
     /// A sweep holding the speed noise off says that is not the paper's.
