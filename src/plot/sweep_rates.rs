@@ -223,10 +223,11 @@ fn mark_fit(spacing: f64) -> f64 {
     ((MARK_SHARE * spacing / 2.0 - OUTLINE) / WIDEST).clamp(0.2, 1.0)
 }
 
-/// Every `k`-th value at most, preferring round ones: the sampled values that are multiples of
-/// the smallest step of 1, 2 or 5 times a power of ten at least `k` samples wide (0.06, 0.07,
-/// 0.08… of samples every 0.002), where that leaves two or more; else every `k`-th sample.
-fn round_ticks(xs: &[f64], step: f64, k: usize) -> Vec<f64> {
+/// Every `k`-th value at most, preferring round ones: the sampled values that are `anchor` (the
+/// paper's value, so that its shaded cell is labelled; else 0) plus a multiple of the smallest
+/// step of 1, 2 or 5 times a power of ten at least `k` samples wide (0.06, 0.07, 0.08… of samples
+/// every 0.002), where that leaves two or more; else every `k`-th sample.
+fn round_ticks(xs: &[f64], step: f64, k: usize, anchor: Option<f64>) -> Vec<f64> {
     if k <= 1 || !(step.is_finite() && step > 0.0) {
         return xs.iter().copied().step_by(k.max(1)).collect();
     }
@@ -241,7 +242,7 @@ fn round_ticks(xs: &[f64], step: f64, k: usize) -> Vec<f64> {
         .iter()
         .copied()
         .filter(|x| {
-            let q = x / round;
+            let q = (x - anchor.unwrap_or(0.0)) / round;
             (q - q.round()).abs() < 1e-6
         })
         .collect();
@@ -275,9 +276,16 @@ impl SweepPanel<'_> {
         let room = f64::from(width.saturating_sub(layout::Y_AREA + 3 * layout::MARGIN));
         let per = room * step / (hi - lo + 2.0 * pad).max(1e-12);
         let k = ((widest + 30.0) / per.max(1.0)).ceil().max(1.0) as usize;
+        let paper = self
+            .series
+            .iter()
+            .filter_map(|(_, _, points, paper)| {
+                paper.filter(|x| points.iter().any(|p| (p.x - x).abs() < 1e-9))
+            })
+            .next();
         Axis::at(
             lo - pad..hi + pad,
-            &round_ticks(xs, step, k),
+            &round_ticks(xs, step, k, paper),
             labels::axis(&self.fig.x),
         )
     }
@@ -518,7 +526,8 @@ mod tests {
     #[test]
     fn thinned_ticks_are_round_values() {
         let xs: Vec<f64> = (0..=20).map(|i| 0.06 + 0.002 * f64::from(i)).collect();
-        let ticks = round_ticks(&xs, 0.002, 3);
+        let ticks = round_ticks(&xs, 0.002, 3, None);
+        assert_eq!(round_ticks(&xs, 0.002, 3, Some(0.08)), ticks);
         let want = [0.06, 0.07, 0.08, 0.09, 0.1];
         assert_eq!(ticks.len(), want.len(), "{ticks:?}");
         for (t, w) in ticks.iter().zip(want) {
@@ -526,10 +535,16 @@ mod tests {
         }
         // Every tick is a sampled value, and every sample is labelled where all fit.
         assert!(ticks.iter().all(|t| xs.contains(t)));
-        assert_eq!(round_ticks(&xs, 0.002, 1), xs);
+        assert_eq!(round_ticks(&xs, 0.002, 1, None), xs);
+        // The paper's t = 0.25 among samples every 0.05: labelled, in steps of 0.1 from it.
+        let ts: Vec<f64> = (1..=12).map(|i| 0.05 * f64::from(i)).collect();
+        let from = round_ticks(&ts, 0.05, 2, Some(0.25));
+        assert_eq!(from.len(), 6, "{from:?}");
+        assert!(from.iter().any(|t| (t - 0.25).abs() < 1e-9), "{from:?}");
+        assert!(from.iter().all(|t| ts.contains(t)));
         // No two round values among the samples: every k-th sample instead.
         let odd = [0.013, 0.017, 0.021, 0.029];
-        assert_eq!(round_ticks(&odd, 0.004, 2), vec![0.013, 0.021]);
+        assert_eq!(round_ticks(&odd, 0.004, 2, None), vec![0.013, 0.021]);
     }
 
     /// The widest mark with its outline takes at most MARK_SHARE of the spacing, so that marks
