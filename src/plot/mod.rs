@@ -297,7 +297,15 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
     let names: Vec<String> = runs
         .iter()
         .zip(&letters)
-        .map(|(r, (l, _))| format!("{}: {}.toml", l.as_deref().unwrap_or("?"), r.scenario.name))
+        .map(|(r, (l, _))| {
+            let paper = paper_figure(&captions::experiment_title(&r.scenario))
+                .map_or(String::new(), |f| format!(" (paper {f})"));
+            format!(
+                "{}: {}.toml{paper}",
+                l.as_deref().unwrap_or("?"),
+                r.scenario.name
+            )
+        })
         .collect();
     let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let title = Title {
@@ -310,6 +318,16 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
         layout::COLUMN
     };
     layout::shared(&title, &letters, &footer, (width, runs.len()))
+}
+
+/// The paper's figure a title names ("9A" of "Two humans, one fast (paper figure 9A)"), so that
+/// a file named after which human is fast (`two_humans_fast_b`) says which panel it is.
+fn paper_figure(title: &str) -> Option<&str> {
+    let (_, rest) = title.split_once("paper figure ")?;
+    let end = rest
+        .find(|c: char| !c.is_ascii_alphanumeric())
+        .unwrap_or(rest.len());
+    (end > 0).then(|| &rest[..end])
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.

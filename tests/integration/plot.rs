@@ -238,6 +238,14 @@ fn side_by_side_and_sigmoid_snapshot() {
     assert_eq!(open_lines(&fig9, 20), 12);
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
     assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
+    // The files are named after the fast human, the panels after the paper's: the subtitle
+    // says which file is which panel of the paper (issue 19).
+    let joined = texts(&fig9).join(" ");
+    assert!(
+        joined
+            .contains("a: two_humans_fast_b.toml (paper 9A), b: two_humans_fast_a.toml (paper 9B)"),
+        "{joined}"
+    );
     // Panels lettered a and b, not A and B (the locations' names).
     let words = texts(&fig9);
     assert!(words.iter().any(|t| t == "a") && words.iter().any(|t| t == "b"));
