@@ -364,8 +364,15 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         let svg = match panels.as_slice() {
             [one] => layout::single(&title, one, &notes)?,
             many => {
-                let cells: Vec<(Option<String>, &dyn Panel)> =
-                    many.iter().map(|p| (None, p as &dyn Panel)).collect();
+                // Small multiples lettered a, b, c…, so that a text can name a panel.
+                let cells: Vec<(Option<String>, &dyn Panel)> = many
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        let letter = char::from_u32('a' as u32 + i as u32).map(String::from);
+                        (letter, p as &dyn Panel)
+                    })
+                    .collect();
                 layout::shared(&title, &cells, &notes, (layout::DOUBLE, 3))?
             }
         };
