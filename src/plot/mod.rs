@@ -298,12 +298,11 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
         .iter()
         .zip(&letters)
         .map(|(r, (l, _))| {
-            let paper = paper_figure(&captions::experiment_title(&r.scenario))
-                .map_or(String::new(), |f| format!(" (paper {f})"));
             format!(
-                "{}: {}.toml{paper}",
+                "{}: {}.toml{}",
                 l.as_deref().unwrap_or("?"),
-                r.scenario.name
+                r.scenario.name,
+                paper_of(r, runs)
             )
         })
         .collect();
@@ -328,6 +327,20 @@ fn paper_figure(title: &str) -> Option<&str> {
         .find(|c: char| !c.is_ascii_alphanumeric())
         .unwrap_or(rest.len());
     (end > 0).then(|| &rest[..end])
+}
+
+/// " (paper 9A)" after a run's file name where the runs side by side are of different figures
+/// of the paper (where all are of one, the title says which).
+fn paper_of(run: &RunData, runs: &[RunData]) -> String {
+    let of = |r: &RunData| {
+        let t = captions::experiment_title(&r.scenario);
+        paper_figure(&t).map(str::to_string)
+    };
+    let mine = of(run);
+    match &mine {
+        Some(f) if runs.iter().any(|r| of(r) != mine) => format!(" (paper {f})"),
+        _ => String::new(),
+    }
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.

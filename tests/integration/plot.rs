@@ -514,6 +514,7 @@ fn titles_name_the_generation_and_the_fast_human() {
     .success();
     let both = svg(&out.join("both.svg"));
     assert!(both.contains("Two humans, one fast (paper figure 9A): H2 is fast"));
+    // Both of paper figure 9A, as the title says: no "(paper 9A)" after each file.
     assert!(both.contains("a: two_humans_fast_b.toml, b: two_humans_fast_b_plan.toml"));
     assert!(!both.contains("planning rule set"));
 }
