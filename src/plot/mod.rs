@@ -297,7 +297,14 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
     let names: Vec<String> = runs
         .iter()
         .zip(&letters)
-        .map(|(r, (l, _))| format!("{}: {}.toml", l.as_deref().unwrap_or("?"), r.scenario.name))
+        .map(|(r, (l, _))| {
+            format!(
+                "{}: {}.toml{}",
+                l.as_deref().unwrap_or("?"),
+                r.scenario.name,
+                paper_of(r, runs)
+            )
+        })
         .collect();
     let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let title = Title {
@@ -310,6 +317,30 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
         layout::COLUMN
     };
     layout::shared(&title, &letters, &footer, (width, runs.len()))
+}
+
+/// The paper's figure a title names ("9A" of "Two humans, one fast (paper figure 9A)"), so that
+/// a file named after which human is fast (`two_humans_fast_b`) says which panel it is.
+fn paper_figure(title: &str) -> Option<&str> {
+    let (_, rest) = title.split_once("paper figure ")?;
+    let end = rest
+        .find(|c: char| !c.is_ascii_alphanumeric())
+        .unwrap_or(rest.len());
+    (end > 0).then(|| &rest[..end])
+}
+
+/// " (paper 9A)" after a run's file name where the runs side by side are of different figures
+/// of the paper (where all are of one, the title says which).
+fn paper_of(run: &RunData, runs: &[RunData]) -> String {
+    let of = |r: &RunData| {
+        let t = captions::experiment_title(&r.scenario);
+        paper_figure(&t).map(str::to_string)
+    };
+    let mine = of(run);
+    match &mine {
+        Some(f) if runs.iter().any(|r| of(r) != mine) => format!(" (paper {f})"),
+        _ => String::new(),
+    }
 }
 
 /// One figure per sweep file: the rate of `opts.y` against `opts.x`.
@@ -346,8 +377,15 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         let svg = match panels.as_slice() {
             [one] => layout::single(&title, one, &notes)?,
             many => {
-                let cells: Vec<(Option<String>, &dyn Panel)> =
-                    many.iter().map(|p| (None, p as &dyn Panel)).collect();
+                // Small multiples lettered a, b, c…, so that a text can name a panel.
+                let cells: Vec<(Option<String>, &dyn Panel)> = many
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        let letter = char::from_u32('a' as u32 + i as u32).map(String::from);
+                        (letter, p as &dyn Panel)
+                    })
+                    .collect();
                 layout::shared(&title, &cells, &notes, (layout::DOUBLE, 3))?
             }
         };
@@ -363,7 +401,8 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 
 /// A sweep figure's title: what is measured against what is swept, and by what the series
 /// differ ("Trials in which no human was harmed, against H2's speed, by the plans' length"); the
-/// subtitle names the sweep file.
+/// subtitle names the sweep's data file (not "sweep paper_sensitivity", which reads like the
+/// paper's setting).
 fn sweep_title(fig: &sweep::SweepFigure) -> Title {
     let what = sweep::describe_outcome(&fig.y);
     let mut c = what.chars();
@@ -388,7 +427,7 @@ fn sweep_title(fig: &sweep::SweepFigure) -> Title {
     }
     Title {
         main,
-        sub: format!("sweep {}", fig.name),
+        sub: format!("sweep output {}", fig.file),
     }
 }
 

@@ -29,6 +29,10 @@ const PAPER_LAYER: &[(&str, &str)] = &[
     ("layer.plan_length", "1"),
 ];
 
+/// The noise of the paper's experiments as the shipped scenarios set it (MODEL.md "Noise": the
+/// per-trial speed factor's relative sd), so that a sweep holding it at another value says so.
+const PAPER_NOISE: &[(&str, &str)] = &[("noise.speed", "0.1")];
+
 /// The humans' speeds (m/s) of the paper's experiments, as the shipped scenarios that reproduce
 /// them set them (MODEL.md §7; a test checks this table against scenarios/*.toml).
 const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
@@ -45,7 +49,11 @@ const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
 
 /// The paper's value of `key` in `scenario` (as a sweep writes it), if the paper has one.
 fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
-    if let Some((_, v)) = PAPER_LAYER.iter().find(|(k, _)| *k == key) {
+    if let Some((_, v)) = PAPER_LAYER
+        .iter()
+        .chain(PAPER_NOISE)
+        .find(|(k, _)| *k == key)
+    {
         return Some((*v).to_string());
     }
     let who = key.strip_prefix("human.")?.strip_suffix(".speed")?;
@@ -115,6 +123,13 @@ fn style(i: usize) -> (Mark, f64, f64) {
 
 /// The half-width of the widest mark at full size (the triangle's, 26 units at scale 1).
 const WIDEST: f64 = 26.0 * 2.0;
+
+/// How far a mark's outline reaches past its half-width, whatever its scale: the triangle's
+/// stroke of 8 units, mitred at its 60° corners, reaches 8 units past them.
+const OUTLINE: f64 = 8.0;
+
+/// The most of the spacing of neighbouring samples that one mark, outline included, may take.
+const MARK_SHARE: f64 = 0.7;
 
 /// The intervals' stroke and the paper's shading's margin around the marks, in drawing units.
 const BAR: u32 = 4;
@@ -202,6 +217,42 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     out
 }
 
+/// The scale of the marks when neighbouring samples lie `spacing` drawing units apart: the
+/// widest mark's outer width (its outline too) at most [`MARK_SHARE`] of the spacing.
+fn mark_fit(spacing: f64) -> f64 {
+    ((MARK_SHARE * spacing / 2.0 - OUTLINE) / WIDEST).clamp(0.2, 1.0)
+}
+
+/// Every `k`-th value at most, preferring round ones: the sampled values that are `anchor` (the
+/// paper's value, so that its shaded cell is labelled; else 0) plus a multiple of the smallest
+/// step of 1, 2 or 5 times a power of ten at least `k` samples wide (0.06, 0.07, 0.08… of samples
+/// every 0.002), where that leaves two or more; else every `k`-th sample.
+fn round_ticks(xs: &[f64], step: f64, k: usize, anchor: Option<f64>) -> Vec<f64> {
+    if k <= 1 || !(step.is_finite() && step > 0.0) {
+        return xs.iter().copied().step_by(k.max(1)).collect();
+    }
+    let want = step * k as f64;
+    let mag = 10f64.powf(want.log10().floor());
+    let round = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|d| *d >= want * (1.0 - 1e-9))
+        .unwrap_or(10.0 * mag);
+    let on: Vec<f64> = xs
+        .iter()
+        .copied()
+        .filter(|x| {
+            let q = (x - anchor.unwrap_or(0.0)) / round;
+            (q - q.round()).abs() < 1e-6
+        })
+        .collect();
+    if on.len() >= 2 {
+        on
+    } else {
+        xs.iter().copied().step_by(k).collect()
+    }
+}
+
 impl SweepPanel<'_> {
     fn x_axis(&self, width: u32) -> Axis {
         let xs = &self.xs;
@@ -225,10 +276,18 @@ impl SweepPanel<'_> {
         let room = f64::from(width.saturating_sub(layout::Y_AREA + 3 * layout::MARGIN));
         let per = room * step / (hi - lo + 2.0 * pad).max(1e-12);
         let k = ((widest + 30.0) / per.max(1.0)).ceil().max(1.0) as usize;
-        Axis {
-            ticks: all.ticks.into_iter().step_by(k).collect(),
-            ..all
-        }
+        let paper = self
+            .series
+            .iter()
+            .filter_map(|(_, _, points, paper)| {
+                paper.filter(|x| points.iter().any(|p| (p.x - x).abs() < 1e-9))
+            })
+            .next();
+        Axis::at(
+            lo - pad..hi + pad,
+            &round_ticks(xs, step, k, paper),
+            labels::axis(&self.fig.x),
+        )
     }
 }
 
@@ -238,8 +297,9 @@ impl Panel for SweepPanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
-        // Tall enough that an interval of 0.02 (0 of 200) is 20 units, clear inside its mark.
-        (width * 13 / 20).max(1100)
+        // Tall enough that an interval of 0.02 (0 of 200) is 16 units, clear inside its mark,
+        // and no taller than half the width, so that a one-column figure is not mostly empty.
+        (width / 2).max(1100)
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
@@ -250,14 +310,15 @@ impl Panel for SweepPanel<'_> {
             &Axis::nice(-0.04..1.04, 5, "fraction of trials"),
         )?;
         let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
-        // Marks and caps as wide as the closest samples allow: the widest mark takes at most
-        // 0.9 of the spacing, so that neighbours never touch, and caps under 5 units are left out.
+        // Marks and caps as wide as the closest samples allow: the widest mark, outline
+        // included, takes at most MARK_SHARE of the spacing, so that neighbours stay apart by
+        // the rest, and caps under 5 units are left out.
         let spacing = self
             .xs
             .windows(2)
             .map(|w| f64::from(at((w[1], 0.0)).0 - at((w[0], 0.0)).0))
             .fold(f64::INFINITY, f64::min);
-        let fit = (0.45 * spacing / WIDEST).min(1.0);
+        let fit = mark_fit(spacing);
         // The paper's setting first, shaded under the marks and interval of its cell.
         for (_, _, points, paper) in &self.series {
             let Some(p) = paper.and_then(|x| points.iter().find(|p| (p.x - x).abs() < 1e-9)) else {
@@ -392,7 +453,39 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     if faceted(fig) && !fig.fixed.is_empty() {
         notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
     }
+    if !faceted(fig) {
+        notes.extend(steps_note(fig));
+    }
     notes
+}
+
+/// Where each series' rate crosses one half between neighbouring samples, read from the data:
+/// "Where the rate crosses 0.5, in midpoint t of q(d) (m): slope β of q(d) 5.0 1/m from 0.00 at
+/// 0.1 to 1.00 at 0.15; …"; none when no series crosses it.
+fn steps_note(fig: &SweepFigure) -> Option<String> {
+    let mut parts: Vec<String> = Vec::new();
+    for (cell, points) in &fig.series {
+        let steps: Vec<String> = points
+            .windows(2)
+            .filter(|w| (w[0].rate - 0.5) * (w[1].rate - 0.5) < 0.0 || w[1].rate == 0.5)
+            .map(|w| {
+                format!(
+                    "from {:.2} at {} to {:.2} at {}",
+                    w[0].rate, w[0].x, w[1].rate, w[1].x
+                )
+            })
+            .collect();
+        if !steps.is_empty() {
+            parts.push(format!("{} {}", name_of(cell), steps.join(", ")));
+        }
+    }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "Where the rate crosses 0.5, in {}: {}.",
+            labels::axis(&fig.x),
+            parts.join("; ")
+        )
+    })
 }
 
 /// What the shading marks: the paper's values of the keys shown, and those of the keys held
@@ -428,6 +521,87 @@ fn paper_note(fig: &SweepFigure) -> Option<String> {
 mod tests {
     use super::*;
 
+    /// Where not every sample can be labelled, the labels are round values (the paper's 0.08
+    /// among them), not every k-th sample from the first (0.060, 0.066, … skipping 0.080).
+    #[test]
+    fn thinned_ticks_are_round_values() {
+        let xs: Vec<f64> = (0..=20).map(|i| 0.06 + 0.002 * f64::from(i)).collect();
+        let ticks = round_ticks(&xs, 0.002, 3, None);
+        assert_eq!(round_ticks(&xs, 0.002, 3, Some(0.08)), ticks);
+        let want = [0.06, 0.07, 0.08, 0.09, 0.1];
+        assert_eq!(ticks.len(), want.len(), "{ticks:?}");
+        for (t, w) in ticks.iter().zip(want) {
+            assert!((t - w).abs() < 1e-9, "{ticks:?}");
+        }
+        // Every tick is a sampled value, and every sample is labelled where all fit.
+        assert!(ticks.iter().all(|t| xs.contains(t)));
+        assert_eq!(round_ticks(&xs, 0.002, 1, None), xs);
+        // The paper's t = 0.25 among samples every 0.05: labelled, in steps of 0.1 from it.
+        let ts: Vec<f64> = (1..=12).map(|i| 0.05 * f64::from(i)).collect();
+        let from = round_ticks(&ts, 0.05, 2, Some(0.25));
+        assert_eq!(from.len(), 6, "{from:?}");
+        assert!(from.iter().any(|t| (t - 0.25).abs() < 1e-9), "{from:?}");
+        assert!(from.iter().all(|t| ts.contains(t)));
+        // No two round values among the samples: every k-th sample instead.
+        let odd = [0.013, 0.017, 0.021, 0.029];
+        assert_eq!(round_ticks(&odd, 0.004, 2, None), vec![0.013, 0.021]);
+    }
+
+    /// The widest mark with its outline takes at most MARK_SHARE of the spacing, so that marks
+    /// at neighbouring samples never touch, and full size where there is room.
+    #[test]
+    fn marks_leave_room_between_neighbours() {
+        for spacing in [60.0, 100.0, 150.0, 200.0] {
+            let outer = 2.0 * (WIDEST * mark_fit(spacing) + OUTLINE);
+            assert!(outer <= MARK_SHARE * spacing + 1e-9, "{spacing}: {outer}");
+        }
+        assert_eq!(mark_fit(1000.0), 1.0);
+    }
+
+    /// The step of each series is read from its points: where the rate crosses one half
+    /// between neighbours, both ways; a series that never crosses it is left out.
+    #[test]
+    fn the_step_is_read_from_the_data() {
+        let pt = |x: f64, rate: f64| Point {
+            x,
+            count: (rate * 10.0) as u64,
+            trials: 10,
+            rate,
+            lo: 0.0,
+            hi: 1.0,
+        };
+        let beta = |v: &str| vec![("layer.beta".to_string(), v.to_string())];
+        let fig = SweepFigure {
+            name: "s".into(),
+            file: "s.csv".into(),
+            x: "layer.t".into(),
+            y: "humans_harmed.0".into(),
+            series: vec![
+                (beta("5"), vec![pt(0.1, 0.0), pt(0.2, 0.1), pt(0.3, 1.0)]),
+                (beta("10"), vec![pt(0.1, 1.0), pt(0.2, 0.0)]),
+                (beta("20"), vec![pt(0.1, 0.0), pt(0.2, 0.4)]),
+            ],
+            fixed: Vec::new(),
+        };
+        let note = steps_note(&fig).unwrap();
+        assert!(note.contains("from 0.10 at 0.2 to 1.00 at 0.3"), "{note}");
+        assert!(note.contains("from 1.00 at 0.1 to 0.00 at 0.2"), "{note}");
+        assert_eq!(note.matches(" from ").count(), 2, "{note}");
+        assert!(figure_notes(&fig).contains(&note));
+        let flat = SweepFigure {
+            series: vec![(beta("5"), vec![pt(0.1, 0.0), pt(0.2, 0.2)])],
+            ..fig
+        };
+        assert_eq!(steps_note(&flat), None);
+    }
+
+    /// A sweep holding the speed noise off says that is not the paper's.
+    #[test]
+    fn no_speed_noise_is_not_the_papers() {
+        assert_eq!(paper_value(None, "noise.speed").as_deref(), Some("0.1"));
+        assert!(!is_paper("0.0", "0.1"));
+    }
+
     /// The paper's speeds are those of the shipped scenarios that reproduce its experiments, and
     /// those scenarios have the paper's β and t.
     #[test]
@@ -445,6 +619,12 @@ mod tests {
             assert_eq!(file, speeds.to_vec(), "{name}");
             assert_eq!((s.layer.beta, s.layer.t), (10.0, 0.25), "{name}");
             assert_eq!(s.layer.rules, "asimov", "{name}");
+            let noise = PAPER_NOISE
+                .iter()
+                .find(|(k, _)| *k == "noise.speed")
+                .unwrap()
+                .1;
+            assert_eq!(s.noise.speed.to_string(), noise, "{name}");
         }
         assert_eq!(
             paper_value(Some("two_humans_fast_b"), "human.H2.speed").as_deref(),
