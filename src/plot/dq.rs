@@ -155,6 +155,62 @@ fn agreeing_cycles(run: &RunData) -> usize {
         .count()
 }
 
+/// The colour of the band of Δq over the trials (drawn pale).
+const BAND: Role = Role::Robot;
+
+/// The values at cycles `pts` as steps: a cycle's value holds until the next cycle (the last's
+/// until `last`), as the layer's decision does.
+fn steps(pts: &[(f64, f64)], last: f64) -> Vec<(f64, f64)> {
+    let mut v = Vec::with_capacity(pts.len() * 2);
+    for (i, &(x, y)) in pts.iter().enumerate() {
+        let next = pts.get(i + 1).map_or(last.max(x), |p| p.0);
+        v.push((x, y));
+        v.push((next, y));
+    }
+    v
+}
+
+impl DqPanel<'_> {
+    /// Where the strip's law changes often (more than [`FLICKER`] times in the trial), why, as
+    /// the data say: Δq hovering at the threshold, or jumping across it from cycle to cycle.
+    fn flicker_note(&self) -> Option<String> {
+        let rows = &self.run.dq[self.trial];
+        let at: Vec<f64> = rows
+            .windows(2)
+            .filter(|w| w[0].law != w[1].law)
+            .flat_map(|w| [w[0].dq, w[1].dq])
+            .collect();
+        let changes = at.len() / 2;
+        if changes <= FLICKER {
+            return None;
+        }
+        let th = self.run.scenario.layer.dq_threshold;
+        let lo = at.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = at.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (t, cycles) = (self.trial, rows.len());
+        Some(if at.iter().all(|d| (d - th).abs() <= HOVER) {
+            format!(
+                "The law alternates ({changes} changes in trial {t}'s {cycles} cycles) because Δq \
+                 hovers at the threshold {th}: where the law changes, Δq lies between {lo:.2} and \
+                 {hi:.2}."
+            )
+        } else {
+            format!(
+                "The law alternates ({changes} changes in trial {t}'s {cycles} cycles), not because \
+                 Δq hovers at the threshold {th}: where the law changes, Δq jumps between {lo:.2} \
+                 and {hi:.2} from one cycle to the next, as an alternative's predicted outcome \
+                 changes (alternatives.csv has each cycle's predictions)."
+            )
+        })
+    }
+}
+
+/// A law strip changing more often than this in a trial gets a note saying why.
+const FLICKER: usize = 10;
+
+/// How near the threshold Δq must stay, where the law changes, to be said to hover at it.
+const HOVER: f64 = 0.05;
+
 impl Panel for DqPanel<'_> {
     fn caption(&self) -> String {
         CAPTION.to_string()
@@ -226,8 +282,10 @@ impl Panel for DqPanel<'_> {
                     (c as f64, v)
                 })
                 .collect();
+            let (hi, lo) = (steps(&hi, end + 0.5), steps(&lo, end + 0.5));
             let band: Vec<(f64, f64)> = hi.iter().chain(lo.iter().rev()).copied().collect();
-            pa.draw(&Polygon::new(band, rgb(Role::Grey).mix(0.3).filled()))
+            // Pale blue, apart from the law strip's greys.
+            pa.draw(&Polygon::new(band, rgb(BAND).mix(0.3).filled()))
                 .map_err(layout::draw_err)?;
         }
         pa.draw(&PathElement::new(
@@ -251,6 +309,7 @@ impl Panel for DqPanel<'_> {
             .take(upto)
             .map(|r| (f64::from(r.cycle), r.dq))
             .collect();
+        let line = steps(&line, end + 0.5);
         // Many cycles close together: a thinner line and dots that stay apart.
         let pitch = Self::pitch(&plot_area, end);
         let ink = rgb(Role::Ink);
@@ -291,8 +350,9 @@ impl Panel for DqPanel<'_> {
             while e < upto && law_of(&rows[e]) == law {
                 e += 1;
             }
-            let (xa, _) = chart.backend_coord(&(c as f64 - 0.5, 0.0));
-            let (xb, _) = chart.backend_coord(&((e as f64 - 0.5).min(end + 0.5), 0.0));
+            // A cycle's cell runs to the next cycle, as its step above does.
+            let (xa, _) = chart.backend_coord(&(c as f64, 0.0));
+            let (xb, _) = chart.backend_coord(&((e as f64).min(end + 0.5), 0.0));
             let (xa, xb) = (xa - sx0, xb - sx0);
             if let Some((n, name)) = law {
                 let fill = rgb(Role::Law(n));
@@ -339,7 +399,7 @@ impl Panel for DqPanel<'_> {
         )];
         if self.band_drawn() {
             v.push(entry(
-                Mark::Band(rgb(Role::Grey)),
+                Mark::Band(rgb(BAND)),
                 format!("range of Δq over all {n} trials"),
             ));
         }
@@ -408,6 +468,7 @@ impl Panel for DqPanel<'_> {
                 self.settled()
             ));
         }
+        v.extend(self.flicker_note());
         if n > 1 {
             let same = agreeing_cycles(self.run);
             v.push(if same == cycles {
