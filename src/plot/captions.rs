@@ -264,6 +264,52 @@ pub(crate) fn human_label(s: &Scenario, i: usize) -> String {
     format!("{}{pace}: {} m/s", h.name, h.speed)
 }
 
+/// The paper's figure this scenario reproduces: "7" of "(…, paper figure 7)", "9A", "S2".
+fn paper_figure(s: &Scenario) -> Option<&str> {
+    let rest = s.description.split("paper figure ").nth(1)?;
+    let end = rest
+        .find(|c: char| !c.is_ascii_alphanumeric())
+        .unwrap_or(rest.len());
+    Some(&rest[..end]).filter(|f| !f.is_empty())
+}
+
+/// How the panels B–D of a scenario's composite figure stand to the paper's figure of the same
+/// experiment, worded from the paper's own captions: the paper's A is a photograph of the arena
+/// (figures 5–7), and where a letter shows something else in the paper, what it shows there.
+pub(crate) fn paper_panels(s: &Scenario) -> String {
+    const PHOTO: &str = "a photograph (overhead-camera snapshots of a trial)";
+    const AS_HERE: &str = "the internal state, the traces and the Δq history, as here";
+    let Some(f) = paper_figure(s) else {
+        return "The paper has no figure of this scenario; B–D are lettered as its figures 5–7, \
+                whose A is a photograph."
+            .to_string();
+    };
+    match f {
+        "5" => format!(
+            "Paper figure 5's panel A, {PHOTO}, has no counterpart here; its B–D are {AS_HERE}."
+        ),
+        "6" => format!(
+            "Paper figure 6's panels are figure 5's (its caption): A, {PHOTO}, has no \
+             counterpart here; B–D are {AS_HERE}."
+        ),
+        "7" => format!(
+            "Paper figure 7's panel A, {PHOTO}, has no counterpart here; its B and C are the \
+             internal state and the traces, as here, but its D is a close-up of the five \
+             evaluated alternatives with the best one marked (here they are in B), where D \
+             here is the Δq history (as in the paper's figure 5D)."
+        ),
+        "9A" | "9B" => format!(
+            "Paper figure 9 has two panels of traces only, 9A (the human walking to B fast) and \
+             9B (the one walking to A fast): this run's traces (C) are the paper's {f}; B and D \
+             have no counterpart there."
+        ),
+        _ => format!(
+            "Paper figure {f}'s caption names no panels; B–D are laid out as figure 5's (its A, \
+             a photograph, has none here)."
+        ),
+    }
+}
+
 /// "5 trials, seed 3, scenario file exp3_human_safety.toml": what a figure was drawn from.
 pub(crate) fn run_caption(run: &RunData) -> String {
     let s = &run.scenario;
@@ -276,6 +322,32 @@ pub(crate) fn run_caption(run: &RunData) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The composites start at panel B: each shipped scenario's footer says what the paper's
+    /// figure of it has instead, from the paper's captions (issue 19: figure 7's D is a close-up
+    /// of the alternatives there, the Δq history here).
+    #[test]
+    fn every_composite_says_how_its_panels_stand_to_the_papers() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let all = crate::scenario::load_all(&[dir]).expect("the shipped scenarios load");
+        for l in &all {
+            let s = &l.scenario;
+            let note = paper_panels(s);
+            let nine = paper_figure(s).is_some_and(|f| f.starts_with('9'));
+            assert!(nine || note.contains("photograph"), "{}: {note}", s.name);
+            match paper_figure(s) {
+                Some("7") => assert!(note.contains("close-up") && note.contains("Δq history")),
+                Some(f) => assert!(note.contains(&format!("figure {}", &f[..1])), "{note}"),
+                None => assert!(note.starts_with("The paper has no figure"), "{note}"),
+            }
+        }
+        let fig = |n: &str| {
+            all.iter()
+                .filter(|l| paper_figure(&l.scenario) == Some(n))
+                .count()
+        };
+        assert!(fig("7") == 1 && fig("5") == 1 && fig("9A") >= 1);
+    }
 
     /// Every shipped scenario's figures have a title of their own (the three-human files once
     /// shared one), and a title names no rule set but the one the run uses (the plan files once

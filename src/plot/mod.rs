@@ -236,6 +236,10 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
                 ));
             }
             let title = captions::figure_title(&run.scenario, "internal state, paths and Δq");
+            // The panels start at B, as the paper's; its A (a photograph) and any letter that
+            // shows something else there are said in the footer.
+            let mut composite_footer = footer.to_vec();
+            composite_footer.push(captions::paper_panels(&run.scenario));
             let d = d.beside_state();
             // As the paper lays them out: B and C side by side, D under both.
             let letter = |l: &str| Some(l.to_string());
@@ -247,7 +251,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
                         vec![(letter("B"), &b as &dyn Panel), (letter("C"), &c)],
                         vec![(letter("D"), &d)],
                     ],
-                    &footer,
+                    &composite_footer,
                     layout::DOUBLE,
                 )?,
             ));
