@@ -84,10 +84,11 @@ pub(crate) struct Spot {
     covered: usize,
 }
 
-/// What a candidate box hits: (outside the plot, labels overprinted or crossed by its leader,
-/// markers overprinted, drawn lines crossed by the box, drawn lines crossed by its leader, data
-/// points covered). Ordered: the least bad first, overprinting text the worst.
-type Cost = (bool, usize, usize, usize, usize, usize);
+/// What a candidate box hits: (outside the plot, labels overprinted or crossed by its leader
+/// and leaders its leader crosses, markers overprinted, drawn lines crossed by the box, drawn
+/// lines crossed by its leader, how long its leader is and runs along lines, data points
+/// covered). Ordered: the least bad first, overprinting text the worst.
+type Cost = (bool, usize, usize, usize, usize, usize, usize);
 
 /// A candidate's rank: (outside the plot, not clear), then its cost.
 type Rank = ((bool, bool), Cost);
@@ -101,6 +102,8 @@ pub(crate) struct Room {
     labels: Vec<Rect>,
     markers: Vec<Rect>,
     segments: Vec<(Pt, Pt)>,
+    /// The leaders taken so far (also in `segments`): no other leader may cross one.
+    leaders: Vec<(Pt, Pt)>,
     points: Vec<Pt>,
 }
 
@@ -112,6 +115,7 @@ impl Room {
             labels: Vec::new(),
             markers: Vec::new(),
             segments: Vec::new(),
+            leaders: Vec::new(),
             points: Vec::new(),
         }
     }
@@ -177,6 +181,12 @@ impl Room {
                 .filter(|(a, b)| region.hit_by(*a, *b))
                 .copied()
                 .collect(),
+            leaders: self
+                .leaders
+                .iter()
+                .filter(|(a, b)| region.hit_by(*a, *b))
+                .copied()
+                .collect(),
             points: self
                 .points
                 .iter()
@@ -193,12 +203,19 @@ impl Room {
         let padded = r.grown(pad);
         let mut labels = self.labels.iter().filter(|p| p.overlaps(&padded)).count();
         let markers = self.markers.iter().filter(|p| p.overlaps(&padded)).count();
-        let mut led = 0;
+        let (mut led, mut along) = (0, 0);
         if let Some((a, e)) = leader {
+            // A leader crossing a label or another leader (an X of two leaders) is as bad as
+            // overprinting text: either can be read as pointing at the wrong point.
             labels += self
                 .labels
                 .iter()
                 .filter(|l| l.grown(pad * 0.5).hit_by(a, e))
+                .count();
+            labels += self
+                .leaders
+                .iter()
+                .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
                 .count();
             led = self
                 .segments
@@ -211,8 +228,53 @@ impl Room {
             .iter()
             .filter(|(a, e)| padded.hit_by(*a, *e))
             .count();
+        if let Some(l) = leader {
+            // Only a box that could be clear needs the finer measure (it is the slow part).
+            along = if labels == 0 && markers == 0 && crossed == 0 {
+                self.leader_badness(l, pad)
+            } else {
+                ((l.1.0 - l.0.0).hypot(l.1.1 - l.0.1) / pad).round() as usize
+            };
+        }
         let covered = self.points.iter().filter(|p| padded.contains(**p)).count();
-        (out, labels, markers, crossed, led, covered)
+        (out, labels, markers, crossed, led, along, covered)
+    }
+
+    /// How bad a leader from `a` to `e` is besides what it crosses: its length, and (four
+    /// times as much) the length of it that runs within 2.5 `pad` of a drawn line, where it reads
+    /// as part of that line or as pointing along it; in units of `pad`, so that no leader at
+    /// all is best and a short one beside its point next.
+    fn leader_badness(&self, (a, e): (Pt, Pt), pad: f64) -> usize {
+        let len = (e.0 - a.0).hypot(e.1 - a.1);
+        // Within half a line of text: near enough to be read as running along the line.
+        let near = pad * 2.5;
+        let around = Rect {
+            x0: a.0.min(e.0),
+            y0: a.1.min(e.1),
+            x1: a.0.max(e.0),
+            y1: a.1.max(e.1),
+        }
+        .grown(near);
+        let lines: Vec<&(Pt, Pt)> = self
+            .segments
+            .iter()
+            .filter(|s| around.hit_by(s.0, s.1) && !self.leaders.contains(s))
+            .collect();
+        if lines.is_empty() {
+            return (len / pad).round() as usize;
+        }
+        let steps = (len / (pad * 0.5)).ceil().max(1.0) as usize;
+        let beside = (0..=steps)
+            .filter(|k| {
+                let f = *k as f64 / steps as f64;
+                let p = (a.0 + f * (e.0 - a.0), a.1 + f * (e.1 - a.1));
+                lines
+                    .iter()
+                    .any(|(u, v)| distance_to_segment(p, (*u, *v)) < near)
+            })
+            .count();
+        let along = beside as f64 * len / steps as f64;
+        ((len + 4.0 * along) / pad).round() as usize
     }
 
     /// The leader from the point `at` to the box `r`, when the box lies farther than twice
@@ -236,6 +298,26 @@ impl Room {
     /// clear, the least bad one. An optional label (`always` false) tries only near places and
     /// is `None` where it would not be clear or would cover data.
     pub(crate) fn find(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
+        self.search(at, w, h, gap, always, false)
+    }
+
+    /// As [`Room::find`] with `always`, but above or below the point (centred on it) wherever
+    /// such a place is clear: a count that belongs to the middle of an outline.
+    pub(crate) fn find_above_below(&self, at: Pt, w: f64, h: f64, gap: f64) -> Option<Spot> {
+        self.search(at, w, h, gap, false, true)
+            .filter(|s| s.clear)
+            .or_else(|| self.find(at, w, h, gap, true))
+    }
+
+    fn search(
+        &self,
+        at: Pt,
+        w: f64,
+        h: f64,
+        gap: f64,
+        always: bool,
+        vertical: bool,
+    ) -> Option<Spot> {
         let (ax, ay) = at;
         // Labels, markers and lines keep a little space between them, not only apart.
         let pad = h * 0.22;
@@ -278,6 +360,10 @@ impl Room {
         let mut offsets = Vec::new();
         for k in rings {
             let d = gap * k;
+            if vertical {
+                offsets.extend([(-w / 2.0, -d - h), (-w / 2.0, d)]);
+                continue;
+            }
             offsets.extend([
                 (d, -h / 2.0),
                 (-d - w, -h / 2.0),
@@ -296,7 +382,7 @@ impl Room {
         let judge = |r: Rect| -> (Cost, Spot) {
             let leader = Self::leader(at, &r, gap, inner);
             let cost = near.cost(&r, leader, pad);
-            let (out, labels, markers, crossed, _, covered) = cost;
+            let (out, labels, markers, crossed, _, _, covered) = cost;
             let clear = !out && labels == 0 && markers == 0 && crossed == 0;
             (
                 cost,
@@ -318,8 +404,13 @@ impl Room {
                 best = Some((rank(&cost), spot));
             }
         }
-        // Nothing clear near the point: a grid around it, nearest first, half a line apart.
-        if always && !best.as_ref().is_some_and(|(_, s)| s.clear) {
+        // Nothing clear next to the point (clear only out at a leader's end, or not at all): a
+        // grid around it, nearest first, half a line apart.
+        if always
+            && !best
+                .as_ref()
+                .is_some_and(|(_, s)| s.clear && s.leader.is_none())
+        {
             let reach = gap * 7.0 + w / 2.0;
             let step = h / 2.0;
             let n = (reach / step).ceil() as i32;
@@ -368,8 +459,20 @@ impl Room {
         self.labels.push(spot.rect);
         if let Some((a, b)) = spot.leader {
             self.segments.push((a, b));
+            self.leaders.push((a, b));
         }
     }
+}
+
+/// Where [`Placer::place`] may put a label.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Mode {
+    /// Anywhere, the best place there is.
+    Always,
+    /// Only near the point and clear, else nowhere.
+    IfClear,
+    /// Above or below the point (centred) where clear, else anywhere.
+    AboveBelow,
 }
 
 /// Places labels in a chart (see the module's documentation).
@@ -430,7 +533,7 @@ impl Placer {
         fill: &RGBColor,
         gap: f64,
     ) -> Result<bool> {
-        self.place(chart, at, text, size, fill, gap, true)
+        self.place(chart, at, text, (size, fill), gap, Mode::Always)
     }
 
     /// As [`Placer::label`], but draws nothing where no clear place is found near the point
@@ -444,24 +547,28 @@ impl Placer {
         fill: &RGBColor,
         gap: f64,
     ) -> Result<bool> {
-        self.place(chart, at, text, size, fill, gap, false)
+        self.place(chart, at, text, (size, fill), gap, Mode::IfClear)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn place(
+    /// Draws `text` next to `at` where `mode` allows (see [`Placer::label`]).
+    pub(crate) fn place(
         &mut self,
         chart: &Chart,
         at: (f64, f64),
         text: &str,
-        size: f64,
-        fill: &RGBColor,
+        (size, fill): (f64, &RGBColor),
         gap: f64,
-        always: bool,
+        mode: Mode,
     ) -> Result<bool> {
         let text = shown(text);
         let (ax, ay) = Self::px(chart, at);
         let (w, h) = (font::width(&text, size), size);
-        let Some(spot) = self.room.find((ax, ay), w, h, gap, always) else {
+        let found = match mode {
+            Mode::Always => self.room.find((ax, ay), w, h, gap, true),
+            Mode::IfClear => self.room.find((ax, ay), w, h, gap, false),
+            Mode::AboveBelow => self.room.find_above_below((ax, ay), w, h, gap),
+        };
+        let Some(spot) = found else {
             return Ok(false);
         };
         self.room.take(&spot);
@@ -489,6 +596,18 @@ fn segments_cross((a, b): (Pt, Pt), (c, d): (Pt, Pt)) -> bool {
     let (d1, d2) = (side(c, d, a), side(c, d, b));
     let (d3, d4) = (side(a, b, c), side(a, b, d));
     d1 * d2 <= 0.0 && d3 * d4 <= 0.0 && (d1 != 0.0 || d2 != 0.0 || d3 != 0.0 || d4 != 0.0)
+}
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn distance_to_segment(p: Pt, (a, b): (Pt, Pt)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let l2 = dx * dx + dy * dy;
+    let f = if l2 == 0.0 {
+        0.0
+    } else {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+    };
+    (p.0 - a.0 - f * dx).hypot(p.1 - a.1 - f * dy)
 }
 
 /// How far to move the span `lo..hi` so that it lies inside `min..max`; a span longer than
@@ -570,11 +689,12 @@ mod tests {
     /// Over many random plots (lines, markers, labels of many lengths): wherever a place free
     /// of every drawn line, label and marker exists near a point, its label goes to a free
     /// place, and a label said to be clear crosses no line, overprints no label and its
-    /// leader crosses no label (issue 19: labels crossed by paths and leaders).
+    /// leader crosses no label and no other leader (issue 19: labels crossed by paths and
+    /// leaders, leaders crossing in an X).
     #[test]
     fn labels_cross_no_line_and_no_label_where_there_is_room() {
         let mut g = Lcg(19);
-        let (mut free, mut placed) = (0, 0);
+        let (mut free, mut placed, mut leaders) = (0, 0, 0);
         for _ in 0..300 {
             let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
             for _ in 0..(2 + (g.next() * 8.0) as usize) {
@@ -601,6 +721,12 @@ mod tests {
                 if room_for_it {
                     free += 1;
                     assert!(spot.clear, "a free place existed near {at:?} for {w} × {h}");
+                    // Next to its own point, not out at the end of a leader.
+                    assert!(
+                        spot.leader.is_none(),
+                        "a free place existed near {at:?}, but the label went out to {:?}",
+                        spot.rect
+                    );
                 }
                 if spot.clear {
                     placed += 1;
@@ -611,6 +737,13 @@ mod tests {
                     assert!(!room.labels().iter().any(|l| l.overlaps(&r)));
                     if let Some((a, e)) = spot.leader {
                         assert!(!room.labels().iter().any(|l| l.hit_by(a, e)));
+                        // No two leaders cross (issue 19: an X of leaders in three_humans_plan).
+                        assert!(
+                            !room.leaders.iter().any(|l| segments_cross((a, e), *l)),
+                            "the leader {:?} crosses another",
+                            (a, e)
+                        );
+                        leaders += 1;
                     }
                 }
                 room.take(&spot);
@@ -618,6 +751,8 @@ mod tests {
         }
         // The plots are neither all empty nor all full.
         assert!(free > 500 && placed > free, "{free} free, {placed} placed");
+        // Some clear labels did need a leader, so the leaders' rule was put to the test.
+        assert!(leaders > 20, "{leaders} leaders");
     }
 
     #[test]

@@ -471,6 +471,14 @@ impl Panel for StatePanel<'_> {
             .map(|a| first_step(&a.label))
             .collect();
         v.extend(fraction_note(&labels));
+        if self.shown().is_some() {
+            // The distances the reader sees between the ends and the marks they stop at.
+            v.push(format!(
+                "Predicted ends: the robot's {} m short of a human it meets, else at its \
+                 target; a human's in danger on the location.",
+                self.run.scenario.layer.stop_distance
+            ));
+        }
         v
     }
 }

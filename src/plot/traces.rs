@@ -13,7 +13,7 @@ use super::captions;
 use super::data::RunData;
 use super::layout::{self, Area, Entry, Mark, Panel, TEXT, entry, rgb};
 use super::palette::Role;
-use super::placer::Placer;
+use super::placer::{Mode, Placer};
 use crate::error::Result;
 
 /// Trials whose paths are drawn at most; the others are summarised in the notes.
@@ -397,6 +397,21 @@ impl Panel for TracesPanel<'_> {
         }
         arena::avoid_locations(&chart, &mut placer, s);
         arena::label_locations(&chart, &mut placer, s)?;
+        // Every outline round several trials says how many, above or below its middle (so that
+        // it is not read as a neighbouring outline's), before the longer labels take the room
+        // there; a single end needs none.
+        for c in rings.iter().filter(|c| c.ends.len() > 1) {
+            let ring = f64::from(RING) / metre;
+            let (_, _, off) = c.spine();
+            placer.place(
+                &chart,
+                c.centre(),
+                &format!("×{}", c.ends.len()),
+                (TEXT, &ink),
+                (ring + off) * metre + 8.0,
+                Mode::AboveBelow,
+            )?;
+        }
         // Who was harmed or intercepted, and when: at the end of the first drawn trial it
         // happened in.
         // The longest first: it has the fewest places it fits.
@@ -406,20 +421,6 @@ impl Panel for TracesPanel<'_> {
             if let Some(end) = end {
                 placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
             }
-        }
-        // A count beside the outline's right end (a single end needs none).
-        for c in rings.iter().filter(|c| c.counted && c.ends.len() > 1) {
-            let ring = f64::from(RING) / metre;
-            let (p, q, off) = c.spine();
-            let right = if q.0 >= p.0 { q } else { p };
-            placer.label(
-                &chart,
-                right,
-                &format!("×{}", c.ends.len()),
-                TEXT,
-                &ink,
-                (ring + off) * metre + 8.0,
-            )?;
         }
         for (i, t) in &marks[0] {
             let p = self.run.traces[0][0][*i];
@@ -521,6 +522,18 @@ impl Panel for TracesPanel<'_> {
         }
         let n = self.run.dq.len();
         let drawn = self.drawn();
+        // A human's harm (the robot's is wherever it came near, its cross at its path's end).
+        let outcomes = self.run.outcomes.iter().take(drawn);
+        if outcomes
+            .flat_map(|o| o.iter().skip(1))
+            .any(|o| o.outcome == "harmed")
+        {
+            v.push(format!(
+                "A human's harm cross marks where it halted, up to {d} m from the location \
+                 (the state panel's crossed ring, a predicted end, lies on it).",
+                d = s.world.collision_distance
+            ));
+        }
         if n > drawn {
             v.push(format!(
                 "Paths of trials 0–{} drawn; the outcomes below count all {n} trials.",
@@ -588,9 +601,6 @@ struct Cluster {
     agent: usize,
     /// The ends, metres.
     ends: Vec<(f64, f64)>,
-    /// Whether the agent's interceptions fall into several clusters, so that each of more than
-    /// one end says how many trials it holds.
-    counted: bool,
 }
 
 /// The radius of an interception's ring, in drawing units.
@@ -661,8 +671,7 @@ impl Cluster {
 
 /// Agents' ends (metres) in clusters: an end within `within` of one of a cluster's (the same
 /// agent's) joins it, so clusters of an agent lie at least `within` apart; in order of agent and
-/// place, whatever the order the ends came in. An agent's clusters are counted when it has
-/// several.
+/// place, whatever the order the ends came in.
 fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
     let mut rings: Vec<Cluster> = Vec::new();
     for &(agent, end) in ends {
@@ -676,7 +685,6 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
         let mut joined = Cluster {
             agent,
             ends: vec![end],
-            counted: false,
         };
         let mut rest = Vec::new();
         for c in rings.drain(..) {
@@ -688,10 +696,6 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
         }
         rest.push(joined);
         rings = rest;
-    }
-    for i in 0..rings.len() {
-        let agent = rings[i].agent;
-        rings[i].counted = rings.iter().filter(|c| c.agent == agent).count() > 1;
     }
     rings.sort_by(|x, y| {
         (x.agent, x.centre().0, x.centre().1)
@@ -729,11 +733,8 @@ mod tests {
         ends.push((1, (1.5, 0.9)));
         ends.push((2, (0.57, 0.78)));
         let c = clusters(&ends, within);
-        let sizes: Vec<(usize, usize, bool)> = c
-            .iter()
-            .map(|c| (c.agent, c.ends.len(), c.counted))
-            .collect();
-        assert_eq!(sizes, [(1, 5, true), (1, 1, true), (2, 1, false)]);
+        let sizes: Vec<(usize, usize)> = c.iter().map(|c| (c.agent, c.ends.len())).collect();
+        assert_eq!(sizes, [(1, 5), (1, 1), (2, 1)]);
         // The outline goes round every end of its cluster, at least a ring's radius out.
         for cl in &c {
             let outline = cl.outline(ring);
