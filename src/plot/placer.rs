@@ -426,8 +426,15 @@ impl Room {
                 (nx - ax).hypot(ny - ay)
             };
             grid.sort_by(|p, q| dist(p).total_cmp(&dist(q)));
-            // The first clear box, or one a little farther out whose leader crosses fewer lines.
-            let mut until = f64::INFINITY;
+            // The first clear box, or one a little farther out whose leader crosses fewer lines;
+            // where a clear box with a leader was found already, only nearer ones are tried.
+            let mut until = match &best {
+                Some((_, s)) if s.clear => {
+                    let r = s.rect;
+                    (ax.clamp(r.x0, r.x1) - ax).hypot(ay.clamp(r.y0, r.y1) - ay)
+                }
+                _ => f64::INFINITY,
+            };
             for p in grid {
                 let d = dist(&p);
                 if d > until {
