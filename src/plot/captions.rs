@@ -265,7 +265,7 @@ pub(crate) fn human_label(s: &Scenario, i: usize) -> String {
 }
 
 /// The paper's figure this scenario reproduces: "7" of "(…, paper figure 7)", "9A", "S2".
-fn paper_figure(s: &Scenario) -> Option<&str> {
+pub(crate) fn paper_figure(s: &Scenario) -> Option<&str> {
     let rest = s.description.split("paper figure ").nth(1)?;
     let end = rest
         .find(|c: char| !c.is_ascii_alphanumeric())

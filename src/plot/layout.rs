@@ -460,6 +460,9 @@ impl Panel for Uncaptioned<'_> {
     fn legend(&self) -> Vec<Entry> {
         self.0.legend()
     }
+    fn legend_by_rows(&self) -> bool {
+        self.0.legend_by_rows()
+    }
     fn notes(&self) -> Vec<String> {
         self.0.notes()
     }

@@ -323,23 +323,10 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
     layout::shared(&title, &letters, &footer, (width, runs.len()))
 }
 
-/// The paper's figure a title names ("9A" of "Two humans, one fast (paper figure 9A)"), so that
-/// a file named after which human is fast (`two_humans_fast_b`) says which panel it is.
-fn paper_figure(title: &str) -> Option<&str> {
-    let (_, rest) = title.split_once("paper figure ")?;
-    let end = rest
-        .find(|c: char| !c.is_ascii_alphanumeric())
-        .unwrap_or(rest.len());
-    (end > 0).then(|| &rest[..end])
-}
-
 /// " (paper 9A)" after a run's file name where the runs side by side are of different figures
 /// of the paper (where all are of one, the title says which).
 fn paper_of(run: &RunData, runs: &[RunData]) -> String {
-    let of = |r: &RunData| {
-        let t = captions::experiment_title(&r.scenario);
-        paper_figure(&t).map(str::to_string)
-    };
+    let of = |r: &RunData| captions::paper_figure(&r.scenario).map(str::to_string);
     let mine = of(run);
     match &mine {
         Some(f) if runs.iter().any(|r| of(r) != mine) => format!(" (paper {f})"),

@@ -198,8 +198,10 @@ pub(crate) fn read(
         }
         groups.entry(label).or_default().push(point);
     }
-    // Series in order of their values: numerically where both are numbers ("5, 10, 20", not
-    // "10, 20, 5"), else in the order the sweep ran them (the sweep file's), key by key.
+    // Series in order of their values: numerically where every value of a key is a number
+    // ("5, 10, 20", not "10, 20, 5"), else in the order the sweep ran them (the sweep file's),
+    // key by key. (Deciding per pair would make the order circular where a key mixes numbers
+    // and words, which `sort_by` may reject.)
     let mut first: Vec<Vec<String>> = vec![Vec::new(); by.len()];
     for label in &order {
         for (seen, (_, v)) in first.iter_mut().zip(label) {
@@ -208,19 +210,23 @@ pub(crate) fn read(
             }
         }
     }
+    let numeric: Vec<bool> = first
+        .iter()
+        .map(|seen| seen.iter().all(|v| v.parse::<f64>().is_ok()))
+        .collect();
     order.sort_by(|a, b| {
         a.iter()
             .zip(b)
-            .zip(&first)
-            .map(
-                |(((_, u), (_, v)), seen)| match (u.parse::<f64>(), v.parse::<f64>()) {
-                    (Ok(x), Ok(y)) => x.total_cmp(&y),
+            .zip(first.iter().zip(&numeric))
+            .map(|(((_, u), (_, v)), (seen, numeric))| {
+                match (*numeric, u.parse::<f64>(), v.parse::<f64>()) {
+                    (true, Ok(x), Ok(y)) => x.total_cmp(&y),
                     _ => {
                         let rank = |w: &String| seen.iter().position(|s| s == w);
                         rank(u).cmp(&rank(v))
                     }
-                },
-            )
+                }
+            })
             .find(|o| o.is_ne())
             .unwrap_or(std::cmp::Ordering::Equal)
     });

@@ -493,8 +493,8 @@ impl Panel for TracesPanel<'_> {
             ));
         }
         if intercepted {
-            // One wording whether or not a count is drawn, so that side by side panels share
-            // the entry.
+            // The ×n wording only where some ring holds several trials (`shared_rings`); side
+            // by side, panels that differ there keep an entry each, with their letters.
             let text = if self.shared_rings() {
                 "intercepted by the robot; nearby ends share a ring, ×n: n trials"
             } else {
