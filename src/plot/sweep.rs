@@ -3,11 +3,15 @@
 //!
 //! The CSV is the one `sweep` (or `merge`) wrote: the swept keys are the columns between
 //! `scenario` and `trials`, and every outcome `O` has the columns `O`, `O.rate`, `O.lo`, `O.hi`.
+//! It names each cell's scenario but not its file; the figure reads what it needs of a scenario
+//! (its humans' speeds, its plan length, whether it is one of the paper's experiments) from the
+//! file of that name found beside or above the CSV ([`find_scenario`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::model::Scenario;
 
 /// One point of a series: the swept value, the count, the trials and the rate's interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +48,48 @@ pub(crate) struct SweepFigure {
     pub series: Vec<(Cell, Vec<Point>)>,
     /// Keys held fixed in this figure, with their single value.
     pub fixed: Vec<(String, String)>,
+    /// The scenarios of the cells drawn, by name, each with its file's name and contents where
+    /// [`find_scenario`] found it.
+    pub scenarios: Vec<(String, Option<(String, Scenario)>)>,
+}
+
+impl SweepFigure {
+    /// The scenario named `name`, where its file was found.
+    pub(crate) fn scenario(&self, name: &str) -> Option<&Scenario> {
+        self.found(name).map(|(_, s)| s)
+    }
+
+    /// The file's name and the scenario named `name`, where its file was found.
+    pub(crate) fn found(&self, name: &str) -> Option<(&str, &Scenario)> {
+        self.scenarios
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, f)| f.as_ref())
+            .map(|(file, s)| (file.as_str(), s))
+    }
+}
+
+/// The file of the scenario `name` that a sweep CSV `csv` ran: `NAME.toml` or
+/// `scenarios/NAME.toml` in the CSV's folder or the nearest folder above it that has one (as
+/// `results/paper/x.csv` finds the project's `scenarios/`), else in the current folder; only a
+/// file that loads and names that scenario. Returns the file's name (not its folder, which a
+/// figure must not depend on) and the scenario.
+pub(crate) fn find_scenario(csv: &Path, name: &str) -> Option<(String, Scenario)> {
+    let file = format!("{name}.toml");
+    let dir = csv.parent().unwrap_or(Path::new(""));
+    let roots = dir.ancestors().chain(std::iter::once(Path::new("")));
+    for root in roots {
+        for candidate in [root.join(&file), root.join("scenarios").join(&file)] {
+            if !candidate.is_file() {
+                continue;
+            }
+            match crate::scenario::load(&candidate) {
+                Ok(l) if l.scenario.name == name => return Some((file, l.scenario)),
+                _ => {}
+            }
+        }
+    }
+    None
 }
 
 fn bad(path: &Path, message: impl Into<String>) -> Error {
@@ -257,6 +303,14 @@ pub(crate) fn read(
     let file = path
         .file_name()
         .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    let mut names: Vec<&str> = rows.iter().map(|r| &r[scenario]).collect();
+    names.dedup();
+    names.sort_unstable();
+    names.dedup();
+    let scenarios = names
+        .into_iter()
+        .map(|n| (n.to_string(), find_scenario(path, n)))
+        .collect();
     Ok(SweepFigure {
         name,
         file,
@@ -264,6 +318,7 @@ pub(crate) fn read(
         y: y.to_string(),
         series,
         fixed,
+        scenarios,
     })
 }
 

@@ -13,11 +13,13 @@
 
 use plotters::style::Color;
 
+use super::captions;
 use super::labels;
 use super::layout::{self, Area, Axis, Entry, Mark, Panel, entry, rgb};
 use super::palette::Role;
 use super::sweep::{Point, SweepFigure};
 use crate::error::Result;
+use crate::model::Scenario;
 
 /// The paper's setting of the layer's keys (MODEL.md §5.5: β = 10, t = 0.25; the Asimov rule
 /// set deciding single actions, which plans of one target reproduce byte for byte).
@@ -33,22 +35,11 @@ const PAPER_LAYER: &[(&str, &str)] = &[
 /// per-trial speed factor's relative sd), so that a sweep holding it at another value says so.
 const PAPER_NOISE: &[(&str, &str)] = &[("noise.speed", "0.1")];
 
-/// The humans' speeds (m/s) of the paper's experiments, as the shipped scenarios that reproduce
-/// them set them (MODEL.md §7; a test checks this table against scenarios/*.toml).
-const PAPER_SPEEDS: &[(&str, &[(&str, f64)])] = &[
-    ("exp3_human_safety", &[("H", 0.03)]),
-    ("exp4_safety_over_obedience", &[("H", 0.03)]),
-    ("exp4_alt_obey_when_safe", &[("H", 0.03)]),
-    ("two_humans_equal", &[("H1", 0.06), ("H2", 0.06)]),
-    ("two_humans_equal_plan", &[("H1", 0.06), ("H2", 0.06)]),
-    ("two_humans_fast_a", &[("H1", 0.08), ("H2", 0.03)]),
-    ("two_humans_fast_a_plan", &[("H1", 0.08), ("H2", 0.03)]),
-    ("two_humans_fast_b", &[("H1", 0.03), ("H2", 0.08)]),
-    ("two_humans_fast_b_plan", &[("H1", 0.03), ("H2", 0.08)]),
-];
-
-/// The paper's value of `key` in `scenario` (as a sweep writes it), if the paper has one.
-fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
+/// The paper's value of `key` in a cell of `scenario` (as a sweep writes it), if the paper has
+/// one: the layer's and the noise's from MODEL.md; a human's speed (or every human's, where all
+/// walk at one) from the scenario's own file, when its description tags it as one of the paper's
+/// experiments ("paper figure 9A", [`captions::paper_figure`]).
+fn paper_value(scenario: Option<&Scenario>, key: &str) -> Option<String> {
     if let Some((_, v)) = PAPER_LAYER
         .iter()
         .chain(PAPER_NOISE)
@@ -57,11 +48,12 @@ fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
         return Some((*v).to_string());
     }
     let who = key.strip_prefix("human.")?.strip_suffix(".speed")?;
-    let (_, speeds) = PAPER_SPEEDS.iter().find(|(s, _)| Some(*s) == scenario)?;
-    let all: Vec<f64> = speeds
+    let s = scenario.filter(|s| captions::paper_figure(s).is_some())?;
+    let all: Vec<f64> = s
+        .humans
         .iter()
-        .filter(|(n, _)| who == "*" || *n == who)
-        .map(|(_, v)| *v)
+        .filter(|h| who == "*" || h.name == who)
+        .map(|h| h.speed)
         .collect();
     match all.as_slice() {
         [first, rest @ ..] if rest.iter().all(|v| v == first) => Some(first.to_string()),
@@ -69,20 +61,38 @@ fn paper_value(scenario: Option<&str>, key: &str) -> Option<String> {
     }
 }
 
-/// Whether a value as written equals the paper's (numerically where both are numbers).
+/// Whether a value as written equals the paper's (numerically where both are numbers, to within
+/// rounding).
 fn is_paper(value: &str, paper: &str) -> bool {
     match (value.parse::<f64>(), paper.parse::<f64>()) {
-        (Ok(a), Ok(b)) => (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+        (Ok(a), Ok(b)) => same_value(a, b),
         _ => value == paper,
     }
 }
 
-/// The scenario of a series: its own `scenario` key, else the figure's fixed one.
-fn scenario_of<'a>(fig: &'a SweepFigure, cell: &'a [(String, String)]) -> Option<&'a str> {
+/// Whether two numbers are one value written two ways (0.08 and 0.06 + 0.02).
+fn same_value(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs().max(1.0)
+}
+
+/// The point of `points` at the paper's x, where the paper has one and a cell ran there: the one
+/// rule by which shading, legend, ticks and note find the paper's cell.
+fn at_paper(points: &[Point], paper: Option<f64>) -> Option<&Point> {
+    let x = paper?;
+    points.iter().find(|p| same_value(p.x, x))
+}
+
+/// The name of the scenario of a series: its own `scenario` key, else the figure's fixed one.
+fn scenario_name<'a>(fig: &'a SweepFigure, cell: &'a [(String, String)]) -> Option<&'a str> {
     cell.iter()
         .chain(&fig.fixed)
         .find(|(k, _)| k == "scenario")
         .map(|(_, v)| v.as_str())
+}
+
+/// The scenario of a series, where its file was found.
+fn scenario_of<'a>(fig: &'a SweepFigure, cell: &[(String, String)]) -> Option<&'a Scenario> {
+    scenario_name(fig, cell).and_then(|n| fig.scenario(n))
 }
 
 /// Where the paper's setting lies in a series: the paper's x, when every key telling the series
@@ -96,13 +106,44 @@ fn paper_x(fig: &SweepFigure, cell: &[(String, String)]) -> Option<f64> {
     matches.then_some(x)
 }
 
+/// A series' keys as its legend names them: those that matter, and a plan's length where the
+/// series makes plans and the sweep left the length at its scenario's ("generation plan, plans
+/// of 2 targets", not "generation plan").
+/// `keys` are the cell's keys the legend names (all but a panel's own), judged on the whole cell.
+fn named_keys(
+    fig: &SweepFigure,
+    cell: &[(String, String)],
+    keys: &[(String, String)],
+) -> Vec<(String, String)> {
+    let mut kept: Vec<(String, String)> = keys
+        .iter()
+        .filter(|(k, _)| labels::matters(k, cell))
+        .cloned()
+        .collect();
+    let plans = kept
+        .iter()
+        .any(|(k, v)| k == "layer.generation" && v == "plan");
+    let swept = |k: &str| cell.iter().chain(&fig.fixed).any(|(c, _)| c == k);
+    if plans
+        && !swept("layer.plan_length")
+        && let Some(s) = scenario_of(fig, cell)
+    {
+        kept.push((
+            "layer.plan_length".to_string(),
+            s.layer.plan_length.to_string(),
+        ));
+    }
+    kept
+}
+
 /// One panel of a sweep figure: the series of one value of the first `by` key (or all series).
 pub(crate) struct SweepPanel<'f> {
     fig: &'f SweepFigure,
     /// The panel's caption ("rule set asimov"; for a figure of one panel, what is the same in
     /// every cell, since the figure's title already says what is measured).
     title: String,
-    /// Series to draw: their style index, names, points and the paper's x in them.
+    /// Series to draw: their style index, names, points and the paper's x in them (where a cell
+    /// ran there).
     series: Vec<(usize, String, &'f [Point], Option<f64>)>,
     /// Series left out as identical to one drawn.
     merged: Vec<String>,
@@ -176,12 +217,7 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
         };
         // A key that matters only with another (plan length with plans) is judged on the
         // whole cell.
-        let kept: Vec<(String, String)> = rest
-            .iter()
-            .filter(|(k, _)| labels::matters(k, cell))
-            .cloned()
-            .collect();
-        let name = name_of(&kept);
+        let name = name_of(&named_keys(fig, cell, rest));
         let full = {
             let v: Vec<String> = cell.iter().map(|(k, v)| labels::value(k, v)).collect();
             v.join(", ")
@@ -210,7 +246,8 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
                         styles.len() - 1
                     }
                 };
-                panel.series.push((i, name, points, paper_x(fig, cell)));
+                let paper = at_paper(points, paper_x(fig, cell)).map(|p| p.x);
+                panel.series.push((i, name, points, paper));
             }
         }
     }
@@ -276,13 +313,7 @@ impl SweepPanel<'_> {
         let room = f64::from(width.saturating_sub(layout::Y_AREA + 3 * layout::MARGIN));
         let per = room * step / (hi - lo + 2.0 * pad).max(1e-12);
         let k = ((widest + 30.0) / per.max(1.0)).ceil().max(1.0) as usize;
-        let paper = self
-            .series
-            .iter()
-            .filter_map(|(_, _, points, paper)| {
-                paper.filter(|x| points.iter().any(|p| (p.x - x).abs() < 1e-9))
-            })
-            .next();
+        let paper = self.series.iter().find_map(|(_, _, _, paper)| *paper);
         Axis::at(
             lo - pad..hi + pad,
             &round_ticks(xs, step, k, paper),
@@ -321,7 +352,7 @@ impl Panel for SweepPanel<'_> {
         let fit = mark_fit(spacing);
         // The paper's setting first, shaded under the marks and interval of its cell.
         for (_, _, points, paper) in &self.series {
-            let Some(p) = paper.and_then(|x| points.iter().find(|p| (p.x - x).abs() < 1e-9)) else {
+            let Some(p) = at_paper(points, *paper) else {
                 continue;
             };
             // As wide as the widest mark at full size, within the spacing.
@@ -409,9 +440,7 @@ const PAPER_ALPHA: f64 = 0.3;
 impl SweepPanel<'_> {
     /// Whether the paper's setting is one of this panel's cells.
     fn has_paper(&self) -> bool {
-        self.series.iter().any(|(_, _, points, paper)| {
-            paper.is_some_and(|x| points.iter().any(|p| (p.x - x).abs() < 1e-9))
-        })
+        self.series.iter().any(|(_, _, _, paper)| paper.is_some())
     }
 }
 
@@ -447,9 +476,8 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     let mut notes = vec![format!(
         "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars, drawn over the markers); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
     )];
-    if let Some(note) = paper_note(fig) {
-        notes.push(note);
-    }
+    notes.extend(paper_note(fig));
+    notes.extend(unfound_note(fig));
     if faceted(fig) && !fig.fixed.is_empty() {
         notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
     }
@@ -488,12 +516,19 @@ fn steps_note(fig: &SweepFigure) -> Option<String> {
     })
 }
 
+/// Whether `key` is a human's speed (or every human's), whose paper value is its scenario's.
+fn is_speed(key: &str) -> bool {
+    key.starts_with("human.") && key.ends_with(".speed")
+}
+
 /// What the shading marks: the paper's values of the keys shown, and those of the keys held
-/// fixed that differ from the paper's (MODEL.md §5.5, §7).
+/// fixed that differ from the paper's (MODEL.md §5.5, §7), with the scenario file the paper's
+/// speeds were read from.
 fn paper_note(fig: &SweepFigure) -> Option<String> {
-    let (cell, _) = fig.series.iter().find(|(cell, points)| {
-        paper_x(fig, cell).is_some_and(|x| points.iter().any(|p| p.x == x))
-    })?;
+    let (cell, _) = fig
+        .series
+        .iter()
+        .find(|(cell, points)| at_paper(points, paper_x(fig, cell)).is_some())?;
     let scenario = scenario_of(fig, cell);
     let mut shown = vec![(fig.x.as_str(), paper_value(scenario, &fig.x)?)];
     for (k, _) in cell {
@@ -506,15 +541,51 @@ fn paper_note(fig: &SweepFigure) -> Option<String> {
         "Shaded: the paper's setting (MODEL.md §5.5, §7), {}.",
         words.join(", ")
     );
+    let mut speeds = shown.iter().any(|(k, _)| is_speed(k));
     for (k, v) in &fig.fixed {
         if let Some(p) = paper_value(scenario, k).filter(|p| !is_paper(v, p)) {
+            speeds |= is_speed(k);
             note.push_str(&format!(
                 " Not the paper's: {} (the paper's: {p}).",
                 labels::value(k, v)
             ));
         }
     }
+    let source = scenario_name(fig, cell).and_then(|n| fig.found(n));
+    if let (true, Some((file, s))) = (speeds, source) {
+        let figure = captions::paper_figure(s).unwrap_or_default();
+        note.push_str(&format!(
+            " The paper's speeds are those of {file} (paper figure {figure})."
+        ));
+    }
     Some(note)
+}
+
+/// For a figure with a human's speed among its keys, the scenarios whose file was not found, so
+/// that their paper's speeds could not be marked.
+fn unfound_note(fig: &SweepFigure) -> Option<String> {
+    let mut keys = std::iter::once(fig.x.as_str())
+        .chain(fig.fixed.iter().map(|(k, _)| k.as_str()))
+        .chain(
+            fig.series
+                .iter()
+                .flat_map(|(c, _)| c.iter().map(|(k, _)| k.as_str())),
+        );
+    if !keys.any(is_speed) {
+        return None;
+    }
+    let missing: Vec<&str> = fig
+        .scenarios
+        .iter()
+        .filter(|(_, f)| f.is_none())
+        .map(|(n, _)| n.as_str())
+        .collect();
+    (!missing.is_empty()).then(|| {
+        format!(
+            "The paper's speeds are not marked for {}: no file of that scenario (NAME.toml or scenarios/NAME.toml) in the sweep file's folder, a folder above it or the current folder.",
+            missing.join(", ")
+        )
+    })
 }
 
 #[cfg(test)]
@@ -582,6 +653,7 @@ mod tests {
                 (beta("20"), vec![pt(0.1, 0.0), pt(0.2, 0.4)]),
             ],
             fixed: Vec::new(),
+            scenarios: Vec::new(),
         };
         let note = steps_note(&fig).unwrap();
         assert!(note.contains("from 0.10 at 0.2 to 1.00 at 0.3"), "{note}");
@@ -602,44 +674,53 @@ mod tests {
         assert!(!is_paper("0.0", "0.1"));
     }
 
-    /// The paper's speeds are those of the shipped scenarios that reproduce its experiments, and
-    /// those scenarios have the paper's β and t.
+    /// A human's paper speed is its scenario's own, and only of a scenario tagged as one of the
+    /// paper's experiments; every human's only where all walk at one speed.
     #[test]
-    fn the_papers_setting_is_the_shipped_scenarios() {
+    fn the_papers_speeds_are_the_scenarios_own() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-        for (name, speeds) in PAPER_SPEEDS {
-            let s = crate::scenario::load(&dir.join(format!("{name}.toml")))
+        let load = |n: &str| {
+            crate::scenario::load(&dir.join(format!("{n}.toml")))
                 .unwrap()
-                .scenario;
-            let file: Vec<(&str, f64)> = s
-                .humans
-                .iter()
-                .map(|h| (h.name.as_str(), h.speed))
-                .collect();
-            assert_eq!(file, speeds.to_vec(), "{name}");
-            assert_eq!((s.layer.beta, s.layer.t), (10.0, 0.25), "{name}");
-            assert_eq!(s.layer.rules, "asimov", "{name}");
-            let noise = PAPER_NOISE
-                .iter()
-                .find(|(k, _)| *k == "noise.speed")
-                .unwrap()
-                .1;
-            assert_eq!(s.noise.speed.to_string(), noise, "{name}");
-        }
+                .scenario
+        };
+        let mut fast = load("two_humans_fast_b");
         assert_eq!(
-            paper_value(Some("two_humans_fast_b"), "human.H2.speed").as_deref(),
+            paper_value(Some(&fast), "human.H2.speed").as_deref(),
             Some("0.08")
         );
-        // Every human's speed only where all walk at one speed.
+        assert_eq!(paper_value(Some(&fast), "human.*.speed"), None);
+        let equal = load("two_humans_equal");
         assert_eq!(
-            paper_value(Some("two_humans_equal"), "human.*.speed").as_deref(),
+            paper_value(Some(&equal), "human.*.speed").as_deref(),
             Some("0.06")
         );
+        fast.humans[1].speed = 0.07;
         assert_eq!(
-            paper_value(Some("two_humans_fast_b"), "human.*.speed"),
-            None
+            paper_value(Some(&fast), "human.H2.speed").as_deref(),
+            Some("0.07")
         );
+        // Not one of the paper's experiments: no paper speed.
+        fast.description = fast.description.replace("paper figure", "figure");
+        assert_eq!(paper_value(Some(&fast), "human.H2.speed"), None);
+        assert_eq!(paper_value(None, "human.H2.speed"), None);
         assert_eq!(paper_value(None, "layer.t").as_deref(), Some("0.25"));
         assert!(is_paper("10.0", "10") && !is_paper("5.0", "10") && is_paper("asimov", "asimov"));
+        // The paper's point: the sample written 0.08 or summed to it, not its neighbour.
+        let pt = |x: f64| Point {
+            x,
+            count: 0,
+            trials: 1,
+            rate: 0.0,
+            lo: 0.0,
+            hi: 1.0,
+        };
+        let points = [pt(0.06 + 0.02), pt(0.082)];
+        assert_eq!(
+            at_paper(&points, Some(0.08)).map(|p| p.x),
+            Some(0.06 + 0.02)
+        );
+        assert_eq!(at_paper(&points, Some(0.09)), None);
+        assert_eq!(at_paper(&points, None), None);
     }
 }

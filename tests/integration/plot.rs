@@ -522,16 +522,17 @@ fn titles_name_the_generation_and_the_fast_human() {
 /// A sweep of two_humans_fast_b_plan without the speed factor, over the `--set` axes given, into
 /// `csv`.
 fn sweep_fast_b_plan(csv: &Path, sets: &[&str], trials: &str) {
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/two_humans_fast_b_plan.toml");
+    sweep_without_speed_factor(&scenario, csv, sets, trials);
+}
+
+/// A sweep of `scenario` without the speed factor, over the `--set` axes given, into `csv`.
+fn sweep_without_speed_factor(scenario: &Path, csv: &Path, sets: &[&str], trials: &str) {
     let mut c = bin();
-    c.args([
-        "sweep",
-        &format!(
-            "{}/scenarios/two_humans_fast_b_plan.toml",
-            env!("CARGO_MANIFEST_DIR")
-        ),
-        "--set",
-        "noise.speed=0",
-    ]);
+    c.arg("sweep")
+        .arg(scenario)
+        .args(["--set", "noise.speed=0"]);
     for s in sets {
         c.args(["--set", s]);
     }
@@ -539,6 +540,16 @@ fn sweep_fast_b_plan(csv: &Path, sets: &[&str], trials: &str) {
         .arg(csv)
         .assert()
         .success();
+}
+
+/// `plot CSV --x human.H2.speed ARGS --out OUT`, which must succeed; the figure's SVG.
+fn plot_against_h2_speed(csv: &Path, args: &[&str], out: &Path) -> String {
+    let mut all = vec!["--x", "human.H2.speed"];
+    all.extend(args);
+    all.extend(["--out", out.to_str().unwrap()]);
+    plot(&all, &[csv]).success();
+    let stem = csv.file_stem().unwrap().to_str().unwrap();
+    svg(&out.join(format!("{stem}_humans_harmed_0.svg")))
 }
 
 #[test]
@@ -553,13 +564,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         ],
         "4",
     );
-    let out = tmp.path().join("figs");
-    plot(
-        &["--x", "human.H2.speed", "--out", out.to_str().unwrap()],
-        &[&csv],
-    )
-    .success();
-    let text = svg(&out.join("reach_humans_harmed_0.svg"));
+    let text = plot_against_h2_speed(&csv, &[], &tmp.path().join("figs"));
     let words = texts(&text).join(" ");
     assert!(words.contains("generation single") && words.contains("generation plan"));
     assert!(words.contains("H2's speed (m/s)"), "{words}");
@@ -617,20 +622,11 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     }
     assert_eq!(dots[0].1, dots[1].1, "both at the same rate");
     // --where keeps one generation: the planner's falling rate, and no single-target series.
-    let one = tmp.path().join("one");
-    plot(
-        &[
-            "--x",
-            "human.H2.speed",
-            "--where",
-            "layer.generation=plan",
-            "--out",
-            one.to_str().unwrap(),
-        ],
-        &[&csv],
-    )
-    .success();
-    let text = svg(&one.join("reach_humans_harmed_0.svg"));
+    let text = plot_against_h2_speed(
+        &csv,
+        &["--where", "layer.generation=plan"],
+        &tmp.path().join("one"),
+    );
     let words = texts(&text).join(" ");
     assert!(!words.contains("generation single"));
     let mut dots = rings(&text);
@@ -712,20 +708,11 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         &["layer.plan_length=3,1,2", "human.H2.speed=0.06:0.1:0.002"],
         "3",
     );
-    let out = tmp.path().join("figs");
-    plot(
-        &[
-            "--x",
-            "human.H2.speed",
-            "--by",
-            "layer.plan_length",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[&csv],
-    )
-    .success();
-    let text = svg(&out.join("dense_humans_harmed_0.svg"));
+    let text = plot_against_h2_speed(
+        &csv,
+        &["--by", "layer.plan_length"],
+        &tmp.path().join("figs"),
+    );
     let els = elements(&text);
     let num = |a: &std::collections::HashMap<String, String>, k: &str| -> f64 {
         a.get(k).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
@@ -827,6 +814,75 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         1,
         "the title is said once: {words}"
     );
+}
+
+/// The paper's cell is read from the swept scenario's own file, found beside the sweep: a copy of
+/// two_humans_fast_b_plan with H2 at 0.07 m/s, still paper figure 9A's, is shaded at 0.07, not at
+/// the shipped file's 0.08; untagged as the paper's, nothing is; without its file, the figure says
+/// that it could not mark the paper's speeds.
+#[test]
+fn the_papers_cell_is_at_the_swept_scenarios_own_speed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("scenarios");
+    std::fs::create_dir(&dir).unwrap();
+    let shipped =
+        svg(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/two_humans_fast_b_plan.toml"));
+    let h2 = "goal = \"B\"\nspeed = 0.08";
+    assert_eq!(shipped.matches(h2).count(), 1, "H2's speed line");
+    let file = dir.join("fast_b_at_7.toml");
+    let write = |text: &str| {
+        std::fs::write(
+            &file,
+            text.replace("two_humans_fast_b_plan\"", "fast_b_at_7\"")
+                .replace(h2, "goal = \"B\"\nspeed = 0.07"),
+        )
+        .unwrap()
+    };
+    write(&shipped);
+    let csv = tmp.path().join("at7.csv");
+    let sets = ["layer.plan_length=1,2", "human.H2.speed=0.06,0.07,0.08"];
+    sweep_without_speed_factor(&file, &csv, &sets, "2");
+    let by = ["--by", "layer.plan_length"];
+    let text = plot_against_h2_speed(&csv, &by, &tmp.path().join("figs"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+    let tick = |label: &str| {
+        doc.descendants()
+            .find(|n| n.has_tag_name("text") && n.text().map(str::trim) == Some(label))
+            .map(|n| num(&n, "x"))
+            .unwrap_or_else(|| panic!("no tick {label}"))
+    };
+    let shaded: Vec<f64> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("fill") == Some("#6E6E6E"))
+        .map(|n| num(&n, "x") + num(&n, "width") / 2.0)
+        .collect();
+    assert_eq!(
+        shaded.len(),
+        2,
+        "the paper's cell and its legend sample: {shaded:?}"
+    );
+    assert!(
+        (shaded[0] - tick("0.07")).abs() < 2.0,
+        "{shaded:?} not at 0.07 ({})",
+        tick("0.07")
+    );
+    let words = texts(&text).join(" ");
+    assert!(words.contains("H2's speed 0.07 m/s"), "{words}");
+    assert!(
+        words.contains("fast_b_at_7.toml (paper figure 9A)"),
+        "{words}"
+    );
+    // Not tagged as one of the paper's experiments: no paper's cell.
+    write(&shipped.replace("(paper figure 9A)", "(after figure 9A)"));
+    let text = plot_against_h2_speed(&csv, &by, &tmp.path().join("untagged"));
+    assert!(!texts(&text).join(" ").contains("the paper's setting"));
+    // No file of the scenario: said, and nothing shaded.
+    std::fs::remove_file(&file).unwrap();
+    let text = plot_against_h2_speed(&csv, &by, &tmp.path().join("unfound"));
+    let words = texts(&text).join(" ");
+    assert!(!words.contains("the paper's setting"), "{words}");
+    assert!(words.contains("not marked for fast_b_at_7"), "{words}");
 }
 
 /// Thinned traces (`--trace-hz 1`) hold exactly the full traces' rows at every 30th tick and the
