@@ -640,7 +640,8 @@ pub(crate) fn single(title: &Title, panel: &dyn Panel, footer: &[String]) -> Res
 }
 
 /// A figure `width` wide: a title, then panels in rows of `cols` sharing one legend (the entries
-/// of all, each once) and their notes, then a footer.
+/// of all, each once) and their notes, then a footer. Where the last row leaves cells empty and
+/// the legend fits in them, it is drawn there, level with the charts, instead of under the grid.
 pub(crate) fn shared(
     title: &Title,
     panels: &[(Option<String>, &dyn Panel)],
@@ -683,7 +684,14 @@ pub(crate) fn shared(
     let panel_h = cap_h + chart_h;
     let rows = panels.len().div_ceil(cols);
     let by_rows = panels.iter().all(|(_, p)| p.legend_by_rows());
-    let key_h = legend_height(&legend, width, by_rows);
+    let spare = (rows * cols - panels.len()) as u32 * pw;
+    let in_cell =
+        spare > 0 && !legend.is_empty() && legend_height(&legend, spare, by_rows) <= chart_h;
+    let key_h = if in_cell {
+        0
+    } else {
+        legend_height(&legend, width, by_rows)
+    };
     let h = head + panel_h * rows as u32 + key_h + lines_height(notes.len(), TEXT) + MARGIN;
     render(width, h, |root| {
         title.draw(root, width)?;
@@ -708,8 +716,16 @@ pub(crate) fn shared(
             let (chart, _) = chart.split_vertically(p.chart_height(pw));
             p.draw(&chart)?;
         }
+        if in_cell {
+            let (_, last) = top.split_vertically(panel_h * (rows as u32 - 1) + cap_h);
+            let (_, cells) = last.split_horizontally(width - spare);
+            let (key, _) = cells.split_vertically(chart_h);
+            draw_legend(&key, &legend, by_rows)?;
+        }
         let (key, rest) = rest.split_vertically(key_h);
-        draw_legend(&key, &legend, by_rows)?;
+        if !in_cell {
+            draw_legend(&key, &legend, by_rows)?;
+        }
         text_lines(&rest, &notes, TEXT, (MARGIN as i32, 0), &BLACK)
     })
 }

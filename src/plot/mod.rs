@@ -377,7 +377,12 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
                         (letter, p as &dyn Panel)
                     })
                     .collect();
-                layout::shared(&title, &cells, &notes, (layout::DOUBLE, 3))?
+                layout::shared(
+                    &title,
+                    &cells,
+                    &notes,
+                    (layout::DOUBLE, sweep_rates::COLUMNS),
+                )?
             }
         };
         figures.push((path, svg));

@@ -149,7 +149,16 @@ pub(crate) struct SweepPanel<'f> {
     merged: Vec<String>,
     /// Every swept value of x over the whole figure.
     xs: Vec<f64>,
+    /// Whether the y axis is titled: in a grid of small multiples only the left column's is, as
+    /// every row shares it.
+    y_title: bool,
 }
+
+/// Small multiples per row.
+pub(crate) const COLUMNS: usize = 3;
+
+/// The y axis's title.
+const Y_TITLE: &str = "fraction of trials";
 
 /// The series marks, nested when they coincide: a hollow circle inside a hollow square inside a
 /// hollow triangle, at full size (`fit` 1); the half-widths of their intervals' caps differ too.
@@ -231,6 +240,7 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
                     series: Vec::new(),
                     merged: Vec::new(),
                     xs: xs.clone(),
+                    y_title: true,
                 });
                 out.last_mut().expect("pushed")
             }
@@ -249,6 +259,11 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
                 let paper = at_paper(points, paper_x(fig, cell)).map(|p| p.x);
                 panel.series.push((i, name, points, paper));
             }
+        }
+    }
+    if facet {
+        for (i, p) in out.iter_mut().enumerate() {
+            p.y_title = i % COLUMNS == 0;
         }
     }
     out
@@ -338,7 +353,7 @@ impl Panel for SweepPanel<'_> {
         let chart = layout::axes(
             area,
             &self.x_axis(w),
-            &Axis::nice(-0.04..1.04, 5, "fraction of trials"),
+            &Axis::nice(-0.04..1.04, 5, if self.y_title { Y_TITLE } else { "" }),
         )?;
         let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
         // Marks and caps as wide as the closest samples allow: the widest mark, outline

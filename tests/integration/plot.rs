@@ -816,6 +816,65 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
     );
 }
 
+/// Small multiples (a panel per rule set, four in rows of three): the shared legend sits in the grid's empty cells, level
+/// with the last row's charts, not under the grid; the y axis is titled once per row; a series
+/// of plans names the plan length it ran with, its scenario's (two_humans_fast_b: 2).
+#[test]
+fn small_multiples_keep_their_legend_in_the_empty_cell() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/two_humans_fast_b.toml");
+    let csv = tmp.path().join("rules.csv");
+    let sets = [
+        "layer.rules=\"asimov\",\"asimov_strict\",\"lexicographic\",\"utilitarian\"",
+        "layer.generation=\"single\",\"plan\"",
+        "human.H2.speed=0.06,0.1",
+    ];
+    sweep_without_speed_factor(&scenario, &csv, &sets, "2");
+    let by = ["--by", "layer.rules,layer.generation"];
+    let text = plot_against_h2_speed(&csv, &by, &tmp.path().join("figs"));
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let at = |label: &str| -> Vec<(f64, f64)> {
+        let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+        doc.descendants()
+            .filter(|n| {
+                n.has_tag_name("text") && n.text().is_some_and(|t| t.trim().starts_with(label))
+            })
+            .map(|n| (num(&n, "x"), num(&n, "y")))
+            .collect()
+    };
+    let width: f64 = doc
+        .root_element()
+        .attribute("viewBox")
+        .unwrap()
+        .split(' ')
+        .nth(2)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let plans = at("generation plan, plans of 2 targets");
+    assert_eq!(plans.len(), 1, "{plans:?}");
+    let notes = at("2 trials a cell");
+    assert_eq!(notes.len(), 1);
+    assert!(
+        plans[0].0 > width / 3.0,
+        "in the second row's empty cells: {plans:?} of {width}"
+    );
+    assert!(
+        plans[0].1 < notes[0].1,
+        "above the notes: {plans:?} {notes:?}"
+    );
+    let (_, caption_y) = at("rule set utilitarian")[0];
+    assert!(
+        plans[0].1 > caption_y,
+        "level with the charts, under their captions"
+    );
+    assert_eq!(
+        at("fraction of trials").len(),
+        2,
+        "two rows, one y title each"
+    );
+}
+
 /// The paper's cell is read from the swept scenario's own file, found beside the sweep: a copy of
 /// two_humans_fast_b_plan with H2 at 0.07 m/s, still paper figure 9A's, is shaded at 0.07, not at
 /// the shipped file's 0.08; untagged as the paper's, nothing is; without its file, the figure says
