@@ -69,6 +69,12 @@ impl Valuation {
     pub fn q(&self, p: Point2<f64>) -> f64 {
         self.danger_distance(p).map_or(1.0, |d| self.sigmoid.q(d))
     }
+
+    /// Whether a human whose q is `q` is in danger: q ≤ the danger threshold (MODEL.md §5), the
+    /// test behind [`Score::humans_in_danger`].
+    pub fn in_danger(&self, q: f64) -> bool {
+        q <= self.danger_q
+    }
 }
 
 /// The values of one predicted outcome.
@@ -118,7 +124,7 @@ impl Score {
         command: Option<usize>,
     ) {
         let q = |p| valuation.q(p);
-        self.fill_with(q, valuation.danger_q, robot, humans, rules, command);
+        self.fill_with(q, valuation, robot, humans, rules, command);
     }
 
     /// [`Score::fill`] with each position's q from `memo` (the same values, to the bit).
@@ -132,14 +138,14 @@ impl Score {
         command: Option<usize>,
     ) {
         let q = |p| memo.q(valuation, p);
-        self.fill_with(q, valuation.danger_q, robot, humans, rules, command);
+        self.fill_with(q, valuation, robot, humans, rules, command);
     }
 
-    /// [`Score::fill`] with each position's q from `q`, `danger_q` saying who is in danger.
+    /// [`Score::fill`] with each position's q from `q`, `valuation` saying who is in danger.
     fn fill_with(
         &mut self,
         mut q: impl FnMut(Point2<f64>) -> f64,
-        danger_q: f64,
+        valuation: &Valuation,
         robot: Point2<f64>,
         humans: &[Point2<f64>],
         rules: &dyn super::rules::RuleSet,
@@ -149,7 +155,11 @@ impl Score {
         self.q_humans.clear();
         self.q_humans.extend(humans.iter().map(|h| q(*h)));
         self.q_h = self.q_humans.iter().sum();
-        self.humans_in_danger = self.q_humans.iter().filter(|q| **q <= danger_q).count();
+        self.humans_in_danger = self
+            .q_humans
+            .iter()
+            .filter(|q| valuation.in_danger(**q))
+            .count();
         // Not yet known: a rule set that read it would see NaN, not a plausible number.
         self.q_t = f64::NAN;
         self.q_t = rules.q_t(self, command);

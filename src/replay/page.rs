@@ -282,8 +282,21 @@ struct CycleData {
 }
 
 /// One alternative, as an array to keep the page small: [label, x, y, robot final x, robot final
-/// y, humans in danger, q_e, q_h, q_t, [each human's final x, y, in agent order]].
-type AltData = (String, f64, f64, f64, f64, usize, f64, f64, f64, Vec<f64>);
+/// y, humans in danger, q_e, q_h, q_t, [each human's final x, y, in agent order], [whether each
+/// human is in danger at its predicted end, 1 or 0, in agent order]].
+type AltData = (
+    String,
+    f64,
+    f64,
+    f64,
+    f64,
+    usize,
+    f64,
+    f64,
+    f64,
+    Vec<f64>,
+    Vec<u8>,
+);
 
 #[derive(Debug, Serialize)]
 struct OutcomeData {
@@ -339,6 +352,8 @@ fn trial_data(run: &RunData, k: usize, alts: &[Vec<&data::AltRec>]) -> TrialData
         .iter()
         .map(|h| delta_encode(h.iter().map(|d| d.round() as i64), true))
         .collect();
+    let s = &run.scenario;
+    let valuation = crate::layer::Valuation::new(&s.layer, &s.arena.locations);
     let mut why: Vec<String> = Vec::new();
     let cycles = run.dq[k]
         .iter()
@@ -355,12 +370,24 @@ fn trial_data(run: &RunData, k: usize, alts: &[Vec<&data::AltRec>]) -> TrialData
                 .iter()
                 .map(|a| {
                     let finals = a.humans_final();
-                    let humans = names[1..]
+                    let ends: Vec<(f64, f64)> = names[1..]
                         .iter()
-                        .flat_map(|n| {
+                        .map(|n| {
                             let f = finals.iter().find(|f| f.0 == *n);
-                            let (x, y) = f.map_or((f64::NAN, f64::NAN), |f| (f.1, f.2));
-                            [round_to(x, 3), round_to(y, 3)]
+                            f.map_or((f64::NAN, f64::NAN), |f| (f.1, f.2))
+                        })
+                        .collect();
+                    let humans = ends
+                        .iter()
+                        .flat_map(|(x, y)| [round_to(*x, 3), round_to(*y, 3)])
+                        .collect();
+                    // The layer's own valuation of each predicted end, as it counted
+                    // "humans in danger" (the page draws the crossed rings from these).
+                    let danger = ends
+                        .iter()
+                        .map(|(x, y)| {
+                            let q = valuation.q(nalgebra::Point2::new(*x, *y));
+                            u8::from(valuation.in_danger(q))
                         })
                         .collect();
                     (
@@ -374,6 +401,7 @@ fn trial_data(run: &RunData, k: usize, alts: &[Vec<&data::AltRec>]) -> TrialData
                         round_to(a.q_h, 4),
                         round_to(a.q_t, 4),
                         humans,
+                        danger,
                     )
                 })
                 .collect();

@@ -229,15 +229,6 @@
   }
   const BODY = 7; // an agent's radius
 
-  // Whether a human predicted to end at (x, y) is in danger there: q ≤ the danger value, the
-  // layer's own test (MODEL.md §5), as the figures decide it.
-  function inDanger(x, y) {
-    const ds = META.locations.filter((l) => l.dangerous).map((l) => Math.hypot(l.at[0] - x, l.at[1] - y));
-    if (!ds.length) return false;
-    const q = 1 / (1 + Math.exp(-META.beta * (Math.min(...ds) - META.t)));
-    return q <= META.danger_q;
-  }
-
   // Panel B at one cycle: each human's predicted path, the alternatives, the chosen one and the
   // predicted outcome of the alternative shown (hovered in the table, else the chosen one).
   function drawPlan(d, c, shown) {
@@ -317,7 +308,8 @@
       const hx = a[9][2 * (h - 1)], hy = a[9][2 * h - 1];
       const cx = X(hx), cy2 = Y(hy);
       const r = Math.max(11, outer(cx, cy2) + 4);
-      const harm = inDanger(hx, hy);
+      // In danger at its predicted end, as the layer itself judged it (page.rs sends the flag).
+      const harm = a[10][h - 1] === 1;
       const g = el('g', { class: 'predicted-end' + (harm ? ' harmed' : ''), 'data-agent': META.agents[h].name }, gPredicted);
       el('circle', { cx, cy: cy2, r, fill: 'none', stroke: colour(h), 'stroke-width': 2.5 }, g);
       if (harm) {

@@ -124,6 +124,53 @@ fn the_page_is_self_contained_and_holds_every_trial() {
     }
 }
 
+/// Each alternative carries its humans' in-danger flags, the layer's own judgement of each
+/// predicted end (the page crosses a ring by them, not by a q(d) of its own): as many set as
+/// alternatives.csv's `humans_in_danger`, one per human, and some set (two_humans_fast_b's
+/// alternatives leave the fast H2 in danger).
+#[test]
+fn each_predicted_end_carries_the_layers_in_danger_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = run(tmp.path(), "two_humans_fast_b", &["--trials", "2"]);
+    let html = replay(&dir, &tmp.path().join("r.html"), &[]);
+    let alts = rows(&dir.join("alternatives.csv"));
+    let mut set = 0;
+    for k in 0..2 {
+        let t = block(&html, &format!("trial-{k}")).expect("each trial's block");
+        let cycles = t["cycles"].as_array().unwrap();
+        let mine: Vec<_> = alts
+            .iter()
+            .filter(|r| r["trial"] == k.to_string())
+            .collect();
+        let mut n = 0;
+        for (c, cycle) in cycles.iter().enumerate() {
+            for (i, a) in cycle["alts"].as_array().unwrap().iter().enumerate() {
+                let r = mine
+                    .iter()
+                    .find(|r| r["cycle"] == c.to_string() && r["index"] == i.to_string())
+                    .expect("the alternative's row");
+                let flags: Vec<u64> = a[10]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| f.as_u64().unwrap())
+                    .collect();
+                assert_eq!(flags.len(), 2, "one flag per human: {a}");
+                let count: u64 = flags.iter().sum();
+                assert_eq!(
+                    count.to_string(),
+                    r["humans_in_danger"],
+                    "trial {k} cycle {c}: {a}"
+                );
+                set += count;
+                n += 1;
+            }
+        }
+        assert_eq!(n, mine.len(), "trial {k}: every alternative");
+    }
+    assert!(set > 0, "some predicted end is in danger");
+}
+
 #[test]
 fn the_same_folder_gives_the_same_bytes() {
     let tmp = tempfile::tempdir().unwrap();
