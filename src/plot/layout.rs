@@ -730,6 +730,18 @@ pub(crate) fn shared(
     })
 }
 
+/// `panels` lettered a, b, c…, so that a text can name a panel, for [`shared`].
+pub(crate) fn lettered<P: Panel>(panels: &[P]) -> Vec<(Option<String>, &dyn Panel)> {
+    panels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let letter = char::from_u32('a' as u32 + i as u32).map(String::from);
+            (letter, p as &dyn Panel)
+        })
+        .collect()
+}
+
 /// An entry of one legend for several lettered panels: once, as it is, when every panel has it;
 /// else with the letters of the panels that have it ("a: robot where …"), so that an entry that
 /// belongs to some panels only says which. Panels without letters share entries as they are.

@@ -198,15 +198,11 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     let folder_of = |run: &RunData| opts.out.clone().unwrap_or_else(|| run.dir.clone());
     let ext = opts.format.extension();
     if let Some(name) = &opts.saved_rates {
-        let panel = saved::SavedPanel::new(&runs);
         figures.push((
             folder_of(&runs[0]).join(format!("{name}.{ext}")),
-            layout::single(
-                &Title::plain(captions::saved_title(
-                    &runs.iter().map(|r| &r.scenario).collect::<Vec<_>>(),
-                )),
-                &panel,
-                &[],
+            saved::figure(
+                &runs,
+                &captions::saved_title(&runs.iter().map(|r| &r.scenario).collect::<Vec<_>>()),
             )?,
         ));
     } else if let Some(name) = &opts.side_by_side {
@@ -367,23 +363,12 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         let title = sweep_title(&fig);
         let svg = match panels.as_slice() {
             [one] => layout::single(&title, one, &notes)?,
-            many => {
-                // Small multiples lettered a, b, c…, so that a text can name a panel.
-                let cells: Vec<(Option<String>, &dyn Panel)> = many
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| {
-                        let letter = char::from_u32('a' as u32 + i as u32).map(String::from);
-                        (letter, p as &dyn Panel)
-                    })
-                    .collect();
-                layout::shared(
-                    &title,
-                    &cells,
-                    &notes,
-                    (layout::DOUBLE, sweep_rates::COLUMNS),
-                )?
-            }
+            many => layout::shared(
+                &title,
+                &layout::lettered(many),
+                &notes,
+                (layout::DOUBLE, sweep_rates::COLUMNS),
+            )?,
         };
         figures.push((path, svg));
     }

@@ -1,19 +1,28 @@
 //! The rule sets compared: for each run, the fraction of trials in which 0, 1, 2, … humans were
-//! saved, with 95 % Wilson intervals; rows grouped by scenario (the humans' speeds), rule set and
-//! generation, a gap between the groups.
+//! saved, with 95 % Wilson intervals. Runs of several rule sets or generations on the same
+//! scenarios are drawn as panels side by side, one per rule set and generation, a row group per
+//! scenario (the humans' speeds) at the same height in each, so that a row compares them; else
+//! one panel of rows grouped by scenario, rule set and generation. A gap parts the groups.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::data::RunData;
-use super::layout::{self as chart, Area, Axis, Entry, Mark, Panel, entry, rgb};
+use super::layout::{self as chart, Area, Axis, Entry, Mark, Panel, Title, entry, rgb};
 use super::palette::Role;
 use crate::error::Result;
 
 /// The saved-rates panel of some runs.
 pub(crate) struct SavedPanel<'r> {
+    /// Its row groups, top to bottom: the label's lines and the run (none where this panel's rule
+    /// set and generation did not run the row's scenario).
+    groups: Vec<(Vec<String>, Option<&'r RunData>)>,
+    /// The runs drawn, in order.
     runs: Vec<&'r RunData>,
     most: usize,
+    /// One of panels side by side: its caption names its rule set and generation, and the notes
+    /// shared by all go into the figure's footer.
+    beside: bool,
 }
 
 /// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too), the lightest
@@ -55,19 +64,95 @@ pub(crate) fn rules_label(r: &RunData) -> String {
     }
 }
 
+/// Distinct values of `f` over `runs`, in order of first appearance.
+fn distinct(runs: &[RunData], f: impl Fn(&RunData) -> String) -> Vec<String> {
+    let mut order: Vec<String> = Vec::new();
+    for r in runs {
+        let v = f(r);
+        if !order.contains(&v) {
+            order.push(v);
+        }
+    }
+    order
+}
+
+/// The saved-rates figure of `runs` under `title`: panels side by side, one per rule set and
+/// generation, where there are several and each ran every scenario at most once; else one panel.
+pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
+    let most = runs
+        .iter()
+        .map(|r| r.scenario.humans.len())
+        .max()
+        .unwrap_or(0);
+    let situations = distinct(runs, situation);
+    let kinds = distinct(runs, rules_label);
+    let once = kinds.iter().all(|k| {
+        situations.iter().all(|s| {
+            runs.iter()
+                .filter(|r| &rules_label(r) == k && &situation(r) == s)
+                .count()
+                <= 1
+        })
+    });
+    if kinds.len() < 2 || !once {
+        return chart::single(&Title::plain(title), &SavedPanel::new(runs), &[]);
+    }
+    let panels: Vec<SavedPanel> = kinds
+        .iter()
+        .map(|k| {
+            let groups: Vec<(Vec<String>, Option<&RunData>)> = situations
+                .iter()
+                .map(|s| {
+                    let run = runs
+                        .iter()
+                        .find(|r| &rules_label(r) == k && &situation(r) == s);
+                    (vec![s.clone()], run)
+                })
+                .collect();
+            SavedPanel {
+                runs: groups.iter().filter_map(|(_, r)| *r).collect(),
+                groups,
+                most,
+                beside: true,
+            }
+        })
+        .collect();
+    let all: Vec<&RunData> = runs.iter().collect();
+    let (_, differ) = trials_by_generation(&all);
+    let sub = format!(
+        "Fraction of trials by how many humans were saved: a row per scenario, a panel per {}{}",
+        match panels.first().map(|p| p.grouping()) {
+            Some(g) if g.contains("rule set") => "rule set and generation",
+            _ => "generation",
+        },
+        if differ { COMPARE } else { "" }
+    );
+    let cells = chart::lettered(&panels);
+    let cols = panels.len().min(3);
+    chart::shared(
+        &Title {
+            main: title.to_string(),
+            sub,
+        },
+        &cells,
+        &[BESIDE.to_string()],
+        (chart::DOUBLE, cols),
+    )
+}
+
+/// The note on the counts beside the bars.
+const BESIDE: &str =
+    "Beside each bar: the trials in which that many humans were saved, of the run's trials.";
+
+/// The caution where the runs' trial counts differ.
+const COMPARE: &str = " \u{2014} compare intervals, not bar lengths";
+
 impl<'r> SavedPanel<'r> {
-    /// The panel, with the runs grouped by situation (in order of first appearance), rule sets
+    /// The panel of all runs, grouped by situation (in order of first appearance), rule sets
     /// in order within each group.
     pub(crate) fn new(runs: &'r [RunData]) -> Self {
-        let mut order: Vec<String> = Vec::new();
-        for r in runs {
-            let s = situation(r);
-            if !order.contains(&s) {
-                order.push(s);
-            }
-        }
         let mut sorted: Vec<&RunData> = Vec::new();
-        for s in &order {
+        for s in &distinct(runs, situation) {
             sorted.extend(runs.iter().filter(|r| &situation(r) == s));
         }
         let most = runs
@@ -75,16 +160,24 @@ impl<'r> SavedPanel<'r> {
             .map(|r| r.scenario.humans.len())
             .max()
             .unwrap_or(0);
-        SavedPanel { runs: sorted, most }
+        SavedPanel {
+            groups: sorted
+                .iter()
+                .map(|r| (vec![situation(r), rules_label(r)], Some(*r)))
+                .collect(),
+            runs: sorted,
+            most,
+            beside: false,
+        }
     }
 
     fn rows(&self) -> usize {
-        self.runs.len() * (self.most + 1)
+        self.groups.len() * (self.most + 1)
     }
 
-    /// The y span of the bars: a row each, a gap of [`GROUP_GAP`] rows between runs.
+    /// The y span of the bars: a row each, a gap of [`GROUP_GAP`] rows between groups.
     fn span(&self) -> f64 {
-        self.rows() as f64 + self.runs.len().saturating_sub(1) as f64 * GROUP_GAP
+        self.rows() as f64 + self.groups.len().saturating_sub(1) as f64 * GROUP_GAP
     }
 
     /// The y of run `g`'s bar of `k` humans saved: the first run's 0 saved at the top.
@@ -142,11 +235,20 @@ fn trials_by_generation(runs: &[&RunData]) -> (String, bool) {
 impl Panel for SavedPanel<'_> {
     fn caption(&self) -> String {
         let (trials, differ) = trials_by_generation(&self.runs);
-        let warn = if differ {
-            " \u{2014} compare intervals, not bar lengths"
-        } else {
-            ""
-        };
+        if self.beside {
+            return match self.runs.first() {
+                Some(r) if self.grouping().contains("rule set") => {
+                    format!("Rule set {}. {trials}", r.scenario.layer.rules)
+                }
+                _ => {
+                    let mut c = trials.chars();
+                    c.next()
+                        .map(|f| f.to_uppercase().chain(c).collect())
+                        .unwrap_or_default()
+                }
+            };
+        }
+        let warn = if differ { COMPARE } else { "" };
         format!(
             "Fraction of trials by how many humans were saved, {}. {trials}{warn}",
             self.grouping()
@@ -160,10 +262,10 @@ impl Panel for SavedPanel<'_> {
     fn draw(&self, area: &Area) -> Result<()> {
         let rows = self.span();
         let widest = self
-            .runs
+            .groups
             .iter()
-            .flat_map(|r| [situation(r), rules_label(r)])
-            .map(|t| super::font::width(&t, chart::TEXT))
+            .flat_map(|(lines, _)| lines)
+            .map(|t| super::font::width(t, chart::TEXT))
             .fold(0.0, f64::max);
         let (labels, plot) = area.split_horizontally(widest as u32 + 2 * chart::MARGIN);
         // The axis ends at 1.0, its last tick; the counts right of it, in room of their own.
@@ -184,7 +286,32 @@ impl Panel for SavedPanel<'_> {
         let (px0, py0) = plot.get_base_pixel();
         let k_n = self.most + 1;
         let right = font_right();
-        for (g, run) in self.runs.iter().enumerate() {
+        for (g, (lines, run)) in self.groups.iter().enumerate() {
+            // The group's label, beside its bars.
+            let mid = self.row_y(g, 0) - (k_n as f64 - 1.0) / 2.0;
+            let (_, y) = chart.backend_coord(&(0.0, mid));
+            let (_, y0) = labels.get_base_pixel();
+            let (w, _) = labels.dim_in_pixel();
+            let x = w as i32 - chart::MARGIN as i32;
+            let step = (chart::TEXT * 1.3) as i32;
+            let top = y - y0 - step * (lines.len() as i32 - 1) / 2;
+            for (i, line) in lines.iter().enumerate() {
+                labels
+                    .draw_text(line, &right, (x, top + step * i as i32))
+                    .map_err(chart::draw_err)?;
+            }
+            let Some(run) = run else {
+                let (zx, zy) = chart.backend_coord(&(0.0, mid));
+                plot.draw_text(
+                    "not run",
+                    &chart::font(chart::TEXT)
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                    (zx - px0 + 25, zy - py0),
+                )
+                .map_err(chart::draw_err)?;
+                continue;
+            };
             let n = run.humans_saved.len() as u64;
             for k in 0..k_n {
                 let row = self.row_y(g, k);
@@ -231,27 +358,6 @@ impl Panel for SavedPanel<'_> {
                 )
                 .map_err(chart::draw_err)?;
             }
-            // The run's label, beside its group of bars.
-            let mid = self.row_y(g, 0) - (k_n as f64 - 1.0) / 2.0;
-            let (_, y) = chart.backend_coord(&(0.0, mid));
-            let (_, y0) = labels.get_base_pixel();
-            let (w, _) = labels.dim_in_pixel();
-            let x = w as i32 - chart::MARGIN as i32;
-            let y = y - y0;
-            labels
-                .draw_text(
-                    &situation(run),
-                    &right,
-                    (x, y - (chart::TEXT * 0.65) as i32),
-                )
-                .map_err(chart::draw_err)?;
-            labels
-                .draw_text(
-                    &rules_label(run),
-                    &right,
-                    (x, y + (chart::TEXT * 0.65) as i32),
-                )
-                .map_err(chart::draw_err)?;
         }
         Ok(())
     }
@@ -290,11 +396,12 @@ impl Panel for SavedPanel<'_> {
                 )
             })
             .collect();
-        vec![
-            "Beside each bar: the trials in which that many humans were saved, of the run's trials."
-                .to_string(),
-            format!("Runs, top to bottom: {}.", runs.join("; ")),
-        ]
+        let runs = format!("Runs, top to bottom: {}.", runs.join("; "));
+        if self.beside {
+            vec![runs]
+        } else {
+            vec![BESIDE.to_string(), runs]
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 // Figures are pixels, not results: measuring them may use the platform trigonometry.
 #![allow(clippy::disallowed_methods)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::common::bin;
 use predicates::prelude::*;
@@ -404,7 +404,7 @@ fn saved_rates_figure() {
         "{labels:?}"
     );
     assert!(labels.iter().any(|l| l == "3 of 3"));
-    // Every zero has a bold mark at 0 (the legend's sample is the one more), all on one line.
+    // Every zero has a bold mark at 0 (the legend's sample is the one more), on its panel's 0.
     let zeros = labels.iter().filter(|l| *l == "0 of 3").count();
     assert!(zeros >= 2, "{labels:?}");
     let marks: Vec<f64> = doc
@@ -421,18 +421,26 @@ fn saved_rates_figure() {
         })
         .collect();
     assert_eq!(marks.len(), zeros, "a mark per zero: {marks:?}");
-    assert!(
-        marks.windows(2).all(|w| w[0] == w[1]),
-        "all at 0: {marks:?}"
-    );
+    // At 0 of the panel's axis: one x per panel (single targets, plans).
+    let mut at: Vec<f64> = marks.clone();
+    at.sort_by(f64::total_cmp);
+    at.dedup();
+    assert_eq!(at.len(), 2, "all at 0: {marks:?}");
     assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
-    // Rows named by scenario and rule set, not numbered.
+    // A panel per generation, named with its trials; rows named by scenario, not numbered, in
+    // both.
     assert!(
-        labels.iter().any(|l| l == "asimov, single")
-            && labels.iter().any(|l| l == "asimov, plans of 2")
+        labels
+            .iter()
+            .any(|l| l == "Single targets (as in the paper): 3 trials")
+            && labels.iter().any(|l| l == "Plans of 2: 3 trials"),
+        "{labels:?}"
     );
-    assert!(labels.iter().any(|l| l == "H1 fast (0.08 m/s)"));
+    assert_eq!(
+        labels.iter().filter(|l| *l == "H1 fast (0.08 m/s)").count(),
+        2
+    );
     // Every row is asimov: the title names the one rule set and its two generations (issue 19).
     let all = labels.join(" ");
     assert!(
@@ -446,44 +454,109 @@ fn saved_rates_figure() {
 /// Runs of different sizes: the caption says each generation's trials and to compare intervals,
 /// it names the grouping by what the runs have (one rule set: scenario and generation), and a
 /// gap parts each run's bars from the next run's (issue 19).
+/// Runs of different sizes: each panel (one per generation) says its trials and the subtitle to
+/// compare intervals; the panels' rows stand at the same heights, so that a row compares the
+/// generations, and a gap parts each scenario's bars from the next's; no empty half beside a
+/// one-column chart: the figure is at most half as tall as wide (issue 19).
 #[test]
 fn saved_rates_say_the_trials_and_part_the_runs() {
     let tmp = tempfile::tempdir().unwrap();
-    let text = saved_rates(tmp.path(), "4", "rates");
+    let t = tmp.path();
+    for (name, trials) in [
+        ("two_humans_fast_a", "3"),
+        ("two_humans_fast_a_plan", "4"),
+        ("two_humans_fast_b", "3"),
+        ("two_humans_fast_b_plan", "4"),
+    ] {
+        run(t, name, trials);
+    }
+    let out = t.join("figs");
+    let dirs: Vec<PathBuf> = [
+        "two_humans_fast_a",
+        "two_humans_fast_a_plan",
+        "two_humans_fast_b",
+        "two_humans_fast_b_plan",
+    ]
+    .iter()
+    .map(|n| t.join(n))
+    .collect();
+    let refs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    plot(
+        &["--saved-rates", "rates", "--out", out.to_str().unwrap()],
+        &refs,
+    )
+    .success();
+    let text = svg(&out.join("rates.svg"));
     let doc = roxmltree::Document::parse(&text).expect("XML");
-    let texts: Vec<(String, f64)> = doc
+    let texts: Vec<(String, f64, f64)> = doc
         .descendants()
         .filter(|n| n.has_tag_name("text"))
         .filter_map(|n| {
+            let x = n.attribute("x")?.parse().ok()?;
             let y = n.attribute("y")?.parse().ok()?;
-            Some((n.text()?.trim().to_string(), y))
+            Some((n.text()?.trim().to_string(), x, y))
         })
         .collect();
     let all = texts
         .iter()
-        .map(|(t, _)| t.as_str())
+        .map(|(t, _, _)| t.as_str())
         .collect::<Vec<_>>()
         .join(" ");
-    assert!(all.contains("per scenario and generation."), "{all}");
+    assert!(
+        all.contains("a row per scenario, a panel per generation"),
+        "{all}"
+    );
     assert!(!all.contains("rule set and generation"), "{all}");
     assert!(
-        all.contains("Single targets (as in the paper): 3 trials; plans of 2: 4 trials")
+        all.contains("Single targets (as in the paper): 3 trials")
+            && all.contains("Plans of 2: 4 trials")
             && all.contains("compare intervals, not bar lengths"),
         "{all}"
     );
-    // The bars' counts top to bottom: three of 3, then three of 4, farther apart between runs.
-    let ys: Vec<f64> = texts
+    // The bars' counts: of 3 in the left panel, of 4 in the right, row for row at one height.
+    let ys = |of: &str| -> Vec<f64> {
+        let mut v: Vec<(f64, f64)> = texts
+            .iter()
+            .filter(|(t, _, _)| t.ends_with(of))
+            .map(|(_, x, y)| (*y, *x))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v.into_iter().map(|(y, _)| y).collect()
+    };
+    let (single, plans) = (ys(" of 3"), ys(" of 4"));
+    assert_eq!(single.len(), 6, "{texts:?}");
+    assert_eq!(single, plans, "rows at the same heights");
+    let left = texts
         .iter()
-        .filter(|(t, _)| t.ends_with(" of 3") || t.ends_with(" of 4"))
-        .map(|(_, y)| *y)
+        .filter(|(t, _, _)| t.ends_with(" of 3"))
+        .map(|(_, x, _)| *x)
+        .fold(0.0, f64::max);
+    let right = texts
+        .iter()
+        .filter(|(t, _, _)| t.ends_with(" of 4"))
+        .map(|(_, x, _)| *x)
+        .fold(f64::INFINITY, f64::min);
+    assert!(left < right, "single targets left, plans right");
+    let step = single[1] - single[0];
+    assert!(
+        step > 0.0 && (single[2] - single[1] - step).abs() < 1.0,
+        "{single:?}"
+    );
+    assert!(
+        single[3] - single[2] > 1.5 * step,
+        "a gap between the scenarios: {single:?}"
+    );
+    let vb: Vec<f64> = doc
+        .root_element()
+        .attribute("viewBox")
+        .unwrap()
+        .split(' ')
+        .map(|v| v.parse().unwrap())
         .collect();
-    assert_eq!(ys.len(), 6, "{texts:?}");
-    let step = ys[1] - ys[0];
-    assert!(step > 0.0 && (ys[2] - ys[1] - step).abs() < 1.0, "{ys:?}");
-    assert!(ys[3] - ys[2] > 1.5 * step, "a gap between the runs: {ys:?}");
+    assert!(vb[3] <= 0.5 * vb[2], "{vb:?}");
 
     // Runs of one size: no warning.
-    let same = saved_rates(tmp.path(), "3", "same");
+    let same = saved_rates(t, "3", "same");
     assert!(same.contains("3 trials"), "{same}");
     assert!(!same.contains("compare intervals"), "{same}");
 }
