@@ -31,7 +31,7 @@ figures: build
 	$(BIN) sweep sweeps/planner_reach.toml --out results/paper/planner_reach.csv --quiet
 	$(BIN) plot results/paper/planner_reach.csv --x human.H2.speed --by layer.plan_length --out results/figures
 	$(BIN) sweep sweeps/paper_sensitivity.toml --out results/paper/paper_sensitivity.csv --quiet
-	$(BIN) plot results/paper/paper_sensitivity.csv --x layer.t --by layer.beta --where scenario=two_humans_equal --where 'human.*.speed=0.03' --out results/figures
+	$(BIN) plot results/paper/paper_sensitivity.csv --x layer.t --by 'human.*.speed,layer.beta' --where scenario=two_humans_equal --grid --out results/figures
 	$(MAKE) --no-print-directory rules-reach
 
 ## The sweeps: paper sensitivity (experiment 3 and two humans over beta x t x speed) and the

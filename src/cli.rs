@@ -394,6 +394,9 @@ struct PlotArgs {
     /// For a sweep file: keep only the cells where KEY has VALUE (as written in the CSV; repeat for several).
     #[arg(long = "where", value_name = "KEY=VALUE")]
     filters: Vec<String>,
+    /// For a sweep file: draw the rates as a grid of coloured cells, --x across and the last --by key up, a panel per value of the other --by keys (for rates that jump between 0 and 1).
+    #[arg(long)]
+    grid: bool,
     /// File format: svg (text as text, byte-reproducible) or png (1200 px across a one-column figure, rendered with the embedded font).
     #[arg(long, value_parser = ["svg", "png"], default_value = "svg")]
     format: String,
@@ -646,6 +649,7 @@ fn cmd_plot(a: &PlotArgs) -> Result<i32> {
         y: a.y.clone(),
         by: a.by.clone(),
         filters: crate::plot::parse_filters(&a.filters)?,
+        grid: a.grid,
         format: if a.format == "png" {
             crate::plot::Format::Png
         } else {

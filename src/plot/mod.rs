@@ -35,6 +35,7 @@ pub(crate) mod saved;
 pub(crate) mod sigmoid;
 pub(crate) mod state;
 pub(crate) mod sweep;
+pub(crate) mod sweep_grid;
 pub(crate) mod sweep_rates;
 pub(crate) mod traces;
 
@@ -72,6 +73,8 @@ pub struct PlotOptions {
     pub by: Option<Vec<String>>,
     /// For sweep files: keep only the cells where each key has the value given.
     pub filters: Vec<(String, String)>,
+    /// For sweep files: draw the rates as a grid of cells, `x` across and the last `by` key up.
+    pub grid: bool,
     /// The file format written.
     pub format: Format,
 }
@@ -167,16 +170,22 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     if dirs.iter().any(is_csv) {
         return plot_sweeps(dirs, opts);
     }
-    if opts.x.is_some() || opts.y.is_some() || opts.by.is_some() || !opts.filters.is_empty() {
-        let flag = match (&opts.x, &opts.y, &opts.by) {
-            (Some(_), _, _) => "--x",
-            (_, Some(_), _) => "--y",
-            (_, _, Some(_)) => "--by",
-            _ => "--where",
+    if opts.x.is_some()
+        || opts.y.is_some()
+        || opts.by.is_some()
+        || !opts.filters.is_empty()
+        || opts.grid
+    {
+        let flag = match (&opts.x, &opts.y, &opts.by, opts.filters.is_empty()) {
+            (Some(_), _, _, _) => "--x",
+            (_, Some(_), _, _) => "--y",
+            (_, _, Some(_), _) => "--by",
+            (_, _, _, false) => "--where",
+            _ => "--grid",
         };
         return Err(Error::flag(
             flag,
-            "--x, --y, --by and --where are for sweep files (the CSV `sweep` writes)",
+            "--x, --y, --by, --where and --grid are for sweep files (the CSV `sweep` writes)",
         ));
     }
     let run_dirs = data::expand(dirs)?;
@@ -358,9 +367,13 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             y.replace('.', "_"),
             opts.format.extension()
         ));
+        let title = sweep_title(&fig);
+        if opts.grid {
+            figures.push((path, sweep_grid::figure(&fig, &title)?));
+            continue;
+        }
         let panels = sweep_rates::panels(&fig);
         let notes = sweep_rates::figure_notes(&fig);
-        let title = sweep_title(&fig);
         let svg = match panels.as_slice() {
             [one] => layout::single(&title, one, &notes)?,
             many => layout::shared(

@@ -54,6 +54,31 @@ pub(crate) struct SweepFigure {
 }
 
 impl SweepFigure {
+    /// Every swept value of x over the whole figure, in order.
+    pub(crate) fn xs(&self) -> Vec<f64> {
+        let mut xs: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|p| p.x))
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        xs
+    }
+
+    /// The trials a cell ran: "200 trials a cell", "5–20 trials a cell".
+    pub(crate) fn trials_text(&self) -> String {
+        let trials = self
+            .series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|p| p.trials));
+        let (lo, hi) = trials.fold((u64::MAX, 0), |(lo, hi), t| (lo.min(t), hi.max(t)));
+        match (lo, hi) {
+            (u64::MAX, _) => "0 trials a cell".to_string(),
+            _ if lo == hi => format!("{lo} trials a cell"),
+            _ => format!("{lo}–{hi} trials a cell"),
+        }
+    }
     /// The scenario named `name`, where its file was found.
     pub(crate) fn scenario(&self, name: &str) -> Option<&Scenario> {
         self.found(name).map(|(_, s)| s)

@@ -77,7 +77,7 @@ fn same_value(a: f64, b: f64) -> bool {
 
 /// The point of `points` at the paper's x, where the paper has one and a cell ran there: the one
 /// rule by which shading, legend, ticks and note find the paper's cell.
-fn at_paper(points: &[Point], paper: Option<f64>) -> Option<&Point> {
+pub(crate) fn at_paper(points: &[Point], paper: Option<f64>) -> Option<&Point> {
     let x = paper?;
     points.iter().find(|p| same_value(p.x, x))
 }
@@ -97,7 +97,7 @@ fn scenario_of<'a>(fig: &'a SweepFigure, cell: &[(String, String)]) -> Option<&'
 
 /// Where the paper's setting lies in a series: the paper's x, when every key telling the series
 /// apart that matters and has a paper value has it, and x has one on the axis.
-fn paper_x(fig: &SweepFigure, cell: &[(String, String)]) -> Option<f64> {
+pub(crate) fn paper_x(fig: &SweepFigure, cell: &[(String, String)]) -> Option<f64> {
     let scenario = scenario_of(fig, cell);
     let x = paper_value(scenario, &fig.x)?.parse::<f64>().ok()?;
     let matches = cell.iter().all(|(k, v)| {
@@ -209,13 +209,7 @@ fn same(a: &[Point], b: &[Point]) -> bool {
 /// else one.
 pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     let facet = faceted(fig);
-    let mut xs: Vec<f64> = fig
-        .series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|p| p.x))
-        .collect();
-    xs.sort_by(f64::total_cmp);
-    xs.dedup();
+    let xs = fig.xs();
     let mut out: Vec<SweepPanel> = Vec::new();
     let mut styles: Vec<String> = Vec::new();
     for (cell, points) in &fig.series {
@@ -279,7 +273,7 @@ fn mark_fit(spacing: f64) -> f64 {
 /// paper's value, so that its shaded cell is labelled; else 0) plus a multiple of the smallest
 /// step of 1, 2 or 5 times a power of ten at least `k` samples wide (0.06, 0.07, 0.08… of samples
 /// every 0.002), where that leaves two or more; else every `k`-th sample.
-fn round_ticks(xs: &[f64], step: f64, k: usize, anchor: Option<f64>) -> Vec<f64> {
+pub(crate) fn round_ticks(xs: &[f64], step: f64, k: usize, anchor: Option<f64>) -> Vec<f64> {
     if k <= 1 || !(step.is_finite() && step > 0.0) {
         return xs.iter().copied().step_by(k.max(1)).collect();
     }
@@ -466,7 +460,7 @@ fn faceted(fig: &SweepFigure) -> bool {
 
 /// What is the same in every cell, in words ("scenario two_humans_equal, every human's speed
 /// 0.03 m/s"); empty when nothing is.
-fn fixed_text(fig: &SweepFigure) -> String {
+pub(crate) fn fixed_text(fig: &SweepFigure) -> String {
     let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();
     fixed.join(", ")
 }
@@ -474,24 +468,11 @@ fn fixed_text(fig: &SweepFigure) -> String {
 /// The notes of a whole sweep figure: trials, intervals, the paper's setting, and (for small
 /// multiples: a figure of one panel says it in its caption) what is the same in every cell.
 pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
-    let trials: Vec<u64> = fig
-        .series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|p| p.trials))
-        .collect();
-    let (tmin, tmax) = (
-        trials.iter().copied().min().unwrap_or(0),
-        trials.iter().copied().max().unwrap_or(0),
-    );
-    let per = if tmin == tmax {
-        format!("{tmin} trials a cell")
-    } else {
-        format!("{tmin}–{tmax} trials a cell")
-    };
+    let per = fig.trials_text();
     let mut notes = vec![format!(
         "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars, drawn over the markers); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
     )];
-    notes.extend(paper_note(fig));
+    notes.extend(paper_note(fig, "Shaded"));
     notes.extend(unfound_note(fig));
     if faceted(fig) && !fig.fixed.is_empty() {
         notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
@@ -505,7 +486,7 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
 /// Where each series' rate crosses one half between neighbouring samples, read from the data:
 /// "Where the rate crosses 0.5, in midpoint t of q(d) (m): slope β of q(d) 5.0 1/m from 0.00 at
 /// 0.1 to 1.00 at 0.15; …"; none when no series crosses it.
-fn steps_note(fig: &SweepFigure) -> Option<String> {
+pub(crate) fn steps_note(fig: &SweepFigure) -> Option<String> {
     let mut parts: Vec<String> = Vec::new();
     for (cell, points) in &fig.series {
         let steps: Vec<String> = points
@@ -536,10 +517,10 @@ fn is_speed(key: &str) -> bool {
     key.starts_with("human.") && key.ends_with(".speed")
 }
 
-/// What the shading marks: the paper's values of the keys shown, and those of the keys held
+/// What the shading (`how`: "Shaded", or the grid's "Framed") marks: the paper's values of the keys shown, and those of the keys held
 /// fixed that differ from the paper's (MODEL.md §5.5, §7), with the scenario file the paper's
 /// speeds were read from.
-fn paper_note(fig: &SweepFigure) -> Option<String> {
+pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
     let (cell, _) = fig
         .series
         .iter()
@@ -553,7 +534,7 @@ fn paper_note(fig: &SweepFigure) -> Option<String> {
     }
     let words: Vec<String> = shown.iter().map(|(k, v)| labels::value(k, v)).collect();
     let mut note = format!(
-        "Shaded: the paper's setting (MODEL.md §5.5, §7), {}.",
+        "{how}: the paper's setting (MODEL.md §5.5, §7), {}.",
         words.join(", ")
     );
     let mut speeds = shown.iter().any(|(k, _)| is_speed(k));
@@ -578,7 +559,7 @@ fn paper_note(fig: &SweepFigure) -> Option<String> {
 
 /// For a figure with a human's speed among its keys, the scenarios whose file was not found, so
 /// that their paper's speeds could not be marked.
-fn unfound_note(fig: &SweepFigure) -> Option<String> {
+pub(crate) fn unfound_note(fig: &SweepFigure) -> Option<String> {
     let mut keys = std::iter::once(fig.x.as_str())
         .chain(fig.fixed.iter().map(|(k, _)| k.as_str()))
         .chain(

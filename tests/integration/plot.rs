@@ -948,6 +948,82 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
     );
 }
 
+/// `--grid`: a cell exactly where one ran (none for a cell missing from the file), coloured by
+/// its rate on the viridis scale (0 dark, 1 yellow) and numbered with its count; the paper's cell
+/// (plans of 1, H2 at 0.08 m/s) framed and named; without a `--by` key for the rows, or for run
+/// folders, a clear error (exit 2).
+#[test]
+fn a_grid_draws_a_cell_only_where_one_ran() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = tmp.path().join("full.csv");
+    let sets = ["layer.plan_length=1,2", "human.H2.speed=0.06,0.08,0.1"];
+    sweep_fast_b_plan(&full, &sets, "2");
+    // One cell fewer: plans of 2 at 0.1 m/s.
+    let text = std::fs::read_to_string(&full).unwrap();
+    let header = text.lines().next().unwrap();
+    let cols: Vec<&str> = header.split(',').collect();
+    let (len, speed) = (
+        cols.iter().position(|c| *c == "layer.plan_length").unwrap(),
+        cols.iter().position(|c| *c == "human.H2.speed").unwrap(),
+    );
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            !(f[len] == "2" && f[speed] == "0.1")
+        })
+        .collect();
+    assert_eq!(kept.len(), 6, "the header and five cells");
+    let csv = tmp.path().join("grid.csv");
+    std::fs::write(&csv, kept.join("\n") + "\n").unwrap();
+    let out = tmp.path().join("figs");
+    let text = plot_against_h2_speed(&csv, &["--by", "layer.plan_length", "--grid"], &out);
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let fills: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect"))
+        .filter_map(|n| n.attribute("fill"))
+        .collect();
+    // Plans of 1 save no one (dark); plans of 2 save both at 0.06 and 0.08 m/s (yellow).
+    let cells = |c: &str| fills.iter().filter(|f| **f == c).count();
+    let (dark, yellow) = ("#440154", "#FDE725");
+    // Cells, and the key's samples (a bar each for rates 0 and 1).
+    assert_eq!(cells(dark), 3 + 1, "{fills:?}");
+    assert_eq!(cells(yellow), 2 + 1, "{fills:?}");
+    let words = texts(&text);
+    assert_eq!(
+        words.iter().filter(|w| *w == "2").count(),
+        3,
+        "two cells of 2 of 2 and the row of plans of 2: {words:?}"
+    );
+    assert!(!words.iter().any(|w| w == "a"), "one panel, not lettered");
+    let all = words.join(" ");
+    assert!(all.contains("the paper's setting (framed)"), "{all}");
+    assert!(all.contains("Framed: the paper's setting"), "{all}");
+    assert!(
+        all.contains("plan length (targets)"),
+        "the rows' title: {all}"
+    );
+    let frames = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("16"))
+        .count();
+    assert_eq!(frames, 2, "the paper's cell: a black and a white frame");
+    // No key for the rows; run folders.
+    let one = tmp.path().join("one.csv");
+    sweep_fast_b_plan(&one, &["human.H2.speed=0.06,0.1"], "2");
+    let bad = tmp.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    let b = bad.to_str().unwrap();
+    plot(&["--x", "human.H2.speed", "--grid", "--out", b], &[&one])
+        .code(2)
+        .stderr(contains("--grid").and(contains("--by")));
+    plot(&["--grid", "--out", b], &[tmp.path()])
+        .code(2)
+        .stderr(contains("for sweep files"));
+    assert_no_figure(&bad);
+}
+
 /// The paper's cell is read from the swept scenario's own file, found beside the sweep: a copy of
 /// two_humans_fast_b_plan with H2 at 0.07 m/s, still paper figure 9A's, is shaded at 0.07, not at
 /// the shipped file's 0.08; untagged as the paper's, nothing is; without its file, the figure says
