@@ -1363,6 +1363,32 @@ fn no_text_overprints_any_other_in_any_figure() {
     let f = facets.join("reach_humans_harmed_0.svg");
     assert_legible("facets", &svg(&f));
     assert!(svg(&f).starts_with("<svg width=\"174.0mm\""));
+    // The sensitivity sweep as make figures draws it: a grid, a panel per speed.
+    let sens = tmp.path().join("paper_sensitivity.csv");
+    bin()
+        .args([
+            "sweep",
+            &format!(
+                "{}/sweeps/paper_sensitivity.toml",
+                env!("CARGO_MANIFEST_DIR")
+            ),
+            "--trials",
+            "2",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&sens)
+        .assert()
+        .success();
+    let by = ["--by", "human.*.speed,layer.beta", "--grid"];
+    let mut args = vec!["--x", "layer.t", "--where", "scenario=two_humans_equal"];
+    args.extend(by);
+    args.extend(["--out", facets.to_str().unwrap()]);
+    plot(&args, &[&sens]).success();
+    assert_legible(
+        "grid",
+        &svg(&facets.join("paper_sensitivity_humans_harmed_0.svg")),
+    );
     let mut n = 0;
     let mut titles = std::collections::BTreeSet::new();
     for e in std::fs::read_dir(&out).unwrap() {
