@@ -533,27 +533,29 @@ pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
         }
     }
     let words: Vec<String> = shown.iter().map(|(k, v)| labels::value(k, v)).collect();
-    let mut note = format!(
-        "{how}: the paper's setting (MODEL.md §5.5, §7), {}.",
-        words.join(", ")
-    );
+    let mut differ = String::new();
     let mut speeds = shown.iter().any(|(k, _)| is_speed(k));
     for (k, v) in &fig.fixed {
         if let Some(p) = paper_value(scenario, k).filter(|p| !is_paper(v, p)) {
             speeds |= is_speed(k);
-            note.push_str(&format!(
+            differ.push_str(&format!(
                 " Not the paper's: {} (the paper's: {p}).",
                 labels::value(k, v)
             ));
         }
     }
-    let source = scenario_name(fig, cell).and_then(|n| fig.found(n));
-    if let (true, Some((file, s))) = (speeds, source) {
-        let figure = captions::paper_figure(s).unwrap_or_default();
-        note.push_str(&format!(
-            " The paper's speeds are those of {file} (paper figure {figure})."
-        ));
-    }
+    // Where the paper's speeds came from: the scenario's own file.
+    let source = match scenario_name(fig, cell).and_then(|n| fig.found(n)) {
+        Some((file, s)) if speeds => format!(
+            "; speeds of {file}, paper figure {}",
+            captions::paper_figure(s).unwrap_or_default()
+        ),
+        _ => String::new(),
+    };
+    let note = format!(
+        "{how}: the paper's setting (MODEL.md §5.5, §7{source}), {}.{differ}",
+        words.join(", ")
+    );
     Some(note)
 }
 

@@ -1078,7 +1078,7 @@ fn the_papers_cell_is_at_the_swept_scenarios_own_speed() {
     let words = texts(&text).join(" ");
     assert!(words.contains("H2's speed 0.07 m/s"), "{words}");
     assert!(
-        words.contains("fast_b_at_7.toml (paper figure 9A)"),
+        words.contains("speeds of fast_b_at_7.toml, paper figure 9A"),
         "{words}"
     );
     // Not tagged as one of the paper's experiments: no paper's cell.
