@@ -2,15 +2,17 @@
 //!
 //! Everything is read back from the folder `run` wrote ([`data`]), so a folder from an earlier
 //! run plots as well as a fresh one. Each panel has its own module: `state` (the paper's panel
-//! B), `traces` (C), `dq` (D), `sigmoid` (figure 4A), `saved` and `sweep_rates` (rates).
+//! B), `traces` (C), `dq` (D), `sigmoid` (figure 4A), `saved`, `sweep_rates` and
+//! `sweep_grid` (rates).
 //! What they share is split by concept: `layout` (page sizes, fonts, axes, legends, the panel
 //! grid), `arena` (the arena drawn to scale), `placer` (label placement), `captions`
 //! (titles and labels from the scenario), `palette` (the colours, shared with the replay) and
 //! `labels` (the swept keys' names and units).
 //!
 //! Print sizes: a run's `*_figure` (panels B and C side by side, D under them), figure 9 side by
-//! side and the sweeps with small multiples are drawn for two columns (174 mm); the single
-//! panels, the sigmoid, a one-panel sweep and the saved rates for one column (85 mm). The SVG's
+//! side, the sweeps with small multiples, a sweep's grid (`sweep_grid`) and the saved rates of
+//! several generations side by side are drawn for two columns (174 mm); the single panels, the
+//! sigmoid and a one-panel sweep for one column (85 mm), unless their notes need two. The SVG's
 //! `width` and `height` are that print size, and no figure is taller than 1.35 times its width.
 //!
 //! Every figure is rendered in memory
