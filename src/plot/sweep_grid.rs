@@ -269,12 +269,7 @@ fn notes(fig: &SweepFigure) -> Vec<String> {
     )];
     notes.extend(sweep_rates::paper_note(fig, "Framed"));
     notes.extend(sweep_rates::unfound_note(fig));
-    if !fig.fixed.is_empty() {
-        notes.push(format!(
-            "The same in every cell: {}.",
-            sweep_rates::fixed_text(fig)
-        ));
-    }
+    notes.extend(sweep_rates::same_note(fig));
     notes.extend(sweep_rates::steps_note(fig));
     notes
 }

@@ -474,8 +474,8 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     )];
     notes.extend(paper_note(fig, "Shaded"));
     notes.extend(unfound_note(fig));
-    if faceted(fig) && !fig.fixed.is_empty() {
-        notes.push(format!("The same in every cell: {}.", fixed_text(fig)));
+    if faceted(fig) {
+        notes.extend(same_note(fig));
     }
     if !faceted(fig) {
         notes.extend(steps_note(fig));
@@ -512,6 +512,31 @@ pub(crate) fn steps_note(fig: &SweepFigure) -> Option<String> {
     })
 }
 
+/// The keys of the series holding the paper's cell, if one does.
+fn paper_cell(fig: &SweepFigure) -> Option<&[(String, String)]> {
+    fig.series
+        .iter()
+        .find(|(cell, points)| at_paper(points, paper_x(fig, cell)).is_some())
+        .map(|(cell, _)| cell.as_slice())
+}
+
+/// "The same in every cell: …", but for the keys [`paper_note`] already names as not the
+/// paper's; none when nothing is left.
+pub(crate) fn same_note(fig: &SweepFigure) -> Option<String> {
+    let said = |k: &str, v: &str| {
+        paper_cell(fig).is_some_and(|cell| {
+            paper_value(scenario_of(fig, cell), k).is_some_and(|p| !is_paper(v, &p))
+        })
+    };
+    let rest: Vec<String> = fig
+        .fixed
+        .iter()
+        .filter(|(k, v)| !said(k, v))
+        .map(|(k, v)| labels::value(k, v))
+        .collect();
+    (!rest.is_empty()).then(|| format!("The same in every cell: {}.", rest.join(", ")))
+}
+
 /// Whether `key` is a human's speed (or every human's), whose paper value is its scenario's.
 fn is_speed(key: &str) -> bool {
     key.starts_with("human.") && key.ends_with(".speed")
@@ -521,10 +546,7 @@ fn is_speed(key: &str) -> bool {
 /// fixed that differ from the paper's (MODEL.md §5.5, §7), with the scenario file the paper's
 /// speeds were read from.
 pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
-    let (cell, _) = fig
-        .series
-        .iter()
-        .find(|(cell, points)| at_paper(points, paper_x(fig, cell)).is_some())?;
+    let cell = paper_cell(fig)?;
     let scenario = scenario_of(fig, cell);
     let mut shown = vec![(fig.x.as_str(), paper_value(scenario, &fig.x)?)];
     for (k, _) in cell {

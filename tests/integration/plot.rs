@@ -900,7 +900,7 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
     let sets = [
         "layer.rules=\"asimov\",\"asimov_strict\",\"lexicographic\",\"utilitarian\"",
         "layer.generation=\"single\",\"plan\"",
-        "human.H2.speed=0.06,0.1",
+        "human.H2.speed=0.06,0.08",
     ];
     sweep_without_speed_factor(&scenario, &csv, &sets, "2");
     let by = ["--by", "layer.rules,layer.generation"];
@@ -946,6 +946,11 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
         2,
         "two rows, one y title each"
     );
+    // The speed noise held off is said once, as not the paper's, not again among what is the
+    // same in every cell.
+    let words = texts(&text).join(" ");
+    assert!(words.contains("Not the paper's: speed noise"), "{words}");
+    assert_eq!(words.matches("speed noise").count(), 1, "{words}");
 }
 
 /// `--grid`: a cell exactly where one ran (none for a cell missing from the file), coloured by
