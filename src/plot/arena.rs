@@ -15,15 +15,20 @@ pub(crate) const LOCATION_HALF: f64 = 16.0;
 
 /// The scale of the black frame around the location the robot is ordered to: close around the
 /// square, so that what else is drawn at the location goes around both.
-const ORDER_SCALE: f64 = 1.35;
-
-/// How far the order's frame reaches from the location (its corners), in drawing units.
-pub(crate) const ORDER_FRAME: f64 = 22.0 * ORDER_SCALE * 1.42 + 4.0;
+pub(crate) const ORDER_SCALE: f64 = 1.35;
 
 /// A chart of the arena to scale in `area`, with the locations' danger zones and squares and the
-/// ordered location's ring (their labels come last, from [`label_locations`], so that they can
+/// ordered location's frame (their labels come last, from [`label_locations`], so that they can
 /// avoid what is drawn).
 pub(crate) fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
+    let chart = zones(area, s)?;
+    draw_locations(area, &chart, s)?;
+    Ok(chart)
+}
+
+/// A chart of the arena to scale in `area` with its walls and the locations' danger zones, cut
+/// where a wall cuts them (no location's square yet).
+pub(crate) fn zones<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a, 'b>> {
     let (w, h) = (s.arena.width, s.arena.height);
     let (pw, _) = area.dim_in_pixel();
     let ticks = if pw < COLUMN * 2 / 3 { 4 } else { 7 };
@@ -54,14 +59,32 @@ pub(crate) fn arena<'a, 'b>(area: &'a Area<'b>, s: &Scenario) -> Result<Chart<'a
             .draw(&Polygon::new(ring, c.mix(0.15).filled()))
             .map_err(draw_err)?;
     }
-    draw_locations(area, &chart, s)?;
+    // The walls the axes do not draw (top and right), so that a zone cut at one is seen to be
+    // cut by the arena's edge, as the agents are kept inside it.
+    chart
+        .plotting_area()
+        .draw(&PathElement::new(
+            [(0.0, h), (w, h), (w, 0.0)],
+            rgb(Role::Grey).stroke_width(3),
+        ))
+        .map_err(draw_err)?;
     Ok(chart)
 }
 
 /// The locations' squares (drawn again over what covers them, so that a location stays visible),
-/// and a black ring around the location the robot is ordered to.
+/// and a black frame close around the location the robot is ordered to.
 pub(crate) fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
-    for (i, l) in s.arena.locations.iter().enumerate() {
+    draw_squares(area, chart, s)?;
+    if let Some(l) = s.command.and_then(|i| s.arena.locations.get(i)) {
+        let p = (l.position.x, l.position.y);
+        draw_order_frame(area, chart, p, ORDER_SCALE)?;
+    }
+    Ok(())
+}
+
+/// The locations' squares alone.
+pub(crate) fn draw_squares(area: &Area, chart: &Chart, s: &Scenario) -> Result<()> {
+    for l in &s.arena.locations {
         let c = rgb(if l.dangerous {
             Role::Dangerous
         } else {
@@ -69,12 +92,22 @@ pub(crate) fn draw_locations(area: &Area, chart: &Chart, s: &Scenario) -> Result
         });
         let p = (l.position.x, l.position.y);
         layout::mark_at(area, chart, p, Mark::Square(c), LOCATION_HALF / 20.0)?;
-        if s.command == Some(i) {
-            layout::mark_at(area, chart, p, Mark::HollowSquare(BLACK), ORDER_SCALE)?;
-        }
     }
     Ok(())
 }
+
+/// The order's frame around `p` at `scale` (at least its own, close around the square).
+pub(crate) fn draw_order_frame(
+    area: &Area,
+    chart: &Chart,
+    p: (f64, f64),
+    scale: f64,
+) -> Result<()> {
+    layout::mark_at(area, chart, p, ORDER_MARK, scale.max(ORDER_SCALE))
+}
+
+/// The order's frame: a black outlined square.
+pub(crate) const ORDER_MARK: Mark = Mark::HollowSquare(BLACK);
 
 /// The location the robot is ordered to, and who orders it: ("B", "H").
 pub(crate) fn order(s: &Scenario) -> Option<(&str, &str)> {
@@ -135,7 +168,7 @@ pub(crate) fn location_entries(s: &Scenario) -> Vec<Entry> {
     }
     if let Some((to, by)) = order(s) {
         v.push(entry(
-            Mark::HollowSquare(BLACK),
+            ORDER_MARK,
             format!("ordered: {by} tells the robot at t = 0 s to go to {to}"),
         ));
     }

@@ -163,6 +163,39 @@ pub(crate) fn figure_title(s: &Scenario, kind: &str) -> Title {
     }
 }
 
+/// A one-column figure's title: as [`figure_title`]'s, the subtitle without the scenario
+/// file's name (the footer names it), so that at one column the title takes at most two lines
+/// and the subtitle one.
+pub(crate) fn single_title(s: &Scenario, kind: &str) -> Title {
+    use super::font::wrap;
+    use super::layout::{COLUMN, MARGIN, TITLE};
+    let max = f64::from(COLUMN - 2 * MARGIN);
+    let full = experiment_and_generation(s);
+    // A long experiment title gives up its last clauses (after a comma outside brackets) until
+    // the title fits in two lines; the composite figure's title has it whole.
+    let mut cuts: Vec<usize> = Vec::new();
+    let mut depth = 0i32;
+    for (i, c) in full.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            ',' if depth == 0 => cuts.push(i),
+            _ => {}
+        }
+    }
+    let mut main = format!("{full}: {kind}");
+    for &i in cuts.iter().rev() {
+        if wrap(&main, TITLE, max).len() <= 2 {
+            break;
+        }
+        main = format!("{}: {kind}", &full[..i]);
+    }
+    Title {
+        main,
+        sub: rules_words(s),
+    }
+}
+
 /// The title of several runs' traces side by side, from what the runs share and what tells
 /// them apart: "Two humans at equal speed (paper figure S2): paths with single targets (a) and
 /// plans of 2 targets (b)", "Two humans, one fast: paths in paper figure 9A (a) and 9B (b)".
@@ -234,8 +267,9 @@ pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
     format!("{stem}: paths in {}", listed(&rests))
 }
 
-/// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ,
-/// "H1: 0.06 m/s" when they are equal, "H, standing" for a human with no goal.
+/// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ (slow,
+/// medium or fast, by rank), "H1: 0.06 m/s" when they are equal, "H, standing" for a human with
+/// no goal.
 pub(crate) fn human_label(s: &Scenario, i: usize) -> String {
     let h = &s.humans[i];
     if h.goal.is_none() {
@@ -259,7 +293,8 @@ pub(crate) fn human_label(s: &Scenario, i: usize) -> String {
     } else if h.speed == lo {
         ", slow"
     } else {
-        ""
+        // Between the slowest and the fastest: every walking human has a tag, by one rule.
+        ", medium"
     };
     format!("{}{pace}: {} m/s", h.name, h.speed)
 }
@@ -347,6 +382,52 @@ mod tests {
                 .count()
         };
         assert!(fig("7") == 1 && fig("5") == 1 && fig("9A") >= 1);
+    }
+
+    /// At one column, every shipped scenario's single figures (state, traces, Δq) have a title
+    /// of at most two lines and a subtitle of one (issue 19: the Δq figures had three and two).
+    #[test]
+    fn single_figure_titles_take_two_lines_and_a_subtitle_one() {
+        use crate::plot::font::wrap;
+        use crate::plot::layout::{COLUMN, LABEL, MARGIN, TITLE};
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let all = crate::scenario::load_all(&[dir]).expect("the shipped scenarios load");
+        let max = f64::from(COLUMN - 2 * MARGIN);
+        for l in &all {
+            for kind in crate::plot::SINGLE_KINDS {
+                let t = single_title(&l.scenario, kind);
+                let (m, s) = (wrap(&t.main, TITLE, max), wrap(&t.sub, LABEL, max));
+                assert!(m.len() <= 2, "{}: {m:?}", l.scenario.name);
+                assert_eq!(s.len(), 1, "{}: {s:?}", l.scenario.name);
+            }
+        }
+    }
+
+    /// Where the walking humans' speeds differ, every one says how fast it is among them, the
+    /// one between the slowest and the fastest too (issue 19: "H1: 0.05 m/s" beside "H2, slow").
+    #[test]
+    fn every_walking_human_is_tagged_when_speeds_differ() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+        let all = crate::scenario::load_all(&[dir]).expect("the shipped scenarios load");
+        let mut seen_three = false;
+        for l in &all {
+            let s = &l.scenario;
+            let walking: Vec<usize> = (0..s.humans.len())
+                .filter(|&i| s.humans[i].goal.is_some())
+                .collect();
+            let differ = walking
+                .iter()
+                .any(|&i| s.humans[i].speed != s.humans[walking[0]].speed);
+            let labels: Vec<String> = walking.iter().map(|&i| human_label(s, i)).collect();
+            for t in &labels {
+                let tagged = [", slow:", ", medium:", ", fast:"]
+                    .iter()
+                    .any(|w| t.contains(w));
+                assert_eq!(tagged, differ, "{}: {t}", s.name);
+            }
+            seen_three |= labels.iter().any(|t| t.contains(", medium:"));
+        }
+        assert!(seen_three, "a shipped scenario has three walking speeds");
     }
 
     /// Every shipped scenario's figures have a title of their own (the three-human files once

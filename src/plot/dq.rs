@@ -22,8 +22,10 @@ const ORDER_BAND: f64 = 0.14;
 
 /// What panel D shows: its caption, and the title of the panel drawn alone (which then has no
 /// caption of its own).
-pub(crate) const CAPTION: &str =
-    "Δq = max q_t − min q_t, per layer cycle, and the law each cycle rests on";
+pub(crate) const CAPTION: &str = "Δq and the law each cycle rests on";
+
+/// What Δq is, for the legend.
+const DEFINITION: &str = "Δq = max q_t − min q_t";
 
 /// Panel D of `run`, with `trial`'s line.
 pub(crate) struct DqPanel<'r> {
@@ -82,6 +84,18 @@ impl<'r> DqPanel<'r> {
         } else {
             top
         }
+    }
+
+    /// The one value Δq has in every cycle of every trial (to 0.001), if it has one: a flat
+    /// history, drawn in a short panel that says so.
+    fn flat(&self) -> Option<f64> {
+        let first = self.run.dq.first()?.first()?.dq;
+        self.run
+            .dq
+            .iter()
+            .flatten()
+            .all(|d| (d.dq - first).abs() < 1e-3)
+            .then_some(first)
     }
 
     /// Whether the trials' Δq differ (by 0.001 or more) in a cycle drawn: the band of their
@@ -205,6 +219,48 @@ impl DqPanel<'_> {
     }
 }
 
+impl DqPanel<'_> {
+    /// Says in the chart that Δq is `v` throughout, centred in the widest free band between
+    /// the lines drawn across it (0, the threshold, Δq itself, the order's label at the top).
+    fn say_flat(&self, area: &Area, chart: &layout::Chart, v: f64, top: f64) -> Result<()> {
+        let th = self.run.scenario.layer.dq_threshold;
+        let ceiling = if arena::order(&self.run.scenario).is_some() {
+            top * (1.0 - ORDER_BAND)
+        } else {
+            top
+        };
+        let mut ys = [-0.06 * top, 0.0, th, v, ceiling];
+        ys.sort_by(f64::total_cmp);
+        let (lo, hi) = ys
+            .windows(2)
+            .map(|w| (w[0], w[1]))
+            .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
+            .unwrap_or((0.0, top));
+        let r = chart.x_range();
+        let (x0, x1) = (r.start, r.end);
+        let (px, py) = layout::to_area(area, chart, ((x0 + x1) / 2.0, (lo + hi) / 2.0));
+        let text = if v.abs() < 1e-3 {
+            "Δq = 0 in every cycle of every trial".to_string()
+        } else {
+            format!("Δq = {v:.2} in every cycle of every trial")
+        };
+        area.draw_text(
+            &text,
+            &layout::font(TEXT)
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+            (px, py),
+        )
+        .map_err(layout::draw_err)
+    }
+}
+
+/// The least distance between two tick labels on a flat history's y axis, drawing units.
+const TICK_APART: f64 = 110.0;
+
+/// The least height of a flat history's plot, drawing units (about a centimetre at print size).
+const FLAT_PLOT: u32 = 380;
+
 /// A law strip changing more often than this in a trial gets a note saying why.
 const FLICKER: usize = 10;
 
@@ -217,6 +273,14 @@ impl Panel for DqPanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
+        if self.flat().is_some() {
+            // Room for the line, the threshold and the sentence saying it is flat, and for the
+            // labels of 0 and the threshold to stand apart.
+            let th = self.run.scenario.layer.dq_threshold.max(1e-3);
+            let apart = (TICK_APART * 1.06 * self.y_max() / th).ceil() as u32;
+            let plot = apart.clamp(FLAT_PLOT, 2 * FLAT_PLOT);
+            return plot + layout::X_AREA + layout::MARGIN + STRIP;
+        }
         (width * 3 / 10).max(900) + STRIP
     }
 
@@ -236,9 +300,23 @@ impl Panel for DqPanel<'_> {
             ticks: x.ticks.into_iter().filter(|(v, _)| *v >= 0.0).collect(),
             ..x
         };
-        let chart = layout::axes(&plot_area, &x, &Axis::nice(-0.06 * top..top, 5, "Δq"))?;
-        let pa = chart.plotting_area();
+        let flat = self.flat();
         let th = s.layer.dq_threshold;
+        let y = match flat {
+            // A short axis: the ticks that are needed and no more (0, the threshold, the value).
+            Some(v) => {
+                let v = (v * 100.0).round() / 100.0;
+                let mut at = vec![0.0, th];
+                if at.iter().all(|t| (t - v).abs() > 0.15 * top) {
+                    at.push(v);
+                }
+                at.sort_by(f64::total_cmp);
+                Axis::at(-0.06 * top..top, &at, "Δq")
+            }
+            None => Axis::nice(-0.06 * top..top, 5, "Δq"),
+        };
+        let chart = layout::axes(&plot_area, &x, &y)?;
+        let pa = chart.plotting_area();
         let upto = self.x_end() + 1;
         // The order: a rule at the cycle it is given in (t = 0 s), labelled at the top.
         if let Some((to, by)) = arena::order(s) {
@@ -328,6 +406,9 @@ impl Panel for DqPanel<'_> {
                 )?;
             }
         }
+        if let Some(v) = flat {
+            self.say_flat(&plot_area, &chart, v, top)?;
+        }
         // The law strip, aligned with the cycles above it, named on the left.
         let sy = 30;
         let sh = STRIP as i32 - 45;
@@ -390,11 +471,11 @@ impl Panel for DqPanel<'_> {
         let mut v = vec![entry(
             Mark::Line(ink, 8, 1.0),
             if n == 1 {
-                "Δq of the trial".to_string()
+                format!("{DEFINITION} of the trial")
             } else if self.beside_state {
-                format!("Δq of trial {} (panel B's trial)", self.trial)
+                format!("{DEFINITION} of trial {} (panel B's trial)", self.trial)
             } else {
-                format!("Δq of trial {}", self.trial)
+                format!("{DEFINITION} of trial {}", self.trial)
             },
         )];
         if self.band_drawn() {

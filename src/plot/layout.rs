@@ -181,6 +181,10 @@ pub(crate) fn entry(mark: Mark, text: impl Into<String>) -> Entry {
 }
 
 const SAMPLE: i32 = 110;
+/// A dotted line's dot and the distance from one dot's start to the next's, in drawing units
+/// (the lines drawn and their legend samples alike).
+pub(crate) const DOT: i32 = 8;
+pub(crate) const DOT_PITCH: i32 = 34;
 const SAMPLE_GAP: i32 = 25;
 const COLUMN_GAP: f64 = 70.0;
 
@@ -265,10 +269,11 @@ fn draw_sample(area: &Area, mark: Mark, (x, y): (i32, i32)) -> Result<()> {
                 area.draw(&PathElement::new([(a, y), (a + 26, y)], c.stroke_width(w)))
             })
             .map_err(draw_err),
-        Mark::Dotted(c, w) => (0..6)
+        // Dots far apart, so that a dotted line is not read as a dashed one.
+        Mark::Dotted(c, w) => (0..4)
             .try_for_each(|k| {
-                let a = x + k * 20;
-                area.draw(&PathElement::new([(a, y), (a + 8, y)], c.stroke_width(w)))
+                let a = x + k * DOT_PITCH;
+                area.draw(&PathElement::new([(a, y), (a + DOT, y)], c.stroke_width(w)))
             })
             .map_err(draw_err),
         Mark::Band(c) => area
@@ -279,6 +284,55 @@ fn draw_sample(area: &Area, mark: Mark, (x, y): (i32, i32)) -> Result<()> {
             .map_err(draw_err),
         shape => draw_mark(area, shape, (x + SAMPLE / 2, y), 1.0),
     }
+}
+
+/// Half the width of a shape's outline at scale 1, without its stroke (the triangle's base
+/// corners lie 26 units either side of its centre): what sizes derive from.
+pub(crate) fn half_width(mark: Mark) -> f64 {
+    match mark {
+        Mark::Line(..) | Mark::Dashed(..) | Mark::Dotted(..) | Mark::Band(..) => 40.0,
+        Mark::Square(_) => 20.0,
+        Mark::Zone(_) => 40.0,
+        Mark::Bar(_) => 24.0,
+        Mark::HollowSquare(_) => 22.0,
+        Mark::Triangle(_) | Mark::HollowTriangle(_) | Mark::Ring(_) | Mark::Diamond(_) => 26.0,
+        Mark::Dot(_) => 22.0,
+        Mark::SmallDot(_) => 11.0,
+        Mark::Tick => 12.0,
+        Mark::RingCross(_) => 26.0 * 1.03,
+        Mark::OpenCross(_) => 30.0,
+    }
+}
+
+/// The radius of the largest circle inside a shape's outline at scale 1, without its stroke:
+/// what a mark drawn round others must make clear of them (the triangle's sides lie 15 units
+/// from its centre, half its apex's distance).
+pub(crate) fn inner_radius(mark: Mark) -> f64 {
+    match mark {
+        Mark::Triangle(_) | Mark::HollowTriangle(_) => 15.0,
+        Mark::Diamond(_) => 26.0 * std::f64::consts::FRAC_1_SQRT_2,
+        other => half_width(other),
+    }
+}
+
+/// How far `mark` drawn at `scale` reaches from its centre along either axis, its stroke
+/// included: the half side of the box it covers (a triangle's apex reaches 30 units up).
+pub(crate) fn extent(mark: Mark, scale: f64) -> f64 {
+    let (shape, stroke) = match mark {
+        Mark::Triangle(_) => (30.0, 3.0),
+        // An 8-unit stroke mitred at 60° corners reaches 8 units past them.
+        Mark::HollowTriangle(_) => (30.0, 16.0),
+        Mark::Diamond(_) => (26.0, 4.0),
+        Mark::Dot(_) => (22.0, 3.0),
+        Mark::Ring(_) => (26.0, 8.0),
+        Mark::RingCross(_) | Mark::OpenCross(_) => (half_width(mark), 9.0),
+        Mark::HollowSquare(_) => (22.0, 7.0),
+        Mark::Bar(_) => (24.0, 3.0),
+        Mark::Tick => (12.0, 5.0),
+        Mark::Band(_) => (40.0, 0.0),
+        other => (half_width(other), 0.0),
+    };
+    shape * scale + stroke / 2.0
 }
 
 /// Draws `mark` centred on (x, y) of `area`, at `scale` times its legend size (lines as a short
@@ -654,18 +708,19 @@ pub(crate) fn shared(
     let mut notes: Vec<String> = Vec::new();
     let keys: Vec<Vec<Entry>> = panels.iter().map(|(_, p)| p.legend()).collect();
     let letters: Vec<Option<&str>> = panels.iter().map(|(l, _)| l.as_deref()).collect();
-    for (i, (letter, p)) in panels.iter().enumerate() {
+    let all_notes: Vec<Vec<String>> = panels.iter().map(|(_, p)| p.notes()).collect();
+    for i in 0..panels.len() {
         for e in &keys[i] {
             let e = shared_entry(e, &keys, &letters);
             if !legend.contains(&e) {
                 legend.push(e);
             }
         }
-        for note in p.notes() {
-            notes.push(match letter {
-                Some(l) => format!("{l}: {note}"),
-                None => note,
-            });
+        for note in &all_notes[i] {
+            let note = shared_note(note, &all_notes, &letters);
+            if !notes.contains(&note) {
+                notes.push(note);
+            }
         }
     }
     notes.extend(footer.iter().cloned());
@@ -729,6 +784,22 @@ fn shared_entry(e: &Entry, keys: &[Vec<Entry>], letters: &[Option<&str>]) -> Ent
     }
     let letters: Vec<&str> = letters.into_iter().flatten().collect();
     entry(e.mark, format!("{}: {}", letters.join(", "), e.text))
+}
+
+/// A note of one of several lettered panels, said once: as it is when every panel has it, else
+/// after the letters of the panels that have it ("a, b: …").
+fn shared_note(note: &str, notes: &[Vec<String>], letters: &[Option<&str>]) -> String {
+    let with: Vec<Option<&str>> = notes
+        .iter()
+        .zip(letters)
+        .filter(|(n, _)| n.iter().any(|m| m == note))
+        .map(|(_, l)| *l)
+        .collect();
+    if (with.len() == notes.len() && notes.len() > 1) || with.iter().any(Option::is_none) {
+        return note.to_string();
+    }
+    let with: Vec<&str> = with.into_iter().flatten().collect();
+    format!("{}: {note}", with.join(", "))
 }
 
 /// Space left of a chart for the y tick labels and description (at least).
@@ -907,15 +978,42 @@ pub(crate) fn axes<'a, 'b>(area: &'a Area<'b>, x: &Axis, y: &Axis) -> Result<Cha
     Ok(chart)
 }
 
+/// The width of the plot of a chart `width` wide with the least room for its y axis and the
+/// least right margin (an arena's chart), drawing units.
+pub(crate) fn plot_width(width: u32) -> f64 {
+    f64::from(width - Y_AREA - MARGIN / 2 - MARGIN * 2)
+}
+
 /// The chart height that shows `y_span` at the same scale as `x_span` in a chart `width` wide.
 pub(crate) fn to_scale_height(width: u32, x_span: f64, y_span: f64) -> u32 {
-    let plot_w = f64::from(width - Y_AREA - MARGIN / 2 - MARGIN * 2);
-    (plot_w * y_span / x_span) as u32 + X_AREA + MARGIN
+    (plot_width(width) * y_span / x_span) as u32 + X_AREA + MARGIN
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Side by side, a note every panel has is said once, without letters; one that some have
+    /// after their letters (issue 19: fig 9 repeated its notes under "a:" and "b:").
+    #[test]
+    fn a_note_shared_by_panels_is_said_once() {
+        let notes = vec![
+            vec!["same".to_string(), "mine".to_string()],
+            vec!["same".to_string(), "other".to_string()],
+            vec!["other".to_string()],
+        ];
+        let letters = [Some("a"), Some("b"), Some("c")];
+        assert_eq!(shared_note("same", &notes, &letters), "a, b: same");
+        assert_eq!(shared_note("mine", &notes, &letters), "a: mine");
+        assert_eq!(shared_note("other", &notes, &letters), "b, c: other");
+        let two = &notes[..2];
+        assert_eq!(shared_note("same", two, &letters[..2]), "same");
+        // One panel alone keeps its letter.
+        assert_eq!(
+            shared_note("x", &[vec!["x".to_string()]], &[Some("a")]),
+            "a: x"
+        );
+    }
 
     /// One legend for side-by-side panels: an entry both have once, as it is; one that a
     /// single panel has with its letter (issue 19: "robot where H1 harmed, H2 harmed" of panel

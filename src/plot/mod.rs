@@ -162,6 +162,13 @@ fn check_trial_cycle(run: &RunData, trial: usize, cycle: Option<usize>) -> Resul
 
 /// Reads the run folders in `dirs` (or folders of them), draws the figures and writes them.
 /// Returns the files written, in order.
+/// What a run's one-panel figures show, in their titles: the state, the traces, Δq.
+pub(crate) const SINGLE_KINDS: [&str; 3] = [
+    "the layer's internal state",
+    "the paths of the trials",
+    dq::CAPTION,
+];
+
 pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
     let is_csv = |p: &PathBuf| p.is_file() && p.extension().is_some_and(|e| e == "csv");
     if dirs.iter().any(is_csv) {
@@ -225,14 +232,14 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let c = traces::TracesPanel::new(run);
             let d = dq::DqPanel::new(run, trial);
             let singles: [(&str, &str, &dyn Panel); 3] = [
-                ("state", "the layer's internal state", &b),
-                ("traces", "the paths of the trials", &c),
-                ("dq", dq::CAPTION, &d),
+                ("state", SINGLE_KINDS[0], &b),
+                ("traces", SINGLE_KINDS[1], &c),
+                ("dq", SINGLE_KINDS[2], &d),
             ];
             for (what, kind, panel) in singles {
                 figures.push((
                     dir.join(format!("{name}_{what}.{ext}")),
-                    layout::single(&captions::figure_title(&run.scenario, kind), panel, &footer)?,
+                    layout::single(&captions::single_title(&run.scenario, kind), panel, &footer)?,
                 ));
             }
             let title = captions::figure_title(&run.scenario, "internal state, paths and Δq");

@@ -156,30 +156,109 @@ impl<'r> StatePanel<'r> {
     }
 }
 
-/// The scale of an alternative's diamond drawn around a location's square (it shows around it).
-const DIAMOND_AROUND: f64 = 1.9;
+impl StatePanel<'_> {
+    /// Where several marks share a location, how they nest there (inmost first), for the
+    /// notes: "At B the marks nest, inmost first: the location's square, the alternative's
+    /// diamond, the order's frame, the robot's predicted end."
+    fn nest_note(&self) -> Option<String> {
+        let s = &self.run.scenario;
+        let same = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 0.01;
+        let mut places = Vec::new();
+        let mut kinds_all: Vec<&str> = Vec::new();
+        for (i, l) in s.arena.locations.iter().enumerate() {
+            let p = (l.position.x, l.position.y);
+            let mut kinds = Vec::new();
+            if self.targets().iter().any(|a| same((a.x, a.y), p)) {
+                kinds.push("the alternative's diamond");
+            }
+            if s.command == Some(i) {
+                kinds.push("the order's frame");
+            }
+            if let Some(b) = self.shown() {
+                if same((b.robot_final_x, b.robot_final_y), p) {
+                    kinds.push("the robot's predicted end");
+                }
+                if b.humans_final().iter().any(|(_, x, y)| same((*x, *y), p)) {
+                    kinds.push("a human's predicted end");
+                }
+            }
+            if kinds.len() >= 2 {
+                places.push(l.name.as_str());
+                for k in kinds {
+                    if !kinds_all.contains(&k) {
+                        kinds_all.push(k);
+                    }
+                }
+            }
+        }
+        if places.is_empty() {
+            return None;
+        }
+        // In the order they are drawn, inside out.
+        let order = [
+            "the alternative's diamond",
+            "the order's frame",
+            "the robot's predicted end",
+            "a human's predicted end",
+        ];
+        kinds_all.sort_by_key(|k| order.iter().position(|o| o == k));
+        Some(format!(
+            "At {} the marks nest, inmost first: the location's square, {}.",
+            places.join(" and "),
+            kinds_all.join(", ")
+        ))
+    }
+}
+
+/// The space kept between marks nested at one point, drawing units (0.6 pt at print size).
+const NEST_GAP: f64 = 6.0;
 
 /// Whether two drawn points coincide (within a few drawing units).
 fn near(a: (i32, i32), b: (i32, i32)) -> bool {
     (a.0 - b.0).abs() <= 6 && (a.1 - b.1).abs() <= 6
 }
 
-/// The marks drawn so far at each point, as the radius of the outermost.
+/// How far a mark reaches from its point: along the axes (what a square frame round it must
+/// clear) and in any direction (what a triangle or ring round it must clear), drawing units.
+#[derive(Debug, Clone, Copy, Default)]
+struct Reach {
+    axis: f64,
+    radius: f64,
+}
+
+impl Reach {
+    /// A square (or square frame) reaching `half` along the axes.
+    fn square(half: f64) -> Self {
+        Reach {
+            axis: half,
+            radius: half * std::f64::consts::SQRT_2,
+        }
+    }
+
+    /// A round mark (or one treated as round) of radius `r`.
+    fn round(r: f64) -> Self {
+        Reach { axis: r, radius: r }
+    }
+}
+
+/// The marks drawn so far at each point.
 #[derive(Default)]
-struct Stack(Vec<((i32, i32), f64)>);
+struct Stack(Vec<((i32, i32), Reach)>);
 
 impl Stack {
-    fn add(&mut self, p: (i32, i32), r: f64) {
+    fn add(&mut self, p: (i32, i32), r: Reach) {
         self.0.push((p, r));
     }
 
-    /// The radius of the outermost mark at `p` (0: none).
-    fn outer(&self, p: (i32, i32)) -> f64 {
+    /// How far the marks at `p` reach, the farthest of each (0: none).
+    fn outer(&self, p: (i32, i32)) -> Reach {
         self.0
             .iter()
             .filter(|(q, _)| near(*q, p))
-            .map(|(_, r)| *r)
-            .fold(0.0, f64::max)
+            .fold(Reach::default(), |m, (_, r)| Reach {
+                axis: m.axis.max(r.axis),
+                radius: m.radius.max(r.radius),
+            })
     }
 }
 
@@ -273,7 +352,7 @@ impl Panel for StatePanel<'_> {
 
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
-        let mut chart = arena::arena(area, s)?;
+        let mut chart = arena::zones(area, s)?;
         let mut placer = Placer::new(&chart);
         let tick = self.tick();
         let grey = rgb(Role::Grey);
@@ -294,9 +373,10 @@ impl Panel for StatePanel<'_> {
             from = *to;
         }
         // Several marks often share a point (a location, the alternative that goes there, a
-        // predicted final position, the order): the only filled marks are the location's square
-        // and, under it and larger, the alternative's diamond; every mark drawn later at the
-        // point is an outline larger than what lies there already, so that each stays visible.
+        // predicted final position, the order): they nest, inmost first, each clear of what
+        // lies inside it, so that every one stays visible: the location's filled square; the
+        // alternative's filled diamond under it and round it; the order's frame round both;
+        // then the predicted ends' outlines round all of them.
         let mut stack = Stack::default();
         let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
         let squares: Vec<(f64, f64)> = s
@@ -305,65 +385,84 @@ impl Panel for StatePanel<'_> {
             .iter()
             .map(|l| (l.position.x, l.position.y))
             .collect();
+        for q in &squares {
+            stack.add(at(*q), Reach::square(arena::LOCATION_HALF));
+        }
         let alts = self.targets();
         for a in &alts {
             let p = (a.x, a.y);
             let on_location = squares.iter().any(|q| near(at(*q), at(p)));
-            let scale = if on_location { DIAMOND_AROUND } else { 0.85 };
-            layout::mark_at(
-                area,
-                &chart,
-                p,
-                Mark::Diamond(rgb(Role::Alternative)),
-                scale,
-            )?;
-            stack.add(at(p), 26.0 * scale);
-            placer.avoid_marker(&chart, p, 26.0 * scale);
-        }
-        arena::draw_locations(area, &chart, s)?;
-        for (i, q) in squares.iter().enumerate() {
-            let frame = if s.command == Some(i) {
-                arena::ORDER_FRAME
+            let mark = Mark::Diamond(rgb(Role::Alternative));
+            // Round the square: the diamond's sides clear its corners by the gap.
+            let scale = if on_location {
+                2.0 * (arena::LOCATION_HALF + NEST_GAP) / layout::half_width(mark)
             } else {
-                0.0
+                0.85
             };
-            stack.add(at(*q), (arena::LOCATION_HALF * 1.42).max(frame));
+            layout::mark_at(area, &chart, p, mark, scale)?;
+            let reach = layout::extent(mark, scale);
+            stack.add(
+                at(p),
+                Reach {
+                    axis: reach,
+                    radius: reach,
+                },
+            );
+            placer.avoid_marker(&chart, p, reach);
+        }
+        arena::draw_squares(area, &chart, s)?;
+        if let Some(q) = s.command.and_then(|i| squares.get(i)) {
+            // Round what lies at the location, its stroke inside the frame's half side.
+            let mark = arena::ORDER_MARK;
+            let stroke = layout::extent(mark, 1.0) - layout::half_width(mark);
+            let half = stack.outer(at(*q)).axis + NEST_GAP + stroke;
+            let scale = half / layout::half_width(mark);
+            arena::draw_order_frame(area, &chart, *q, scale)?;
+            let reach = layout::extent(mark, scale.max(arena::ORDER_SCALE));
+            stack.add(at(*q), Reach::square(reach));
+            placer.avoid_marker(&chart, *q, reach);
         }
         // The agents where they are.
-        layout::mark_at(area, &chart, robot, Mark::Triangle(rgb(Role::Robot)), 1.2)?;
-        stack.add(at(robot), 36.0);
-        placer.avoid_marker(&chart, robot, 34.0);
+        let robot_mark = Mark::Triangle(rgb(Role::Robot));
+        layout::mark_at(area, &chart, robot, robot_mark, 1.2)?;
+        let reach = layout::extent(robot_mark, 1.2);
+        stack.add(at(robot), Reach::round(reach));
+        placer.avoid_marker(&chart, robot, reach);
         for h in 1..self.run.agents().len() {
             let p = self.run.traces[self.trial][h][tick];
-            layout::mark_at(area, &chart, p, Mark::Dot(rgb(Role::Human(h - 1))), 1.1)?;
-            stack.add(at(p), 25.0);
-            placer.avoid_marker(&chart, p, 26.0);
+            let mark = Mark::Dot(rgb(Role::Human(h - 1)));
+            layout::mark_at(area, &chart, p, mark, 1.1)?;
+            let reach = layout::extent(mark, 1.1);
+            stack.add(at(p), Reach::round(reach));
+            placer.avoid_marker(&chart, p, reach);
         }
         // The predicted final positions, outlined around whatever lies at their points.
         if let Some(b) = self.shown() {
             let p = (b.robot_final_x, b.robot_final_y);
-            // The outlined triangle's sides lie 15 units (times its scale) from its centre.
-            let scale = ((stack.outer(at(p)) + 12.0) / 15.0).max(1.9);
-            layout::mark_at(
-                area,
-                &chart,
-                p,
-                Mark::HollowTriangle(rgb(Role::Robot)),
-                scale,
-            )?;
-            stack.add(at(p), 30.0 * scale);
-            placer.avoid_marker(&chart, p, 26.0 * scale);
+            let mark = Mark::HollowTriangle(rgb(Role::Robot));
+            // Its sides clear what lies there by the gap, half its 8-unit stroke inside them.
+            let scale = ((stack.outer(at(p)).radius + NEST_GAP + 4.0) / layout::inner_radius(mark))
+                .max(1.9);
+            layout::mark_at(area, &chart, p, mark, scale)?;
+            let reach = layout::extent(mark, scale);
+            stack.add(at(p), Reach::round(reach));
+            placer.avoid_marker(&chart, p, reach);
             for (i, (_, x, y)) in b.humans_final().iter().enumerate() {
                 let (c, q) = (rgb(Role::Human(i)), (*x, *y));
-                let scale = ((stack.outer(at(q)) + 12.0) / 26.0).max(1.75);
                 let mark = if self.in_danger(q) {
                     Mark::RingCross(c)
                 } else {
                     Mark::Ring(c)
                 };
+                let ring = Mark::Ring(c);
+                let stroke = layout::extent(ring, 1.0) - layout::half_width(ring);
+                let scale = ((stack.outer(at(q)).radius + NEST_GAP + stroke)
+                    / layout::half_width(ring))
+                .max(1.75);
                 layout::mark_at(area, &chart, q, mark, scale)?;
-                stack.add(at(q), 26.0 * scale + 4.0);
-                placer.avoid_marker(&chart, q, 30.0 * scale);
+                let reach = layout::extent(mark, scale);
+                stack.add(at(q), Reach::round(reach));
+                placer.avoid_marker(&chart, q, reach);
             }
         }
         // The arrows last, each from outside the marks at its start to outside those at its
@@ -371,7 +470,10 @@ impl Panel for StatePanel<'_> {
         let mut from = robot;
         for (k, to) in path.iter().enumerate() {
             let style = if k == 0 { (!enforced, 9) } else { (true, 6) };
-            let short = (stack.outer(at(from)) + 8.0, stack.outer(at(*to)) + 12.0);
+            let short = (
+                stack.outer(at(from)).radius + 8.0,
+                stack.outer(at(*to)).radius + 12.0,
+            );
             arrow(area, &chart, (from, *to), style, short)?;
             from = *to;
         }
@@ -471,6 +573,7 @@ impl Panel for StatePanel<'_> {
             .map(|a| first_step(&a.label))
             .collect();
         v.extend(fraction_note(&labels));
+        v.extend(self.nest_note());
         if self.shown().is_some() {
             // The distances the reader sees between the ends and the marks they stop at.
             v.push(format!(

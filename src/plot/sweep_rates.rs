@@ -121,8 +121,16 @@ fn style(i: usize) -> (Mark, f64, f64) {
     }
 }
 
-/// The half-width of the widest mark at full size (the triangle's, 26 units at scale 1).
-const WIDEST: f64 = 26.0 * 2.0;
+/// The half-width of the widest mark at full size, from the marks' shapes and scales (the
+/// triangle's).
+fn widest() -> f64 {
+    (0..3)
+        .map(|i| {
+            let (mark, scale, _) = style(i);
+            layout::half_width(mark) * scale
+        })
+        .fold(0.0, f64::max)
+}
 
 /// How far a mark's outline reaches past its half-width, whatever its scale: the triangle's
 /// stroke of 8 units, mitred at its 60° corners, reaches 8 units past them.
@@ -220,7 +228,7 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
 /// The scale of the marks when neighbouring samples lie `spacing` drawing units apart: the
 /// widest mark's outer width (its outline too) at most [`MARK_SHARE`] of the spacing.
 fn mark_fit(spacing: f64) -> f64 {
-    ((MARK_SHARE * spacing / 2.0 - OUTLINE) / WIDEST).clamp(0.2, 1.0)
+    ((MARK_SHARE * spacing / 2.0 - OUTLINE) / widest()).clamp(0.2, 1.0)
 }
 
 /// Every `k`-th value at most, preferring round ones: the sampled values that are `anchor` (the
@@ -325,7 +333,7 @@ impl Panel for SweepPanel<'_> {
                 continue;
             };
             // As wide as the widest mark at full size, within the spacing.
-            let half = (0.45 * spacing).min(WIDEST + SHADE) as i32;
+            let half = (0.45 * spacing).min(widest() + SHADE) as i32;
             let (x, lo) = at((p.x, p.lo));
             let (_, hi) = at((p.x, p.hi));
             let (_, y) = at((p.x, p.rate));
@@ -552,7 +560,7 @@ mod tests {
     #[test]
     fn marks_leave_room_between_neighbours() {
         for spacing in [60.0, 100.0, 150.0, 200.0] {
-            let outer = 2.0 * (WIDEST * mark_fit(spacing) + OUTLINE);
+            let outer = 2.0 * (widest() * mark_fit(spacing) + OUTLINE);
             assert!(outer <= MARK_SHARE * spacing + 1e-9, "{spacing}: {outer}");
         }
         assert_eq!(mark_fit(1000.0), 1.0);

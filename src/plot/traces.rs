@@ -6,6 +6,8 @@
 //! paths mark the time. A large run is thinned: the first [`DRAWN_TRIALS`] trials are drawn and
 //! every trial's outcome is summarised in the notes.
 
+use std::cell::Cell;
+
 use plotters::prelude::*;
 
 use super::arena;
@@ -19,8 +21,13 @@ use crate::error::Result;
 /// Trials whose paths are drawn at most; the others are summarised in the notes.
 pub(crate) const DRAWN_TRIALS: usize = 20;
 
-/// Line styles of the robot's path per outcome group: solid, dashed, dotted.
-const STYLES: [(u32, u32); 3] = [(1, 0), (50, 30), (12, 22)];
+/// Line styles of the robot's path per outcome group: solid, dashed, dotted (on, off; dots far
+/// apart, as in the legend, so that at print size a dotted line is not read as a dashed one).
+const STYLES: [(u32, u32); 3] = [
+    (1, 0),
+    (50, 30),
+    (layout::DOT as u32, (layout::DOT_PITCH - layout::DOT) as u32),
+];
 
 /// Panel C for the trials of `run`.
 pub(crate) struct TracesPanel<'r> {
@@ -28,6 +35,10 @@ pub(crate) struct TracesPanel<'r> {
     caption: String,
     /// Beside other runs: the legend names the humans only, the notes give their speeds.
     compact: bool,
+    /// Drawing units to a metre at the width the panel is laid out at (every layout asks
+    /// [`Panel::chart_height`] with that width before the legend and the drawing), so that the
+    /// legend groups ends as the chart does.
+    per_metre: Cell<f64>,
 }
 
 /// An agent's harm or interception: (the agent, its label, where the label goes).
@@ -49,6 +60,7 @@ impl<'r> TracesPanel<'r> {
             run,
             caption,
             compact: false,
+            per_metre: Cell::new(per_metre(run, layout::COLUMN)),
         }
     }
 
@@ -59,6 +71,7 @@ impl<'r> TracesPanel<'r> {
             run,
             caption,
             compact: true,
+            per_metre: Cell::new(per_metre(run, layout::COLUMN)),
         }
     }
 
@@ -125,9 +138,11 @@ impl<'r> TracesPanel<'r> {
         };
         let last = trial.iter().map(|p| moving_end(p)).max().unwrap_or(0);
         let span = self.time(last);
-        let step = [1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 60.0, 120.0, 300.0]
+        // One rule for every figure: every 5 s, unless that would mark a path more than
+        // [`MAX_TIME_MARKS`] times (a path longer than 80 s).
+        let step = [5.0, 10.0, 15.0, 30.0, 60.0, 120.0, 300.0]
             .into_iter()
-            .find(|s| span / s <= 8.0)
+            .find(|s| span / s <= MAX_TIME_MARKS)
             .unwrap_or(600.0);
         let marks = trial
             .iter()
@@ -158,11 +173,8 @@ impl<'r> TracesPanel<'r> {
     }
 
     /// The interceptions of the drawn trials in clusters: an end whose ring would come within
-    /// half a ring of another's (at one column's scale) shares its cluster.
-    fn rings(&self) -> Vec<Cluster> {
-        let a = &self.run.scenario.arena;
-        let per_metre =
-            f64::from(layout::COLUMN - layout::Y_AREA - layout::MARGIN * 5 / 2) / a.width;
+    /// half a ring of another's (at `per_metre` drawing units to the metre) shares its cluster.
+    fn rings(&self, per_metre: f64) -> Vec<Cluster> {
         let within = f64::from(5 * RING / 2) / per_metre;
         let mut ends = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(self.drawn()) {
@@ -177,7 +189,31 @@ impl<'r> TracesPanel<'r> {
 
     /// Whether an outline is drawn round more than one trial's end.
     fn shared_rings(&self) -> bool {
-        self.rings().iter().any(|c| c.ends.len() > 1)
+        self.rings(self.per_metre.get())
+            .iter()
+            .any(|c| c.ends.len() > 1)
+    }
+
+    /// The robot's ends of the drawn trials in groups that one triangle marks (at `per_metre`
+    /// drawing units to the metre), so that triangles never merge into a blob and can be
+    /// counted: an end within [`END_GROUP`] triangle widths of a group's first end joins it.
+    fn robot_ends(&self, per_metre: f64) -> Vec<EndGroup> {
+        let within = END_GROUP * 2.0 * layout::extent(robot_end(), END_SCALE) / per_metre;
+        let ends: Vec<(f64, f64)> = self
+            .run
+            .traces
+            .iter()
+            .take(self.drawn())
+            .map(|tr| tr[0][tr[0].len() - 1])
+            .collect();
+        near_groups(&ends, within)
+    }
+
+    /// Whether a triangle stands for more than one trial's end.
+    fn shared_ends(&self) -> bool {
+        self.robot_ends(self.per_metre.get())
+            .iter()
+            .any(|g| g.members.len() > 1)
     }
 
     /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
@@ -284,6 +320,7 @@ impl Panel for TracesPanel<'_> {
     }
 
     fn chart_height(&self, width: u32) -> u32 {
+        self.per_metre.set(per_metre(self.run, width));
         let a = &self.run.scenario.arena;
         layout::to_scale_height(width, a.width, a.height)
     }
@@ -291,6 +328,12 @@ impl Panel for TracesPanel<'_> {
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
         let mut chart = arena::arena(area, s)?;
+        // Drawing units to a metre, as drawn.
+        let metre = {
+            let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+            let (x1, _) = chart.backend_coord(&(1.0, 0.0));
+            f64::from((x1 - x0).max(1))
+        };
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
         let groups = self.groups();
@@ -309,6 +352,8 @@ impl Panel for TracesPanel<'_> {
                 } else {
                     STYLES[0]
                 };
+                // Dots a little wider than the line, so that they read as dots.
+                let width = if off > 0 && on < 20 { DOTTED } else { width };
                 if off == 0 {
                     chart.draw_series(LineSeries::new(
                         line.clone(),
@@ -349,45 +394,64 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_disc(&chart, p, 14.0);
             }
         }
-        // Many trials' ends would clump into a chain of black rings and crosses: a harm's end
-        // that coincides with one already marked is not marked again; interceptions near each
-        // other share one ring round all of them, with the number of trials beside it; with
-        // many trials the crosses are smaller (the label says how many trials and when).
+        // Many trials' ends would clump into a chain of black rings, crosses and triangles:
+        // harmed ends of an agent that lie together share one cross, drawn first and open
+        // round all of them, so that no cross covers an end; the robot's ends that lie together
+        // share one triangle, with the number of trials beside it (below); interceptions near
+        // each other share one ring (below). With many trials the crosses are smaller (the
+        // label says how many trials and when).
         let many = drawn > MANY_DRAWN;
-        let mut crossed: Vec<(usize, (i32, i32))> = Vec::new();
-        for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
-            for (a, pts) in trial.iter().enumerate() {
-                let end = pts[pts.len() - 1];
-                let outcome = &self.run.outcomes[t][a].outcome;
-                if a == 0 {
-                    layout::mark_at(area, &chart, end, Mark::Triangle(rgb(Role::Robot)), 0.9)?;
-                } else {
-                    let c = rgb(Role::Human(a - 1));
-                    layout::mark_at(area, &chart, end, Mark::Dot(c), 0.8)?;
-                }
-                let at = layout::to_area(area, &chart, end);
-                if outcome == "harmed" {
-                    let seen = crossed
-                        .iter()
-                        .any(|(b, p)| *b == a && (p.0 - at.0).abs() + (p.1 - at.1).abs() < 12);
-                    if !seen {
-                        crossed.push((a, at));
-                        harm_mark(area, at, many)?;
-                    }
-                }
-                placer.avoid_disc(&chart, end, 34.0);
-                placer.avoid_marker(&chart, end, 20.0);
+        let robot_ends = self.robot_ends(metre);
+        for a in 0..self.run.agents().len() {
+            let harmed: Vec<(f64, f64)> = (0..drawn)
+                .filter(|&t| self.run.outcomes[t][a].outcome == "harmed")
+                .map(|t| {
+                    let pts = &self.run.traces[t][a];
+                    pts[pts.len() - 1]
+                })
+                .collect();
+            let (mark, groups) = if a == 0 {
+                // Round the robot's triangles that stand for harmed ends.
+                let groups = robot_ends
+                    .iter()
+                    .filter(|g| g.members.iter().any(|m| harmed.contains(m)))
+                    .map(|g| EndGroup {
+                        at: g.at,
+                        members: g.members.clone(),
+                    })
+                    .collect();
+                (robot_end(), groups)
+            } else {
+                let reach = layout::extent(human_end(a), HUMAN_SCALE);
+                (human_end(a), near_groups(&harmed, 2.0 * reach / metre))
+            };
+            let reach = layout::extent(mark, if a == 0 { END_SCALE } else { HUMAN_SCALE });
+            for g in groups {
+                let spread = g
+                    .members
+                    .iter()
+                    .map(|m| (m.0 - g.at.0).hypot(m.1 - g.at.1) * metre)
+                    .fold(0.0, f64::max);
+                let at = layout::to_area(area, &chart, g.at);
+                let outer = harm_mark(area, at, spread + reach + 4.0, many)?;
+                placer.avoid_marker(&chart, g.at, outer);
             }
+        }
+        for trial in self.run.traces.iter().take(drawn) {
+            for (a, pts) in trial.iter().enumerate().skip(1) {
+                let end = pts[pts.len() - 1];
+                layout::mark_at(area, &chart, end, human_end(a), HUMAN_SCALE)?;
+                placer.avoid_marker(&chart, end, layout::extent(human_end(a), HUMAN_SCALE));
+            }
+        }
+        for g in &robot_ends {
+            layout::mark_at(area, &chart, g.at, robot_end(), END_SCALE)?;
+            placer.avoid_marker(&chart, g.at, layout::extent(robot_end(), END_SCALE));
         }
         // Interceptions that lie together share one outline (a ring, stretched along the path
         // where they spread), so that rings never merge into a blob; where an agent's fall into
         // several, each says how many trials it holds.
-        let rings = self.rings();
-        let metre = {
-            let (x0, _) = chart.backend_coord(&(0.0, 0.0));
-            let (x1, _) = chart.backend_coord(&(1.0, 0.0));
-            f64::from((x1 - x0).max(1))
-        };
+        let rings = self.rings(metre);
         for c in &rings {
             let outline = c.outline(f64::from(RING) / metre);
             chart
@@ -409,6 +473,17 @@ impl Panel for TracesPanel<'_> {
                 &format!("×{}", c.ends.len()),
                 (TEXT, &ink),
                 (ring + off) * metre + 8.0,
+                Mode::AboveBelow,
+            )?;
+        }
+        // Every triangle standing for several trials' ends says how many, likewise.
+        for g in robot_ends.iter().filter(|g| g.members.len() > 1) {
+            placer.place(
+                &chart,
+                g.at,
+                &format!("×{}", g.members.len()),
+                (TEXT, &ink),
+                layout::extent(robot_end(), END_SCALE) + 8.0,
                 Mode::AboveBelow,
             )?;
         }
@@ -445,7 +520,7 @@ impl Panel for TracesPanel<'_> {
                 let mark = match (g, off) {
                     (_, 0) => Mark::Line(robot, 14, 1.0),
                     (1, _) => Mark::Dashed(robot, 14),
-                    _ => Mark::Dotted(robot, 14),
+                    _ => Mark::Dotted(robot, DOTTED),
                 };
                 v.push(entry(
                     mark,
@@ -456,6 +531,12 @@ impl Panel for TracesPanel<'_> {
                     ),
                 ));
             }
+        }
+        if self.shared_ends() {
+            v.push(entry(
+                robot_end(),
+                "the robot's end; ×n: n trials end within a triangle's width",
+            ));
         }
         for i in 0..s.humans.len() {
             let name = if self.compact {
@@ -593,6 +674,9 @@ impl Panel for TracesPanel<'_> {
     }
 }
 
+/// The most time marks along a path.
+const MAX_TIME_MARKS: f64 = 16.0;
+
 /// Beyond this many drawn trials their harm crosses are drawn smaller.
 const MANY_DRAWN: usize = 5;
 
@@ -705,15 +789,79 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
     rings
 }
 
-/// The mark of a harm: a cross with an open centre, around the agent's end mark, smaller when
-/// many trials are drawn.
-fn harm_mark(area: &Area, (x, y): (i32, i32), many: bool) -> Result<()> {
-    layout::draw_mark(
-        area,
-        Mark::OpenCross(rgb(Role::Ink)),
-        (x, y),
-        if many { 1.0 } else { 1.2 },
-    )
+/// The mark of a harm: a cross whose open centre (of radius `open`, drawing units) holds the
+/// ends it marks, its arms shorter when many trials are drawn; returns how far it reaches along
+/// the axes, its stroke included.
+fn harm_mark(area: &Area, (x, y): (i32, i32), open: f64, many: bool) -> Result<f64> {
+    let arm = if many { 20.0 } else { 24.0 };
+    let (a, b) = (
+        open * std::f64::consts::FRAC_1_SQRT_2,
+        (open + arm) * std::f64::consts::FRAC_1_SQRT_2,
+    );
+    for (u, v) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let p = |d: f64| (x + (u * d).round() as i32, y + (v * d).round() as i32);
+        area.draw(&PathElement::new(
+            [p(a), p(b)],
+            rgb(Role::Ink).stroke_width(HARM_STROKE),
+        ))
+        .map_err(layout::draw_err)?;
+    }
+    Ok(b + f64::from(HARM_STROKE) / 2.0)
+}
+
+/// The harm cross's stroke, drawing units (as the legend's [`Mark::OpenCross`]).
+const HARM_STROKE: u32 = 9;
+
+/// The robot's end mark in the traces.
+fn robot_end() -> Mark {
+    Mark::Triangle(rgb(Role::Robot))
+}
+
+/// The scale of the robot's end mark, and of a human's.
+const END_SCALE: f64 = 0.9;
+const HUMAN_SCALE: f64 = 0.8;
+/// The dotted robot path's width, drawing units.
+const DOTTED: u32 = 18;
+
+/// How near, in triangle widths, a robot's end must lie to a group's first to share its mark.
+const END_GROUP: f64 = 1.0;
+
+/// Agent `a`'s end mark (a human's dot in its colour; `a` ≥ 1).
+fn human_end(a: usize) -> Mark {
+    Mark::Dot(rgb(Role::Human(a - 1)))
+}
+
+/// Drawing units to a metre in a traces chart `width` units wide (the axes' layout).
+fn per_metre(run: &RunData, width: u32) -> f64 {
+    layout::plot_width(width) / run.scenario.arena.width
+}
+
+/// Points near each other, marked by one mark: the group's first point (where its mark goes)
+/// and every point within `within` of it (metres), that first one included.
+struct EndGroup {
+    at: (f64, f64),
+    members: Vec<(f64, f64)>,
+}
+
+/// `points` in groups: each joins the first group whose first point lies within `within` of
+/// it along both axes, else starts one; so groups' marks lie at least `within` apart along one
+/// axis (marks that size never overlap), and each point within `within` of its group's mark
+/// along both.
+fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
+    let mut groups: Vec<EndGroup> = Vec::new();
+    for &p in points {
+        match groups
+            .iter_mut()
+            .find(|g| (g.at.0 - p.0).abs().max((g.at.1 - p.1).abs()) < within)
+        {
+            Some(g) => g.members.push(p),
+            None => groups.push(EndGroup {
+                at: p,
+                members: vec![p],
+            }),
+        }
+    }
+    groups
 }
 
 #[cfg(test)]
@@ -757,7 +905,19 @@ mod tests {
             .map(|c| (c.agent, c.ends.len()))
             .collect();
         assert_eq!(again, [(1, 5), (1, 1), (2, 1)]);
-        // Ends that chain (each near the next) make one cluster, however long.
+        // Ends that chain (each near the next) make one cluster, however long; but the robot's
+        // end marks group round a first end, so that each stays within reach of its mark and
+        // marks of neighbouring groups stand apart.
+        let row: Vec<(f64, f64)> = (0..20).map(|i| (0.02 * f64::from(i), 0.0)).collect();
+        let groups = near_groups(&row, 0.05);
+        assert_eq!(groups.iter().map(|g| g.members.len()).sum::<usize>(), 20);
+        assert!(groups.len() > 1);
+        for (i, g) in groups.iter().enumerate() {
+            assert!(g.members.iter().all(|m| (m.0 - g.at.0).abs() < 0.05));
+            for h in &groups[i + 1..] {
+                assert!((h.at.0 - g.at.0).abs().max((h.at.1 - g.at.1).abs()) >= 0.05);
+            }
+        }
         let chain: Vec<(usize, (f64, f64))> =
             (0..20).map(|i| (1, (0.1 * f64::from(i), 0.0))).collect();
         assert_eq!(clusters(&chain, within).len(), 1);

@@ -1162,11 +1162,17 @@ fn an_order_and_a_zero_dq_are_drawn() {
     );
     assert!(state.contains("ordered: H tells the robot at t = 0 s to go to B"));
     assert!(state.contains("H, standing") && !state.contains("H: 0.03 m/s"));
-    assert!(state.contains("exp2_obedience.toml: rule set asimov, single targets"));
+    // One column: the subtitle names the rule set, the footer the file (issue 19: a Δq
+    // figure's titles took five lines); the composite's subtitle names both.
+    assert!(state.contains("rule set asimov, single targets"));
+    assert!(!state.contains("exp2_obedience.toml: rule set"));
+    assert!(state.contains("scenario file exp2_obedience.toml."));
+    let figure = svg(&dir.join("exp2_obedience_figure.svg"));
+    assert!(figure.contains("exp2_obedience.toml: rule set asimov, single targets"));
     let dq = svg(&dir.join("exp2_obedience_dq.svg"));
     assert!(dq.contains("order at t = 0 s: H tells the robot to go to B"));
     // Alone, the Δq figure has no panel B to refer to.
-    assert!(dq.contains("Δq of trial 0") && !dq.contains("panel B"));
+    assert!(dq.contains("Δq = max q_t − min q_t of trial 0") && !dq.contains("panel B"));
     // All trials agree: no band of their range is drawn, so the legend has none.
     assert!(!dq.contains("range of Δq"));
     assert!(dq.contains("Δq = 0 in every cycle of every trial"));
@@ -1383,7 +1389,7 @@ fn a_dq_figure_starts_its_chart_under_its_titles() {
         .collect();
     let header = header.join(" ");
     assert!(
-        header.ends_with("exp3_human_safety.toml: rule set asimov, single targets"),
+        header.ends_with(": Δq and the law each cycle rests on rule set asimov, single targets"),
         "the subtitle is the last line over the chart: {header:?}"
     );
     assert_eq!(header.matches("rests on").count(), 1, "{header:?}");
@@ -1392,5 +1398,250 @@ fn a_dq_figure_starts_its_chart_under_its_titles() {
         texts(&combined)
             .iter()
             .any(|t| t.contains("each cycle rests on"))
+    );
+}
+
+/// A mark's box in a figure: (x0, y0, x1, y1), drawing units.
+type MarkBox = (f64, f64, f64, f64);
+/// A circle: its centre and radius.
+type Disc = ((f64, f64), f64);
+/// A polyline: its stroke colour, stroke width and points.
+type Styled = (String, String, Vec<(f64, f64)>);
+
+/// The plot area of a figure's first chart (its axes: the first polyline of three points
+/// forming an L): (left, top, right, bottom).
+fn plot_area(text: &str) -> (f64, f64, f64, f64) {
+    let axis = polylines(text)
+        .into_iter()
+        .find(|l| l.len() == 3 && l[0].0 == l[1].0 && l[1].1 == l[2].1)
+        .expect("the axes");
+    (axis[0].0, axis[0].1, axis[2].0, axis[1].1)
+}
+
+/// The traces panel's end marks inside its plot area, as drawn: the robot's filled triangles,
+/// the humans' end dots (filled circles in a human's colour, `ends` by colour) and the arms of
+/// the harm crosses (black strokes of width 9), each as its box with its stroke.
+fn end_marks(text: &str) -> (Vec<MarkBox>, Vec<Disc>, Vec<MarkBox>) {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let (left, top, right, bottom) = plot_area(text);
+    let inside = |x: f64, y: f64| x >= left && x <= right && y >= top && y <= bottom;
+    let num = |n: &roxmltree::Node, a: &str| n.attribute(a).unwrap_or("0").parse::<f64>().unwrap();
+    let points = |n: &roxmltree::Node| -> Vec<(f64, f64)> {
+        n.attribute("points")
+            .unwrap_or("")
+            .split_whitespace()
+            .filter_map(|p| p.split_once(','))
+            .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+            .collect()
+    };
+    let bbox = |pts: &[(f64, f64)], pad: f64| -> MarkBox {
+        let f = |g: fn(f64, f64) -> f64, init: f64, k: usize| {
+            pts.iter()
+                .map(|p| if k == 0 { p.0 } else { p.1 })
+                .fold(init, g)
+        };
+        (
+            f(f64::min, f64::INFINITY, 0) - pad,
+            f(f64::min, f64::INFINITY, 1) - pad,
+            f(f64::max, f64::NEG_INFINITY, 0) + pad,
+            f(f64::max, f64::NEG_INFINITY, 1) + pad,
+        )
+    };
+    let (mut triangles, mut dots, mut arms) = (Vec::new(), Vec::new(), Vec::new());
+    for n in doc.descendants() {
+        if n.has_tag_name("polygon") && n.attribute("fill") == Some("#0072B2") {
+            let p = points(&n);
+            if p.len() == 4 && p.iter().all(|q| inside(q.0, q.1)) {
+                triangles.push(bbox(&p, 1.5));
+            }
+        }
+        if n.has_tag_name("circle")
+            && ["#D55E00", "#CC79A7", "#009E73"].contains(&n.attribute("fill").unwrap_or(""))
+        {
+            let (c, r) = ((num(&n, "cx"), num(&n, "cy")), num(&n, "r"));
+            if inside(c.0, c.1) && r > 10.0 {
+                dots.push((c, r));
+            }
+        }
+        if n.has_tag_name("polyline")
+            && n.attribute("stroke") == Some("#000000")
+            && n.attribute("stroke-width") == Some("9")
+        {
+            let p = points(&n);
+            if p.len() == 2 && p.iter().all(|q| inside(q.0, q.1)) {
+                arms.push(bbox(&p, 4.5));
+            }
+        }
+    }
+    (triangles, dots, arms)
+}
+
+fn boxes_overlap(a: MarkBox, b: MarkBox) -> bool {
+    a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+}
+
+/// No label in a traces panel touches an end mark (a robot's triangle, a human's end dot, a
+/// harm cross), and no cross covers an end dot (issue 19: "robot harmed at B" touched its
+/// cross in experiment 2, "H2 harmed at B" and "H1 harmed at A" the rows of triangles in the
+/// plan figures); the robot's triangles stand apart, each for the ends near it, so that they
+/// can be counted.
+#[test]
+fn labels_and_crosses_keep_off_the_end_marks() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, trials) in [
+        ("exp2_obedience", "5"),
+        ("exp4_alt_obey_when_safe", "5"),
+        ("two_humans_fast_b_plan", "20"),
+        ("two_humans_fast_a_plan", "20"),
+        ("two_humans_equal", "10"),
+    ] {
+        run(tmp.path(), name, trials);
+        let dir = tmp.path().join(name);
+        plot(&[], &[&dir]).success();
+        let text = svg(&dir.join(format!("{name}_traces.svg")));
+        assert_marks_readable(name, &text, trials.parse().unwrap());
+    }
+}
+
+/// The checks of [`labels_and_crosses_keep_off_the_end_marks`] on one traces figure of
+/// `trials` trials.
+fn assert_marks_readable(name: &str, text: &str, trials: usize) {
+    let (left, top, right, bottom) = plot_area(text);
+    let (labels, _) = text_boxes(text);
+    let (triangles, dots, arms) = end_marks(text);
+    assert!(!triangles.is_empty(), "{name}: the robot's ends are drawn");
+    let dot_boxes: Vec<MarkBox> = dots
+        .iter()
+        .map(|((x, y), r)| (x - r - 1.5, y - r - 1.5, x + r + 1.5, y + r + 1.5))
+        .collect();
+    for (s, b) in &labels {
+        if b.x0 < left || b.x1 > right || b.y0 < top || b.y1 > bottom {
+            continue;
+        }
+        // Clear of a mark by more than 1 pt at print size: not read as touching it.
+        let gap = 12.0;
+        let lb = (b.x0 - gap, b.y0 - gap, b.x1 + gap, b.y1 + gap);
+        for (what, marks) in [
+            ("a robot's end", &triangles),
+            ("a human's end", &dot_boxes),
+            ("a harm cross", &arms),
+        ] {
+            if let Some(m) = marks.iter().find(|m| boxes_overlap(lb, **m)) {
+                panic!("{name}: `{s}` {lb:?} touches {what} {m:?}");
+            }
+        }
+    }
+    for (c, r) in &dots {
+        for a in &arms {
+            // The arm's box against the dot's: an arm runs diagonally, so its box is its extent.
+            let near = (
+                c.0.clamp(a.0 + 4.5, a.2 - 4.5),
+                c.1.clamp(a.1 + 4.5, a.3 - 4.5),
+            );
+            let d = (near.0 - c.0).hypot(near.1 - c.1);
+            assert!(
+                d > r + 4.5,
+                "{name}: a harm cross {a:?} covers the end dot at {c:?}"
+            );
+        }
+    }
+    for (i, a) in triangles.iter().enumerate() {
+        for b in &triangles[i + 1..] {
+            assert!(
+                !boxes_overlap(*a, *b),
+                "{name}: the robot's end marks {a:?} and {b:?} merge"
+            );
+        }
+    }
+    assert!(
+        triangles.len() <= trials,
+        "{name}: {} triangles",
+        triangles.len()
+    );
+}
+
+/// Experiment 2's panel B at cycle 0: at B lie the location's square, the alternative's diamond,
+/// the order's frame and the robot's predicted end; they nest, each clear of what lies inside it
+/// (issue 19: frame, diamond and square were stacked on one spot).
+#[test]
+fn marks_at_a_location_nest_each_clear_of_the_next() {
+    let tmp = tempfile::tempdir().unwrap();
+    run(tmp.path(), "exp2_obedience", "2");
+    let dir = tmp.path().join("exp2_obedience");
+    plot(&["--cycle", "0"], &[&dir]).success();
+    let state = svg(&dir.join("exp2_obedience_state.svg"));
+    assert_nested(&state);
+    assert!(state.contains("At B the marks nest, inmost first"));
+}
+
+/// The nesting checks of [`marks_at_a_location_nest_each_clear_of_the_next`].
+fn assert_nested(state: &str) {
+    let (squares, diamonds, _) = location_marks(state);
+    let lines = polylines(state);
+    let doc = roxmltree::Document::parse(state).unwrap();
+    let styled: Vec<Styled> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| {
+            (
+                n.attribute("stroke").unwrap_or("").to_string(),
+                n.attribute("stroke-width").unwrap_or("").to_string(),
+                n.attribute("points")
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .filter_map(|p| p.split_once(','))
+                    .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                    .collect(),
+            )
+        })
+        .collect();
+    assert!(!lines.is_empty());
+    let near = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 4.0 && (a.1 - b.1).abs() < 4.0;
+    let centre = |p: &[(f64, f64)]| {
+        let n = (p.len() - 1) as f64;
+        (
+            p[..p.len() - 1].iter().map(|q| q.0).sum::<f64>() / n,
+            p[..p.len() - 1].iter().map(|q| q.1).sum::<f64>() / n,
+        )
+    };
+    // The frame: a black closed square of stroke 7 in the plot (not the legend's sample).
+    let (_, top, _, bottom) = plot_area(state);
+    let frame = styled
+        .iter()
+        .filter(|(c, w, p)| c == "#000000" && w == "7" && p.len() == 5)
+        .find(|(_, _, p)| p[0].1 > top && p[0].1 < bottom)
+        .expect("the order's frame");
+    let at = centre(&frame.2);
+    let frame_half = (frame.2[1].0 - frame.2[0].0).abs() / 2.0;
+    assert!(
+        squares.iter().any(|(_, q)| near(*q, at)),
+        "the frame is round a location"
+    );
+    let (_, _, diamond) = *diamonds
+        .iter()
+        .find(|(_, q, _)| near(*q, at))
+        .expect("the alternative's diamond at the ordered location");
+    // Square (half 16) inside the diamond |x| + |y| <= half, with room.
+    assert!(diamond >= 2.0 * 16.0 + 6.0, "diamond half {diamond}");
+    // The diamond's outline (stroke 4) inside the frame's (stroke 7).
+    assert!(
+        frame_half - 3.5 >= diamond + 2.0 + 4.0,
+        "the frame (half {frame_half}) clears the diamond (half {diamond})"
+    );
+    // The robot's predicted end: its triangle's sides (a third of its height from its centre)
+    // clear the frame's corners.
+    let tri = styled
+        .iter()
+        .filter(|(c, w, p)| c == "#0072B2" && w == "8" && p.len() == 4)
+        .find(|(_, _, p)| near(centre(p), at) || (centre(p).0 - at.0).abs() < 4.0)
+        .expect("the robot's predicted end at B");
+    let ys: Vec<f64> = tri.2.iter().map(|p| p.1).collect();
+    let height = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - ys.iter().copied().fold(f64::INFINITY, f64::min);
+    let inner = height / 3.0 - 4.0;
+    let corner = (frame_half + 3.5) * std::f64::consts::SQRT_2;
+    assert!(
+        inner >= corner + 4.0,
+        "the triangle (inner radius {inner}) clears the frame's corners ({corner})"
     );
 }
