@@ -14,6 +14,8 @@ pub(crate) struct SigmoidPanel {
     /// Distinct (β, t) in order of first appearance.
     params: Vec<Sigmoid>,
     danger_q: f64,
+    /// The distance within which a human is harmed (the arena figures' shaded zones), m.
+    harm: f64,
 }
 
 impl SigmoidPanel {
@@ -30,7 +32,14 @@ impl SigmoidPanel {
             }
         }
         let danger_q = runs.first().map_or(0.75, |r| r.scenario.layer.danger_q);
-        SigmoidPanel { params, danger_q }
+        let harm = runs
+            .first()
+            .map_or(0.5, |r| r.scenario.world.collision_distance);
+        SigmoidPanel {
+            params,
+            danger_q,
+            harm,
+        }
     }
 
     /// What the figure's footer says about the parameters.
@@ -83,6 +92,17 @@ impl Panel for SigmoidPanel {
                 rgb(Role::Dangerous).stroke_width(8),
             ))
             .map_err(chart::draw_err)?;
+        // The harm distance: the shaded zone of the arena figures.
+        if (0.0..=1.5).contains(&self.harm) {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(self.harm, 0.0), (self.harm, 1.05)],
+                    chart::DOT as u32,
+                    (chart::DOT_PITCH - chart::DOT) as u32,
+                    rgb(Role::Grey).stroke_width(8),
+                ))
+                .map_err(chart::draw_err)?;
+        }
         for (i, s) in self.params.iter().enumerate() {
             let pts: Vec<(f64, f64)> = (0..=600)
                 .map(|k| {
@@ -151,6 +171,12 @@ impl Panel for SigmoidPanel {
             Mark::Dot(rgb(Role::Series(0))),
             format!("d where q = {}: nearer is in danger", self.danger_q),
         ));
+        if (0.0..=1.5).contains(&self.harm) {
+            v.push(entry(
+                Mark::Dotted(rgb(Role::Grey), 8),
+                format!("d = {} m: harmed within (the shaded zones)", self.harm),
+            ));
+        }
         v
     }
 }
