@@ -281,7 +281,9 @@ impl Panel for DqPanel<'_> {
             let plot = apart.clamp(FLAT_PLOT, 2 * FLAT_PLOT);
             return plot + layout::X_AREA + layout::MARGIN + STRIP;
         }
-        (width * 3 / 10).max(900) + STRIP
+        // A wide panel (a composite's D, under B and C) a little flatter, so that the
+        // composite stays within the page's aspect.
+        (width * 27 / 100).max(900) + STRIP
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
