@@ -1181,6 +1181,16 @@ fn an_order_and_a_zero_dq_are_drawn() {
         .iter()
         .find(|l| l.len() == 3 && l[0].0 == l[1].0 && l[1].1 == l[2].1)
         .expect("the axes");
+    // A flat history is a short panel that says so in its chart (issue 19: a large empty
+    // axis for a flat line).
+    let (left, top, right, bottom) = plot_area(&dq);
+    assert!(bottom - top < 0.3 * (right - left), "{top}..{bottom}");
+    let (boxes, _) = text_boxes(&dq);
+    let (_, said) = boxes
+        .iter()
+        .find(|(t, _)| t == "Δq = 0 in every cycle of every trial")
+        .expect("the chart says Δq is flat");
+    assert!(said.x0 > left && said.x1 < right && said.y0 > top && said.y1 < bottom);
     let dq_line = lines.iter().find(|l| l.len() > 10).expect("the Δq line");
     assert!(
         dq_line
@@ -1393,6 +1403,9 @@ fn a_dq_figure_starts_its_chart_under_its_titles() {
         "the subtitle is the last line over the chart: {header:?}"
     );
     assert_eq!(header.matches("rests on").count(), 1, "{header:?}");
+    // A history that changes keeps its full height.
+    let (left, top, right, bottom) = plot_area(&text);
+    assert!(bottom - top > 0.3 * (right - left), "{top}..{bottom}");
     let combined = svg(&dir.join("exp3_human_safety_figure.svg"));
     assert!(
         texts(&combined)
@@ -1500,6 +1513,8 @@ fn labels_and_crosses_keep_off_the_end_marks() {
         plot(&[], &[&dir]).success();
         let text = svg(&dir.join(format!("{name}_traces.svg")));
         assert_marks_readable(name, &text, trials.parse().unwrap());
+        // One rule for the time marks (exp4_alt and two_humans_equal marked every 10 s).
+        assert!(text.contains("every 5 s along trial 0"), "{name}");
     }
 }
 
