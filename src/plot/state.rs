@@ -158,13 +158,13 @@ impl<'r> StatePanel<'r> {
 
 impl StatePanel<'_> {
     /// Where several marks share a location, how they nest there (inmost first), for the
-    /// notes: "At B the marks nest, inmost first: the location's square, the alternative's
-    /// diamond, the order's frame, the robot's predicted end."
+    /// notes: "Marks sharing a location nest, inmost first; at B: the location's square, the
+    /// alternative's diamond, the order's frame, the robot's predicted end."
     fn nest_note(&self) -> Option<String> {
         let s = &self.run.scenario;
         let same = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 0.01;
+        // In the order they are drawn, inside out.
         let mut places = Vec::new();
-        let mut kinds_all: Vec<&str> = Vec::new();
         for (i, l) in s.arena.locations.iter().enumerate() {
             let p = (l.position.x, l.position.y);
             let mut kinds = Vec::new();
@@ -183,29 +183,19 @@ impl StatePanel<'_> {
                 }
             }
             if kinds.len() >= 2 {
-                places.push(l.name.as_str());
-                for k in kinds {
-                    if !kinds_all.contains(&k) {
-                        kinds_all.push(k);
-                    }
-                }
+                places.push(format!(
+                    "{}: the location's square, {}",
+                    l.name,
+                    kinds.join(", ")
+                ));
             }
         }
         if places.is_empty() {
             return None;
         }
-        // In the order they are drawn, inside out.
-        let order = [
-            "the alternative's diamond",
-            "the order's frame",
-            "the robot's predicted end",
-            "a human's predicted end",
-        ];
-        kinds_all.sort_by_key(|k| order.iter().position(|o| o == k));
         Some(format!(
-            "At {} the marks nest, inmost first: the location's square, {}.",
-            places.join(" and "),
-            kinds_all.join(", ")
+            "Marks sharing a location nest, inmost first; at {}.",
+            places.join("; at ")
         ))
     }
 }

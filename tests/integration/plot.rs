@@ -1586,7 +1586,7 @@ fn marks_at_a_location_nest_each_clear_of_the_next() {
     plot(&["--cycle", "0"], &[&dir]).success();
     let state = svg(&dir.join("exp2_obedience_state.svg"));
     assert_nested(&state);
-    assert!(state.contains("At B the marks nest, inmost first"));
+    assert!(state.contains("Marks sharing a location nest, inmost first; at B:"));
 }
 
 /// The nesting checks of [`marks_at_a_location_nest_each_clear_of_the_next`].
