@@ -196,9 +196,13 @@ impl<'r> TracesPanel<'r> {
 
     /// The robot's ends of the drawn trials in groups that one triangle marks (at `per_metre`
     /// drawing units to the metre), so that triangles never merge into a blob and can be
-    /// counted: an end within [`END_GROUP`] triangle widths of a group's first end joins it.
+    /// counted: an end within a triangle's width (its outline included) of a group's first
+    /// end, along both axes, joins it; as the triangle is wider than tall, marks of groups so
+    /// far apart never overlap.
     fn robot_ends(&self, per_metre: f64) -> Vec<EndGroup> {
-        let within = END_GROUP * 2.0 * layout::extent(robot_end(), END_SCALE) / per_metre;
+        // The white outline is 3 units wide, half of it outside.
+        let width = 2.0 * layout::half_width(robot_end()) * END_SCALE + 3.0;
+        let within = width / per_metre;
         let ends: Vec<(f64, f64)> = self
             .run
             .traces
@@ -822,9 +826,6 @@ const END_SCALE: f64 = 0.9;
 const HUMAN_SCALE: f64 = 0.8;
 /// The dotted robot path's width, drawing units.
 const DOTTED: u32 = 18;
-
-/// How near, in triangle widths, a robot's end must lie to a group's first to share its mark.
-const END_GROUP: f64 = 1.0;
 
 /// Agent `a`'s end mark (a human's dot in its colour; `a` ≥ 1).
 fn human_end(a: usize) -> Mark {
