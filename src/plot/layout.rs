@@ -455,7 +455,9 @@ pub(crate) fn to_area(area: &Area, chart: &Chart, p: (f64, f64)) -> (i32, i32) {
 pub(crate) trait Panel {
     /// The caption over the chart (e.g. "Internal state at t = 4 s").
     fn caption(&self) -> String;
-    /// The chart's height when it is `width` wide.
+    /// The chart's height when it is `width` wide. Every layout asks it, with the width the
+    /// panel is drawn at, before it asks for the legend or draws (a panel may word its legend by
+    /// its scale: the traces' "×n" entries).
     fn chart_height(&self, width: u32) -> u32;
     /// Draws the chart into `area`.
     fn draw(&self, area: &Area) -> Result<()>;
@@ -704,6 +706,12 @@ pub(crate) fn shared(
     let cols = cols.clamp(1, panels.len().max(1));
     let pw = width / cols as u32;
     let head = title.height(width);
+    // The charts' heights first: a panel may size what its legend says by its width.
+    let chart_h = panels
+        .iter()
+        .map(|(_, p)| p.chart_height(pw))
+        .max()
+        .unwrap_or(0);
     let mut legend: Vec<Entry> = Vec::new();
     let mut notes: Vec<String> = Vec::new();
     let keys: Vec<Vec<Entry>> = panels.iter().map(|(_, p)| p.legend()).collect();
@@ -725,11 +733,6 @@ pub(crate) fn shared(
     }
     notes.extend(footer.iter().cloned());
     let notes = notes_lines(&notes, width);
-    let chart_h = panels
-        .iter()
-        .map(|(_, p)| p.chart_height(pw))
-        .max()
-        .unwrap_or(0);
     let captions: Vec<Vec<String>> = panels
         .iter()
         .map(|(l, p)| caption_lines(*p, l.as_deref(), pw))
