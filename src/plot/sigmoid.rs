@@ -133,13 +133,15 @@ impl Panel for SigmoidPanel {
                         ))
                         .map_err(chart::draw_err)?;
                     chart::mark_at(area, &chart, (d, q), Mark::Dot(c), 0.8)?;
+                    // Above left of the point, where neither the curve (which rises to the
+                    // right) nor the harm distance's rule (right of it) runs.
                     let (px, py) = chart::to_area(area, &chart, (d, q));
                     area.draw_text(
                         &format!("d = {d:.2} m"),
                         &chart::font(chart::TEXT)
                             .color(&c)
-                            .pos(Pos::new(HPos::Left, VPos::Top)),
-                        (px + 30, py + 20),
+                            .pos(Pos::new(HPos::Right, VPos::Bottom)),
+                        (px - 30, py - 20),
                     )
                     .map_err(chart::draw_err)?;
                 }
