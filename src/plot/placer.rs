@@ -104,7 +104,129 @@ pub(crate) struct Room {
     segments: Vec<(Pt, Pt)>,
     /// The leaders taken so far (also in `segments`): no other leader may cross one.
     leaders: Vec<(Pt, Pt)>,
-    points: Vec<Pt>,
+    /// Which segments pass near each cell (indices into `segments`).
+    near_segments: Grid<u32>,
+    /// The data points, each in the cell it lies in.
+    points: Grid<Pt>,
+    /// For [`Grid::ids_near`]: the last query's number and which segments it has given.
+    seen: std::cell::RefCell<(u32, Vec<u32>)>,
+}
+
+/// A uniform grid of cells over a plot, each holding the items that lie in it, so that a box
+/// looks only at what is near it (a panel holds thousands of segments and data points and a
+/// label tries thousands of boxes). Items outside the grid go to its edge cells.
+#[derive(Debug, Clone)]
+struct Grid<T> {
+    x0: f64,
+    y0: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<T>>,
+}
+
+/// A cell's side, backend units: about a text line.
+const CELL: f64 = 64.0;
+
+impl<T> Grid<T> {
+    fn new(bounds: Rect) -> Self {
+        let b = bounds.grown(CELL);
+        let count = |len: f64| ((len / CELL).ceil().max(1.0) as usize).min(4096);
+        let (nx, ny) = (count(b.x1 - b.x0), count(b.y1 - b.y0));
+        Grid {
+            x0: b.x0,
+            y0: b.y0,
+            nx,
+            ny,
+            cells: (0..nx * ny).map(|_| Vec::new()).collect(),
+        }
+    }
+    /// The column (or row) of `v`, clamped to the grid.
+    fn index(v: f64, origin: f64, n: usize) -> usize {
+        let i = ((v - origin) / CELL).floor();
+        if i.is_nan() || i < 0.0 {
+            0
+        } else {
+            (i as usize).min(n - 1)
+        }
+    }
+    /// The cells a box overlaps (touching counts), as (columns, rows).
+    fn span(
+        &self,
+        r: &Rect,
+    ) -> (
+        std::ops::RangeInclusive<usize>,
+        std::ops::RangeInclusive<usize>,
+    ) {
+        (
+            Self::index(r.x0, self.x0, self.nx)..=Self::index(r.x1, self.x0, self.nx),
+            Self::index(r.y0, self.y0, self.ny)..=Self::index(r.y1, self.y0, self.ny),
+        )
+    }
+    /// Every item of the cells a box overlaps (an item in several cells comes several times).
+    fn around<'a>(&'a self, r: &Rect) -> impl Iterator<Item = &'a T> + 'a {
+        let (xs, ys) = self.span(r);
+        ys.flat_map(move |j| xs.clone().map(move |i| j * self.nx + i))
+            .flat_map(move |c| self.cells[c].iter())
+    }
+}
+
+impl Grid<Pt> {
+    fn add(&mut self, p: Pt) {
+        let i = Self::index(p.0, self.x0, self.nx);
+        let j = Self::index(p.1, self.y0, self.ny);
+        self.cells[j * self.nx + i].push(p);
+    }
+    /// How many points lie in `r`.
+    fn count_in(&self, r: &Rect) -> usize {
+        self.around(r).filter(|p| r.contains(**p)).count()
+    }
+}
+
+impl Grid<u32> {
+    /// Segment `id` from `a` to `b`, in every cell that a piece of it (at most a cell long)
+    /// could touch.
+    fn add_segment(&mut self, id: u32, a: Pt, b: Pt) {
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let pieces = ((len / CELL).ceil().max(1.0) as usize).min(4096);
+        let at = |k: usize| {
+            let f = k as f64 / pieces as f64;
+            (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))
+        };
+        for k in 0..pieces {
+            let (p, q) = (at(k), at(k + 1));
+            // A little larger than the piece: rounding never loses a cell the segment touches.
+            let r = Rect {
+                x0: p.0.min(q.0),
+                y0: p.1.min(q.1),
+                x1: p.0.max(q.0),
+                y1: p.1.max(q.1),
+            }
+            .grown(1e-6 * (1.0 + len));
+            let (xs, ys) = self.span(&r);
+            for j in ys {
+                for i in xs.clone() {
+                    let cell = &mut self.cells[j * self.nx + i];
+                    if cell.last() != Some(&id) {
+                        cell.push(id);
+                    }
+                }
+            }
+        }
+    }
+    /// The ids of the segments that may pass through `r`, each once; `seen` (one entry per
+    /// segment) marks those already given for query `query`.
+    fn ids_near(&self, r: &Rect, seen: &mut Vec<u32>, query: u32, count: usize) -> Vec<u32> {
+        seen.resize(count, 0);
+        let mut v = Vec::new();
+        for &id in self.around(r) {
+            let s = &mut seen[id as usize];
+            if *s != query {
+                *s = query;
+                v.push(id);
+            }
+        }
+        v
+    }
 }
 
 impl Room {
@@ -116,19 +238,44 @@ impl Room {
             markers: Vec::new(),
             segments: Vec::new(),
             leaders: Vec::new(),
-            points: Vec::new(),
+            near_segments: Grid::new(bounds),
+            points: Grid::new(bounds),
+            seen: std::cell::RefCell::new((0, Vec::new())),
         }
+    }
+
+    /// Takes a drawn line from `a` to `b` into the segments and their grid.
+    fn push_segment(&mut self, a: Pt, b: Pt) {
+        let id = u32::try_from(self.segments.len()).expect("fewer than 2^32 segments");
+        self.segments.push((a, b));
+        self.near_segments.add_segment(id, a, b);
+    }
+
+    /// The drawn lines that may pass through `r`, each once.
+    fn segments_near(&self, r: &Rect) -> impl Iterator<Item = &(Pt, Pt)> {
+        let mut seen = self.seen.borrow_mut();
+        let (query, marks) = &mut *seen;
+        *query = query.wrapping_add(1);
+        if *query == 0 {
+            // Wrapped round: forget every mark, so that none is taken for this query's.
+            marks.iter_mut().for_each(|m| *m = 0);
+            *query = 1;
+        }
+        let ids = self
+            .near_segments
+            .ids_near(r, marks, *query, self.segments.len());
+        ids.into_iter().map(|i| &self.segments[i as usize])
     }
 
     /// A drawn line from `a` to `b`: no label box may cross it.
     pub(crate) fn add_segment(&mut self, a: Pt, b: Pt) {
-        self.segments.push((a, b));
+        self.push_segment(a, b);
         let len = (b.0 - a.0).hypot(b.1 - a.1);
         let steps = (len / 8.0).ceil().max(1.0) as usize;
         for k in 0..=steps {
             let f = k as f64 / steps as f64;
             self.points
-                .push((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
+                .add((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)));
         }
     }
 
@@ -139,7 +286,7 @@ impl Room {
             for j in -n..=n {
                 let (dx, dy) = (f64::from(i) * 6.0, f64::from(j) * 6.0);
                 if dx * dx + dy * dy <= radius * radius {
-                    self.points.push((x + dx, y + dy));
+                    self.points.add((x + dx, y + dy));
                 }
             }
         }
@@ -168,34 +315,6 @@ impl Room {
         &self.segments
     }
 
-    /// The part of the room that lies in `region` (the bounds kept whole).
-    fn within(&self, region: Rect) -> Room {
-        let keep = |r: &&Rect| r.overlaps(&region);
-        Room {
-            bounds: self.bounds,
-            labels: self.labels.iter().filter(keep).copied().collect(),
-            markers: self.markers.iter().filter(keep).copied().collect(),
-            segments: self
-                .segments
-                .iter()
-                .filter(|(a, b)| region.hit_by(*a, *b))
-                .copied()
-                .collect(),
-            leaders: self
-                .leaders
-                .iter()
-                .filter(|(a, b)| region.hit_by(*a, *b))
-                .copied()
-                .collect(),
-            points: self
-                .points
-                .iter()
-                .filter(|p| region.contains(**p))
-                .copied()
-                .collect(),
-        }
-    }
-
     /// What a label box `r` with leader `leader` would hit.
     fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64) -> Cost {
         let b = &self.bounds;
@@ -218,14 +337,12 @@ impl Room {
                 .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
                 .count();
             led = self
-                .segments
-                .iter()
+                .segments_near(&span(a, e))
                 .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
                 .count();
         }
         let crossed = self
-            .segments
-            .iter()
+            .segments_near(&padded)
             .filter(|(a, e)| padded.hit_by(*a, *e))
             .count();
         if let Some(l) = leader {
@@ -236,7 +353,7 @@ impl Room {
                 ((l.1.0 - l.0.0).hypot(l.1.1 - l.0.1) / pad).round() as usize
             };
         }
-        let covered = self.points.iter().filter(|p| padded.contains(**p)).count();
+        let covered = self.points.count_in(&padded);
         (out, labels, markers, crossed, led, along, covered)
     }
 
@@ -248,16 +365,9 @@ impl Room {
         let len = (e.0 - a.0).hypot(e.1 - a.1);
         // Within half a line of text: near enough to be read as running along the line.
         let near = pad * 2.5;
-        let around = Rect {
-            x0: a.0.min(e.0),
-            y0: a.1.min(e.1),
-            x1: a.0.max(e.0),
-            y1: a.1.max(e.1),
-        }
-        .grown(near);
+        let around = span(a, e).grown(near);
         let lines: Vec<&(Pt, Pt)> = self
-            .segments
-            .iter()
+            .segments_near(&around)
             .filter(|s| around.hit_by(s.0, s.1) && !self.leaders.contains(s))
             .collect();
         if lines.is_empty() {
@@ -321,14 +431,6 @@ impl Room {
         let (ax, ay) = at;
         // Labels, markers and lines keep a little space between them, not only apart.
         let pad = h * 0.22;
-        // Only what lies within reach matters (the grid below tries thousands of boxes).
-        let reach = gap * 7.0 + w + h;
-        let near = self.within(Rect {
-            x0: ax - reach,
-            y0: ay - reach,
-            x1: ax + reach,
-            y1: ay + reach,
-        });
         // A leader starts outside the markers at its point.
         let inner = self
             .markers
@@ -381,7 +483,7 @@ impl Room {
         }
         let judge = |r: Rect| -> (Cost, Spot) {
             let leader = Self::leader(at, &r, gap, inner);
-            let cost = near.cost(&r, leader, pad);
+            let cost = self.cost(&r, leader, pad);
             let (out, labels, markers, crossed, _, _, covered) = cost;
             let clear = !out && labels == 0 && markers == 0 && crossed == 0;
             (
@@ -465,7 +567,7 @@ impl Room {
     pub(crate) fn take(&mut self, spot: &Spot) {
         self.labels.push(spot.rect);
         if let Some((a, b)) = spot.leader {
-            self.segments.push((a, b));
+            self.push_segment(a, b);
             self.leaders.push((a, b));
         }
     }
@@ -594,6 +696,16 @@ impl Placer {
         area.draw(&(EmptyElement::at(at) + Text::new(text, corner, style)))
             .map_err(draw_err)?;
         Ok(spot.clear)
+    }
+}
+
+/// The box a segment spans.
+fn span(a: Pt, b: Pt) -> Rect {
+    Rect {
+        x0: a.0.min(b.0),
+        y0: a.1.min(b.1),
+        x1: a.0.max(b.0),
+        y1: a.1.max(b.1),
     }
 }
 
@@ -760,6 +872,61 @@ mod tests {
         assert!(free > 500 && placed > free, "{free} free, {placed} placed");
         // Some clear labels did need a leader, so the leaders' rule was put to the test.
         assert!(leaders > 20, "{leaders} leaders");
+    }
+
+    /// The grid gives exactly what a look at every segment and point gives, for boxes and
+    /// lines anywhere (also outside the plot, on cell edges, and zero-length).
+    #[test]
+    fn the_grid_finds_every_segment_and_point_a_box_meets() {
+        let mut g = Lcg(23);
+        let mut room = Room::new(rect(0.0, 0.0, 1000.0, 800.0));
+        let mut all = Vec::new();
+        for k in 0..400 {
+            let a = (g.range(-200.0, 1200.0), g.range(-200.0, 1000.0));
+            let b = match k % 4 {
+                0 => a,
+                1 => (a.0, a.1 + g.range(-300.0, 300.0)),
+                _ => (a.0 + g.range(-900.0, 900.0), a.1 + g.range(-900.0, 900.0)),
+            };
+            room.add_segment(a, b);
+            all.push((a, b));
+        }
+        let mut met = 0;
+        for k in 0..2000 {
+            let (x, y) = if k % 5 == 0 {
+                (
+                    CELL * f64::from(g.range(-3.0, 20.0).floor() as i32),
+                    g.range(-100.0, 900.0),
+                )
+            } else {
+                (g.range(-300.0, 1300.0), g.range(-300.0, 1100.0))
+            };
+            let r = rect(x, y, g.range(0.0, 400.0), g.range(0.0, 90.0));
+            let mut want: Vec<(Pt, Pt)> = all
+                .iter()
+                .filter(|(a, b)| r.hit_by(*a, *b))
+                .copied()
+                .collect();
+            let mut got: Vec<(Pt, Pt)> = room
+                .segments_near(&r)
+                .filter(|(a, b)| r.hit_by(*a, *b))
+                .copied()
+                .collect();
+            let key = |s: &(Pt, Pt)| [s.0.0, s.0.1, s.1.0, s.1.1];
+            want.sort_by(|p, q| key(p).partial_cmp(&key(q)).unwrap());
+            got.sort_by(|p, q| key(p).partial_cmp(&key(q)).unwrap());
+            assert_eq!(got, want, "segments through {r:?}");
+            let points = room
+                .points
+                .cells
+                .iter()
+                .flatten()
+                .filter(|p| r.contains(**p))
+                .count();
+            assert_eq!(room.points.count_in(&r), points, "points in {r:?}");
+            met += want.len();
+        }
+        assert!(met > 2000, "{met} segments met");
     }
 
     #[test]
