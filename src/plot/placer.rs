@@ -316,7 +316,8 @@ impl Room {
     }
 
     /// What a label box `r` with leader `leader` would hit.
-    fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64) -> Cost {
+    /// (`fine`: with the fine measure of a clear box's leader, else its length only.)
+    fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64, fine: bool) -> Cost {
         let b = &self.bounds;
         let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
         let padded = r.grown(pad);
@@ -347,7 +348,7 @@ impl Room {
             .count();
         if let Some(l) = leader {
             // Only a box that could be clear needs the finer measure (it is the slow part).
-            along = if labels == 0 && markers == 0 && crossed == 0 {
+            along = if fine && labels == 0 && markers == 0 && crossed == 0 {
                 self.leader_badness(l, pad)
             } else {
                 ((l.1.0 - l.0.0).hypot(l.1.1 - l.0.1) / pad).round() as usize
@@ -408,100 +409,14 @@ impl Room {
     /// clear, the least bad one. An optional label (`always` false) tries only near places and
     /// is `None` where it would not be clear or would cover data.
     pub(crate) fn find(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
-        self.search(at, w, h, gap, always, false)
+        self.search(at, w, h, gap, always)
     }
 
-    /// As [`Room::find`] with `always`, but above or below the point (centred on it) wherever
-    /// such a place is clear: a count that belongs to the middle of an outline.
-    pub(crate) fn find_above_below(&self, at: Pt, w: f64, h: f64, gap: f64) -> Option<Spot> {
-        self.search(at, w, h, gap, false, true)
-            .filter(|s| s.clear)
-            .or_else(|| self.find(at, w, h, gap, true))
-    }
-
-    fn search(
-        &self,
-        at: Pt,
-        w: f64,
-        h: f64,
-        gap: f64,
-        always: bool,
-        vertical: bool,
-    ) -> Option<Spot> {
-        let (ax, ay) = at;
-        // Labels, markers and lines keep a little space between them, not only apart.
-        let pad = h * 0.22;
-        // A leader starts outside the markers at its point.
-        let inner = self
-            .markers
-            .iter()
-            .filter(|p| p.contains(at))
-            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
-            .fold(gap * 0.6, f64::max);
-        let b = self.bounds;
-        // A box that does not fit is slid into the plot before it is judged, so that what is
-        // judged is what is drawn.
-        let boxed = |dx: f64, dy: f64| -> Rect {
-            let (x0, y0) = (ax + dx, ay + dy);
-            let sx = slide_into(x0, x0 + w, b.x0, b.x1);
-            let sy = slide_into(y0, y0 + h, b.y0, b.y1);
-            Rect {
-                x0: x0 + sx,
-                y0: y0 + sy,
-                x1: x0 + sx + w,
-                y1: y0 + sy + h,
-            }
-        };
-        // Right, left, above, below, the diagonals; above and below also slid sideways (a long
-        // label near an edge still fits); then the same farther out.
-        let rings: &[f64] = if always {
-            &[1.0, 1.5, 2.0, 3.5, 5.0, 7.0]
-        } else {
-            &[1.0, 2.0]
-        };
-        let mut offsets = Vec::new();
-        for k in rings {
-            let d = gap * k;
-            if vertical {
-                offsets.extend([(-w / 2.0, -d - h), (-w / 2.0, d)]);
-                continue;
-            }
-            offsets.extend([
-                (d, -h / 2.0),
-                (-d - w, -h / 2.0),
-                (-w / 2.0, -d - h),
-                (-w / 2.0, d),
-                (d * 0.7, -d * 0.7 - h),
-                (-d * 0.7 - w, -d * 0.7 - h),
-                (d * 0.7, d * 0.7),
-                (-d * 0.7 - w, d * 0.7),
-                (-gap * 0.5, -d - h),
-                (gap * 0.5 - w, -d - h),
-                (-gap * 0.5, d),
-                (gap * 0.5 - w, d),
-            ]);
-        }
-        let judge = |r: Rect| -> (Cost, Spot) {
-            let leader = Self::leader(at, &r, gap, inner);
-            let cost = self.cost(&r, leader, pad);
-            let (out, labels, markers, crossed, _, _, covered) = cost;
-            let clear = !out && labels == 0 && markers == 0 && crossed == 0;
-            (
-                cost,
-                Spot {
-                    rect: r,
-                    leader,
-                    clear,
-                    covered,
-                },
-            )
-        };
-        // Clear first, then the fewest overprinted, the fewest lines crossed (by the box, then by
-        // the leader), the least data.
-        let rank = |c: &Cost| -> Rank { ((c.0, c.1 > 0 || c.2 > 0 || c.3 > 0), *c) };
+    fn search(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
+        let probe = Probe::new(self, at, w, h, gap);
         let mut best: Option<(Rank, Spot)> = None;
-        for (dx, dy) in offsets {
-            let (cost, spot) = judge(boxed(dx, dy));
+        for (dx, dy) in ring_offsets(w, h, gap, rings(always), false) {
+            let (cost, spot) = probe.judge(probe.boxed(dx, dy));
             if best.as_ref().is_none_or(|(r, _)| rank(&cost) < *r) {
                 best = Some((rank(&cost), spot));
             }
@@ -513,39 +428,17 @@ impl Room {
                 .as_ref()
                 .is_some_and(|(_, s)| s.clear && s.leader.is_none())
         {
-            let reach = gap * 7.0 + w / 2.0;
-            let step = h / 2.0;
-            let n = (reach / step).ceil() as i32;
-            let mut grid: Vec<(f64, f64)> = Vec::new();
-            for i in -n..=n {
-                for j in -n..=n {
-                    grid.push((f64::from(i) * step, f64::from(j) * step));
-                }
-            }
-            let dist = |&(x, y): &(f64, f64)| {
-                let r = boxed(x - w / 2.0, y - h / 2.0);
-                let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
-                (nx - ax).hypot(ny - ay)
-            };
-            grid.sort_by(|p, q| dist(p).total_cmp(&dist(q)));
             // The first clear box, or one a little farther out whose leader crosses fewer lines;
             // where a clear box with a leader was found already, only nearer ones are tried.
             let mut until = match &best {
-                Some((_, s)) if s.clear => {
-                    let r = s.rect;
-                    (ax.clamp(r.x0, r.x1) - ax).hypot(ay.clamp(r.y0, r.y1) - ay)
-                }
+                Some((_, s)) if s.clear => probe.dist(&s.rect),
                 _ => f64::INFINITY,
             };
-            for p in grid {
-                let d = dist(&p);
+            for (d, r) in probe.grid() {
                 if d > until {
                     break;
                 }
-                if d < gap * 0.5 {
-                    continue;
-                }
-                let (cost, spot) = judge(boxed(p.0 - w / 2.0, p.1 - h / 2.0));
+                let (cost, spot) = probe.judge(r);
                 if spot.clear {
                     until = until.min(d + h * 2.0);
                 }
@@ -563,6 +456,91 @@ impl Room {
         Some(spot)
     }
 
+    /// The places a label of `q` may take, judged against the room as it is (not against the
+    /// other labels placed with it): every place near the point that [`Room::find`] tries, every
+    /// clear box of the grid without a leader, the nearest clear ones with a leader and the
+    /// least bad of the rest.
+    fn options(&self, q: &Request) -> Vec<Opt> {
+        let (w, h, gap) = (q.w, q.h, q.gap);
+        let probe = Probe::new(self, q.at, w, h, gap);
+        let opt = |r: Rect, off: bool, fine: bool| {
+            let (cost, spot) = probe.judge_with(r, fine);
+            Opt {
+                spot,
+                cost,
+                off,
+                pad: probe.pad,
+            }
+        };
+        let vertical = matches!(q.mode, Mode::AboveBelow);
+        let mut v: Vec<Opt> = Vec::new();
+        if vertical {
+            for (dx, dy) in ring_offsets(w, h, gap, rings(false), true) {
+                v.push(opt(probe.boxed(dx, dy), false, true));
+            }
+        }
+        for (dx, dy) in ring_offsets(w, h, gap, rings(true), false) {
+            v.push(opt(probe.boxed(dx, dy), vertical, true));
+        }
+        // Enough clear places with a leader to choose from, nearest first and apart from each
+        // other (a quarter of the label's length or a line), so that the other labels cannot
+        // take them all; of the others, a few.
+        const LED: usize = 24;
+        const REST: usize = 6;
+        let (mut led, mut rest) = (Vec::<Rect>::new(), Vec::<Opt>::new());
+        let apart = |a: &Rect, b: &Rect| (a.x0 - b.x0).abs() >= w / 4.0 || (a.y0 - b.y0).abs() >= h;
+        // (Judged by their leaders' lengths first: the finer measure only for those kept.)
+        for (_, r) in probe.grid() {
+            let o = opt(r, vertical, false);
+            if o.spot.clear && o.spot.leader.is_none() {
+                v.push(o);
+            } else if o.spot.clear {
+                if led.iter().all(|l| apart(l, &r)) {
+                    v.push(opt(r, vertical, true));
+                    led.push(r);
+                    if led.len() == LED {
+                        break;
+                    }
+                }
+            } else {
+                let at = rest.partition_point(|p| rank(&p.cost) <= rank(&o.cost));
+                if at < REST {
+                    rest.insert(at, o);
+                    rest.truncate(REST);
+                }
+            }
+        }
+        v.extend(rest);
+        v
+    }
+
+    /// Places the labels `requests` together: every label next to its point and clear where
+    /// the labels can all be so at once, else as few of them crossing something or out at a
+    /// leader's end as the search finds (see [`Joint`]); optional labels ([`Mode::IfClear`])
+    /// after the others, each only where it is clear. Takes every spot found (in the order of
+    /// `requests`) and returns them, `None` for an optional label left out.
+    pub(crate) fn place_all(&mut self, requests: &[Request]) -> Vec<Option<Spot>> {
+        let needed: Vec<usize> = (0..requests.len())
+            .filter(|i| !matches!(requests[*i].mode, Mode::IfClear))
+            .collect();
+        let opts: Vec<Vec<Opt>> = needed.iter().map(|i| self.options(&requests[*i])).collect();
+        let picks = Joint::solve(&opts);
+        let mut out: Vec<Option<Spot>> = vec![None; requests.len()];
+        for (i, spot) in needed.iter().zip(picks) {
+            self.take(&spot);
+            out[*i] = Some(spot);
+        }
+        for (i, q) in requests.iter().enumerate() {
+            if matches!(q.mode, Mode::IfClear) {
+                out[i] = self.find(q.at, q.w, q.h, q.gap, false);
+                if let Some(spot) = &out[i] {
+                    self.take(spot);
+                }
+            }
+        }
+        out
+    }
+
     /// Takes `spot`: its box and leader are what later labels keep clear of.
     pub(crate) fn take(&mut self, spot: &Spot) {
         self.labels.push(spot.rect);
@@ -570,6 +548,472 @@ impl Room {
             self.push_segment(a, b);
             self.leaders.push((a, b));
         }
+    }
+}
+
+/// The rings of places around a point that a label tries, in gaps: all of them, or only the
+/// near ones for an optional label.
+fn rings(always: bool) -> &'static [f64] {
+    if always {
+        &[1.0, 1.5, 2.0, 3.5, 5.0, 7.0]
+    } else {
+        &[1.0, 2.0]
+    }
+}
+
+/// The corners (relative to the point) of a `w` × `h` box on each of `rings`: right, left,
+/// above, below, the diagonals; above and below also slid sideways (a long label near an edge
+/// still fits); only above and below when `vertical`.
+fn ring_offsets(w: f64, h: f64, gap: f64, rings: &[f64], vertical: bool) -> Vec<(f64, f64)> {
+    let mut offsets = Vec::new();
+    for k in rings {
+        let d = gap * k;
+        if vertical {
+            offsets.extend([(-w / 2.0, -d - h), (-w / 2.0, d)]);
+            continue;
+        }
+        offsets.extend([
+            (d, -h / 2.0),
+            (-d - w, -h / 2.0),
+            (-w / 2.0, -d - h),
+            (-w / 2.0, d),
+            (d * 0.7, -d * 0.7 - h),
+            (-d * 0.7 - w, -d * 0.7 - h),
+            (d * 0.7, d * 0.7),
+            (-d * 0.7 - w, d * 0.7),
+            (-gap * 0.5, -d - h),
+            (gap * 0.5 - w, -d - h),
+            (-gap * 0.5, d),
+            (gap * 0.5 - w, d),
+        ]);
+    }
+    offsets
+}
+
+/// Clear first, then the fewest overprinted, the fewest lines crossed (by the box, then by the
+/// leader), the least data.
+fn rank(c: &Cost) -> Rank {
+    ((c.0, c.1 > 0 || c.2 > 0 || c.3 > 0), *c)
+}
+
+/// How boxes for one label at one point are made and judged.
+struct Probe<'a> {
+    room: &'a Room,
+    at: Pt,
+    w: f64,
+    h: f64,
+    gap: f64,
+    /// Labels, markers and lines keep this much space between them, not only apart.
+    pad: f64,
+    /// Where a leader starts: outside the markers at its point.
+    inner: f64,
+}
+
+impl<'a> Probe<'a> {
+    fn new(room: &'a Room, at: Pt, w: f64, h: f64, gap: f64) -> Self {
+        let inner = room
+            .markers
+            .iter()
+            .filter(|p| p.contains(at))
+            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
+            .fold(gap * 0.6, f64::max);
+        Probe {
+            room,
+            at,
+            w,
+            h,
+            gap,
+            pad: h * 0.22,
+            inner,
+        }
+    }
+
+    /// The box with its corner at `(dx, dy)` from the point; one that does not fit is slid into
+    /// the plot before it is judged, so that what is judged is what is drawn.
+    fn boxed(&self, dx: f64, dy: f64) -> Rect {
+        let (b, (ax, ay), (w, h)) = (self.room.bounds, self.at, (self.w, self.h));
+        let (x0, y0) = (ax + dx, ay + dy);
+        let sx = slide_into(x0, x0 + w, b.x0, b.x1);
+        let sy = slide_into(y0, y0 + h, b.y0, b.y1);
+        Rect {
+            x0: x0 + sx,
+            y0: y0 + sy,
+            x1: x0 + sx + w,
+            y1: y0 + sy + h,
+        }
+    }
+
+    /// What the box `r` hits, and the spot it makes.
+    fn judge(&self, r: Rect) -> (Cost, Spot) {
+        self.judge_with(r, true)
+    }
+
+    /// As [`Probe::judge`]; `fine` as [`Room::cost`] takes it.
+    fn judge_with(&self, r: Rect, fine: bool) -> (Cost, Spot) {
+        let leader = Room::leader(self.at, &r, self.gap, self.inner);
+        let cost = self.room.cost(&r, leader, self.pad, fine);
+        let (out, labels, markers, crossed, _, _, covered) = cost;
+        let clear = !out && labels == 0 && markers == 0 && crossed == 0;
+        (
+            cost,
+            Spot {
+                rect: r,
+                leader,
+                clear,
+                covered,
+            },
+        )
+    }
+
+    /// How far the box `r` lies from the point.
+    fn dist(&self, r: &Rect) -> f64 {
+        let (ax, ay) = self.at;
+        (ax.clamp(r.x0, r.x1) - ax).hypot(ay.clamp(r.y0, r.y1) - ay)
+    }
+
+    /// The boxes centred on a grid around the point, half a line apart, nearest first (none
+    /// nearer than half a gap), with their distances.
+    fn grid(&self) -> impl Iterator<Item = (f64, Rect)> {
+        let (w, h) = (self.w, self.h);
+        let reach = self.gap * 7.0 + w / 2.0;
+        let step = h / 2.0;
+        let n = (reach / step).ceil() as i32;
+        let mut grid: Vec<(f64, Rect)> = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                let r = self.boxed(f64::from(i) * step - w / 2.0, f64::from(j) * step - h / 2.0);
+                grid.push((self.dist(&r), r));
+            }
+        }
+        grid.sort_by(|p, q| p.0.total_cmp(&q.0));
+        let near = self.gap * 0.5;
+        grid.into_iter().filter(move |(d, _)| *d >= near)
+    }
+}
+
+/// A label to place: its point, size and gap (backend units) and how it may be placed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Request {
+    pub at: Pt,
+    pub w: f64,
+    pub h: f64,
+    pub gap: f64,
+    pub mode: Mode,
+}
+
+/// One place a label may take, judged against the room without the labels placed with it
+/// (those are weighed by [`Joint`]).
+#[derive(Debug, Clone, Copy)]
+struct Opt {
+    spot: Spot,
+    cost: Cost,
+    /// Not where the label's mode prefers it (a count off the middle of its outline).
+    off: bool,
+    pad: f64,
+}
+
+impl Opt {
+    /// Clear of everything in the room and next to its point.
+    fn free(&self) -> bool {
+        self.spot.clear && self.spot.leader.is_none()
+    }
+}
+
+/// What a label at `a` meets in another label at `b`, as [`Room::cost`] counts it: (labels
+/// overprinted or crossed by its leader, leaders crossing its box, lines its leader crosses).
+fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
+    let (ra, rb) = (a.spot.rect, b.spot.rect);
+    let padded = ra.grown(a.pad);
+    let mut m = [usize::from(padded.overlaps(&rb)), 0, 0];
+    if let Some((p, q)) = a.spot.leader {
+        m[0] += usize::from(rb.grown(a.pad * 0.5).hit_by(p, q));
+        if let Some(l) = b.spot.leader
+            && segments_cross((p, q), l)
+        {
+            m[0] += 1;
+            m[2] += 1;
+        }
+    }
+    if let Some((p, q)) = b.spot.leader {
+        m[1] += usize::from(padded.hit_by(p, q));
+    }
+    m
+}
+
+/// Whether two labels' places exclude each other.
+fn conflict(a: &Opt, b: &Opt) -> bool {
+    meets(a, b) != [0; 3] || meets(b, a) != [0; 3]
+}
+
+/// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, not
+/// clear, (if clear) out at a leader's end and off its preferred place, then [`Room::cost`]'s
+/// counts; the
+/// labels of a panel are judged by the sum of theirs, compared in this order.
+type Score = [usize; 10];
+
+fn score(o: &Opt, m: [usize; 3]) -> Score {
+    let (out, labels, markers, crossed, led, along, covered) = o.cost;
+    let (labels, crossed, led) = (labels + m[0], crossed + m[1], led + m[2]);
+    let clear = !out && labels == 0 && markers == 0 && crossed == 0;
+    // A leader and a place off the preferred one count among clear labels only: one that is not
+    // clear goes where it crosses least, leader or not.
+    [
+        usize::from(out),
+        usize::from(!clear),
+        usize::from(clear && o.spot.leader.is_some()),
+        usize::from(clear && o.off),
+        labels,
+        markers,
+        crossed,
+        led,
+        along,
+        covered,
+    ]
+}
+
+fn sum(a: Score, b: Score) -> Score {
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
+/// The labels of one panel placed together, not one by one: the first label placed no longer
+/// takes the only place of a later one. First an exact search for places where every label
+/// is clear, next to its point and apart from the others (depth first, the label with the
+/// fewest places left first, within a budget); where there is none, each label in turn at its
+/// best place given those before it, then moves that lower the panel's total [`Score`]: one
+/// label to another place, or a label that is not clear or needs a leader to a free place of
+/// its own, the one or two labels there moving out of its way. Deterministic: everything is
+/// tried in a fixed order and only a strictly better total is taken.
+struct Joint<'a> {
+    opts: &'a [Vec<Opt>],
+    pick: Vec<Option<usize>>,
+    /// What each placed label meets in the other placed ones.
+    met: Vec<[usize; 3]>,
+}
+
+/// The exact search's budget of tries.
+const EXACT_BUDGET: usize = 4000;
+/// Rounds of moves at most.
+const ROUNDS: usize = 30;
+/// The free places (and, for a label that is not clear, the clear places with a leader) a label
+/// tries to move others out of (nearest first).
+const EJECT_TRIES: usize = 40;
+
+impl<'a> Joint<'a> {
+    /// The spot of each label, in order; its `clear` says whether it is clear of the others too.
+    fn solve(opts: &'a [Vec<Opt>]) -> Vec<Spot> {
+        let n = opts.len();
+        let mut j = Joint {
+            opts,
+            pick: vec![None; n],
+            met: vec![[0; 3]; n],
+        };
+        if let Some(picks) = j.exact() {
+            for (i, c) in picks.into_iter().enumerate() {
+                j.set(i, c);
+            }
+        } else {
+            for i in 0..n {
+                if let Some(c) = j.best_for(i) {
+                    j.set(i, c);
+                }
+            }
+        }
+        for _ in 0..ROUNDS {
+            if !j.improve() {
+                break;
+            }
+        }
+        (0..n)
+            .map(|i| {
+                let o = &opts[i][j.pick[i].expect("every label has a place")];
+                let mut spot = o.spot;
+                spot.clear = score(o, j.met[i])[1] == 0 && !o.cost.0;
+                spot
+            })
+            .collect()
+    }
+
+    fn at(&self, i: usize) -> Option<&Opt> {
+        self.pick[i].map(|c| &self.opts[i][c])
+    }
+
+    fn total(&self) -> Score {
+        (0..self.opts.len())
+            .filter_map(|i| Some(score(self.at(i)?, self.met[i])))
+            .fold([0; 10], sum)
+    }
+
+    /// The total were label `i` at its option `c`, every other label where it is.
+    fn total_if(&self, i: usize, c: usize) -> Score {
+        let new = &self.opts[i][c];
+        let old = self.at(i);
+        let mut total = [0; 10];
+        let mut mine = [0; 3];
+        for k in 0..self.opts.len() {
+            if k == i {
+                continue;
+            }
+            let Some(o) = self.at(k) else { continue };
+            let mut m = self.met[k];
+            if let Some(old) = old {
+                let was = meets(o, old);
+                (0..3).for_each(|x| m[x] -= was[x]);
+            }
+            let is = meets(o, new);
+            (0..3).for_each(|x| m[x] += is[x]);
+            total = sum(total, score(o, m));
+            let n = meets(new, o);
+            (0..3).for_each(|x| mine[x] += n[x]);
+        }
+        sum(total, score(new, mine))
+    }
+
+    /// Puts label `i` at its option `c`.
+    fn set(&mut self, i: usize, c: usize) {
+        self.pick[i] = Some(c);
+        let n = self.opts.len();
+        for k in 0..n {
+            let Some(o) = self.at(k) else { continue };
+            let mut m = [0; 3];
+            for l in (0..n).filter(|l| *l != k) {
+                if let Some(p) = self.at(l) {
+                    let x = meets(o, p);
+                    (0..3).for_each(|y| m[y] += x[y]);
+                }
+            }
+            self.met[k] = m;
+        }
+    }
+
+    /// Label `i`'s option that gives the least total, the others where they are.
+    fn best_for(&self, i: usize) -> Option<usize> {
+        (0..self.opts[i].len())
+            .map(|c| (self.total_if(i, c), c))
+            .min()
+            .map(|(_, c)| c)
+    }
+
+    /// One round of moves; whether the total went down.
+    fn improve(&mut self) -> bool {
+        let n = self.opts.len();
+        let mut better = false;
+        for i in 0..n {
+            let now = self.total();
+            if let Some(c) = self.best_for(i)
+                && self.total_if(i, c) < now
+            {
+                self.set(i, c);
+                better = true;
+            }
+        }
+        for i in 0..n {
+            let Some(o) = self.at(i) else { continue };
+            let s = score(o, self.met[i]);
+            if s[1] == 0 && s[2] == 0 && s[3] == 0 {
+                continue;
+            }
+            let now = self.total();
+            // Its free places, nearest first, then (when it is not clear) its clear ones out at a
+            // leader's end.
+            let opts = &self.opts[i];
+            let clear = |c: &usize| opts[*c].spot.clear && !opts[*c].off;
+            let mut frees: Vec<usize> = (0..opts.len())
+                .filter(|c| clear(c) && opts[*c].free())
+                .take(EJECT_TRIES)
+                .collect();
+            if s[1] > 0 {
+                frees.extend(
+                    (0..opts.len())
+                        .filter(|c| clear(c) && !opts[*c].free())
+                        .take(EJECT_TRIES),
+                );
+            }
+            for c in frees {
+                let want = &self.opts[i][c];
+                let blocking: Vec<usize> = (0..n)
+                    .filter(|k| *k != i && self.at(*k).is_some_and(|o| conflict(want, o)))
+                    .collect();
+                if blocking.is_empty() || blocking.len() > 2 {
+                    continue;
+                }
+                let (pick, met) = (self.pick.clone(), self.met.clone());
+                self.set(i, c);
+                for k in &blocking {
+                    if let Some(b) = self.best_for(*k) {
+                        self.set(*k, b);
+                    }
+                }
+                if self.total() < now {
+                    better = true;
+                    break;
+                }
+                self.pick = pick;
+                self.met = met;
+            }
+        }
+        better
+    }
+
+    /// Places where every label is free (see [`Opt::free`]) and none meets another, if the
+    /// search finds them within its budget.
+    fn exact(&self) -> Option<Vec<usize>> {
+        let domains: Vec<Vec<usize>> = self
+            .opts
+            .iter()
+            .map(|o| {
+                let mut d: Vec<usize> = (0..o.len()).filter(|c| o[*c].free()).collect();
+                d.sort_by_key(|c| (o[*c].off, o[*c].cost.6));
+                d
+            })
+            .collect();
+        let mut picks = vec![None; self.opts.len()];
+        let mut budget = EXACT_BUDGET;
+        self.extend(&domains, &mut picks, &mut budget)
+            .then(|| picks.into_iter().map(|p| p.expect("all picked")).collect())
+    }
+
+    fn extend(
+        &self,
+        domains: &[Vec<usize>],
+        picks: &mut Vec<Option<usize>>,
+        budget: &mut usize,
+    ) -> bool {
+        // The label with the fewest places left.
+        let Some(i) = (0..domains.len())
+            .filter(|i| picks[*i].is_none())
+            .min_by_key(|i| domains[*i].len())
+        else {
+            return true;
+        };
+        for &c in &domains[i] {
+            if *budget == 0 {
+                return false;
+            }
+            *budget -= 1;
+            let o = &self.opts[i][c];
+            let left: Vec<Vec<usize>> = (0..domains.len())
+                .map(|k| {
+                    if picks[k].is_some() || k == i {
+                        domains[k].clone()
+                    } else {
+                        domains[k]
+                            .iter()
+                            .copied()
+                            .filter(|d| !conflict(o, &self.opts[k][*d]))
+                            .collect()
+                    }
+                })
+                .collect();
+            if (0..left.len()).any(|k| picks[k].is_none() && k != i && left[k].is_empty()) {
+                continue;
+            }
+            picks[i] = Some(c);
+            if self.extend(&left, picks, budget) {
+                return true;
+            }
+            picks[i] = None;
+        }
+        false
     }
 }
 
@@ -584,9 +1028,21 @@ pub(crate) enum Mode {
     AboveBelow,
 }
 
-/// Places labels in a chart (see the module's documentation).
+/// Places labels in a chart (see the module's documentation): a panel tells it what it draws
+/// and which labels it wants, and [`Placer::finish`] places all the labels together and draws
+/// them, over everything else.
 pub(crate) struct Placer {
     room: Room,
+    wanted: Vec<Wanted>,
+}
+
+/// A label asked for: where and how to place it, and what to draw.
+struct Wanted {
+    request: Request,
+    at: (f64, f64),
+    text: String,
+    size: f64,
+    fill: RGBColor,
 }
 
 impl Placer {
@@ -600,6 +1056,7 @@ impl Placer {
                 x1: f64::from(xr.end),
                 y1: f64::from(yr.end),
             }),
+            wanted: Vec::new(),
         }
     }
 
@@ -630,9 +1087,9 @@ impl Placer {
         self.room.add_marker(Self::px(chart, p), half);
     }
 
-    /// Draws `text` next to `at` (data units), `gap` backend units away, where it crosses no
-    /// drawn line and overprints no label or marker (see [`Room::find`]), with a leader line
-    /// when it had to go farther than twice `gap`; returns whether it found such a place.
+    /// Asks for `text` next to `at` (data units), `gap` backend units away, where it crosses no
+    /// drawn line and overprints no label or marker, with a leader line when it had to go
+    /// farther than twice `gap` (see [`Room::place_all`]); drawn by [`Placer::finish`].
     pub(crate) fn label(
         &mut self,
         chart: &Chart,
@@ -641,12 +1098,12 @@ impl Placer {
         size: f64,
         fill: &RGBColor,
         gap: f64,
-    ) -> Result<bool> {
+    ) -> Result<()> {
         self.place(chart, at, text, (size, fill), gap, Mode::Always)
     }
 
-    /// As [`Placer::label`], but draws nothing where no clear place is found near the point
-    /// (for optional labels such as time marks).
+    /// As [`Placer::label`], but drawn only where a clear place is found near the point once
+    /// the other labels are placed (for optional labels such as time marks).
     pub(crate) fn label_if_clear(
         &mut self,
         chart: &Chart,
@@ -655,11 +1112,11 @@ impl Placer {
         size: f64,
         fill: &RGBColor,
         gap: f64,
-    ) -> Result<bool> {
+    ) -> Result<()> {
         self.place(chart, at, text, (size, fill), gap, Mode::IfClear)
     }
 
-    /// Draws `text` next to `at` where `mode` allows (see [`Placer::label`]).
+    /// Asks for `text` next to `at` where `mode` allows (see [`Placer::label`]).
     pub(crate) fn place(
         &mut self,
         chart: &Chart,
@@ -668,34 +1125,50 @@ impl Placer {
         (size, fill): (f64, &RGBColor),
         gap: f64,
         mode: Mode,
-    ) -> Result<bool> {
+    ) -> Result<()> {
         let text = shown(text);
-        let (ax, ay) = Self::px(chart, at);
-        let (w, h) = (font::width(&text, size), size);
-        let found = match mode {
-            Mode::Always => self.room.find((ax, ay), w, h, gap, true),
-            Mode::IfClear => self.room.find((ax, ay), w, h, gap, false),
-            Mode::AboveBelow => self.room.find_above_below((ax, ay), w, h, gap),
-        };
-        let Some(spot) = found else {
-            return Ok(false);
-        };
-        self.room.take(&spot);
+        let w = font::width(&text, size);
+        self.wanted.push(Wanted {
+            request: Request {
+                at: Self::px(chart, at),
+                w,
+                h: size,
+                gap,
+                mode,
+            },
+            at,
+            text,
+            size,
+            fill: *fill,
+        });
+        Ok(())
+    }
+
+    /// Places every label asked for together and draws them (each leader, then its text), in
+    /// the order they were asked for.
+    pub(crate) fn finish(mut self, chart: &Chart) -> Result<()> {
+        let requests: Vec<Request> = self.wanted.iter().map(|w| w.request).collect();
+        let spots = self.room.place_all(&requests);
         let area = chart.plotting_area();
-        let rel = |(x, y): Pt| ((x - ax) as i32, (y - ay) as i32);
-        if let Some((a, b)) = spot.leader {
-            area.draw(
-                &(EmptyElement::at(at) + PathElement::new([rel(a), rel(b)], fill.stroke_width(3))),
-            )
-            .map_err(draw_err)?;
+        for (w, spot) in self.wanted.iter().zip(spots) {
+            let Some(spot) = spot else { continue };
+            let (ax, ay) = w.request.at;
+            let rel = |(x, y): Pt| ((x - ax) as i32, (y - ay) as i32);
+            if let Some((a, b)) = spot.leader {
+                area.draw(
+                    &(EmptyElement::at(w.at)
+                        + PathElement::new([rel(a), rel(b)], w.fill.stroke_width(3))),
+                )
+                .map_err(draw_err)?;
+            }
+            let style = font_of(w.size)
+                .color(&w.fill)
+                .pos(Pos::new(HPos::Left, VPos::Top));
+            let corner = rel((spot.rect.x0, spot.rect.y0));
+            area.draw(&(EmptyElement::at(w.at) + Text::new(w.text.clone(), corner, style)))
+                .map_err(draw_err)?;
         }
-        let style = font_of(size)
-            .color(fill)
-            .pos(Pos::new(HPos::Left, VPos::Top));
-        let corner = rel((spot.rect.x0, spot.rect.y0));
-        area.draw(&(EmptyElement::at(at) + Text::new(text, corner, style)))
-            .map_err(draw_err)?;
-        Ok(spot.clear)
+        Ok(())
     }
 }
 
@@ -872,6 +1345,250 @@ mod tests {
         assert!(free > 500 && placed > free, "{free} free, {placed} placed");
         // Some clear labels did need a leader, so the leaders' rule was put to the test.
         assert!(leaders > 20, "{leaders} leaders");
+    }
+
+    /// A random plot of `bounds` with polylines (a few segments in one general direction, as
+    /// paths are drawn) and markers, none of which comes within `keep` of a box of `spare`.
+    fn obstacles(g: &mut Lcg, room: &mut Room, lines: usize, markers: usize, spare: &[Rect]) {
+        let b = room.bounds;
+        let clear_of = |r: &Rect| !spare.iter().any(|s| s.overlaps(r));
+        for _ in 0..lines {
+            let mut p = (g.range(b.x0, b.x1), g.range(b.y0, b.y1));
+            let heading = g.range(0.0, std::f64::consts::TAU);
+            for _ in 0..(1 + (g.next() * 6.0) as usize) {
+                let t = heading + g.range(-0.6, 0.6);
+                let l = g.range(40.0, 500.0);
+                let q = (p.0 + l * t.cos(), p.1 + l * t.sin());
+                if spare.iter().any(|s| s.hit_by(p, q)) {
+                    break;
+                }
+                room.add_segment(p, q);
+                p = q;
+            }
+        }
+        for _ in 0..markers {
+            let p = (g.range(b.x0, b.x1), g.range(b.y0, b.y1));
+            if clear_of(&rect(p.0 - 26.0, p.1 - 26.0, 52.0, 52.0)) {
+                room.add_marker(p, 26.0);
+            }
+        }
+    }
+
+    /// Plots built so that every label has a free place next to its point, apart from the
+    /// others' (planted among the places next to the point that the placer tries, some of
+    /// them where an earlier label would rather go): placed together, every label is clear
+    /// and next to its point, with no leader (issue 19: "H1@0.75" over the H1@0.5 diamond and
+    /// "H3@0.75" on a long leader in three_humans_plan, because the labels placed before them
+    /// had taken their places). Placed one by one, as the placer did, many are not: the
+    /// plots are hard enough to tell the two apart.
+    #[test]
+    fn labels_placed_together_keep_to_their_points_where_all_can() {
+        let mut g = Lcg(41);
+        let (h, gap) = (70.0, 50.0);
+        let bounds = rect(0.0, 0.0, 2000.0, 1600.0);
+        let inside =
+            |r: &Rect| r.x0 > bounds.x0 && r.x1 < bounds.x1 && r.y0 > bounds.y0 && r.y1 < bounds.y1;
+        let (mut plots, mut one_by_one_failed) = (0, 0);
+        for _ in 0..200 {
+            let mut requests: Vec<Request> = Vec::new();
+            let mut planted: Vec<Rect> = Vec::new();
+            let mut points: Vec<Pt> = Vec::new();
+            let mut fences: Vec<Rect> = Vec::new();
+            let n = 3 + (g.next() * 6.0) as usize;
+            for _ in 0..200 {
+                if requests.len() == n {
+                    break;
+                }
+                // Half the labels go where the label before them would rather go: its first
+                // place, ring 1, to the right (and are no shorter, so that it fits there).
+                let trap = !requests.is_empty() && g.next() < 0.5;
+                let w = match requests.last() {
+                    Some(q) if trap => q.w + g.range(0.0, 150.0),
+                    _ => g.range(120.0, 500.0),
+                };
+                let (at, r) = match requests.last() {
+                    Some(q) if trap => {
+                        let r = rect(q.at.0 + q.gap, q.at.1 - q.h / 2.0, w, h);
+                        let offs = ring_offsets(w, h, gap, &[1.0], false);
+                        let (dx, dy) = offs[1 + (g.next() * (offs.len() - 1) as f64) as usize];
+                        ((r.x0 - dx, r.y0 - dy), r)
+                    }
+                    _ => {
+                        let at = (g.range(150.0, 1850.0), g.range(150.0, 1450.0));
+                        let offs = ring_offsets(w, h, gap, &[1.0], false);
+                        // Often left of the point, so that a trap can follow on its right.
+                        let k = if g.next() < 0.6 {
+                            [1, 9, 11][(g.next() * 3.0) as usize]
+                        } else {
+                            (g.next() * offs.len() as f64) as usize
+                        };
+                        let (dx, dy) = offs[k];
+                        (at, rect(at.0 + dx, at.1 + dy, w, h))
+                    }
+                };
+                let mark = rect(at.0 - 20.0, at.1 - 20.0, 40.0, 40.0);
+                let spare = r.grown(h * 0.3);
+                // (Clear of its own point's marker, as every place of the others is.)
+                if !inside(&spare)
+                    || r.grown(h * 0.3).overlaps(&mark)
+                    || planted
+                        .iter()
+                        .any(|p| p.overlaps(&spare) || p.grown(h * 0.5).overlaps(&mark))
+                    || points.iter().any(|p| spare.contains(*p))
+                {
+                    continue;
+                }
+                planted.push(r);
+                points.push(at);
+                // A trap's label has nowhere else to go: a fence round its place and point.
+                if trap {
+                    let f = Rect {
+                        x0: r.x0.min(mark.x0),
+                        y0: r.y0.min(mark.y0),
+                        x1: r.x1.max(mark.x1),
+                        y1: r.y1.max(mark.y1),
+                    }
+                    .grown(h * 0.35);
+                    fences.push(f);
+                }
+                requests.push(Request {
+                    at,
+                    w,
+                    h,
+                    gap,
+                    mode: Mode::Always,
+                });
+            }
+            let mut room = Room::new(bounds);
+            let spare: Vec<Rect> = planted.iter().map(|r| r.grown(h * 0.3)).collect();
+            let lines = 5 + (g.next() * 25.0) as usize;
+            let markers = (g.next() * 8.0) as usize;
+            obstacles(&mut g, &mut room, lines, markers, &spare);
+            for p in &points {
+                room.add_marker(*p, 20.0);
+            }
+            for f in &fences {
+                let c = [
+                    (f.x0, f.y0),
+                    (f.x1, f.y0),
+                    (f.x1, f.y1),
+                    (f.x0, f.y1),
+                    (f.x0, f.y0),
+                ];
+                for e in c.windows(2) {
+                    if !spare.iter().any(|s| s.hit_by(e[0], e[1])) {
+                        room.add_segment(e[0], e[1]);
+                    }
+                }
+            }
+            plots += 1;
+            // One by one, as the placer did.
+            let mut greedy = room.clone();
+            let mut failed = false;
+            for q in &requests {
+                let spot = greedy
+                    .find(q.at, q.w, q.h, q.gap, true)
+                    .expect("a label goes");
+                failed |= !spot.clear || spot.leader.is_some();
+                greedy.take(&spot);
+            }
+            one_by_one_failed += usize::from(failed);
+            // Together.
+            let spots = room.place_all(&requests);
+            for (q, spot) in requests.iter().zip(&spots) {
+                let spot = spot.expect("a label always goes");
+                assert!(
+                    spot.clear && spot.leader.is_none(),
+                    "a label for {:?} ({} wide) went to {:?} (clear {}, leader {:?}) though \
+                     every label had a free place next to its point",
+                    q.at,
+                    q.w,
+                    spot.rect,
+                    spot.clear,
+                    spot.leader
+                );
+            }
+            // Clear of each other.
+            for (i, a) in spots.iter().enumerate() {
+                for b in &spots[i + 1..] {
+                    assert!(!a.unwrap().rect.overlaps(&b.unwrap().rect));
+                }
+            }
+        }
+        assert!(plots == 200, "{plots} plots");
+        // Placing one by one fails in many of these plots, so they test what placing together
+        // adds.
+        assert!(
+            one_by_one_failed > 40,
+            "one by one failed in {one_by_one_failed} plots"
+        );
+    }
+
+    /// Over many random plots, the labels placed together: no label sits on a drawn line, a
+    /// label or a marker, nor out at a leader's end, where a free place is left near its point
+    /// by everything else (the other labels where they went); a clear label's leader crosses no
+    /// label and no other leader.
+    #[test]
+    fn no_label_placed_together_sits_on_a_line_where_a_free_place_is_left() {
+        let mut g = Lcg(29);
+        let (mut free, mut clear, mut leaders) = (0, 0, 0);
+        for _ in 0..150 {
+            let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
+            let lines = 2 + (g.next() * 8.0) as usize;
+            let markers = (g.next() * 5.0) as usize;
+            obstacles(&mut g, &mut room, lines, markers, &[]);
+            let requests: Vec<Request> = (0..8)
+                .map(|_| Request {
+                    at: (g.range(100.0, 1900.0), g.range(100.0, 1500.0)),
+                    w: g.range(120.0, 900.0),
+                    h: 70.0,
+                    gap: 60.0,
+                    mode: Mode::Always,
+                })
+                .collect();
+            let base = room.clone();
+            let spots: Vec<Spot> = room
+                .place_all(&requests)
+                .into_iter()
+                .map(|s| s.expect("a label always goes"))
+                .collect();
+            for (i, (q, spot)) in requests.iter().zip(&spots).enumerate() {
+                let mut others = base.clone();
+                for (j, s) in spots.iter().enumerate() {
+                    if j != i {
+                        others.take(s);
+                    }
+                }
+                if free_box_exists(&others, q.at, q.w, q.h, q.gap) {
+                    free += 1;
+                    assert!(
+                        spot.clear && spot.leader.is_none(),
+                        "a free place was left near {:?} for {} × {}, but the label went to \
+                         {:?} (clear {}, leader {:?})",
+                        q.at,
+                        q.w,
+                        q.h,
+                        spot.rect,
+                        spot.clear,
+                        spot.leader
+                    );
+                }
+                if spot.clear {
+                    clear += 1;
+                    let r = spot.rect;
+                    assert!(!others.segments().iter().any(|(a, e)| r.hit_by(*a, *e)));
+                    assert!(!others.labels().iter().any(|l| l.overlaps(&r)));
+                    assert!(!others.markers.iter().any(|l| l.overlaps(&r)));
+                    if let Some((a, e)) = spot.leader {
+                        assert!(!others.labels().iter().any(|l| l.hit_by(a, e)));
+                        assert!(!others.leaders.iter().any(|l| segments_cross((a, e), *l)));
+                        leaders += 1;
+                    }
+                }
+            }
+        }
+        assert!(free > 300 && clear > free, "{free} free, {clear} clear");
+        assert!(leaders > 10, "{leaders} leaders");
     }
 
     /// The grid gives exactly what a look at every segment and point gives, for boxes and

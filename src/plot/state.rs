@@ -385,7 +385,7 @@ impl Panel for StatePanel<'_> {
             }
             placer.label(&chart, (a.x, a.y), first, TEXT, &rgb(Role::Ink), 34.0)?;
         }
-        Ok(())
+        placer.finish(&chart)
     }
 
     fn legend(&self) -> Vec<Entry> {
