@@ -126,6 +126,7 @@ fn read_alternatives(
     path: &Path,
     humans: &[&str],
     keep: &dyn Fn(u32) -> bool,
+    last_kept: Option<u32>,
 ) -> Result<(Vec<AltRec>, LastRow)> {
     let mut r = open_csv(path)?;
     let headers = r.headers().map_err(|e| csv_err(path, e))?.clone();
@@ -152,6 +153,10 @@ fn read_alternatives(
         let Some(trial) = whole(0) else {
             return Err(data_err(path, row, "the trial is not a whole number"));
         };
+        // Past the trials kept (the file is in trial order): only its last row is still read.
+        if last_kept.is_none_or(|k| trial > k) {
+            return Ok((out, last_row(path, headers.len())?));
+        }
         last = whole(1).map(|c| (trial, c));
         if !keep(trial) {
             continue;
@@ -175,6 +180,37 @@ fn read_alternatives(
         out.push(a);
     }
     Ok((out, last))
+}
+
+/// The (trial, cycle) of the last row of the CSV file at `path`, read from the file's end;
+/// `None` when that row does not have `fields` fields or does not start with two whole numbers
+/// (a truncated file).
+fn last_row(path: &Path, fields: usize) -> Result<LastRow> {
+    use std::io::{Read, Seek, SeekFrom};
+    let read_err = |source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut f = std::fs::File::open(path).map_err(read_err)?;
+    let len = f.metadata().map_err(read_err)?.len();
+    // Far more than a row, so that the last row is whole in it.
+    let from = len.saturating_sub(1 << 16);
+    f.seek(SeekFrom::Start(from)).map_err(read_err)?;
+    let mut tail = Vec::new();
+    f.read_to_end(&mut tail).map_err(read_err)?;
+    let body = tail.strip_suffix(b"\n").unwrap_or(&tail);
+    let Some(start) = body.iter().rposition(|b| *b == b'\n').map(|i| i + 1) else {
+        return Ok(None);
+    };
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(&body[start..]);
+    let mut rec = csv::ByteRecord::new();
+    if !r.read_byte_record(&mut rec).unwrap_or(false) || rec.len() != fields {
+        return Ok(None);
+    }
+    let whole = |k: usize| std::str::from_utf8(rec.get(k)?).ok()?.parse::<u32>().ok();
+    Ok(whole(0).zip(whole(1)))
 }
 
 /// A run folder read back.
@@ -273,9 +309,14 @@ type Kept<T> = (Vec<(u64, T)>, LastRow);
 /// The rows of the CSV file at `path` (trial first) whose trial `keep` accepts, each with its
 /// index among all rows, deserialised as `T`; and the (trial, cycle) of the last row when the
 /// second column is a cycle. Rows of other trials are skipped without being deserialised.
+///
+/// `run` writes its files in trial order, so once a row is past `last_kept` (the last trial
+/// kept) the rest of the file is not read (a large run's traces are gigabytes; the trials
+/// drawn are its first); `last` is then `None`.
 fn records_of<T: for<'de> Deserialize<'de>>(
     path: &Path,
     keep: &dyn Fn(u32) -> bool,
+    last_kept: Option<u32>,
 ) -> Result<Kept<T>> {
     let mut r = open_csv(path)?;
     let headers = r.byte_headers().map_err(|e| csv_err(path, e))?.clone();
@@ -301,6 +342,10 @@ fn records_of<T: for<'de> Deserialize<'de>>(
                 "the trial is not a whole number",
             ));
         };
+        if last_kept.is_none_or(|k| trial > k) {
+            last = None;
+            break;
+        }
         last = num(1).map(|c| (trial, c));
         if keep(trial) {
             let t: T = rec
@@ -444,7 +489,8 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let (rows, _) = records_of::<TraceRec>(&tpath, keep)?;
+    let last_kept = (0..trials as u32).rfind(|k| keep(*k));
+    let (rows, _) = records_of::<TraceRec>(&tpath, keep, last_kept)?;
     for (i, rec) in rows {
         let row = Some(i + 2);
         let Some(a) = names.iter().position(|n| *n == rec.agent) else {
@@ -525,7 +571,7 @@ pub fn read_some(dir: &Path, keep: &dyn Fn(u32) -> bool) -> Result<RunData> {
         ));
     }
     let apath = dir.join("alternatives.csv");
-    let (alternatives, last) = read_alternatives(&apath, &names[1..], keep)?;
+    let (alternatives, last) = read_alternatives(&apath, &names[1..], keep, last_kept)?;
     let (last_trial, last_cycle) = (trials as u32 - 1, cycles as u32 - 1);
     if last != Some((last_trial, last_cycle)) {
         return Err(data_err(

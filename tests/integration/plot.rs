@@ -1145,6 +1145,28 @@ fn a_large_run_draws_twenty_trials_and_summarises_the_rest() {
         state.contains("(trial 25, layer cycle"),
         "a trial past the drawn ones"
     );
+
+    // The rows of the trials not drawn are not read (a large run's traces are gigabytes): a
+    // row of the last trial's traces made unreadable does not stop the plot, while a trial's
+    // alternatives missing at the end of the file still do (its last row is read from the
+    // file's end).
+    let tpath = dir.join("traces.csv");
+    let traces = std::fs::read_to_string(&tpath).unwrap();
+    let cut = traces.trim_end().rfind('\n').unwrap() + 1;
+    std::fs::write(&tpath, format!("{}29,oops\n", &traces[..cut])).unwrap();
+    plot(&[], &[&dir]).success();
+    let apath = dir.join("alternatives.csv");
+    let alts = std::fs::read_to_string(&apath).unwrap();
+    let last_trial = alts.lines().filter(|l| !l.starts_with("29,")).count();
+    let short: String = alts
+        .lines()
+        .take(last_trial)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&apath, short).unwrap();
+    plot(&[], &[&dir])
+        .code(2)
+        .stderr(contains("alternatives.csv").and(contains("no alternatives for trial 29")));
 }
 
 /// Experiment 2: the order is drawn, Δq = 0 lies above the x axis, the standing human is said to
