@@ -463,16 +463,17 @@ impl Room {
     fn options(&self, q: &Request) -> Vec<Opt> {
         let (w, h, gap) = (q.w, q.h, q.gap);
         let probe = Probe::new(self, q.at, w, h, gap);
+        let vertical = matches!(q.mode, Mode::AboveBelow);
         let opt = |r: Rect, off: bool, fine: bool| {
             let (cost, spot) = probe.judge_with(r, fine);
             Opt {
                 spot,
                 cost,
                 off,
+                centred: vertical && !off,
                 pad: probe.pad,
             }
         };
-        let vertical = matches!(q.mode, Mode::AboveBelow);
         let mut v: Vec<Opt> = Vec::new();
         if vertical {
             for (dx, dy) in ring_offsets(w, h, gap, rings(false), true) {
@@ -709,13 +710,16 @@ struct Opt {
     cost: Cost,
     /// Not where the label's mode prefers it (a count off the middle of its outline).
     off: bool,
+    /// Above or below the point for a label that prefers that: a leader there is no fault
+    /// (the count sits over the middle of its outline, as far out as it has to).
+    centred: bool,
     pad: f64,
 }
 
 impl Opt {
-    /// Clear of everything in the room and next to its point.
+    /// Clear of everything in the room and next to its point (or centred over it).
     fn free(&self) -> bool {
-        self.spot.clear && self.spot.leader.is_none()
+        self.spot.clear && (self.spot.leader.is_none() || self.centred)
     }
 }
 
@@ -746,7 +750,8 @@ fn conflict(a: &Opt, b: &Opt) -> bool {
 }
 
 /// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, not
-/// clear, (if clear) out at a leader's end and off its preferred place, then [`Room::cost`]'s
+/// clear, (if clear) out at a leader's end (unless centred, see [`Opt::centred`]) and off its
+/// preferred place, then [`Room::cost`]'s
 /// counts; the
 /// labels of a panel are judged by the sum of theirs, compared in this order.
 type Score = [usize; 10];
@@ -760,7 +765,7 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
     [
         usize::from(out),
         usize::from(!clear),
-        usize::from(clear && o.spot.leader.is_some()),
+        usize::from(clear && o.spot.leader.is_some() && !o.centred),
         usize::from(clear && o.off),
         labels,
         markers,
@@ -1589,6 +1594,39 @@ mod tests {
         }
         assert!(free > 300 && clear > free, "{free} free, {clear} clear");
         assert!(leaders > 10, "{leaders} leaders");
+    }
+
+    /// A count ("×n") placed with other labels keeps to the middle of its outline, above or
+    /// below the point, out at a leader's end if it must, rather than beside it where it would
+    /// be read as a neighbouring outline's.
+    #[test]
+    fn a_count_stays_centred_over_its_point() {
+        let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
+        // Marks just above and below the point keep the nearest places above and below taken;
+        // beside it everything is free.
+        room.add_marker((1000.0, 720.0), 10.0);
+        room.add_marker((1000.0, 880.0), 10.0);
+        let count = Request {
+            at: (1000.0, 800.0),
+            w: 100.0,
+            h: 70.0,
+            gap: 60.0,
+            mode: Mode::AboveBelow,
+        };
+        let other = Request {
+            at: (400.0, 400.0),
+            mode: Mode::Always,
+            ..count
+        };
+        let spots = room.place_all(&[other, count]);
+        let spot = spots[1].expect("placed");
+        assert!(spot.clear);
+        assert_eq!(
+            (spot.rect.x0, spot.rect.x1),
+            (950.0, 1050.0),
+            "centred: {spot:?}"
+        );
+        assert!(spot.rect.y1 < 720.0 || spot.rect.y0 > 880.0, "{spot:?}");
     }
 
     /// The grid gives exactly what a look at every segment and point gives, for boxes and
