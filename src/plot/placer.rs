@@ -471,6 +471,7 @@ impl Room {
                 cost,
                 off,
                 centred: vertical && !off,
+                astray: false,
                 pad: probe.pad,
             }
         };
@@ -524,7 +525,14 @@ impl Room {
         let needed: Vec<usize> = (0..requests.len())
             .filter(|i| !matches!(requests[*i].mode, Mode::IfClear))
             .collect();
-        let opts: Vec<Vec<Opt>> = needed.iter().map(|i| self.options(&requests[*i])).collect();
+        let mut opts: Vec<Vec<Opt>> = needed.iter().map(|i| self.options(&requests[*i])).collect();
+        let points: Vec<Pt> = needed.iter().map(|j| requests[*j].at).collect();
+        for (k, i) in needed.iter().enumerate() {
+            let q = &requests[*i];
+            for o in &mut opts[k] {
+                o.astray = o.spot.leader.is_none() && astray(&o.spot.rect, q.at, &points, q.gap);
+            }
+        }
         let picks = Joint::solve(&opts);
         let mut out: Vec<Option<Spot>> = vec![None; requests.len()];
         for (i, spot) in needed.iter().zip(picks) {
@@ -713,13 +721,16 @@ struct Opt {
     /// Above or below the point for a label that prefers that: a leader there is no fault
     /// (the count sits over the middle of its outline, as far out as it has to).
     centred: bool,
+    /// Without a leader, and read as another label's point's (see [`astray`]).
+    astray: bool,
     pad: f64,
 }
 
 impl Opt {
-    /// Clear of everything in the room and next to its point (or centred over it).
+    /// Clear of everything in the room and next to its point (or centred over it), and not
+    /// astray.
     fn free(&self) -> bool {
-        self.spot.clear && (self.spot.leader.is_none() || self.centred)
+        self.spot.clear && (self.spot.leader.is_none() || self.centred) && !self.astray
     }
 }
 
@@ -750,11 +761,11 @@ fn conflict(a: &Opt, b: &Opt) -> bool {
 }
 
 /// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, not
-/// clear, (if clear) out at a leader's end (unless centred, see [`Opt::centred`]) and off its
-/// preferred place, then [`Room::cost`]'s
+/// clear, (if clear) astray (see [`Opt::astray`]), out at a leader's end (unless centred, see
+/// [`Opt::centred`]) and off its preferred place, then [`Room::cost`]'s
 /// counts; the
 /// labels of a panel are judged by the sum of theirs, compared in this order.
-type Score = [usize; 10];
+type Score = [usize; 11];
 
 fn score(o: &Opt, m: [usize; 3]) -> Score {
     let (out, labels, markers, crossed, led, along, covered) = o.cost;
@@ -765,6 +776,7 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
     [
         usize::from(out),
         usize::from(!clear),
+        usize::from(clear && o.astray),
         usize::from(clear && o.spot.leader.is_some() && !o.centred),
         usize::from(clear && o.off),
         labels,
@@ -795,12 +807,28 @@ struct Joint<'a> {
     met: Vec<[usize; 3]>,
 }
 
+/// How much nearer its middle another point must lie for a label to be read as that one's.
+const ASTRAY: f64 = 0.7;
+
+/// Whether a label box `r` for the point `own` would be read as another's of `points`: one
+/// (not at the same mark, `gap` away or more) lies as near the box as `own` and much nearer its
+/// middle ("H1@0.75" under the H1@0.5 diamond).
+fn astray(r: &Rect, own: Pt, points: &[Pt], gap: f64) -> bool {
+    let edge = |p: &Pt| (p.0.clamp(r.x0, r.x1) - p.0).hypot(p.1.clamp(r.y0, r.y1) - p.1);
+    let (cx, cy) = ((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0);
+    let middle = |p: &Pt| (p.0 - cx).hypot(p.1 - cy);
+    points.iter().any(|p| {
+        (p.0 - own.0).hypot(p.1 - own.1) > gap
+            && edge(p) <= edge(&own)
+            && middle(p) < ASTRAY * middle(&own)
+    })
+}
+
 /// The exact search's budget of tries.
 const EXACT_BUDGET: usize = 4000;
 /// Rounds of moves at most.
 const ROUNDS: usize = 30;
-/// The free places (and, for a label that is not clear, the clear places with a leader) a label
-/// tries to move others out of (nearest first).
+/// The clear places a label that is not clear or needs a leader tries to move others out of.
 const EJECT_TRIES: usize = 40;
 
 impl<'a> Joint<'a> {
@@ -845,14 +873,14 @@ impl<'a> Joint<'a> {
     fn total(&self) -> Score {
         (0..self.opts.len())
             .filter_map(|i| Some(score(self.at(i)?, self.met[i])))
-            .fold([0; 10], sum)
+            .fold([0; 11], sum)
     }
 
     /// The total were label `i` at its option `c`, every other label where it is.
     fn total_if(&self, i: usize, c: usize) -> Score {
         let new = &self.opts[i][c];
         let old = self.at(i);
-        let mut total = [0; 10];
+        let mut total = [0; 11];
         let mut mine = [0; 3];
         for k in 0..self.opts.len() {
             if k == i {
@@ -875,19 +903,24 @@ impl<'a> Joint<'a> {
 
     /// Puts label `i` at its option `c`.
     fn set(&mut self, i: usize, c: usize) {
-        self.pick[i] = Some(c);
-        let n = self.opts.len();
-        for k in 0..n {
-            let Some(o) = self.at(k) else { continue };
-            let mut m = [0; 3];
-            for l in (0..n).filter(|l| *l != k) {
-                if let Some(p) = self.at(l) {
-                    let x = meets(o, p);
-                    (0..3).for_each(|y| m[y] += x[y]);
-                }
+        let old = self.at(i).copied();
+        let new = self.opts[i][c];
+        let mut mine = [0; 3];
+        for k in (0..self.opts.len()).filter(|k| *k != i) {
+            let Some(o) = self.at(k).copied() else {
+                continue;
+            };
+            if let Some(old) = &old {
+                let was = meets(&o, old);
+                (0..3).for_each(|x| self.met[k][x] -= was[x]);
             }
-            self.met[k] = m;
+            let is = meets(&o, &new);
+            (0..3).for_each(|x| self.met[k][x] += is[x]);
+            let n = meets(&new, &o);
+            (0..3).for_each(|x| mine[x] += n[x]);
         }
+        self.pick[i] = Some(c);
+        self.met[i] = mine;
     }
 
     /// Label `i`'s option that gives the least total, the others where they are.
@@ -912,27 +945,22 @@ impl<'a> Joint<'a> {
             }
         }
         for i in 0..n {
-            let Some(o) = self.at(i) else { continue };
-            let s = score(o, self.met[i]);
-            if s[1] == 0 && s[2] == 0 && s[3] == 0 {
+            let Some(o_at) = self.pick[i] else { continue };
+            let s = score(&self.opts[i][o_at], self.met[i]);
+            if s[1..5].iter().all(|x| *x == 0) {
                 continue;
             }
             let now = self.total();
-            // Its free places, nearest first, then (when it is not clear) its clear ones out at a
-            // leader's end.
+            // Its clear places better than where it is, by themselves: free ones nearest first,
+            // then those out at a leader's end, the shortest and crossing least first.
             let opts = &self.opts[i];
-            let clear = |c: &usize| opts[*c].spot.clear && !opts[*c].off;
+            let alone = |c: usize| score(&opts[c], [0; 3]);
             let mut frees: Vec<usize> = (0..opts.len())
-                .filter(|c| clear(c) && opts[*c].free())
-                .take(EJECT_TRIES)
+                .filter(|c| opts[*c].spot.clear && !opts[*c].off)
+                .filter(|c| s[1] > 0 || alone(*c) < alone(o_at))
                 .collect();
-            if s[1] > 0 {
-                frees.extend(
-                    (0..opts.len())
-                        .filter(|c| clear(c) && !opts[*c].free())
-                        .take(EJECT_TRIES),
-                );
-            }
+            frees.sort_by_key(|c| (alone(*c), *c));
+            frees.truncate(EJECT_TRIES);
             for c in frees {
                 let want = &self.opts[i][c];
                 let blocking: Vec<usize> = (0..n)
@@ -1248,8 +1276,9 @@ mod tests {
     }
 
     /// Whether a box of `w` × `h` lies within `gap`..1.3 `gap` of `at`, with room to spare
-    /// (half a line each way) from every line, label and marker and the plot's edges.
-    fn free_box_exists(room: &Room, at: Pt, w: f64, h: f64, gap: f64) -> bool {
+    /// (half a line each way) from every line, label and marker and the plot's edges, and not
+    /// read as another of `points`' label.
+    fn free_box_exists(room: &Room, at: Pt, w: f64, h: f64, gap: f64, points: &[Pt]) -> bool {
         let step = h / 4.0;
         let n = ((gap * 1.3 + w) / step).ceil() as i32;
         for i in -n..=n {
@@ -1269,6 +1298,7 @@ mod tests {
                 let inside =
                     spare.x0 > b.x0 && spare.x1 < b.x1 && spare.y0 > b.y0 && spare.y1 < b.y1;
                 if inside
+                    && !astray(&r, at, points, gap)
                     && !room.segments.iter().any(|(a, e)| spare.hit_by(*a, *e))
                     && !room
                         .labels
@@ -1313,7 +1343,7 @@ mod tests {
             for _ in 0..8 {
                 let at = (g.range(100.0, 1900.0), g.range(100.0, 1500.0));
                 let (w, h, gap) = (g.range(120.0, 900.0), 70.0, 60.0);
-                let room_for_it = free_box_exists(&room, at, w, h, gap);
+                let room_for_it = free_box_exists(&room, at, w, h, gap, &[]);
                 let spot = room.find(at, w, h, gap, true).expect("a label always goes");
                 if room_for_it {
                     free += 1;
@@ -1564,7 +1594,8 @@ mod tests {
                         others.take(s);
                     }
                 }
-                if free_box_exists(&others, q.at, q.w, q.h, q.gap) {
+                let points: Vec<Pt> = requests.iter().map(|q| q.at).collect();
+                if free_box_exists(&others, q.at, q.w, q.h, q.gap, &points) {
                     free += 1;
                     assert!(
                         spot.clear && spot.leader.is_none(),
@@ -1627,6 +1658,35 @@ mod tests {
             "centred: {spot:?}"
         );
         assert!(spot.rect.y1 < 720.0 || spot.rect.y0 > 880.0, "{spot:?}");
+    }
+
+    /// A label under its neighbour's diamond reads as the neighbour's; one beside or centred
+    /// under its own does not, nor one at a count's mark (the same point, nearly).
+    #[test]
+    fn a_label_nearer_a_neighbours_point_is_astray() {
+        let (own, other) = ((1300.0, 800.0), (1100.0, 800.0));
+        let points = [own, other];
+        // "H1@0.75" slid left under the H1@0.5 diamond, its right end past its own.
+        assert!(astray(&rect(960.0, 840.0, 360.0, 70.0), own, &points, 34.0));
+        assert!(!astray(
+            &rect(1130.0, 840.0, 340.0, 70.0),
+            own,
+            &points,
+            34.0
+        ));
+        assert!(!astray(
+            &rect(1340.0, 765.0, 300.0, 70.0),
+            own,
+            &points,
+            34.0
+        ));
+        // The other point is at the same mark.
+        assert!(!astray(
+            &rect(960.0, 840.0, 360.0, 70.0),
+            own,
+            &[own, (1290.0, 800.0)],
+            34.0
+        ));
     }
 
     /// The grid gives exactly what a look at every segment and point gives, for boxes and
