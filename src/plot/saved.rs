@@ -23,6 +23,9 @@ pub(crate) struct SavedPanel<'r> {
     /// One of panels side by side: its caption names its rule set and generation, and the notes
     /// shared by all go into the figure's footer.
     beside: bool,
+    /// Whether the rows' labels are drawn: beside panels only the first of a row of panels draws
+    /// them (the others keep their room, so that every panel's bars share one scale).
+    labelled: bool,
 }
 
 /// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too), the lightest
@@ -53,6 +56,19 @@ fn situation(r: &RunData) -> String {
         .map(|h| h.name.as_str())
         .collect();
     format!("{} fast ({top} m/s)", fast.join(", "))
+}
+
+/// A row group's label: its situation, and the paper's figure of it where a run of it is one of
+/// the paper's experiments ("H1 fast (0.08 m/s)", "paper figure 9B"), as the other figures name
+/// it.
+fn row_label<'a>(situation: &str, runs: impl IntoIterator<Item = &'a RunData>) -> Vec<String> {
+    let mut lines = vec![situation.to_string()];
+    lines.extend(
+        runs.into_iter()
+            .find_map(|r| super::captions::paper_figure(&r.scenario))
+            .map(|f| format!("paper figure {f}")),
+    );
+    lines
 }
 
 /// The run's rule set and generation for people: "asimov, single", "asimov, plans of 2".
@@ -97,16 +113,19 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
     if kinds.len() < 2 || !once {
         return chart::single(&Title::plain(title), &SavedPanel::new(runs), &[]);
     }
+    let cols = kinds.len().min(3);
     let panels: Vec<SavedPanel> = kinds
         .iter()
-        .map(|k| {
+        .enumerate()
+        .map(|(i, k)| {
             let groups: Vec<(Vec<String>, Option<&RunData>)> = situations
                 .iter()
                 .map(|s| {
                     let run = runs
                         .iter()
                         .find(|r| &rules_label(r) == k && &situation(r) == s);
-                    (vec![s.clone()], run)
+                    let same = runs.iter().filter(|r| &situation(r) == s);
+                    (row_label(s, same), run)
                 })
                 .collect();
             SavedPanel {
@@ -114,6 +133,7 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
                 groups,
                 most,
                 beside: true,
+                labelled: i % cols == 0,
             }
         })
         .collect();
@@ -128,7 +148,6 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
         if differ { COMPARE } else { "" }
     );
     let cells = chart::lettered(&panels);
-    let cols = panels.len().min(3);
     chart::shared(
         &Title {
             main: title.to_string(),
@@ -140,9 +159,9 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
     )
 }
 
-/// The note on the counts beside the bars.
-const BESIDE: &str =
-    "Beside each bar: the trials in which that many humans were saved, of the run's trials.";
+/// The note on the counts beside the bars and the mark of a count of 0 (in words, not in the
+/// legend, where its sample would read as the interval's line).
+const BESIDE: &str = "Beside each bar: the trials in which that many humans were saved, of the run's trials; where none was (0 of N), a bold upright mark at 0 stands for the bar.";
 
 /// The caution where the runs' trial counts differ.
 const COMPARE: &str = " \u{2014} compare intervals, not bar lengths";
@@ -163,11 +182,16 @@ impl<'r> SavedPanel<'r> {
         SavedPanel {
             groups: sorted
                 .iter()
-                .map(|r| (vec![situation(r), rules_label(r)], Some(*r)))
+                .map(|r| {
+                    let mut lines = row_label(&situation(r), [*r]);
+                    lines.insert(1, rules_label(r));
+                    (lines, Some(*r))
+                })
                 .collect(),
             runs: sorted,
             most,
             beside: false,
+            labelled: true,
         }
     }
 
@@ -295,7 +319,8 @@ impl Panel for SavedPanel<'_> {
             let x = w as i32 - chart::MARGIN as i32;
             let step = (chart::TEXT * 1.3) as i32;
             let top = y - y0 - step * (lines.len() as i32 - 1) / 2;
-            for (i, line) in lines.iter().enumerate() {
+            let shown = if self.labelled { &lines[..] } else { &[] };
+            for (i, line) in shown.iter().enumerate() {
                 labels
                     .draw_text(line, &right, (x, top + step * i as i32))
                     .map_err(chart::draw_err)?;
@@ -377,10 +402,6 @@ impl Panel for SavedPanel<'_> {
         v.push(entry(
             Mark::Line(rgb(Role::Ink), 6, 1.0),
             "95 % Wilson interval",
-        ));
-        v.push(entry(
-            Mark::Line(BLACK, ZERO_MARK, 1.0),
-            "bold mark at 0: no trial (0 of N)",
         ));
         v
     }

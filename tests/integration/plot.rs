@@ -437,9 +437,25 @@ fn saved_rates_figure() {
             && labels.iter().any(|l| l == "Plans of 2: 3 trials"),
         "{labels:?}"
     );
+    // The rows are labelled once, beside the first panel, and name the paper's figure as the
+    // other figures do; the second panel keeps the room, unlabelled.
     assert_eq!(
         labels.iter().filter(|l| *l == "H1 fast (0.08 m/s)").count(),
-        2
+        1,
+        "{labels:?}"
+    );
+    assert_eq!(
+        labels.iter().filter(|l| *l == "paper figure 9B").count(),
+        1,
+        "{labels:?}"
+    );
+    // The mark of a zero is said in words, not by a legend sample like the interval's line.
+    assert!(!text.contains("bold mark at 0:"), "{labels:?}");
+    assert!(
+        labels
+            .join(" ")
+            .contains("a bold upright mark at 0 stands for the bar"),
+        "{labels:?}"
     );
     // Every row is asimov: the title names the one rule set and its two generations (issue 19).
     let all = labels.join(" ");
