@@ -347,6 +347,14 @@ pub(crate) fn read(
     })
 }
 
+/// A value as written, as a number reads ("5" for "5.0", "0" for "0.0": the shortest form that
+/// reads back as the same number, as the axes write it); words as they are. The one formatter of
+/// a swept value in every caption, legend and note.
+pub(crate) fn number(v: &str) -> String {
+    v.parse::<f64>()
+        .map_or_else(|_| v.to_string(), |n| n.to_string())
+}
+
 fn list(names: &[String]) -> String {
     let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
     quoted.join(", ")

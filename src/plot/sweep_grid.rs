@@ -11,7 +11,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::labels;
 use super::layout::{self, Area, Axis, Entry, Mark, Panel, Title, entry};
-use super::sweep::{Point, SweepFigure};
+use super::sweep::{Point, SweepFigure, number};
 use super::sweep_rates;
 use crate::error::{Error, Result};
 
@@ -187,12 +187,6 @@ fn outline(
 /// The legend's name of the frame.
 const PAPER_ENTRY: &str = "the paper's setting (framed)";
 
-/// A value as written, as a number reads ("5" for "5.0"); words as they are.
-fn number(v: &str) -> String {
-    v.parse::<f64>()
-        .map_or_else(|_| v.to_string(), |n| n.to_string())
-}
-
 /// The grid figure of `fig` under `title`: panels of one column, two columns wide, a shared key.
 pub(crate) fn figure(fig: &SweepFigure, title: &Title) -> Result<String> {
     let Some(key) = fig
@@ -213,8 +207,7 @@ pub(crate) fn figure(fig: &SweepFigure, title: &Title) -> Result<String> {
     let mut panels: Vec<GridPanel> = Vec::new();
     for (cell, points) in &fig.series {
         let (head, last) = cell.split_at(cell.len() - 1);
-        let title: Vec<String> = head.iter().map(|(k, v)| labels::value(k, v)).collect();
-        let title = title.join(", ");
+        let title = sweep_rates::describe(head).join(", ");
         let i = match panels.iter().position(|p| p.title == title) {
             Some(i) => i,
             None => {

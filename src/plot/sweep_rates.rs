@@ -107,8 +107,8 @@ pub(crate) fn paper_x(fig: &SweepFigure, cell: &[(String, String)]) -> Option<f6
 }
 
 /// A series' keys as its legend names them: those that matter, and a plan's length where the
-/// series makes plans and the sweep left the length at its scenario's ("generation plan, plans
-/// of 2 targets", not "generation plan").
+/// series makes plans and the sweep left the length at its scenario's ("plans of 2 targets", not
+/// "plans").
 /// `keys` are the cell's keys the legend names (all but a panel's own), judged on the whole cell.
 fn named_keys(
     fig: &SweepFigure,
@@ -160,31 +160,111 @@ pub(crate) const COLUMNS: usize = 3;
 /// The y axis's title.
 const Y_TITLE: &str = "fraction of trials";
 
-/// The series marks, nested when they coincide: a hollow circle inside a hollow square inside a
-/// hollow triangle, at full size (`fit` 1); the half-widths of their intervals' caps differ too.
-fn style(i: usize) -> (Mark, f64, f64) {
-    let c = rgb(Role::Series(i));
-    match i % 3 {
-        0 => (Mark::Ring(c), 0.62, 10.0),
-        1 => (Mark::HollowSquare(c), 1.25, 20.0),
-        _ => (Mark::HollowTriangle(c), 2.0, 30.0),
+/// The series marks, nested when they coincide: series 0, 1, 2… take a hollow circle, square
+/// and triangle in turn (their legend's marks), drawn here so that a nest stays open at any size:
+/// the triangle inside the circle inside the square, a stroke's width apart, strokes scaled with
+/// the marks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Nest {
+    Triangle,
+    Ring,
+    Square,
+}
+
+/// A mark's stroke at full size (`fit` 1), and the gap between the outlines of nested marks.
+const STROKE: f64 = 6.0;
+
+impl Nest {
+    fn of(i: usize) -> Self {
+        match i % 3 {
+            0 => Nest::Ring,
+            1 => Nest::Square,
+            _ => Nest::Triangle,
+        }
+    }
+
+    /// The legend's mark of the shape.
+    fn mark(self, c: plotters::style::RGBColor) -> Mark {
+        match self {
+            Nest::Ring => Mark::Ring(c),
+            Nest::Square => Mark::HollowSquare(c),
+            Nest::Triangle => Mark::HollowTriangle(c),
+        }
+    }
+
+    /// Where the shape lies in a nest, innermost first.
+    fn rank(self) -> usize {
+        self as usize
+    }
+
+    /// The size of the outline's centre line at full size: the triangle's apex distance, the
+    /// circle's radius, the square's half side. Each outline's inner edge clears the next one in
+    /// by a stroke: the triangle's mitred corners reach a stroke past its apex
+    /// (24 + 6 = 30 < 39 - 3 - 6), the circle's outer edge 42 < 51 - 3 - 6.
+    fn size(self) -> f64 {
+        match self {
+            Nest::Triangle => 24.0,
+            Nest::Ring => 39.0,
+            Nest::Square => 51.0,
+        }
+    }
+
+    /// How far the mark reaches above and below its centre at full size, its stroke included.
+    fn reach(self) -> (f64, f64) {
+        let r = self.size();
+        match self {
+            Nest::Triangle => (r + STROKE, r / 2.0 + STROKE / 2.0),
+            _ => (r + STROKE / 2.0, r + STROKE / 2.0),
+        }
+    }
+
+    /// The half-width of the intervals' caps at full size: one per shape, so that coinciding
+    /// intervals stay apart.
+    fn cap(self) -> f64 {
+        [12.0, 20.0, 28.0][self.rank()]
+    }
+
+    /// Draws the mark centred on `(x, y)` of `area` at `fit` times its full size.
+    fn draw(
+        self,
+        area: &Area,
+        c: plotters::style::RGBColor,
+        (x, y): (i32, i32),
+        fit: f64,
+    ) -> Result<()> {
+        let w = stroke(fit);
+        let s = |v: f64| (v * self.size() * fit).round() as i32;
+        let path = |pts: &[(f64, f64)]| -> Vec<(i32, i32)> {
+            let mut v: Vec<(i32, i32)> = pts.iter().map(|(a, b)| (x + s(*a), y + s(*b))).collect();
+            v.push(v[0]);
+            v
+        };
+        let half = 3f64.sqrt() / 2.0;
+        let style = c.stroke_width(w);
+        match self {
+            Nest::Ring => area.draw(&plotters::element::Circle::new((x, y), s(1.0), style)),
+            Nest::Square => area.draw(&plotters::element::PathElement::new(
+                path(&[(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]),
+                style,
+            )),
+            Nest::Triangle => area.draw(&plotters::element::PathElement::new(
+                path(&[(0.0, -1.0), (half, 0.5), (-half, 0.5)]),
+                style,
+            )),
+        }
+        .map_err(layout::draw_err)
     }
 }
 
-/// The half-width of the widest mark at full size, from the marks' shapes and scales (the
-/// triangle's).
-fn widest() -> f64 {
-    (0..3)
-        .map(|i| {
-            let (mark, scale, _) = style(i);
-            layout::half_width(mark) * scale
-        })
-        .fold(0.0, f64::max)
+/// A mark's stroke at `fit` times full size: scaled with the mark, at least 2 units.
+fn stroke(fit: f64) -> u32 {
+    (STROKE * fit).round().max(2.0) as u32
 }
 
-/// How far a mark's outline reaches past its half-width, whatever its scale: the triangle's
-/// stroke of 8 units, mitred at its 60° corners, reaches 8 units past them.
-const OUTLINE: f64 = 8.0;
+/// The half-width of the widest mark at full size, its stroke included (the square's).
+fn widest() -> f64 {
+    Nest::Square.size() + STROKE / 2.0
+}
 
 /// The most of the spacing of neighbouring samples that one mark, outline included, may take.
 const MARK_SHARE: f64 = 0.7;
@@ -193,12 +273,36 @@ const MARK_SHARE: f64 = 0.7;
 const BAR: u32 = 4;
 const SHADE: f64 = 14.0;
 
+/// A key's value in words, in the one vocabulary of every figure: a number as the axes write it
+/// ("5" for "5.0", [`super::sweep::number`]), a generation as the composites' subtitles name it
+/// ("single targets", "plans of 2 targets"; plans of 1 are the paper's single targets).
+fn words(key: &str, value: &str) -> String {
+    let v = super::sweep::number(value);
+    match (key, v.as_str()) {
+        ("layer.generation", "single") => "single targets".to_string(),
+        ("layer.generation", "plan") => "plans".to_string(),
+        ("layer.plan_length", "1") => "plans of 1 target (single targets)".to_string(),
+        _ => labels::value(key, &v),
+    }
+}
+
+/// Keys and values in words ([`words`]), "plans" left out where a plan's length names them
+/// ("plans of 2 targets", not "plans, plans of 2 targets").
+pub(crate) fn describe(keys: &[(String, String)]) -> Vec<String> {
+    let length = keys.iter().any(|(k, _)| k == "layer.plan_length");
+    keys.iter()
+        .filter(|(k, v)| !(length && k == "layer.generation" && v == "plan"))
+        .map(|(k, v)| words(k, v))
+        .collect()
+}
+
 fn name_of(cell: &[(String, String)]) -> String {
-    let parts: Vec<String> = cell
+    let kept: Vec<(String, String)> = cell
         .iter()
         .filter(|(k, _)| labels::matters(k, cell))
-        .map(|(k, v)| labels::value(k, v))
+        .cloned()
         .collect();
+    let parts = describe(&kept);
     if parts.is_empty() {
         "all cells".to_string()
     } else {
@@ -222,17 +326,14 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     let mut styles: Vec<String> = Vec::new();
     for (cell, points) in &fig.series {
         let (title, rest) = if facet {
-            (labels::value(&cell[0].0, &cell[0].1), &cell[1..])
+            (words(&cell[0].0, &cell[0].1), &cell[1..])
         } else {
             (fixed_text(fig), &cell[..])
         };
         // A key that matters only with another (plan length with plans) is judged on the
         // whole cell.
         let name = name_of(&named_keys(fig, cell, rest));
-        let full = {
-            let v: Vec<String> = cell.iter().map(|(k, v)| labels::value(k, v)).collect();
-            v.join(", ")
-        };
+        let full = { describe(cell).join(", ") };
         let panel = match out.iter_mut().find(|p| p.title == title) {
             Some(p) => p,
             None => {
@@ -272,9 +373,9 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
 }
 
 /// The scale of the marks when neighbouring samples lie `spacing` drawing units apart: the
-/// widest mark's outer width (its outline too) at most [`MARK_SHARE`] of the spacing.
+/// widest mark's outer width (its stroke too) at most [`MARK_SHARE`] of the spacing.
 fn mark_fit(spacing: f64) -> f64 {
-    ((MARK_SHARE * spacing / 2.0 - OUTLINE) / widest()).clamp(0.2, 1.0)
+    (MARK_SHARE * spacing / 2.0 / widest()).clamp(0.2, 1.0)
 }
 
 /// Every `k`-th value at most, preferring round ones: the sampled values that are `anchor` (the
@@ -389,24 +490,38 @@ impl Panel for SweepPanel<'_> {
         // Widest marks first, so that a smaller one coinciding with it is drawn inside it; the
         // intervals over all marks, so that no mark hides one.
         let mut order: Vec<_> = self.series.iter().collect();
-        order.sort_by_key(|(i, _, _, _)| std::cmp::Reverse(*i % 3));
+        order.sort_by_key(|(i, _, _, _)| std::cmp::Reverse(Nest::of(*i).rank()));
+        // Where each mark lies, from its top to its bottom, so that no cap crosses one.
+        let mut spans: Vec<(i32, f64, f64)> = Vec::new();
         for (i, _, points, _) in &order {
-            let (mark, scale, _) = style(*i);
+            let nest = Nest::of(*i);
+            let (up, down) = nest.reach();
             for p in points.iter() {
-                layout::mark_at(area, &chart, (p.x, p.rate), mark, scale * fit)?;
+                let (x, y) = at((p.x, p.rate));
+                nest.draw(area, rgb(Role::Series(*i)), (x, y), fit)?;
+                let y = f64::from(y);
+                spans.push((x, y - up * fit, y + down * fit));
             }
         }
+        let inside = |x: i32, y: i32| {
+            let y = f64::from(y);
+            spans
+                .iter()
+                .any(|(mx, top, bottom)| *mx == x && (*top..=*bottom).contains(&y))
+        };
         for (i, _, points, _) in &order {
-            let (_, _, cap) = style(*i);
-            let cap = (cap * fit) as i32;
+            let cap = (Nest::of(*i).cap() * fit) as i32;
             let c = rgb(Role::Series(*i));
             for p in points.iter() {
                 let (x, lo) = at((p.x, p.lo));
                 let (_, hi) = at((p.x, p.hi));
                 let mut segs = vec![[(x, lo), (x, hi)]];
-                if cap >= 5 {
-                    segs.push([(x - cap, lo), (x + cap, lo)]);
-                    segs.push([(x - cap, hi), (x + cap, hi)]);
+                // A cap inside a mark would cross its outline (a triangle's tip): the bar shows
+                // the interval's size there alone.
+                for end in [lo, hi] {
+                    if cap >= 5 && !inside(x, end) {
+                        segs.push([(x - cap, end), (x + cap, end)]);
+                    }
                 }
                 for seg in segs {
                     area.draw(&plotters::element::PathElement::new(
@@ -424,7 +539,7 @@ impl Panel for SweepPanel<'_> {
         let mut v: Vec<Entry> = self
             .series
             .iter()
-            .map(|(i, name, _, _)| entry(style(*i).0, name.clone()))
+            .map(|(i, name, _, _)| entry(Nest::of(*i).mark(rgb(Role::Series(*i))), name.clone()))
             .collect();
         if self.has_paper() {
             v.push(entry(Mark::Band(rgb(Role::Grey)), PAPER_ENTRY));
@@ -469,8 +584,40 @@ fn faceted(fig: &SweepFigure) -> bool {
 /// What is the same in every cell, in words ("scenario two_humans_equal, every human's speed
 /// 0.03 m/s"); empty when nothing is.
 pub(crate) fn fixed_text(fig: &SweepFigure) -> String {
-    let fixed: Vec<String> = fig.fixed.iter().map(|(k, v)| labels::value(k, v)).collect();
+    let mut fixed = describe(&fig.fixed);
+    fixed.extend(held_speeds(fig));
     fixed.join(", ")
+}
+
+/// The speeds of the humans no key sweeps or holds, as their scenario's file sets them ("H1's
+/// speed 0.06 m/s (two_humans_fast_b.toml)"), so that a figure of H2's speed says H1's: a speed
+/// is named once, with every file that sets it so.
+fn held_speeds(fig: &SweepFigure) -> Vec<String> {
+    let keys: Vec<&str> = std::iter::once(fig.x.as_str())
+        .chain(fig.fixed.iter().map(|(k, _)| k.as_str()))
+        .chain(
+            fig.series
+                .iter()
+                .flat_map(|(c, _)| c.iter().map(|(k, _)| k.as_str())),
+        )
+        .collect();
+    let mut held: Vec<(String, Vec<&str>)> = Vec::new();
+    for (file, s) in fig.scenarios.iter().filter_map(|(_, f)| f.as_ref()) {
+        for h in &s.humans {
+            let key = format!("human.{}.speed", h.name);
+            if keys.iter().any(|k| *k == key || *k == "human.*.speed") {
+                continue;
+            }
+            let said = words(&key, &h.speed.to_string());
+            match held.iter_mut().find(|(w, _)| *w == said) {
+                Some((_, files)) => files.push(file),
+                None => held.push((said, vec![file])),
+            }
+        }
+    }
+    held.into_iter()
+        .map(|(said, files)| format!("{said} ({})", files.join(", ")))
+        .collect()
 }
 
 /// The notes of a whole sweep figure: trials, intervals, the paper's setting, and (for small
@@ -492,7 +639,7 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
 }
 
 /// Where each series' rate crosses one half between neighbouring samples, read from the data:
-/// "Where the rate crosses 0.5, in midpoint t of q(d) (m): slope β of q(d) 5.0 1/m from 0.00 at
+/// "Where the rate crosses 0.5, in midpoint t of q(d) (m): slope β of q(d) 5 1/m from 0.00 at
 /// 0.1 to 1.00 at 0.15; …"; none when no series crosses it.
 pub(crate) fn steps_note(fig: &SweepFigure) -> Option<String> {
     let mut parts: Vec<String> = Vec::new();
@@ -508,7 +655,8 @@ pub(crate) fn steps_note(fig: &SweepFigure) -> Option<String> {
             })
             .collect();
         if !steps.is_empty() {
-            parts.push(format!("{} {}", name_of(cell), steps.join(", ")));
+            let name = name_of(&named_keys(fig, cell, cell));
+            parts.push(format!("{name} {}", steps.join(", ")));
         }
     }
     (!parts.is_empty()).then(|| {
@@ -536,12 +684,14 @@ pub(crate) fn same_note(fig: &SweepFigure) -> Option<String> {
             paper_value(scenario_of(fig, cell), k).is_some_and(|p| !is_paper(v, &p))
         })
     };
-    let rest: Vec<String> = fig
+    let kept: Vec<(String, String)> = fig
         .fixed
         .iter()
         .filter(|(k, v)| !said(k, v))
-        .map(|(k, v)| labels::value(k, v))
+        .cloned()
         .collect();
+    let mut rest = describe(&kept);
+    rest.extend(held_speeds(fig));
     (!rest.is_empty()).then(|| format!("The same in every cell: {}.", rest.join(", ")))
 }
 
@@ -550,9 +700,10 @@ fn is_speed(key: &str) -> bool {
     key.starts_with("human.") && key.ends_with(".speed")
 }
 
-/// What the shading (`how`: "Shaded", or the grid's "Framed") marks: the paper's values of the keys shown, and those of the keys held
-/// fixed that differ from the paper's (MODEL.md §5.5, §7), with the scenario file the paper's
-/// speeds were read from.
+/// What the shading (`how`: "Shaded", or the grid's "Framed") marks: the paper's values of the
+/// keys shown, and those of the keys held fixed that differ from the paper's, with the paper's
+/// figure whose speeds they are and the scenario file they were read from (the paper cited, not
+/// the project's own notes).
 pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
     let cell = paper_cell(fig)?;
     let scenario = scenario_of(fig, cell);
@@ -562,7 +713,8 @@ pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
             shown.push((k.as_str(), v));
         }
     }
-    let words: Vec<String> = shown.iter().map(|(k, v)| labels::value(k, v)).collect();
+    let shown: Vec<(String, String)> = shown.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+    let named = describe(&shown);
     let mut differ = String::new();
     let mut speeds = shown.iter().any(|(k, _)| is_speed(k));
     for (k, v) in &fig.fixed {
@@ -570,21 +722,21 @@ pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
             speeds |= is_speed(k);
             differ.push_str(&format!(
                 " Not the paper's: {} (the paper's: {p}).",
-                labels::value(k, v)
+                words(k, v)
             ));
         }
     }
     // Where the paper's speeds came from: the scenario's own file.
     let source = match scenario_name(fig, cell).and_then(|n| fig.found(n)) {
         Some((file, s)) if speeds => format!(
-            "; speeds of {file}, paper figure {}",
+            " (the humans' speeds of paper figure {}, as {file} sets them)",
             captions::paper_figure(s).unwrap_or_default()
         ),
         _ => String::new(),
     };
     let note = format!(
-        "{how}: the paper's setting (MODEL.md §5.5, §7{source}), {}.{differ}",
-        words.join(", ")
+        "{how}: the paper's setting{source}, {}.{differ}",
+        named.join(", ")
     );
     Some(note)
 }
@@ -651,7 +803,7 @@ mod tests {
     #[test]
     fn marks_leave_room_between_neighbours() {
         for spacing in [60.0, 100.0, 150.0, 200.0] {
-            let outer = 2.0 * (widest() * mark_fit(spacing) + OUTLINE);
+            let outer = 2.0 * widest() * mark_fit(spacing);
             assert!(outer <= MARK_SHARE * spacing + 1e-9, "{spacing}: {outer}");
         }
         assert_eq!(mark_fit(1000.0), 1.0);
@@ -693,6 +845,67 @@ mod tests {
             ..fig
         };
         assert_eq!(steps_note(&flat), None);
+    }
+
+    /// Nested marks stay open: each outline's inner edge clears the outer edge of the one inside
+    /// it by a stroke at full size, and as every size and stroke scales together, at any size
+    /// whose stroke is not held at its least.
+    #[test]
+    fn nested_marks_leave_a_stroke_between_outlines() {
+        // The circle's and the square's inner edge (the square's at the middle of its sides).
+        let inner_edge = |n: Nest| n.size() - STROKE / 2.0;
+        // How far the outline reaches from the centre in any direction (a triangle's mitred
+        // apex a stroke past its corner; a square's corner √2 its half side).
+        let outer = |n: Nest| match n {
+            Nest::Triangle => n.size() + STROKE,
+            _ => n.size() + STROKE / 2.0,
+        };
+        let nest = [Nest::Triangle, Nest::Ring, Nest::Square];
+        for w in nest.windows(2) {
+            assert!(w[0].rank() < w[1].rank());
+            assert!(
+                inner_edge(w[1]) - outer(w[0]) >= STROKE - 1e-9,
+                "{:?} in {:?}",
+                w[0],
+                w[1]
+            );
+        }
+        // Each series' shape is its legend's, and the nest's widest is the square.
+        let c = plotters::style::RGBColor(0, 0, 0);
+        assert_eq!(Nest::of(0).mark(c), Mark::Ring(c));
+        assert_eq!(Nest::of(4).mark(c), Mark::HollowSquare(c));
+        assert_eq!(Nest::of(2).mark(c), Mark::HollowTriangle(c));
+        assert_eq!(widest(), outer(Nest::Square));
+        assert_eq!((stroke(1.0), stroke(0.5), stroke(0.1)), (6, 3, 2));
+    }
+
+    /// One formatter for a value everywhere: numbers as the axes write them, generations as the
+    /// composites' subtitles name them.
+    #[test]
+    fn values_read_as_the_axes_and_captions_write_them() {
+        assert_eq!(words("layer.beta", "5.0"), words("layer.beta", "5"));
+        assert!(
+            words("layer.beta", "5.0").contains(" 5 "),
+            "{}",
+            words("layer.beta", "5.0")
+        );
+        assert_eq!(words("noise.speed", "0.0"), words("noise.speed", "0"));
+        assert_eq!(words("layer.generation", "single"), "single targets");
+        let cell = |g: &str, n: &str| {
+            vec![
+                ("layer.generation".to_string(), g.to_string()),
+                ("layer.plan_length".to_string(), n.to_string()),
+            ]
+        };
+        assert_eq!(describe(&cell("plan", "2")), ["plans of 2 targets"]);
+        assert_eq!(
+            describe(&cell("plan", "1")),
+            ["plans of 1 target (single targets)"]
+        );
+        assert_eq!(
+            describe(&[("layer.generation".to_string(), "plan".to_string())]),
+            ["plans"]
+        );
     }
 
     /// A sweep holding the speed noise off says that is not the paper's.

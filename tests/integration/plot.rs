@@ -655,7 +655,17 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
     );
     let text = plot_against_h2_speed(&csv, &[], &tmp.path().join("figs"));
     let words = texts(&text).join(" ");
-    assert!(words.contains("generation single") && words.contains("generation plan"));
+    // The generations in the composites' words, and the plan length with plans (its scenario's).
+    assert!(
+        words.contains("single targets") && words.contains("plans of 2 targets"),
+        "{words}"
+    );
+    assert!(!words.contains("generation single"), "{words}");
+    // The note of the step names the series as the legend does.
+    assert!(
+        words.contains("plans of 2 targets from 1.00 at 0.06 to 0.00 at 0.1"),
+        "{words}"
+    );
     assert!(words.contains("H2's speed (m/s)"), "{words}");
     assert!(
         words.contains("speed noise (relative sd) 0"),
@@ -717,7 +727,7 @@ fn sweep_figure_plots_each_series_against_the_swept_key() {
         &tmp.path().join("one"),
     );
     let words = texts(&text).join(" ");
-    assert!(!words.contains("generation single"));
+    assert!(!words.contains("single targets"));
     let mut dots = rings(&text);
     dots.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert_eq!(dots.len(), 2, "{dots:?}");
@@ -882,7 +892,7 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
     assert_eq!(
         names,
         [
-            "plans of 1 target (single actions)",
+            "plans of 1 target (single targets)",
             "plans of 2 targets",
             "plans of 3 targets"
         ]
@@ -890,7 +900,7 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
     let words = texts(&text).join(" ");
     assert!(words.contains("the paper's setting"), "{words}");
     assert!(
-        words.contains("H2's speed 0.08 m/s, plans of 1 target (single actions)"),
+        words.contains("H2's speed 0.08 m/s, plans of 1 target (single targets)"),
         "{words}"
     );
     let shaded = els
@@ -940,7 +950,7 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
         .unwrap()
         .parse()
         .unwrap();
-    let plans = at("generation plan, plans of 2 targets");
+    let plans = at("plans of 2 targets");
     assert_eq!(plans.len(), 1, "{plans:?}");
     let notes = at("2 trials a cell");
     assert_eq!(notes.len(), 1);
@@ -967,6 +977,18 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
     let words = texts(&text).join(" ");
     assert!(words.contains("Not the paper's: speed noise"), "{words}");
     assert_eq!(words.matches("speed noise").count(), 1, "{words}");
+    // Held as a number reads, as in a figure of one panel ("0", not "0.0" as the file writes it).
+    assert!(
+        words.contains("speed noise (relative sd) 0 (the paper's: 0.1)"),
+        "{words}"
+    );
+    // The speed no key sweeps, read from the scenario's file: H1's, beside H2's on the axis.
+    assert!(
+        words.contains("The same in every cell: scenario two_humans_fast_b, H1's speed 0.03 m/s (two_humans_fast_b.toml)."),
+        "{words}"
+    );
+    // The paper is cited, not the project's own files.
+    assert!(!words.contains("MODEL.md"), "{words}");
 }
 
 /// `--grid`: a cell exactly where one ran (none for a cell missing from the file), coloured by
@@ -1099,7 +1121,7 @@ fn the_papers_cell_is_at_the_swept_scenarios_own_speed() {
     let words = texts(&text).join(" ");
     assert!(words.contains("H2's speed 0.07 m/s"), "{words}");
     assert!(
-        words.contains("speeds of fast_b_at_7.toml, paper figure 9A"),
+        words.contains("the humans' speeds of paper figure 9A, as fast_b_at_7.toml sets them"),
         "{words}"
     );
     // Not tagged as one of the paper's experiments: no paper's cell.
