@@ -874,6 +874,30 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         let overlap_x = (a.1 + a.2) / 2.0 != (b.1 + b.2) / 2.0 && a.0 == b.0 && b.1 <= a.2 + 10.0;
         assert!(!overlap_x, "caps of neighbouring cells join: {a:?} {b:?}");
     }
+    // No cap crosses a mark: none at a ring's x lies within the ring's radius of its centre
+    // (there the bar alone shows the interval: at 0 of 3 the interval's lower end, 0, is the
+    // marks' centre).
+    let radii: Vec<(f64, f64, f64)> = els
+        .iter()
+        .filter(|(t, a)| t == "circle" && a.get("fill").is_some_and(|f| f == "none"))
+        .map(|(_, a)| (num(a, "cx"), num(a, "cy"), num(a, "r")))
+        .take(21)
+        .collect();
+    assert!(
+        radii.iter().any(|(x, y, _)| bars.iter().any(|(_, p, q)| {
+            (p.0 - x).abs() < 1.5 && ((p.1 - y).abs() < 1.5 || (q.1 - y).abs() < 1.5)
+        })),
+        "an interval ends at a mark's centre, where its cap would cross the mark"
+    );
+    for (x, y, r) in &radii {
+        for (cy, x0, x1) in &caps {
+            let at_x = ((x0 + x1) / 2.0 - x).abs() < 1.5;
+            assert!(
+                !(at_x && (cy - y).abs() <= *r),
+                "a cap at {cy} crosses the mark at ({x}, {y}), radius {r}"
+            );
+        }
+    }
     // The legend, read row by row: plans of 1, 2, 3.
     let doc = roxmltree::Document::parse(&text).unwrap();
     let mut legend: Vec<(f64, f64, String)> = doc
