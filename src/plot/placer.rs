@@ -318,10 +318,11 @@ impl Room {
     /// What a label box `r` with leader `leader` would hit.
     /// (`fine`: with the fine measure of a clear box's leader, else its length only.)
     fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64, fine: bool) -> Cost {
-        let b = &self.bounds;
+        let b = self.inside(pad);
         let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
         let padded = r.grown(pad);
-        let mut labels = self.labels.iter().filter(|p| p.overlaps(&padded)).count();
+        let spaced = spaced(r, pad);
+        let mut labels = self.labels.iter().filter(|p| p.overlaps(&spaced)).count();
         let markers = self.markers.iter().filter(|p| p.overlaps(&padded)).count();
         let (mut led, mut along) = (0, 0);
         if let Some((a, e)) = leader {
@@ -356,6 +357,12 @@ impl Room {
         }
         let covered = self.points.count_in(&padded);
         (out, labels, markers, crossed, led, along, covered)
+    }
+
+    /// Where a label box may go: the plot less a margin of `pad` (the label's spacing) inside
+    /// its edges, so that no label is jammed against an axis.
+    fn inside(&self, pad: f64) -> Rect {
+        self.bounds.grown(-pad)
     }
 
     /// How bad a leader from `a` to `e` is besides what it crosses: its length, and (four
@@ -471,6 +478,7 @@ impl Room {
                 cost,
                 off,
                 centred: vertical && !off,
+                count: vertical,
                 astray: false,
                 pad: probe.pad,
             }
@@ -529,8 +537,34 @@ impl Room {
         let points: Vec<Pt> = needed.iter().map(|j| requests[*j].at).collect();
         for (k, i) in needed.iter().enumerate() {
             let q = &requests[*i];
+            let count = matches!(q.mode, Mode::AboveBelow);
+            // The points of labels of its kind (asked for alike: counts, or labels of one mode
+            // and gap): it must lie nearer its own point than any of theirs. A count is read
+            // as the nearest mark's: every other mark it could be taken for (a mark of the same
+            // size as its own, labelled or not) counts too; and it never takes a leader (one
+            // pointing at a mark among marks is not read), so it goes next to its mark,
+            // crossing something if it must.
+            let mut kin: Vec<Pt> = needed
+                .iter()
+                .map(|j| &requests[*j])
+                .filter(|o| same_kind(o, q))
+                .map(|o| o.at)
+                .collect();
+            if count {
+                kin.extend(self.kin_of(q.at));
+            }
             for o in &mut opts[k] {
-                o.astray = o.spot.leader.is_none() && astray(&o.spot.rect, q.at, &points, q.gap);
+                o.astray =
+                    o.spot.leader.is_none() && astray(&o.spot.rect, q.at, (&kin, &points), q.gap);
+            }
+            // Only where every place next to its mark is taken (a harm cross round the mark
+            // covers them all) does a count go straight above or below, on a short leader out
+            // of what is round the mark.
+            let own = |o: &Opt| o.spot.leader.is_none() && o.spot.clear && !o.astray;
+            if count && opts[k].iter().any(own) {
+                opts[k].retain(|o| o.spot.leader.is_none());
+            } else if count {
+                opts[k].retain(|o| o.spot.leader.is_none() || o.centred);
             }
         }
         let picks = Joint::solve(&opts);
@@ -548,6 +582,30 @@ impl Room {
             }
         }
         out
+    }
+
+    /// The middles of the markers of the same size as the smallest one at `at` (the other
+    /// marks of its kind), but those at `at`.
+    fn kin_of(&self, at: Pt) -> Vec<Pt> {
+        let size = |m: &Rect| (m.x1 - m.x0, m.y1 - m.y0);
+        let Some(own) = self
+            .markers
+            .iter()
+            .filter(|m| m.contains(at))
+            .map(size)
+            .min_by(|a, b| (a.0 * a.1).total_cmp(&(b.0 * b.1)))
+        else {
+            return Vec::new();
+        };
+        self.markers
+            .iter()
+            .filter(|m| {
+                let (w, h) = size(m);
+                // (Equal but for rounding: a box's size is its corners' difference.)
+                !m.contains(at) && (w - own.0).abs() < 1e-6 && (h - own.1).abs() < 1e-6
+            })
+            .map(|m| ((m.x0 + m.x1) / 2.0, (m.y0 + m.y1) / 2.0))
+            .collect()
     }
 
     /// Takes `spot`: its box and leader are what later labels keep clear of.
@@ -640,7 +698,7 @@ impl<'a> Probe<'a> {
     /// The box with its corner at `(dx, dy)` from the point; one that does not fit is slid into
     /// the plot before it is judged, so that what is judged is what is drawn.
     fn boxed(&self, dx: f64, dy: f64) -> Rect {
-        let (b, (ax, ay), (w, h)) = (self.room.bounds, self.at, (self.w, self.h));
+        let (b, (ax, ay), (w, h)) = (self.room.inside(self.pad), self.at, (self.w, self.h));
         let (x0, y0) = (ax + dx, ay + dy);
         let sx = slide_into(x0, x0 + w, b.x0, b.x1);
         let sy = slide_into(y0, y0 + h, b.y0, b.y1);
@@ -718,9 +776,12 @@ struct Opt {
     cost: Cost,
     /// Not where the label's mode prefers it (a count off the middle of its outline).
     off: bool,
-    /// Above or below the point for a label that prefers that: a leader there is no fault
-    /// (the count sits over the middle of its outline, as far out as it has to).
+    /// Above or below the point for a label that prefers that (a count over the middle of its
+    /// outline); a count has a leader only so (see [`Room::place_all`]).
     centred: bool,
+    /// A count (×n) at a mark: where it is astray or out at a leader's end (but straight above
+    /// or below) it is read as another mark's or as none's, worse than any other label's fault.
+    count: bool,
     /// Without a leader, and read as another label's point's (see [`astray`]).
     astray: bool,
     pad: f64,
@@ -739,7 +800,7 @@ impl Opt {
 fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
     let (ra, rb) = (a.spot.rect, b.spot.rect);
     let padded = ra.grown(a.pad);
-    let mut m = [usize::from(padded.overlaps(&rb)), 0, 0];
+    let mut m = [usize::from(spaced(&ra, a.pad).overlaps(&rb)), 0, 0];
     if let Some((p, q)) = a.spot.leader {
         m[0] += usize::from(rb.grown(a.pad * 0.5).hit_by(p, q));
         if let Some(l) = b.spot.leader
@@ -755,28 +816,48 @@ fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
     m
 }
 
+/// A label box `r` grown by the room two labels keep between them: `pad` above and below, a
+/// word space and more to each side (two labels side by side with less read as one: "20 s ×5",
+/// "H2@0.25 H2@0.5").
+fn spaced(r: &Rect, pad: f64) -> Rect {
+    let side = pad * SPACE;
+    Rect {
+        x0: r.x0 - side,
+        x1: r.x1 + side,
+        ..r.grown(pad)
+    }
+}
+
+/// How many `pad`s two labels side by side keep between them: about one and a half word
+/// spaces (a space is 0.32 of a line in the font; `pad` is 0.22 of one).
+const SPACE: f64 = 2.2;
+
 /// Whether two labels' places exclude each other.
 fn conflict(a: &Opt, b: &Opt) -> bool {
     meets(a, b) != [0; 3] || meets(b, a) != [0; 3]
 }
 
-/// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, not
-/// clear, (if clear) astray (see [`Opt::astray`]), out at a leader's end (unless centred, see
-/// [`Opt::centred`]) and off its preferred place, then [`Room::cost`]'s
-/// counts; the
-/// labels of a panel are judged by the sum of theirs, compared in this order.
-type Score = [usize; 11];
+/// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, a
+/// count not next to its own mark (see [`Opt::count`]), not clear, astray (see
+/// [`Opt::astray`]), (if clear) out at a leader's end (unless centred, see [`Opt::centred`])
+/// and off its preferred place, then [`Room::cost`]'s counts; the labels of a panel are judged
+/// by the sum of theirs, compared in this order.
+type Score = [usize; SCORES];
+
+/// The length of a [`Score`].
+const SCORES: usize = 12;
 
 fn score(o: &Opt, m: [usize; 3]) -> Score {
     let (out, labels, markers, crossed, led, along, covered) = o.cost;
     let (labels, crossed, led) = (labels + m[0], crossed + m[1], led + m[2]);
     let clear = !out && labels == 0 && markers == 0 && crossed == 0;
     // A leader and a place off the preferred one count among clear labels only: one that is not
-    // clear goes where it crosses least, leader or not.
+    // clear goes where it crosses least, leader or not (but never where it reads as another's).
     [
         usize::from(out),
+        usize::from(o.count && (o.astray || (o.spot.leader.is_some() && !o.centred))),
         usize::from(!clear),
-        usize::from(clear && o.astray),
+        usize::from(o.astray),
         usize::from(clear && o.spot.leader.is_some() && !o.centred),
         usize::from(clear && o.off),
         labels,
@@ -810,18 +891,29 @@ struct Joint<'a> {
 /// How much nearer its middle another point must lie for a label to be read as that one's.
 const ASTRAY: f64 = 0.7;
 
-/// Whether a label box `r` for the point `own` would be read as another's of `points`: one
-/// (not at the same mark, `gap` away or more) lies as near the box as `own` and much nearer its
-/// middle ("H1@0.75" under the H1@0.5 diamond).
-fn astray(r: &Rect, own: Pt, points: &[Pt], gap: f64) -> bool {
+/// Whether two labels asked for are of one kind, read one against the other: two counts, or
+/// two labels of one mode and gap (a plan's targets, the fates at the ends).
+fn same_kind(a: &Request, b: &Request) -> bool {
+    match (a.mode, b.mode) {
+        (Mode::AboveBelow, Mode::AboveBelow) => true,
+        (Mode::Always, Mode::Always) => a.gap == b.gap,
+        _ => false,
+    }
+}
+
+/// Whether a label box `r` for the point `own` would be read as another's: a point of its kind
+/// (`kin`, not at the same mark, `gap` away or more) lies nearer the box than `own`, or any
+/// point (`all`) as near and much nearer its middle ("H1@0.75" under the H1@0.5 diamond).
+fn astray(r: &Rect, own: Pt, (kin, all): (&[Pt], &[Pt]), gap: f64) -> bool {
     let edge = |p: &Pt| (p.0.clamp(r.x0, r.x1) - p.0).hypot(p.1.clamp(r.y0, r.y1) - p.1);
     let (cx, cy) = ((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0);
     let middle = |p: &Pt| (p.0 - cx).hypot(p.1 - cy);
-    points.iter().any(|p| {
-        (p.0 - own.0).hypot(p.1 - own.1) > gap
-            && edge(p) <= edge(&own)
-            && middle(p) < ASTRAY * middle(&own)
-    })
+    let apart = |p: &&Pt| (p.0 - own.0).hypot(p.1 - own.1) > gap;
+    kin.iter().filter(apart).any(|p| edge(p) < edge(&own) - 0.5)
+        || all
+            .iter()
+            .filter(apart)
+            .any(|p| edge(p) <= edge(&own) && middle(p) < ASTRAY * middle(&own))
 }
 
 /// The exact search's budget of tries.
@@ -860,7 +952,7 @@ impl<'a> Joint<'a> {
             .map(|i| {
                 let o = &opts[i][j.pick[i].expect("every label has a place")];
                 let mut spot = o.spot;
-                spot.clear = score(o, j.met[i])[1] == 0 && !o.cost.0;
+                spot.clear = score(o, j.met[i])[2] == 0 && !o.cost.0;
                 spot
             })
             .collect()
@@ -873,14 +965,14 @@ impl<'a> Joint<'a> {
     fn total(&self) -> Score {
         (0..self.opts.len())
             .filter_map(|i| Some(score(self.at(i)?, self.met[i])))
-            .fold([0; 11], sum)
+            .fold([0; SCORES], sum)
     }
 
     /// The total were label `i` at its option `c`, every other label where it is.
     fn total_if(&self, i: usize, c: usize) -> Score {
         let new = &self.opts[i][c];
         let old = self.at(i);
-        let mut total = [0; 11];
+        let mut total = [0; SCORES];
         let mut mine = [0; 3];
         for k in 0..self.opts.len() {
             if k == i {
@@ -947,7 +1039,7 @@ impl<'a> Joint<'a> {
         for i in 0..n {
             let Some(o_at) = self.pick[i] else { continue };
             let s = score(&self.opts[i][o_at], self.met[i]);
-            if s[1..5].iter().all(|x| *x == 0) {
+            if s[1..6].iter().all(|x| *x == 0) {
                 continue;
             }
             let now = self.total();
@@ -957,7 +1049,7 @@ impl<'a> Joint<'a> {
             let alone = |c: usize| score(&opts[c], [0; 3]);
             let mut frees: Vec<usize> = (0..opts.len())
                 .filter(|c| opts[*c].spot.clear && !opts[*c].off)
-                .filter(|c| s[1] > 0 || alone(*c) < alone(o_at))
+                .filter(|c| s[2] > 0 || alone(*c) < alone(o_at))
                 .collect();
             frees.sort_by_key(|c| (alone(*c), *c));
             frees.truncate(EJECT_TRIES);
@@ -1298,7 +1390,7 @@ mod tests {
                 let inside =
                     spare.x0 > b.x0 && spare.x1 < b.x1 && spare.y0 > b.y0 && spare.y1 < b.y1;
                 if inside
-                    && !astray(&r, at, points, gap)
+                    && !astray(&r, at, (points, points), gap)
                     && !room.segments.iter().any(|(a, e)| spare.hit_by(*a, *e))
                     && !room
                         .labels
@@ -1358,10 +1450,19 @@ mod tests {
                 if spot.clear {
                     placed += 1;
                     let r = spot.rect;
-                    let b = room.bounds.grown(0.5);
+                    // A margin inside the plot's edges (issue 19: labels jammed against the
+                    // right wall, 1 px from it).
+                    let b = room.bounds.grown(0.5 - h * 0.22);
                     assert!(r.x0 >= b.x0 && r.x1 <= b.x1 && r.y0 >= b.y0 && r.y1 <= b.y1);
                     assert!(!room.segments().iter().any(|(a, e)| r.hit_by(*a, *e)));
-                    assert!(!room.labels().iter().any(|l| l.overlaps(&r)));
+                    // Two labels side by side keep a word space and more between them (issue
+                    // 19: "20 s ×5" read as one label).
+                    let spaced = Rect {
+                        x0: r.x0 - h * 0.32,
+                        x1: r.x1 + h * 0.32,
+                        ..r
+                    };
+                    assert!(!room.labels().iter().any(|l| l.overlaps(&spaced)));
                     if let Some((a, e)) = spot.leader {
                         assert!(!room.labels().iter().any(|l| l.hit_by(a, e)));
                         // No two leaders cross (issue 19: an X of leaders in three_humans_plan).
@@ -1633,10 +1734,8 @@ mod tests {
     #[test]
     fn a_count_stays_centred_over_its_point() {
         let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
-        // Marks just above and below the point keep the nearest places above and below taken;
-        // beside it everything is free.
+        // Marks just above the point keep the places above taken; below it is free.
         room.add_marker((1000.0, 720.0), 10.0);
-        room.add_marker((1000.0, 880.0), 10.0);
         let count = Request {
             at: (1000.0, 800.0),
             w: 100.0,
@@ -1651,13 +1750,83 @@ mod tests {
         };
         let spots = room.place_all(&[other, count]);
         let spot = spots[1].expect("placed");
-        assert!(spot.clear);
+        assert!(spot.clear && spot.leader.is_none(), "{spot:?}");
         assert_eq!(
-            (spot.rect.x0, spot.rect.x1),
-            (950.0, 1050.0),
-            "centred: {spot:?}"
+            (spot.rect.x0, spot.rect.x1, spot.rect.y0),
+            (950.0, 1050.0, 860.0),
+            "centred below: {spot:?}"
         );
-        assert!(spot.rect.y1 < 720.0 || spot.rect.y0 > 880.0, "{spot:?}");
+    }
+
+    /// A count goes next to its own mark, never nearer a neighbouring mark of its kind (a
+    /// triangle of the same size, with a count or without) wherever it has such a place, and
+    /// never out at a leader's end, over many random rows of marks (issue 19: "×8" beside an unlabelled triangle, "×3" on a
+    /// leader running past another triangle).
+    #[test]
+    fn a_count_sits_at_its_own_mark_and_no_other() {
+        let mut g = Lcg(41);
+        let mut checked = 0;
+        for _ in 0..200 {
+            let mut room = Room::new(rect(0.0, 0.0, 2000.0, 1600.0));
+            let half = 14.0;
+            // A row of marks one to three marks' widths apart, some lines through them.
+            let mut marks = Vec::new();
+            let (mut x, y) = (g.range(200.0, 600.0), g.range(300.0, 1300.0));
+            for _ in 0..(2 + (g.next() * 5.0) as usize) {
+                marks.push((x, y + g.range(-30.0, 30.0)));
+                x += g.range(2.0, 7.0) * half;
+            }
+            for m in &marks {
+                room.add_marker(*m, half);
+            }
+            obstacles(&mut g, &mut room, 3, 0, &[]);
+            let requests: Vec<Request> = marks
+                .iter()
+                .filter(|_| g.next() < 0.6)
+                .map(|m| Request {
+                    at: *m,
+                    w: 60.0,
+                    h: 60.0,
+                    gap: half + 8.0,
+                    mode: Mode::AboveBelow,
+                })
+                .collect();
+            let before = room.clone();
+            let spots = room.place_all(&requests);
+            for (q, spot) in requests.iter().zip(&spots) {
+                let spot = spot.expect("a count always goes");
+                let r = spot.rect;
+                // Whether one of its places next to its mark is clear and nearer its own mark
+                // than any other.
+                let points: Vec<Pt> = requests.iter().map(|q| q.at).collect();
+                let kin: Vec<Pt> = points.iter().copied().chain(before.kin_of(q.at)).collect();
+                assert_eq!(kin.len(), points.len() + marks.len() - 1);
+                let own_place = before.options(q).iter().any(|o| {
+                    o.spot.leader.is_none()
+                        && o.spot.clear
+                        && !astray(&o.spot.rect, q.at, (&kin, &points), q.gap)
+                });
+                if !own_place {
+                    // Else on a leader only straight above or below its mark.
+                    if spot.leader.is_some() {
+                        assert!(((r.x0 + r.x1) / 2.0 - q.at.0).abs() < 1.0, "{spot:?}");
+                    }
+                    continue;
+                }
+                assert!(spot.leader.is_none(), "a count on a leader: {spot:?}");
+                let edge =
+                    |p: &Pt| (p.0.clamp(r.x0, r.x1) - p.0).hypot(p.1.clamp(r.y0, r.y1) - p.1);
+                for m in marks.iter().filter(|m| **m != q.at) {
+                    assert!(
+                        edge(m) >= edge(&q.at) - 0.5,
+                        "the count of {:?} at {r:?} is nearer {m:?}",
+                        q.at
+                    );
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 200, "{checked} counts with a place of their own");
     }
 
     /// A label under its neighbour's diamond reads as the neighbour's; one beside or centred
@@ -1667,26 +1836,36 @@ mod tests {
         let (own, other) = ((1300.0, 800.0), (1100.0, 800.0));
         let points = [own, other];
         // "H1@0.75" slid left under the H1@0.5 diamond, its right end past its own.
-        assert!(astray(&rect(960.0, 840.0, 360.0, 70.0), own, &points, 34.0));
+        assert!(astray(
+            &rect(960.0, 840.0, 360.0, 70.0),
+            own,
+            (&points, &points),
+            34.0
+        ));
         assert!(!astray(
             &rect(1130.0, 840.0, 340.0, 70.0),
             own,
-            &points,
+            (&points, &points),
             34.0
         ));
         assert!(!astray(
             &rect(1340.0, 765.0, 300.0, 70.0),
             own,
-            &points,
+            (&points, &points),
             34.0
         ));
         // The other point is at the same mark.
         assert!(!astray(
             &rect(960.0, 840.0, 360.0, 70.0),
             own,
-            &[own, (1290.0, 800.0)],
+            (&[own, (1290.0, 800.0)], &[own, (1290.0, 800.0)]),
             34.0
         ));
+        // A point of its kind nearer the box than its own (a neighbouring count's mark, a
+        // neighbouring target) is enough; another kind's only where much nearer the middle.
+        let (box_, near) = (rect(1050.0, 840.0, 300.0, 70.0), (1100.0, 820.0));
+        assert!(astray(&box_, own, (&[own, near], &[own, near]), 34.0));
+        assert!(!astray(&box_, own, (&[own], &[own, near]), 34.0));
     }
 
     /// The grid gives exactly what a look at every segment and point gives, for boxes and
