@@ -188,34 +188,100 @@ impl DqPanel<'_> {
     /// Where the strip's law changes often (more than [`FLICKER`] times in the trial), why, as
     /// the data say: Δq hovering at the threshold, or jumping across it from cycle to cycle.
     fn flicker_note(&self) -> Option<String> {
-        let rows = &self.run.dq[self.trial];
-        let at: Vec<f64> = rows
-            .windows(2)
-            .filter(|w| w[0].law != w[1].law)
-            .flat_map(|w| [w[0].dq, w[1].dq])
+        let rows: Vec<(f64, &str)> = self.run.dq[self.trial]
+            .iter()
+            .map(|d| (d.dq, d.law.as_str()))
             .collect();
-        let changes = at.len() / 2;
-        if changes <= FLICKER {
-            return None;
+        flicker_text(&rows, self.run.scenario.layer.dq_threshold, self.trial)
+    }
+}
+
+/// The note on a trial's law strip changing often, from its cycles' (Δq, law): the values Δq
+/// takes on either side of each change, grouped by the pair (to 0.01), the pair of most changes
+/// named first and the others after it with their cycles, so that a pair met only at a few
+/// changes is not read as the rule (issue 19: "jumps between 0.00 and 1.92" where all but two
+/// changes were between 0.00 and 0.92).
+fn flicker_text(rows: &[(f64, &str)], th: f64, trial: usize) -> Option<String> {
+    // Each change: the cycle it happens at and the values either side, the lesser first.
+    let changes: Vec<(usize, f64, f64)> = rows
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[0].1 != w[1].1)
+        .map(|(i, w)| (i + 1, w[0].0.min(w[1].0), w[0].0.max(w[1].0)))
+        .collect();
+    let n = changes.len();
+    if n <= FLICKER {
+        return None;
+    }
+    let cycles = rows.len();
+    let key = |v: f64| (v * 100.0).round() as i64;
+    // The pairs, most changes first (ties: the first met).
+    let mut pairs: Vec<JumpPair> = Vec::new();
+    for &(c, lo, hi) in &changes {
+        match pairs.iter_mut().find(|p| p.0 == (key(lo), key(hi))) {
+            Some(p) => p.2.push(c),
+            None => pairs.push(((key(lo), key(hi)), (lo, hi), vec![c])),
         }
-        let th = self.run.scenario.layer.dq_threshold;
-        let lo = at.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = at.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let (t, cycles) = (self.trial, rows.len());
-        Some(if at.iter().all(|d| (d - th).abs() <= HOVER) {
-            format!(
-                "The law alternates ({changes} changes in trial {t}'s {cycles} cycles) because Δq \
-                 hovers at the threshold {th}: where the law changes, Δq lies between {lo:.2} and \
-                 {hi:.2}."
-            )
+    }
+    pairs.sort_by_key(|p| std::cmp::Reverse(p.2.len()));
+    let head = format!("The law alternates ({n} changes in trial {trial}'s {cycles} cycles)");
+    if changes
+        .iter()
+        .all(|&(_, lo, hi)| (lo - th).abs() <= HOVER && (hi - th).abs() <= HOVER)
+    {
+        let lo = changes.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+        let hi = changes
+            .iter()
+            .map(|c| c.2)
+            .fold(f64::NEG_INFINITY, f64::max);
+        return Some(format!(
+            "{head} because Δq hovers at the threshold {th}: where the law changes, Δq lies \
+             between {lo:.2} and {hi:.2}."
+        ));
+    }
+    let (_, (lo, hi), first) = &pairs[0];
+    let mut text = format!(
+        "{head}, not because Δq hovers at the threshold {th}: where the law changes, Δq jumps \
+         between {lo:.2} and {hi:.2} from one cycle to the next"
+    );
+    if pairs.len() > 1 {
+        let others: Vec<String> = pairs[1..]
+            .iter()
+            .take(3)
+            .map(|(_, (a, b), at)| {
+                let at: Vec<String> = at.iter().map(ToString::to_string).collect();
+                let s = if at.len() == 1 { "" } else { "s" };
+                format!("{a:.2} and {b:.2} at cycle{s} {}", join_and(&at))
+            })
+            .collect();
+        let more = if pairs.len() > 4 {
+            format!(", and {} other pairs", pairs.len() - 4)
         } else {
-            format!(
-                "The law alternates ({changes} changes in trial {t}'s {cycles} cycles), not because \
-                 Δq hovers at the threshold {th}: where the law changes, Δq jumps between {lo:.2} \
-                 and {hi:.2} from one cycle to the next, as an alternative's predicted outcome \
-                 changes (alternatives.csv has each cycle's predictions)."
-            )
-        })
+            String::new()
+        };
+        text.push_str(&format!(
+            " ({} of the {n} changes; the others between {}{more})",
+            first.len(),
+            others.join("; ")
+        ));
+    }
+    text.push_str(
+        ", as an alternative's predicted outcome changes (alternatives.csv has each cycle's \
+         predictions).",
+    );
+    Some(text)
+}
+
+/// Values either side of some of a strip's changes: their key (to 0.01), the values, and the
+/// cycles of the changes.
+type JumpPair = ((i64, i64), (f64, f64), Vec<usize>);
+
+/// `a`, `a and b`, `a, b and c`.
+fn join_and(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [a] => a.clone(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
     }
 }
 
@@ -561,5 +627,64 @@ impl Panel for DqPanel<'_> {
             });
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 40 cycles alternating between no law at Δq `none` and Law 3 at `law3`.
+    fn alternating(none: f64, law3: f64) -> Vec<(f64, &'static str)> {
+        (0..40)
+            .map(|c| {
+                if c % 2 == 0 {
+                    (none, "none")
+                } else {
+                    (law3, "law3")
+                }
+            })
+            .collect()
+    }
+
+    /// The note names the values Δq switches between at most of the law's changes, not the
+    /// extremes of all of them (issue 19: two_humans_equal_plan's note said 0.00 and 1.92, while
+    /// from cycle 20 on the line switched between 0 and 0.92).
+    #[test]
+    fn flicker_note_names_the_values_of_most_changes() {
+        // Cycle 0 none at 0, cycles 1-19 Law 1 at 1.92, then 0 / 0.92 alternating.
+        let mut rows: Vec<(f64, &str)> = vec![(0.0, "none")];
+        rows.extend((1..20).map(|_| (1.924, "law1")));
+        rows.extend((20..80).map(|c| {
+            if c % 3 == 0 {
+                (0.924, "law3")
+            } else {
+                (0.0, "none")
+            }
+        }));
+        let note = flicker_text(&rows, 0.2, 0).expect("a note");
+        assert!(
+            note.contains("jumps between 0.00 and 0.92 from one cycle"),
+            "{note}"
+        );
+        assert!(
+            note.contains("the others between 0.00 and 1.92 at cycles 1 and 20"),
+            "{note}"
+        );
+        let changes = rows.windows(2).filter(|w| w[0].1 != w[1].1).count();
+        assert!(note.contains(&format!("({} of the {changes} changes", changes - 2)));
+        // A strip that changes between the same two values throughout says no more.
+        let even = alternating(0.0, 0.9);
+        let note = flicker_text(&even, 0.2, 3).expect("a note");
+        assert!(note.contains("between 0.00 and 0.90 from one cycle to the next, as"));
+        // Δq at the threshold on both sides of every change: it hovers.
+        let hover = alternating(0.18, 0.23);
+        let note = flicker_text(&hover, 0.2, 0).expect("a note");
+        assert!(
+            note.contains("because Δq hovers at the threshold 0.2"),
+            "{note}"
+        );
+        // Few changes: no note.
+        assert!(flicker_text(&rows[..25], 0.2, 0).is_none());
     }
 }
