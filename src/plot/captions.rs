@@ -30,10 +30,9 @@ pub(crate) fn experiment_title(s: &Scenario) -> String {
     }
 }
 
-/// A panel's title beside others: the experiment with its generation, and which human is fast
-/// when the humans' speeds differ ("Two humans, one fast (paper figure 9A): H2 is fast").
-pub(crate) fn panel_title(s: &Scenario) -> String {
-    let t = experiment_and_generation(s);
+/// Which human is fast when the walking humans' speeds differ and one is fastest ("H2 is
+/// fast"), unless `title` already names it.
+fn fast_words(s: &Scenario, title: &str) -> Option<String> {
     let walking: Vec<_> = s.humans.iter().filter(|h| h.goal.is_some()).collect();
     let hi = walking
         .iter()
@@ -44,15 +43,41 @@ pub(crate) fn panel_title(s: &Scenario) -> String {
         .filter(|h| h.speed == hi)
         .map(|h| h.name.as_str())
         .collect();
-    if walking.len() < 2
-        || fast.len() != 1
-        || t.split(|c: char| !c.is_alphanumeric())
-            .any(|w| w == fast[0])
-    {
-        t
-    } else {
-        format!("{t}: {} is fast", fast[0])
-    }
+    (walking.len() >= 2
+        && fast.len() == 1
+        && !title
+            .split(|c: char| !c.is_alphanumeric())
+            .any(|w| w == fast[0]))
+    .then(|| format!("{} is fast", fast[0]))
+}
+
+/// The panels' titles beside each other: what tells each apart from the others (the figure's
+/// title says what they share), capitalised, and which human is fast where that differs from
+/// panel to panel: "Single targets", "Plans of 2 targets", "Paper figure 9B: H1 is fast"
+/// (issue 19: panel titles repeated the figure's title).
+pub(crate) fn panel_titles(runs: &[&Scenario]) -> Vec<String> {
+    let (_, parts) = apart(runs);
+    let fast: Vec<Option<String>> = runs
+        .iter()
+        .zip(&parts)
+        .map(|(s, part)| fast_words(s, part))
+        .collect();
+    // The fast human only where it differs between the panels (the notes give every speed).
+    let differ = fast.iter().any(|f| *f != fast[0]);
+    parts
+        .into_iter()
+        .zip(fast)
+        .map(|(part, fast)| {
+            let mut c = part.chars();
+            let part: String = c
+                .next()
+                .map_or(String::new(), |f| f.to_uppercase().chain(c).collect());
+            match fast.filter(|_| differ) {
+                Some(f) => format!("{part}: {f}"),
+                None => part,
+            }
+        })
+        .collect()
 }
 
 /// The title of the rates of several runs: the rule set when they share one, and their
@@ -201,20 +226,30 @@ pub(crate) fn single_title(s: &Scenario, kind: &str) -> Title {
 /// plans of 2 targets (b)", "Two humans, one fast: paths in paper figure 9A (a) and 9B (b)".
 pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
     let letter = |i: usize| char::from_u32('a' as u32 + i as u32).unwrap_or('?');
-    let listed = |parts: &[String]| -> String {
-        let v: Vec<String> = parts
-            .iter()
-            .enumerate()
-            .map(|(i, p)| format!("{p} ({})", letter(i)))
-            .collect();
-        match v.as_slice() {
-            [] => String::new(),
-            [one] => one.clone(),
-            [init @ .., last] => format!("{} and {last}", init.join(", ")),
-        }
+    let (head, parts) = apart(runs);
+    let v: Vec<String> = parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| format!("{p} ({})", letter(i)))
+        .collect();
+    let listed = match v.as_slice() {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
     };
+    if head.is_empty() && parts.is_empty() {
+        "Paths".to_string()
+    } else {
+        format!("{head}{listed}")
+    }
+}
+
+/// What several runs side by side share (the title's head, up to the list of what differs)
+/// and what tells each apart: their generations, else the differing ends of their experiments'
+/// titles, else their names.
+fn apart(runs: &[&Scenario]) -> (String, Vec<String>) {
     let Some(first) = runs.first() else {
-        return "Paths".to_string();
+        return (String::new(), Vec::new());
     };
     let gens: Vec<String> = runs
         .iter()
@@ -228,7 +263,7 @@ pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
         })
         .collect();
     if gens.iter().any(|g| *g != gens[0]) {
-        return format!("{}: paths with {}", experiment_title(first), listed(&gens));
+        return (format!("{}: paths with ", experiment_title(first)), gens);
     }
     // The same generation: the titles' common beginning, then what differs in each.
     let titles: Vec<String> = runs.iter().map(|s| experiment_title(s)).collect();
@@ -262,9 +297,9 @@ pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
         .collect();
     if stem.is_empty() || rests.iter().any(String::is_empty) {
         let names: Vec<String> = runs.iter().map(|s| s.name.clone()).collect();
-        return format!("Paths of {}", listed(&names));
+        return ("Paths of ".to_string(), names);
     }
-    format!("{stem}: paths in {}", listed(&rests))
+    (format!("{stem}: paths in "), rests)
 }
 
 /// A human's label with its speed, "H2, fast: 0.08 m/s" when the humans' speeds differ (slow,

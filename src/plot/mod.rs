@@ -255,6 +255,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             let mut composite_footer = footer.to_vec();
             composite_footer.push(captions::paper_panels(&run.scenario));
             let d = d.beside_state();
+            let c = traces::TracesPanel::new(run).beside_state();
             // As the paper lays them out: B and C side by side, D under both.
             let letter = |l: &str| Some(l.to_string());
             figures.push((
@@ -287,10 +288,8 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 /// Several runs' traces in a row, lettered a, b… (lower case, so that a panel is never read as
 /// one of the locations A and B), like the paper's figure 9; two columns wide.
 fn side_by_side(runs: &[RunData]) -> Result<String> {
-    let panels: Vec<traces::TracesPanel> = runs
-        .iter()
-        .map(|r| traces::TracesPanel::beside_others(r, captions::panel_title(&r.scenario)))
-        .collect();
+    let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
+    let panels = traces::TracesPanel::side_by_side(runs, captions::panel_titles(&scenarios));
     let letters: Vec<(Option<String>, &dyn Panel)> = panels
         .iter()
         .enumerate()
@@ -324,7 +323,6 @@ fn side_by_side(runs: &[RunData]) -> Result<String> {
             )
         })
         .collect();
-    let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let title = Title {
         main: captions::side_by_side_title(&scenarios),
         sub: names.join(", "),

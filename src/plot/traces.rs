@@ -21,13 +21,58 @@ use crate::error::Result;
 /// Trials whose paths are drawn at most; the others are summarised in the notes.
 pub(crate) const DRAWN_TRIALS: usize = 20;
 
-/// Line styles of the robot's path per outcome group: solid, dashed, dotted (on, off; dots far
-/// apart, as in the legend, so that at print size a dotted line is not read as a dashed one).
-const STYLES: [(u32, u32); 3] = [
-    (1, 0),
-    (50, 30),
-    (layout::DOT as u32, (layout::DOT_PITCH - layout::DOT) as u32),
+/// A line style of the robot's path: dash on and off (off 0: solid), width, and whether it is
+/// drawn translucent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Style {
+    on: u32,
+    off: u32,
+    width: u32,
+    translucent: bool,
+}
+
+/// Line styles of the robot's path per outcome group: wide solid (translucent, so that
+/// coinciding trials darken it), then dashed, dotted and thin solid, each opaque and thinner, so
+/// that where paths of different styles overlap each stays whole instead of blending into a
+/// moiré (issue 19: 3 dashed and 2 dotted translucent paths interleaved). Dots far apart, as in
+/// the legend, so that at print size a dotted line is not read as a dashed one.
+const STYLES: [Style; 4] = [
+    Style {
+        on: 1,
+        off: 0,
+        width: 14,
+        translucent: true,
+    },
+    Style {
+        on: 50,
+        off: 30,
+        width: 9,
+        translucent: false,
+    },
+    Style {
+        on: layout::DOT as u32,
+        off: (layout::DOT_PITCH - layout::DOT) as u32,
+        width: DOTTED,
+        translucent: false,
+    },
+    Style {
+        on: 1,
+        off: 0,
+        width: 4,
+        translucent: false,
+    },
 ];
+
+impl Style {
+    /// The legend's sample of the style.
+    fn mark(self, c: RGBColor) -> Mark {
+        match (self.off, self.on < 20) {
+            (0, _) => Mark::Line(c, self.width, 1.0),
+            (_, false) => Mark::Dashed(c, self.width),
+            (_, true) => Mark::Dotted(c, self.width),
+        }
+    }
+}
 
 /// Panel C for the trials of `run`.
 pub(crate) struct TracesPanel<'r> {
@@ -35,6 +80,12 @@ pub(crate) struct TracesPanel<'r> {
     caption: String,
     /// Beside other runs: the legend names the humans only, the notes give their speeds.
     compact: bool,
+    /// Drawn beside the state panel (whose crossed ring the notes refer to).
+    beside_state: bool,
+    /// Beside other runs: every run's outcomes in one order, a line style each, with how many
+    /// trials of each panel had it ("a: 5 of 10, b: 1 of 20"), so that a style means one
+    /// outcome in every panel and the legend lists the styles once.
+    shared: Option<Vec<(String, String)>>,
     /// Drawing units to a metre at the width the panel is laid out at (every layout asks
     /// [`Panel::chart_height`] with that width before the legend and the drawing), so that the
     /// legend groups ends as the chart does.
@@ -60,19 +111,64 @@ impl<'r> TracesPanel<'r> {
             run,
             caption,
             compact: false,
+            beside_state: false,
+            shared: None,
             per_metre: Cell::new(per_metre(run, layout::COLUMN)),
         }
     }
 
-    /// The panel beside other runs' (figure 9): captioned, its legend naming the humans only
-    /// (their speeds, which differ between the runs, go into the notes).
-    pub(crate) fn beside_others(run: &'r RunData, caption: String) -> Self {
+    /// The same panel in a figure with the state panel (the notes refer to it).
+    pub(crate) fn beside_state(self) -> Self {
         TracesPanel {
-            run,
-            caption,
-            compact: true,
-            per_metre: Cell::new(per_metre(run, layout::COLUMN)),
+            beside_state: true,
+            ..self
         }
+    }
+
+    /// The panels of `runs` side by side (figure 9), lettered a, b… in order, captioned by
+    /// `captions`: their legends name the humans only (their speeds, which differ between the
+    /// runs, go into the notes), and the robot's line styles stand for the same outcome in
+    /// every panel.
+    pub(crate) fn side_by_side(runs: &'r [RunData], captions: Vec<String>) -> Vec<Self> {
+        let mut panels: Vec<Self> = runs
+            .iter()
+            .zip(captions)
+            .map(|(run, caption)| TracesPanel {
+                run,
+                caption,
+                compact: true,
+                beside_state: false,
+                shared: None,
+                per_metre: Cell::new(per_metre(run, layout::COLUMN)),
+            })
+            .collect();
+        let groups: Vec<Vec<Group>> = panels.iter().map(TracesPanel::groups).collect();
+        let mut order: Vec<String> = Vec::new();
+        for (what, _) in groups.iter().flatten() {
+            if !order.contains(what) {
+                order.push(what.clone());
+            }
+        }
+        let shared: Vec<(String, String)> = order
+            .into_iter()
+            .map(|what| {
+                let counts: Vec<String> = groups
+                    .iter()
+                    .zip(runs)
+                    .enumerate()
+                    .filter_map(|(i, (g, run))| {
+                        let (_, t) = g.iter().find(|(w, _)| *w == what)?;
+                        let letter = char::from_u32('a' as u32 + i as u32)?;
+                        Some(format!("{letter}: {} of {}", t.len(), run.dq.len()))
+                    })
+                    .collect();
+                (what, counts.join(", "))
+            })
+            .collect();
+        for p in &mut panels {
+            p.shared = Some(shared.clone());
+        }
+        panels
     }
 
     /// How many trials are drawn.
@@ -111,12 +207,23 @@ impl<'r> TracesPanel<'r> {
         groups
     }
 
+    /// The outcomes that have a line style each, in order (empty: one style for all): the
+    /// panel's groups, or beside other runs every run's outcomes.
+    fn styled(&self, groups: &[Group]) -> Vec<String> {
+        let order: Vec<String> = match &self.shared {
+            Some(shared) => shared.iter().map(|(w, _)| w.clone()).collect(),
+            None => groups.iter().map(|(w, _)| w.clone()).collect(),
+        };
+        if order.len() < 2 { Vec::new() } else { order }
+    }
+
     /// The robot's line style in trial `t`: by its outcome group when the groups differ.
-    fn style_of(&self, groups: &[Group], t: usize) -> (u32, u32) {
-        if groups.len() < 2 {
+    fn style_of(&self, groups: &[Group], t: usize) -> Style {
+        let styled = self.styled(groups);
+        let Some((what, _)) = groups.iter().find(|(_, v)| v.contains(&t)) else {
             return STYLES[0];
-        }
-        let g = groups.iter().position(|(_, v)| v.contains(&t)).unwrap_or(0);
+        };
+        let g = styled.iter().position(|w| w == what).unwrap_or(0);
         STYLES[g % STYLES.len()]
     }
 
@@ -345,30 +452,28 @@ impl Panel for TracesPanel<'_> {
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             // Humans first, so that the robot's path lies on top where they cross.
             for (a, pts) in trial.iter().enumerate().rev() {
-                let (c, width) = if a == 0 {
-                    (rgb(Role::Robot), 14)
+                let (c, style) = if a == 0 {
+                    (rgb(Role::Robot), self.style_of(&groups, t))
                 } else {
-                    (rgb(Role::Human(a - 1)), 7)
+                    (
+                        rgb(Role::Human(a - 1)),
+                        Style {
+                            width: 7,
+                            ..STYLES[0]
+                        },
+                    )
                 };
                 let line = arena::thin(pts);
-                let (on, off) = if a == 0 {
-                    self.style_of(&groups, t)
-                } else {
-                    STYLES[0]
-                };
-                // Dots a little wider than the line, so that they read as dots.
-                let width = if off > 0 && on < 20 { DOTTED } else { width };
-                if off == 0 {
-                    chart.draw_series(LineSeries::new(
-                        line.clone(),
-                        c.mix(alpha).stroke_width(width),
-                    ))
+                let alpha = if style.translucent { alpha } else { 1.0 };
+                let pen = c.mix(alpha).stroke_width(style.width);
+                if style.off == 0 {
+                    chart.draw_series(LineSeries::new(line.clone(), pen))
                 } else {
                     chart.draw_series(DashedLineSeries::new(
                         line.clone(),
-                        on,
-                        off,
-                        c.mix(alpha.max(0.6)).stroke_width(width),
+                        style.on,
+                        style.off,
+                        pen,
                     ))
                 }
                 .map_err(layout::draw_err)?;
@@ -513,26 +618,28 @@ impl Panel for TracesPanel<'_> {
         let groups = self.groups();
         let robot = rgb(Role::Robot);
         let mut v = Vec::new();
-        if groups.len() < 2 {
+        let styled = self.styled(&groups);
+        if styled.is_empty() {
             v.push(entry(
-                Mark::Line(robot, 14, 1.0),
+                STYLES[0].mark(robot),
                 format!("robot (▲ at the end): {} m/s", s.robot.speed),
             ));
         } else {
-            for (g, (what, trials)) in groups.iter().enumerate().take(STYLES.len()) {
-                let (_, off) = STYLES[g];
-                let mark = match (g, off) {
-                    (_, 0) => Mark::Line(robot, 14, 1.0),
-                    (1, _) => Mark::Dashed(robot, 14),
-                    _ => Mark::Dotted(robot, DOTTED),
+            // Beside other runs, every panel lists every style with each panel's count, so the
+            // entries are alike and said once, in one block.
+            for (g, what) in styled.iter().enumerate().take(STYLES.len()) {
+                let count = match &self.shared {
+                    Some(shared) => shared[g].1.clone(),
+                    None => groups
+                        .iter()
+                        .find(|(w, _)| w == what)
+                        .map_or(String::new(), |(_, t)| {
+                            format!("{} of {}", t.len(), self.run.dq.len())
+                        }),
                 };
                 v.push(entry(
-                    mark,
-                    format!(
-                        "robot where {what} ({} of {})",
-                        trials.len(),
-                        self.run.dq.len()
-                    ),
+                    STYLES[g].mark(robot),
+                    format!("robot where {what} ({count})"),
                 ));
             }
         }
@@ -613,9 +720,14 @@ impl Panel for TracesPanel<'_> {
             .flat_map(|o| o.iter().skip(1))
             .any(|o| o.outcome == "harmed")
         {
+            // The state panel's crossed ring is said only where that panel is drawn.
+            let ring = if self.beside_state {
+                " (the state panel's crossed ring, a predicted end, lies on it)"
+            } else {
+                ""
+            };
             v.push(format!(
-                "A human's harm cross marks where it halted, up to {d} m from the location \
-                 (the state panel's crossed ring, a predicted end, lies on it).",
+                "A human's harm cross marks where it halted, up to {d} m from the location{ring}.",
                 d = s.world.collision_distance
             ));
         }
@@ -657,7 +769,8 @@ impl Panel for TracesPanel<'_> {
                 )
             });
         }
-        if drawn > 1 && groups.len() < 2 {
+        let styled = !self.styled(&groups).is_empty();
+        if drawn > 1 && !styled {
             let d = spread(self.run, drawn);
             let cm = (d * 100.0).ceil().max(1.0);
             // A distance from trial 0's path says something only while the paths coincide.
@@ -668,9 +781,10 @@ impl Panel for TracesPanel<'_> {
             } else {
                 "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
-        } else if groups.len() > 1 {
+        } else if styled {
             v.push(
-                "The robot's path is drawn in one line style per outcome (legend); trials drawn translucent."
+                "The robot's path is drawn in one line style per outcome (legend); trials of the \
+                 wide solid style drawn translucent."
                     .to_string(),
             );
         }
@@ -868,6 +982,22 @@ fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every outcome's line style has a legend sample of its own, and the styles but the first
+    /// are opaque, so that overlapping paths of two styles do not blend (issue 19: translucent
+    /// dashed and dotted paths interleaved into a moiré).
+    #[test]
+    fn every_robot_line_style_reads_apart() {
+        let c = rgb(Role::Robot);
+        let marks: Vec<Mark> = STYLES.iter().map(|s| s.mark(c)).collect();
+        for (i, m) in marks.iter().enumerate() {
+            for n in &marks[i + 1..] {
+                assert_ne!(m, n);
+            }
+        }
+        assert!(STYLES[0].translucent);
+        assert!(STYLES[1..].iter().all(|s| !s.translucent));
+    }
 
     /// Interceptions that lie together share one outline round all of them, and outlines of
     /// one agent stay apart (issue 19: rings merged into blobs in experiments 3 and 4).

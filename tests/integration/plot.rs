@@ -234,8 +234,19 @@ fn side_by_side_and_sigmoid_snapshot() {
     )
     .success();
     let fig9 = svg(&out.join("fig9.svg"));
-    // Two panels × 2 trials × 3 agents.
-    assert_eq!(open_lines(&fig9, 20), 12);
+    // Two panels × 2 trials × 3 agents, but for the robot's dashed paths in b: one line style
+    // per outcome across both panels (a's trials all saved H1, b's all H2; issue 19).
+    assert_eq!(open_lines(&fig9, 20), 10);
+    let words = texts(&fig9);
+    for style in [
+        "robot where H1 intercepted, H2 harmed (a: 2 of 2)",
+        "robot where H1 harmed, H2 intercepted (b: 2 of 2)",
+    ] {
+        assert_eq!(words.iter().filter(|t| *t == style).count(), 1, "{words:?}");
+    }
+    // The panels' titles say what tells them apart, not the figure's title again.
+    assert!(words.iter().any(|t| t == "Paper figure 9A: H2 is fast"));
+    assert!(words.iter().any(|t| t == "Paper figure 9B: H1 is fast"));
     assert!(fig9.contains("two_humans_fast_b") && fig9.contains("two_humans_fast_a"));
     assert!(fig9.contains("paper figure 9A") && fig9.contains("paper figure 9B"));
     // The files are named after the fast human, the panels after the paper's: the subtitle
@@ -586,7 +597,16 @@ fn titles_name_the_generation_and_the_fast_human() {
     )
     .success();
     let both = svg(&out.join("both.svg"));
-    assert!(both.contains("Two humans, one fast (paper figure 9A): H2 is fast"));
+    assert!(both.contains(
+        "Two humans, one fast (paper figure 9A): paths with single targets (a) and plans of 2 \
+         targets (b)"
+    ));
+    // Each panel's title says what tells it apart; the fast human, the same in both, is in the
+    // notes.
+    let words = texts(&both);
+    assert!(words.iter().any(|t| t == "Single targets"));
+    assert!(words.iter().any(|t| t == "Plans of 2 targets"));
+    assert!(both.contains("H2, fast: 0.08 m/s"));
     // Both of paper figure 9A, as the title says: no "(paper 9A)" after each file.
     assert!(both.contains("a: two_humans_fast_b.toml, b: two_humans_fast_b_plan.toml"));
     assert!(!both.contains("planning rule set"));
