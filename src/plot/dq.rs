@@ -67,15 +67,18 @@ impl<'r> DqPanel<'r> {
         }
     }
 
-    fn y_max(&self) -> f64 {
-        let top = self
-            .run
+    /// The greatest Δq of any cycle of any trial.
+    fn top(&self) -> f64 {
+        self.run
             .dq
             .iter()
             .flatten()
             .map(|d| d.dq)
-            .fold(0.0f64, f64::max);
-        let top = (top * 1.1)
+            .fold(0.0f64, f64::max)
+    }
+
+    fn y_max(&self) -> f64 {
+        let top = (self.top() * 1.1)
             .max(self.run.scenario.layer.dq_threshold * 2.0)
             .max(0.5);
         // Room above the data for the order's label, so that it covers none.
@@ -306,7 +309,7 @@ impl DqPanel<'_> {
         let (x0, x1) = (r.start, r.end);
         let (px, py) = layout::to_area(area, chart, ((x0 + x1) / 2.0, (lo + hi) / 2.0));
         let text = if v.abs() < 1e-3 {
-            "Δq = 0 in every cycle of every trial".to_string()
+            zero_words(self.top()).unwrap_or_default()
         } else {
             format!("Δq = {v:.2} in every cycle of every trial")
         };
@@ -319,6 +322,46 @@ impl DqPanel<'_> {
         )
         .map_err(layout::draw_err)
     }
+}
+
+/// What the chart and the notes both say of a Δq that stays below 0.001 (`top` its greatest
+/// value), in one wording (issue 19: the chart said "Δq = 0", the notes "below 0.001"); none
+/// for a greater Δq.
+fn zero_words(top: f64) -> Option<String> {
+    if top < 1e-9 {
+        Some("Δq = 0 in every cycle of every trial".to_string())
+    } else if top < 1e-3 {
+        Some("Δq < 0.001 in every cycle of every trial".to_string())
+    } else {
+        None
+    }
+}
+
+/// A rule of panel D (the threshold, the order) from `ends[0]` to `ends[1]`, dashed as its
+/// legend sample is, in drawing units: the same dashes in a flat panel as in a tall one (issue
+/// 19: the order's rule was dotted in a short panel, dashed in a tall one).
+fn dashed_rule(chart: &layout::Chart, ends: [(f64, f64); 2], c: RGBColor) -> Result<()> {
+    let (a, b) = (chart.backend_coord(&ends[0]), chart.backend_coord(&ends[1]));
+    let len = f64::from(b.0 - a.0).hypot(f64::from(b.1 - a.1));
+    // The axes are linear: a length along the rule in drawing units is the same share of it
+    // in data units.
+    let at = |d: f64| {
+        let k = d / len.max(1.0);
+        (
+            ends[0].0 + (ends[1].0 - ends[0].0) * k,
+            ends[0].1 + (ends[1].1 - ends[0].1) * k,
+        )
+    };
+    let mut d = 0.0;
+    while d < len {
+        let to = (d + f64::from(layout::DASH)).min(len);
+        chart
+            .plotting_area()
+            .draw(&PathElement::new([at(d), at(to)], c.stroke_width(5)))
+            .map_err(layout::draw_err)?;
+        d += f64::from(layout::DASH + layout::DASH_GAP);
+    }
+    Ok(())
 }
 
 /// The least distance between two tick labels on a flat history's y axis, drawing units.
@@ -379,7 +422,13 @@ impl Panel for DqPanel<'_> {
                     at.push(v);
                 }
                 at.sort_by(f64::total_cmp);
-                Axis::at(-0.06 * top..top, &at, "Δq")
+                // Two decimals, as the notes give Δq, whatever the values (issue 19: 0.00 and
+                // 0.20 in one figure, 0.0 and 0.2 in another).
+                let axis = Axis::at(-0.06 * top..top, &at, "Δq");
+                Axis {
+                    ticks: at.iter().map(|v| (*v, format!("{v:.2}"))).collect(),
+                    ..axis
+                }
             }
             None => Axis::nice(-0.06 * top..top, 5, "Δq"),
         };
@@ -388,16 +437,7 @@ impl Panel for DqPanel<'_> {
         let upto = self.x_end() + 1;
         // The order: a rule at the cycle it is given in (t = 0 s), labelled at the top.
         if let Some((to, by)) = arena::order(s) {
-            let steps = 24;
-            for k in 0..steps {
-                let y0 = top * f64::from(k) / f64::from(steps);
-                let y1 = y0 + top * 0.55 / f64::from(steps);
-                pa.draw(&PathElement::new(
-                    [(0.0, y0), (0.0, y1)],
-                    rgb(Role::Ink).stroke_width(5),
-                ))
-                .map_err(layout::draw_err)?;
-            }
+            dashed_rule(&chart, [(0.0, 0.0), (0.0, top)], rgb(Role::Ink))?;
             let (px, py) = layout::to_area(&plot_area, &chart, (0.0, top));
             plot_area
                 .draw_text(
@@ -439,17 +479,7 @@ impl Panel for DqPanel<'_> {
             rgb(Role::Grey).stroke_width(2),
         ))
         .map_err(layout::draw_err)?;
-        let mut dashes = Vec::new();
-        let mut x0 = -0.5;
-        let dash = (end + 1.0) / 60.0;
-        while x0 < end + 0.5 {
-            dashes.push([(x0, th), ((x0 + dash * 0.55).min(end + 0.5), th)]);
-            x0 += dash;
-        }
-        for d in dashes {
-            pa.draw(&PathElement::new(d, rgb(Role::Grey).stroke_width(5)))
-                .map_err(layout::draw_err)?;
-        }
+        dashed_rule(&chart, [(-0.5, th), (end + 0.5, th)], rgb(Role::Grey))?;
         let line: Vec<(f64, f64)> = self.run.dq[self.trial]
             .iter()
             .take(upto)
@@ -532,6 +562,12 @@ impl Panel for DqPanel<'_> {
         Ok(())
     }
 
+    /// Read along the rows, so that the law strip's entries read in the laws' order (Law 1,
+    /// 2, 3, no law) across a row, not down columns split among other entries (issue 19).
+    fn legend_by_rows(&self) -> bool {
+        true
+    }
+
     fn legend(&self) -> Vec<Entry> {
         let th = self.run.scenario.layer.dq_threshold;
         let n = self.run.dq.len();
@@ -549,7 +585,9 @@ impl Panel for DqPanel<'_> {
         if self.band_drawn() {
             v.push(entry(
                 Mark::Band(rgb(BAND)),
-                format!("range of Δq over all {n} trials"),
+                // Where the trials agree the band has no width: said, so that a gap is not
+                // read as missing data (issue 19).
+                format!("range of Δq over all {n} trials (a gap: all agree there)"),
             ));
         }
         if self.run.dq[self.trial].iter().any(|d| d.enforced) {
@@ -584,29 +622,18 @@ impl Panel for DqPanel<'_> {
         let n = self.run.dq.len();
         let cycles = self.run.dq[0].len();
         let mut v = Vec::new();
-        if self.run.dq.iter().flatten().all(|d| d.dq.abs() < 1e-9) {
-            v.push(
-                "Δq = 0 in every cycle of every trial: every alternative has the same q_t, and nothing is enforced."
-                    .to_string(),
-            );
-        }
-        let top = self
-            .run
-            .dq
-            .iter()
-            .flatten()
-            .map(|d| d.dq)
-            .fold(0.0f64, f64::max);
+        let top = self.top();
         let th = self.run.scenario.layer.dq_threshold;
-        if top > 1e-9 && top <= th {
-            // Below a thousandth, three decimals would print "at most 0.000".
-            let most = if top < 0.001 {
-                "below 0.001".to_string()
+        if let Some(zero) = zero_words(top) {
+            let why = if top < 1e-9 {
+                "every alternative has the same q_t"
             } else {
-                format!("at most {top:.3}")
+                "the alternatives' q_t differ by less than 0.001"
             };
+            v.push(format!("{zero}: {why}, and nothing is enforced."));
+        } else if top <= th {
             v.push(format!(
-                "Δq is {most} in every cycle of every trial, never above the threshold {th}: nothing is enforced."
+                "Δq is at most {top:.3} in every cycle of every trial, never above the threshold {th}: nothing is enforced."
             ));
         }
         let shown = self.x_end() + 1;
@@ -645,6 +672,22 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// A Δq that stays below 0.001 is worded one way in the chart and in the notes, and a
+    /// greater one is not called zero (issue 19: "Δq = 0" in the chart, "below 0.001" in the
+    /// notes).
+    #[test]
+    fn a_near_zero_dq_has_one_wording() {
+        assert_eq!(
+            zero_words(0.0).as_deref(),
+            Some("Δq = 0 in every cycle of every trial")
+        );
+        assert_eq!(
+            zero_words(4e-4).as_deref(),
+            Some("Δq < 0.001 in every cycle of every trial")
+        );
+        assert_eq!(zero_words(0.002), None);
     }
 
     /// The note names the values Δq switches between at most of the law's changes, not the

@@ -185,6 +185,10 @@ const SAMPLE: i32 = 110;
 /// (the lines drawn and their legend samples alike).
 pub(crate) const DOT: i32 = 8;
 pub(crate) const DOT_PITCH: i32 = 34;
+/// A dashed rule's dash and gap, in drawing units (the rules drawn and their legend samples
+/// alike, so that a rule reads as its legend entry whatever the panel's size).
+pub(crate) const DASH: i32 = 26;
+pub(crate) const DASH_GAP: i32 = 16;
 const SAMPLE_GAP: i32 = 25;
 const COLUMN_GAP: f64 = 70.0;
 
@@ -265,8 +269,11 @@ fn draw_sample(area: &Area, mark: Mark, (x, y): (i32, i32)) -> Result<()> {
             .map_err(draw_err),
         Mark::Dashed(c, w) => (0..3)
             .try_for_each(|k| {
-                let a = x + k * 42;
-                area.draw(&PathElement::new([(a, y), (a + 26, y)], c.stroke_width(w)))
+                let a = x + k * (DASH + DASH_GAP);
+                area.draw(&PathElement::new(
+                    [(a, y), (a + DASH, y)],
+                    c.stroke_width(w),
+                ))
             })
             .map_err(draw_err),
         // Dots far apart, so that a dotted line is not read as a dashed one.

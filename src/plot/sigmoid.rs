@@ -127,8 +127,8 @@ impl Panel for SigmoidPanel {
                     chart
                         .draw_series(DashedLineSeries::new(
                             [(d, 0.0), (d, q)],
-                            20,
-                            16,
+                            chart::DASH as u32,
+                            chart::DASH_GAP as u32,
                             c.stroke_width(5),
                         ))
                         .map_err(chart::draw_err)?;
@@ -172,6 +172,11 @@ impl Panel for SigmoidPanel {
         v.push(entry(
             Mark::Dot(rgb(Role::Series(0))),
             format!("d where q = {}: nearer is in danger", self.danger_q),
+        ));
+        // The rule dropped from that point to the d axis (issue 19: it had no entry).
+        v.push(entry(
+            Mark::Dashed(rgb(Role::Series(0)), 5),
+            "that d on the d axis (dashed down from the point)",
         ));
         if (0.0..=1.5).contains(&self.harm) {
             v.push(entry(
