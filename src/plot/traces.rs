@@ -492,9 +492,27 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_disc(&chart, pts[0], 20.0);
             }
         }
+        // Interceptions that lie together share one outline (drawn below). Inside one, the ends
+        // are drawn cleanly: plain dots of one size, and no time dot, whose white fill and black
+        // stroke would show between them as stray letters (issue 19).
+        let rings = self.rings(metre);
+        let ring = f64::from(RING) / metre;
+        let shared: Vec<&Cluster> = rings.iter().filter(|c| c.ends.len() > 1).collect();
+        let tick = layout::extent(Mark::Tick, 1.0) / metre;
+        let in_shared =
+            |p: (f64, f64), margin: f64| shared.iter().any(|c| c.holds(p, ring, margin));
         // Time along the first trial's paths (labelled below where there is room), under the
         // ends, so that a time dot landing on an end does not hide it.
         let (_, marks) = self.time_marks();
+        let marks: Vec<Vec<(usize, f64)>> = marks
+            .into_iter()
+            .enumerate()
+            .map(|(a, rows)| {
+                rows.into_iter()
+                    .filter(|(i, _)| !in_shared(self.run.traces[0][a][*i], tick))
+                    .collect()
+            })
+            .collect();
         let ink = rgb(Role::Ink);
         for (a, rows) in marks.iter().enumerate() {
             for (i, _) in rows {
@@ -546,10 +564,25 @@ impl Panel for TracesPanel<'_> {
                 placer.avoid_marker(&chart, g.at, outer);
             }
         }
-        for trial in self.run.traces.iter().take(drawn) {
+        for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             for (a, pts) in trial.iter().enumerate().skip(1) {
                 let end = pts[pts.len() - 1];
-                layout::mark_at(area, &chart, end, human_end(a), HUMAN_SCALE)?;
+                let inside = self.run.outcomes[t][a].outcome == "intercepted"
+                    && shared.iter().any(|c| c.agent == a && c.ends.contains(&end));
+                if inside {
+                    // The dot's fill alone, at its size: no white stroke to show between them.
+                    let r =
+                        layout::half_width(human_end(a)) / layout::half_width(Mark::SmallDot(ink));
+                    layout::mark_at(
+                        area,
+                        &chart,
+                        end,
+                        Mark::SmallDot(rgb(Role::Human(a - 1))),
+                        r * HUMAN_SCALE,
+                    )?;
+                } else {
+                    layout::mark_at(area, &chart, end, human_end(a), HUMAN_SCALE)?;
+                }
                 placer.avoid_marker(&chart, end, layout::extent(human_end(a), HUMAN_SCALE));
             }
         }
@@ -560,9 +593,8 @@ impl Panel for TracesPanel<'_> {
         // Interceptions that lie together share one outline (a ring, stretched along the path
         // where they spread), so that rings never merge into a blob; where an agent's fall into
         // several, each says how many trials it holds.
-        let rings = self.rings(metre);
         for c in &rings {
-            let outline = c.outline(f64::from(RING) / metre);
+            let outline = c.outline(ring);
             chart
                 .draw_series(LineSeries::new(outline.clone(), ink.stroke_width(8)))
                 .map_err(layout::draw_err)?;
@@ -573,8 +605,7 @@ impl Panel for TracesPanel<'_> {
         // Every outline round several trials says how many, above or below its middle (so that
         // it is not read as a neighbouring outline's), before the longer labels take the room
         // there; a single end needs none.
-        for c in rings.iter().filter(|c| c.ends.len() > 1) {
-            let ring = f64::from(RING) / metre;
+        for c in &shared {
             let (_, _, off) = c.spine();
             placer.place(
                 &chart,
@@ -835,6 +866,21 @@ impl Cluster {
         (p, q, off)
     }
 
+    /// Whether `e` (metres) lies within the outline drawn at `ring` (or within `margin` more of
+    /// it): nearer the spine than the outline's radius.
+    fn holds(&self, e: (f64, f64), ring: f64, margin: f64) -> bool {
+        let (p, q, off) = self.spine();
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let len2 = dx * dx + dy * dy;
+        let k = if len2 > 0.0 {
+            (((e.0 - p.0) * dx + (e.1 - p.1) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (cx, cy) = (p.0 + k * dx, p.1 + k * dy);
+        (e.0 - cx).hypot(e.1 - cy) < ring + off + margin
+    }
+
     /// The middle of the outline, metres.
     fn centre(&self) -> (f64, f64) {
         let (p, q, _) = self.spine();
@@ -1028,6 +1074,13 @@ mod tests {
                 );
             }
         }
+        // Every end lies within its outline, so that it is drawn as a plain dot and no time
+        // dot there; a point two rings beyond the spine's end does not.
+        for cl in &c {
+            assert!(cl.ends.iter().all(|e| cl.holds(*e, ring, 0.0)));
+        }
+        assert!(!c[0].holds((0.55 + 0.08 + 2.0 * ring, 0.78), ring, 0.0));
+        assert!(c[0].holds((0.55 + 0.08 + 0.9 * ring, 0.78), ring, 0.0));
         // Any order of the same ends gives the same clusters.
         let mut rev = ends.clone();
         rev.reverse();
