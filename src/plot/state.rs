@@ -240,6 +240,11 @@ impl Stack {
         self.0.push((p, r));
     }
 
+    /// Every mark's point and how far it reaches in any direction.
+    fn discs(&self) -> Vec<((i32, i32), f64)> {
+        self.0.iter().map(|(p, r)| (*p, r.radius)).collect()
+    }
+
     /// How far the marks at `p` reach, the farthest of each (0: none).
     fn outer(&self, p: (i32, i32)) -> Reach {
         self.0
@@ -257,15 +262,29 @@ fn first_step(label: &str) -> &str {
     label.split(" then ").next().unwrap_or(label)
 }
 
+/// Where along a line from `a` in direction `u` (drawing units) it runs within the disc
+/// `(c, r)`: the distances of entry and exit, if it does.
+fn through(a: (f64, f64), u: (f64, f64), (c, r): ((i32, i32), f64)) -> Option<(f64, f64)> {
+    let (wx, wy) = (f64::from(c.0) - a.0, f64::from(c.1) - a.1);
+    let along = wx * u.0 + wy * u.1;
+    let off2 = wx * wx + wy * wy - along * along;
+    let h2 = r * r - off2;
+    (h2 > 0.0).then(|| (along - h2.sqrt(), along + h2.sqrt()))
+}
+
 /// An arrow from `from` to `to` that starts `short.0` drawing units after `from` and whose head
 /// stops `short.1` before `to`, so that the marks at both ends stay visible (a short arrow keeps
-/// its head and gives up the gaps first).
+/// its head and gives up the gaps first); its head also stops short of any other mark it would
+/// enter, and its shaft breaks where it would cross one (`marks`: each mark's point and reach,
+/// drawing units; issue 19: heads ran into a human's predicted-end ring, a shaft across the
+/// robot's predicted end).
 fn arrow(
     area: &Area,
     chart: &Chart,
     (from, to): Segment,
     style: (bool, u32),
     short: (f64, f64),
+    marks: &[((i32, i32), f64)],
 ) -> Result<()> {
     let (dashed, width) = style;
     let a = layout::to_area(area, chart, from);
@@ -285,6 +304,23 @@ fn arrow(
         (f64::from(a.1) + uy * start) as i32,
     );
     let len = len - start;
+    // The marks along the way (not those at either end, which the gaps clear): the head stops
+    // before the first it would enter, the shaft breaks round the others.
+    let af = (f64::from(a.0), f64::from(a.1));
+    let mut crossed: Vec<(f64, f64)> = marks
+        .iter()
+        .filter(|(c, _)| !near(*c, b) && layout::to_area(area, chart, from) != *c)
+        .filter_map(|m| through(af, (ux, uy), (m.0, m.1 + 8.0)))
+        .filter(|(t0, t1)| *t1 > 0.0 && *t0 < len - short)
+        .collect();
+    crossed.sort_by(|p, q| p.0.total_cmp(&q.0));
+    let mut end = len - short;
+    for &(t0, t1) in crossed.iter().rev() {
+        if t1 > end - head && t0 > head + 10.0 {
+            end = end.min(t0);
+        }
+    }
+    let short = len - end;
     let tip = (
         f64::from(a.0) + ux * (len - short),
         f64::from(a.1) + uy * (len - short),
@@ -314,8 +350,21 @@ fn arrow(
                 .map_err(layout::draw_err)?;
         }
     } else {
-        area.draw(&PathElement::new([a, base_i], stroke))
-            .map_err(layout::draw_err)?;
+        // The shaft in pieces, broken where it crosses a mark.
+        let shaft = len - short - head;
+        let p = |d: f64| ((af.0 + ux * d) as i32, (af.1 + uy * d) as i32);
+        let mut d = 0.0;
+        for &(t0, t1) in crossed.iter().filter(|(t0, _)| *t0 < shaft) {
+            if t0 > d {
+                area.draw(&PathElement::new([p(d), p(t0)], stroke))
+                    .map_err(layout::draw_err)?;
+            }
+            d = d.max(t1);
+        }
+        if d < shaft {
+            area.draw(&PathElement::new([p(d), base_i], stroke))
+                .map_err(layout::draw_err)?;
+        }
     }
     area.draw(&Polygon::new(
         vec![side(1.0), tip_i, side(-1.0)],
@@ -464,7 +513,7 @@ impl Panel for StatePanel<'_> {
                 stack.outer(at(from)).radius + 8.0,
                 stack.outer(at(*to)).radius + 12.0,
             );
-            arrow(area, &chart, (from, *to), style, short)?;
+            arrow(area, &chart, (from, *to), style, short, &stack.discs())?;
             from = *to;
         }
         arena::avoid_locations(&chart, &mut placer, s);
@@ -614,7 +663,19 @@ fn fraction_note(labels: &[&str]) -> Option<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::fraction_note;
+    use super::{fraction_note, through};
+
+    /// An arrow finds where it would run through a mark: entering and leaving a disc it
+    /// crosses, and none for one it passes by, so that its head stops short and its shaft breaks
+    /// (issue 19: heads ran into rings, a shaft across the robot's predicted end).
+    #[test]
+    fn an_arrow_finds_the_marks_it_would_enter() {
+        let (t0, t1) = through((0.0, 0.0), (1.0, 0.0), ((100, 0), 30.0)).expect("crossed");
+        assert!((t0 - 70.0).abs() < 1e-9 && (t1 - 130.0).abs() < 1e-9);
+        let (t0, t1) = through((0.0, 0.0), (1.0, 0.0), ((100, 18), 30.0)).expect("crossed");
+        assert!((t0 - 76.0).abs() < 1e-9 && (t1 - 124.0).abs() < 1e-9);
+        assert!(through((0.0, 0.0), (1.0, 0.0), ((100, 31), 30.0)).is_none());
+    }
 
     /// The "H2@0.25" labels of every state panel are explained (issue 19).
     #[test]
