@@ -428,6 +428,8 @@ impl Panel for StatePanel<'_> {
             stack.add(at(*q), Reach::square(arena::LOCATION_HALF));
         }
         let alts = self.targets();
+        // Each diamond's point and reach, drawing units: a ring that would cut one goes round it.
+        let mut diamonds: Vec<((i32, i32), f64)> = Vec::new();
         for a in &alts {
             let p = (a.x, a.y);
             let on_location = squares.iter().any(|q| near(at(*q), at(p)));
@@ -440,6 +442,7 @@ impl Panel for StatePanel<'_> {
             };
             layout::mark_at(area, &chart, p, mark, scale)?;
             let reach = layout::extent(mark, scale);
+            diamonds.push((at(p), reach));
             stack.add(
                 at(p),
                 Reach {
@@ -495,9 +498,20 @@ impl Panel for StatePanel<'_> {
                 };
                 let ring = Mark::Ring(c);
                 let stroke = layout::extent(ring, 1.0) - layout::half_width(ring);
-                let scale = ((stack.outer(at(q)).radius + NEST_GAP + stroke)
+                let mut scale = ((stack.outer(at(q)).radius + NEST_GAP + stroke)
                     / layout::half_width(ring))
                 .max(1.75);
+                // A diamond beside the point that the ring would cut: the ring goes round it
+                // too, so that both read (issue 19: H1's ring over H1@0.25), unless that would
+                // make it more than twice as large.
+                let r = scale * layout::half_width(ring);
+                for (d, reach) in &diamonds {
+                    let gap = f64::from(d.0 - at(q).0).hypot(f64::from(d.1 - at(q).1));
+                    let round = gap + reach + NEST_GAP + stroke;
+                    if gap > 6.0 && gap < r + reach && round > r && round < 2.0 * r {
+                        scale = scale.max(round / layout::half_width(ring));
+                    }
+                }
                 layout::mark_at(area, &chart, q, mark, scale)?;
                 let reach = layout::extent(mark, scale);
                 stack.add(at(q), Reach::round(reach));
