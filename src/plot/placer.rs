@@ -195,13 +195,7 @@ impl Grid<u32> {
         for k in 0..pieces {
             let (p, q) = (at(k), at(k + 1));
             // A little larger than the piece: rounding never loses a cell the segment touches.
-            let r = Rect {
-                x0: p.0.min(q.0),
-                y0: p.1.min(q.1),
-                x1: p.0.max(q.0),
-                y1: p.1.max(q.1),
-            }
-            .grown(1e-6 * (1.0 + len));
+            let r = span(p, q).grown(1e-6 * (1.0 + len));
             let (xs, ys) = self.span(&r);
             for j in ys {
                 for i in xs.clone() {

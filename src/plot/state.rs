@@ -12,7 +12,7 @@ use super::layout::{self, Area, Chart, Entry, Mark, NBSP, Panel, TEXT, entry, rg
 use super::palette::Role;
 use super::placer::Placer;
 use crate::error::Result;
-use crate::layer::evaluation::Sigmoid;
+use crate::layer::Valuation;
 
 /// A line from one point to another (metres).
 type Segment = ((f64, f64), (f64, f64));
@@ -129,17 +129,8 @@ impl<'r> StatePanel<'r> {
     /// layer's own test, MODEL.md §5).
     fn in_danger(&self, p: (f64, f64)) -> bool {
         let s = &self.run.scenario;
-        let q = Sigmoid {
-            beta: s.layer.beta,
-            t: s.layer.t,
-        };
-        s.arena
-            .locations
-            .iter()
-            .filter(|l| l.dangerous)
-            .map(|l| (l.position.x - p.0).hypot(l.position.y - p.1))
-            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))))
-            .is_some_and(|d| q.q(d) <= s.layer.danger_q)
+        let valuation = Valuation::new(&s.layer, &s.arena.locations);
+        valuation.in_danger(valuation.q(nalgebra::Point2::new(p.0, p.1)))
     }
 
     /// The decision in words, for the notes.
@@ -443,13 +434,7 @@ impl Panel for StatePanel<'_> {
             layout::mark_at(area, &chart, p, mark, scale)?;
             let reach = layout::extent(mark, scale);
             diamonds.push((at(p), reach));
-            stack.add(
-                at(p),
-                Reach {
-                    axis: reach,
-                    radius: reach,
-                },
-            );
+            stack.add(at(p), Reach::round(reach));
             placer.avoid_marker(&chart, p, reach);
         }
         arena::draw_squares(area, &chart, s)?;

@@ -329,7 +329,6 @@ pub(crate) fn read(
         .file_name()
         .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
     let mut names: Vec<&str> = rows.iter().map(|r| &r[scenario]).collect();
-    names.dedup();
     names.sort_unstable();
     names.dedup();
     let scenarios = names

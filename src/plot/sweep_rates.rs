@@ -631,8 +631,7 @@ pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     notes.extend(unfound_note(fig));
     if faceted(fig) {
         notes.extend(same_note(fig));
-    }
-    if !faceted(fig) {
+    } else {
         notes.extend(steps_note(fig));
     }
     notes
