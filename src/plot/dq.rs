@@ -175,6 +175,29 @@ fn agreeing_cycles(run: &RunData) -> usize {
 /// The colour of the band of Δq over the trials (drawn pale).
 const BAND: Role = Role::Robot;
 
+/// One edge of the band: (cycle, Δq) per cycle.
+type Edge = Vec<(f64, f64)>;
+
+/// The least height of the band of Δq over the trials, drawing units: where the trials agree
+/// it is a line this wide (three times the trial's line at its widest).
+const BAND_LINE: f64 = 24.0;
+
+/// The band's edges `lo`, `hi` (per cycle), each cycle's stretch at least `least` high: a
+/// narrower one is widened about its middle, so that a band of no width is drawn as a line.
+fn widened(lo: &[(f64, f64)], hi: &[(f64, f64)], least: f64) -> (Edge, Edge) {
+    lo.iter()
+        .zip(hi)
+        .map(|(&(x, l), &(_, h))| {
+            if h - l >= least {
+                ((x, l), (x, h))
+            } else {
+                let mid = (l + h) / 2.0;
+                ((x, mid - least / 2.0), (x, mid + least / 2.0))
+            }
+        })
+        .unzip()
+}
+
 /// The values at cycles `pts` as steps: a cycle's value holds until the next cycle (the last's
 /// until `last`), as the layer's decision does.
 fn steps(pts: &[(f64, f64)], last: f64) -> Vec<(f64, f64)> {
@@ -468,6 +491,13 @@ impl Panel for DqPanel<'_> {
                     (c as f64, v)
                 })
                 .collect();
+            // Where the trials agree (or nearly), the band narrows to a line of its colour,
+            // wider than the trial's line on it, so that it is still seen (issue 19: a band of no
+            // width was not drawn at all and read as missing).
+            let (_, y0) = chart.backend_coord(&(0.0, 0.0));
+            let (_, y1) = chart.backend_coord(&(0.0, top));
+            let least = BAND_LINE * top / f64::from((y0 - y1).max(1));
+            let (lo, hi) = widened(&lo, &hi, least);
             let (hi, lo) = (steps(&hi, end + 0.5), steps(&lo, end + 0.5));
             let band: Vec<(f64, f64)> = hi.iter().chain(lo.iter().rev()).copied().collect();
             // Pale blue, apart from the law strip's greys.
@@ -585,9 +615,10 @@ impl Panel for DqPanel<'_> {
         if self.band_drawn() {
             v.push(entry(
                 Mark::Band(rgb(BAND)),
-                // Where the trials agree the band has no width: said, so that a gap is not
-                // read as missing data (issue 19).
-                format!("range of Δq over all {n} trials (a gap: all agree there)"),
+                // What a reader sees: white under the band is below every trial's Δq, and
+                // where the trials agree the band is a line (issue 19: "a gap: all agree
+                // there" explained neither).
+                format!("least to greatest Δq of the {n} trials (a line: all agree)"),
             ));
         }
         if self.run.dq[self.trial].iter().any(|d| d.enforced) {
@@ -688,6 +719,19 @@ mod tests {
             Some("Δq < 0.001 in every cycle of every trial")
         );
         assert_eq!(zero_words(0.002), None);
+    }
+
+    /// Where the trials agree, the band is a line of its least height about their value, not
+    /// a gap; where they differ by more, it is their range (issue 19).
+    #[test]
+    fn a_band_of_no_width_is_a_line() {
+        let lo = [(0.0, 0.0), (1.0, 0.9), (2.0, 0.95)];
+        let hi = [(0.0, 2.0), (1.0, 0.9), (2.0, 1.0)];
+        let (l, h) = widened(&lo, &hi, 0.2);
+        assert_eq!((l[0], h[0]), ((0.0, 0.0), (0.0, 2.0)));
+        assert!((l[1].1 - 0.8).abs() < 1e-12 && (h[1].1 - 1.0).abs() < 1e-12);
+        assert!((l[2].1 - 0.875).abs() < 1e-12 && (h[2].1 - 1.075).abs() < 1e-12);
+        assert!(l.iter().zip(&h).all(|(a, b)| b.1 - a.1 >= 0.2 - 1e-12));
     }
 
     /// The note names the values Δq switches between at most of the law's changes, not the

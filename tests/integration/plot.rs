@@ -159,7 +159,7 @@ fn figures_hold_what_they_should() {
     let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
     let lines = polylines(&dq);
     assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 1);
-    assert!(dq.contains("range of Δq over all 3 trials"));
+    assert!(dq.contains("least to greatest Δq of the 3 trials (a line: all agree)"));
     assert!(dq.contains("law strip (trial 0): Law 1") && dq.contains("law strip (trial 0): Law 3"));
     assert!(dq.contains("are not drawn: from cycle"), "the cut is said");
     let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
@@ -1573,7 +1573,7 @@ fn an_order_and_a_zero_dq_are_drawn() {
     // Alone, the Δq figure has no panel B to refer to.
     assert!(dq.contains("Δq = max q_t − min q_t of trial 0") && !dq.contains("panel B"));
     // All trials agree: no band of their range is drawn, so the legend has none.
-    assert!(!dq.contains("range of Δq"));
+    assert!(!dq.contains("greatest Δq of the"));
     assert!(dq.contains("Δq = 0 in every cycle of every trial"));
     let lines = polylines(&dq);
     let axis = lines
