@@ -326,36 +326,18 @@ fn arrow(
     let ink = rgb(Role::Ink);
     let stroke = ink.stroke_width(width);
     let (base_i, tip_i) = ((base.0 as i32, base.1 as i32), (tip.0 as i32, tip.1 as i32));
-    if dashed {
-        let n = ((len - short - head) / 60.0).floor().max(1.0) as i32;
-        for k in 0..n {
-            let f0 = f64::from(k) / f64::from(n);
-            let f1 = f0 + 0.6 / f64::from(n);
-            let p = |f: f64| {
-                (
-                    (f64::from(a.0) + (base.0 - f64::from(a.0)) * f) as i32,
-                    (f64::from(a.1) + (base.1 - f64::from(a.1)) * f) as i32,
-                )
-            };
-            area.draw(&PathElement::new([p(f0), p(f1)], stroke))
-                .map_err(layout::draw_err)?;
-        }
-    } else {
-        // The shaft in pieces, broken where it crosses a mark.
-        let shaft = len - short - head;
-        let p = |d: f64| ((af.0 + ux * d) as i32, (af.1 + uy * d) as i32);
-        let mut d = 0.0;
-        for &(t0, t1) in crossed.iter().filter(|(t0, _)| *t0 < shaft) {
-            if t0 > d {
-                area.draw(&PathElement::new([p(d), p(t0)], stroke))
-                    .map_err(layout::draw_err)?;
-            }
-            d = d.max(t1);
-        }
-        if d < shaft {
-            area.draw(&PathElement::new([p(d), base_i], stroke))
-                .map_err(layout::draw_err)?;
-        }
+    // The shaft, solid or dashed, in pieces broken where it crosses a mark (one rule for every
+    // leg; issue 19: a plan's dashed later leg started inside a human's ring).
+    let shaft = len - short - head;
+    let p = |d: f64| ((af.0 + ux * d) as i32, (af.1 + uy * d) as i32);
+    for (d0, d1) in shaft_pieces(shaft, &crossed, dashed) {
+        let to = if (d1 - shaft).abs() < 1e-9 {
+            base_i
+        } else {
+            p(d1)
+        };
+        area.draw(&PathElement::new([p(d0), to], stroke))
+            .map_err(layout::draw_err)?;
     }
     area.draw(&Polygon::new(
         vec![side(1.0), tip_i, side(-1.0)],
@@ -363,6 +345,49 @@ fn arrow(
     ))
     .map_err(layout::draw_err)?;
     Ok(())
+}
+
+/// A dashed shaft's pitch and the share of it inked, drawing units.
+const DASH_PITCH: f64 = 60.0;
+const DASH_INK: f64 = 0.6;
+
+/// The stretches of a shaft `shaft` long to ink: all of it, or dashes of [`DASH_PITCH`] if
+/// `dashed`, less the stretches `crossed` (entry and exit distances of the marks it crosses).
+fn shaft_pieces(shaft: f64, crossed: &[(f64, f64)], dashed: bool) -> Vec<(f64, f64)> {
+    let mut open = Vec::new();
+    let mut d = 0.0;
+    let mut gaps: Vec<(f64, f64)> = crossed.to_vec();
+    gaps.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for (t0, t1) in gaps {
+        if t0 > d {
+            open.push((d, t0.min(shaft)));
+        }
+        d = d.max(t1);
+        if d >= shaft {
+            break;
+        }
+    }
+    if d < shaft {
+        open.push((d, shaft));
+    }
+    open.retain(|(a, b)| b > a);
+    if !dashed {
+        return open;
+    }
+    // Dashes at a fixed pitch from the shaft's start, so that a break does not shift them.
+    let n = (shaft / DASH_PITCH).floor().max(1.0);
+    let pitch = shaft / n;
+    let mut v = Vec::new();
+    for k in 0..n as usize {
+        let (a, b) = (k as f64 * pitch, (k as f64 + DASH_INK) * pitch);
+        for &(o0, o1) in &open {
+            let (c0, c1) = (a.max(o0), b.min(o1));
+            if c1 > c0 {
+                v.push((c0, c1));
+            }
+        }
+    }
+    v
 }
 
 impl Panel for StatePanel<'_> {
@@ -662,7 +687,7 @@ fn fraction_note(labels: &[&str]) -> Option<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::{fraction_note, through};
+    use super::{fraction_note, shaft_pieces, through};
 
     /// An arrow finds where it would run through a mark: entering and leaving a disc it
     /// crosses, and none for one it passes by, so that its head stops short and its shaft breaks
@@ -674,6 +699,29 @@ mod tests {
         let (t0, t1) = through((0.0, 0.0), (1.0, 0.0), ((100, 18), 30.0)).expect("crossed");
         assert!((t0 - 76.0).abs() < 1e-9 && (t1 - 124.0).abs() < 1e-9);
         assert!(through((0.0, 0.0), (1.0, 0.0), ((100, 31), 30.0)).is_none());
+    }
+
+    /// Solid and dashed shafts break the same way round the marks they cross, also one that
+    /// starts inside a mark (issue 19: a plan's dashed later leg started inside H2's ring).
+    #[test]
+    fn every_leg_breaks_round_the_marks_it_crosses() {
+        let crossed = [(-20.0, 40.0), (200.0, 260.0)];
+        assert_eq!(
+            shaft_pieces(600.0, &crossed, false),
+            vec![(40.0, 200.0), (260.0, 600.0)]
+        );
+        let dashes = shaft_pieces(600.0, &crossed, true);
+        // Nothing inked inside a mark, and dashes elsewhere at the usual pitch.
+        for &(a, b) in &dashes {
+            assert!(b > a && crossed.iter().all(|&(t0, t1)| b <= t0 || a >= t1));
+        }
+        assert_eq!(dashes.first(), Some(&(60.0, 96.0)));
+        assert!(dashes.contains(&(300.0, 336.0)));
+        assert!(dashes.iter().all(|&(a, _)| a < 600.0));
+        // A shaft crossing nothing: the dashes it always had.
+        let plain = shaft_pieces(600.0, &[], true);
+        assert_eq!(plain.len(), 10);
+        assert_eq!(plain[0], (0.0, 36.0));
     }
 
     /// The "H2@0.25" labels of every state panel are explained (issue 19).
