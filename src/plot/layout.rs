@@ -488,7 +488,7 @@ fn notes_lines(notes: &[String], width: u32) -> Vec<String> {
 }
 
 /// The width a panel letter and its gap take before the caption.
-fn letter_width(letter: Option<&str>) -> i32 {
+pub(crate) fn letter_width(letter: Option<&str>) -> i32 {
     letter.map_or(0, |l| (font::width(l, LETTER) * 1.1 + 40.0) as i32)
 }
 
@@ -498,7 +498,7 @@ fn caption_lines(p: &dyn Panel, letter: Option<&str>, width: u32) -> Vec<String>
     font::wrap(&p.caption(), LABEL, max)
 }
 
-fn caption_height(lines: usize) -> u32 {
+pub(crate) fn caption_height(lines: usize) -> u32 {
     match lines {
         // No caption (a figure's title says it): the chart's own top margin is enough.
         0 => 0,

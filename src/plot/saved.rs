@@ -23,9 +23,6 @@ pub(crate) struct SavedPanel<'r> {
     /// One of panels side by side: its caption names its rule set and generation, and the notes
     /// shared by all go into the figure's footer.
     beside: bool,
-    /// Whether the rows' labels are drawn: beside panels only the first of a row of panels draws
-    /// them (the others keep their room, so that every panel's bars share one scale).
-    labelled: bool,
 }
 
 /// The colours of 0, 1, 2… humans saved: lighter to darker (greyscale order too), the lightest
@@ -116,8 +113,7 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
     let cols = kinds.len().min(3);
     let panels: Vec<SavedPanel> = kinds
         .iter()
-        .enumerate()
-        .map(|(i, k)| {
+        .map(|k| {
             let groups: Vec<(Vec<String>, Option<&RunData>)> = situations
                 .iter()
                 .map(|s| {
@@ -133,7 +129,6 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
                 groups,
                 most,
                 beside: true,
-                labelled: i % cols == 0,
             }
         })
         .collect();
@@ -147,7 +142,17 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
         },
         if differ { COMPARE } else { "" }
     );
-    let cells = chart::lettered(&panels);
+    // A row of panels is drawn as one, its rows' labels once at its left and the panels' bars
+    // in equal columns right of them: every bar on one scale, and no panel keeps an empty
+    // strip where the labels would be (issue 19: a blank strip beside panel b).
+    let letters = ('a'..='z').map(String::from);
+    let lettered: Vec<(String, SavedPanel)> = letters.zip(panels).collect();
+    let rows: Vec<PanelRow> = lettered
+        .chunks(cols)
+        .map(|c| PanelRow { panels: c })
+        .collect();
+    let cells: Vec<(Option<String>, &dyn Panel)> =
+        rows.iter().map(|r| (None, r as &dyn Panel)).collect();
     chart::shared(
         &Title {
             main: title.to_string(),
@@ -155,8 +160,104 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
         },
         &cells,
         &[BESIDE.to_string()],
-        (chart::DOUBLE, cols),
+        (chart::DOUBLE, 1),
     )
+}
+
+/// Saved-rates panels side by side, each with its letter and caption over its bars, the rows'
+/// labels once, at the left (see [`figure`]).
+struct PanelRow<'p, 'r> {
+    panels: &'p [(String, SavedPanel<'r>)],
+}
+
+impl PanelRow<'_, '_> {
+    /// The label column's width and each panel's column width, for a row `width` wide.
+    fn columns(&self, width: u32) -> (u32, u32) {
+        let labels = self.panels.first().map_or(0, |(_, p)| p.label_room());
+        let n = self.panels.len().max(1) as u32;
+        (labels, width.saturating_sub(labels) / n)
+    }
+
+    /// Each panel's caption lines, wrapped in its column (the first's also over the labels).
+    fn captions(&self, width: u32) -> Vec<Vec<String>> {
+        let (labels, col) = self.columns(width);
+        self.panels
+            .iter()
+            .enumerate()
+            .map(|(i, (l, p))| {
+                let w = if i == 0 { labels + col } else { col };
+                let max = f64::from(w)
+                    - 2.0 * f64::from(chart::MARGIN)
+                    - f64::from(chart::letter_width(Some(l)));
+                super::font::wrap(&p.caption(), chart::LABEL, max)
+            })
+            .collect()
+    }
+
+    fn head(&self, width: u32) -> u32 {
+        chart::caption_height(self.captions(width).iter().map(Vec::len).max().unwrap_or(0))
+    }
+}
+
+impl Panel for PanelRow<'_, '_> {
+    fn caption(&self) -> String {
+        String::new()
+    }
+
+    fn chart_height(&self, width: u32) -> u32 {
+        let bars = self
+            .panels
+            .iter()
+            .map(|(_, p)| p.chart_height(width))
+            .max()
+            .unwrap_or(0);
+        self.head(width) + bars
+    }
+
+    fn draw(&self, area: &Area) -> Result<()> {
+        let (w, _) = area.dim_in_pixel();
+        let (labels_w, col) = self.columns(w);
+        let captions = self.captions(w);
+        let (head, body) = area.split_vertically(self.head(w));
+        let (labels, mut rest) = body.split_horizontally(labels_w);
+        let mut x = chart::MARGIN as i32;
+        for (i, ((letter, p), lines)) in self.panels.iter().zip(&captions).enumerate() {
+            head.draw_text(letter, &chart::bold(chart::LETTER).color(&BLACK), (x, 20))
+                .map_err(chart::draw_err)?;
+            chart::text_lines(
+                &head,
+                lines,
+                chart::LABEL,
+                (
+                    x + chart::letter_width(Some(letter)),
+                    20 + ((chart::LETTER - chart::LABEL) * 0.76) as i32,
+                ),
+                &BLACK,
+            )?;
+            x += (if i == 0 { labels_w + col } else { col }) as i32;
+            let (cell, next) = rest.split_horizontally(col);
+            p.draw_bars((i == 0).then_some(&labels), &cell)?;
+            rest = next;
+        }
+        Ok(())
+    }
+
+    fn legend(&self) -> Vec<Entry> {
+        let mut v: Vec<Entry> = Vec::new();
+        for e in self.panels.iter().flat_map(|(_, p)| p.legend()) {
+            if !v.contains(&e) {
+                v.push(e);
+            }
+        }
+        v
+    }
+
+    fn notes(&self) -> Vec<String> {
+        self.panels
+            .iter()
+            .flat_map(|(l, p)| p.notes().into_iter().map(move |n| format!("{l}: {n}")))
+            .collect()
+    }
 }
 
 /// The note on the counts beside the bars and the mark of a count of 0 (in words, not in the
@@ -191,7 +292,6 @@ impl<'r> SavedPanel<'r> {
             runs: sorted,
             most,
             beside: false,
-            labelled: true,
         }
     }
 
@@ -256,42 +356,21 @@ fn trials_by_generation(runs: &[&RunData]) -> (String, bool) {
     (text, all.len() > 1)
 }
 
-impl Panel for SavedPanel<'_> {
-    fn caption(&self) -> String {
-        let (trials, differ) = trials_by_generation(&self.runs);
-        if self.beside {
-            return match self.runs.first() {
-                Some(r) if self.grouping().contains("rule set") => {
-                    format!("Rule set {}. {trials}", r.scenario.layer.rules)
-                }
-                _ => {
-                    let mut c = trials.chars();
-                    c.next()
-                        .map(|f| f.to_uppercase().chain(c).collect())
-                        .unwrap_or_default()
-                }
-            };
-        }
-        let warn = if differ { COMPARE } else { "" };
-        format!(
-            "Fraction of trials by how many humans were saved, {}. {trials}{warn}",
-            self.grouping()
-        )
-    }
-
-    fn chart_height(&self, _width: u32) -> u32 {
-        ((self.span() * f64::from(ROW)) as u32).max(600) + chart::X_AREA
-    }
-
-    fn draw(&self, area: &Area) -> Result<()> {
-        let rows = self.span();
+impl SavedPanel<'_> {
+    /// The width of the rows' labels and their margins.
+    fn label_room(&self) -> u32 {
         let widest = self
             .groups
             .iter()
             .flat_map(|(lines, _)| lines)
             .map(|t| super::font::width(t, chart::TEXT))
             .fold(0.0, f64::max);
-        let (labels, plot) = area.split_horizontally(widest as u32 + 2 * chart::MARGIN);
+        widest as u32 + 2 * chart::MARGIN
+    }
+
+    /// The bars into `plot`, with the rows' labels into `labels` (beside it, as tall) if given.
+    fn draw_bars(&self, labels: Option<&Area>, plot: &Area) -> Result<()> {
+        let rows = self.span();
         // The axis ends at 1.0, its last tick; the counts right of it, in room of their own.
         let (pw, _) = plot.dim_in_pixel();
         let (bars, _) = plot.split_horizontally(pw.saturating_sub(COUNT_ROOM));
@@ -313,17 +392,18 @@ impl Panel for SavedPanel<'_> {
         for (g, (lines, run)) in self.groups.iter().enumerate() {
             // The group's label, beside its bars.
             let mid = self.row_y(g, 0) - (k_n as f64 - 1.0) / 2.0;
-            let (_, y) = chart.backend_coord(&(0.0, mid));
-            let (_, y0) = labels.get_base_pixel();
-            let (w, _) = labels.dim_in_pixel();
-            let x = w as i32 - chart::MARGIN as i32;
-            let step = (chart::TEXT * 1.3) as i32;
-            let top = y - y0 - step * (lines.len() as i32 - 1) / 2;
-            let shown = if self.labelled { &lines[..] } else { &[] };
-            for (i, line) in shown.iter().enumerate() {
-                labels
-                    .draw_text(line, &right, (x, top + step * i as i32))
-                    .map_err(chart::draw_err)?;
+            if let Some(labels) = labels {
+                let (_, y) = chart.backend_coord(&(0.0, mid));
+                let (_, y0) = labels.get_base_pixel();
+                let (w, _) = labels.dim_in_pixel();
+                let x = w as i32 - chart::MARGIN as i32;
+                let step = (chart::TEXT * 1.3) as i32;
+                let top = y - y0 - step * (lines.len() as i32 - 1) / 2;
+                for (i, line) in lines.iter().enumerate() {
+                    labels
+                        .draw_text(line, &right, (x, top + step * i as i32))
+                        .map_err(chart::draw_err)?;
+                }
             }
             let Some(run) = run else {
                 let (zx, zy) = chart.backend_coord(&(0.0, mid));
@@ -386,7 +466,39 @@ impl Panel for SavedPanel<'_> {
         }
         Ok(())
     }
+}
 
+impl Panel for SavedPanel<'_> {
+    fn caption(&self) -> String {
+        let (trials, differ) = trials_by_generation(&self.runs);
+        if self.beside {
+            return match self.runs.first() {
+                Some(r) if self.grouping().contains("rule set") => {
+                    format!("Rule set {}. {trials}", r.scenario.layer.rules)
+                }
+                _ => {
+                    let mut c = trials.chars();
+                    c.next()
+                        .map(|f| f.to_uppercase().chain(c).collect())
+                        .unwrap_or_default()
+                }
+            };
+        }
+        let warn = if differ { COMPARE } else { "" };
+        format!(
+            "Fraction of trials by how many humans were saved, {}. {trials}{warn}",
+            self.grouping()
+        )
+    }
+
+    fn chart_height(&self, _width: u32) -> u32 {
+        ((self.span() * f64::from(ROW)) as u32).max(600) + chart::X_AREA
+    }
+
+    fn draw(&self, area: &Area) -> Result<()> {
+        let (labels, plot) = area.split_horizontally(self.label_room());
+        self.draw_bars(Some(&labels), &plot)
+    }
     fn legend(&self) -> Vec<Entry> {
         let mut v: Vec<Entry> = (0..=self.most)
             .map(|k| {

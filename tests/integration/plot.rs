@@ -437,6 +437,15 @@ fn saved_rates_figure() {
     at.sort_by(f64::total_cmp);
     at.dedup();
     assert_eq!(at.len(), 2, "all at 0: {marks:?}");
+    // The rows' labels take their room once, left of both panels: the panels' zeros are less
+    // than half the figure apart (issue 19: panel b kept an empty strip where labels would be).
+    let width: f64 = doc
+        .root_element()
+        .attribute("viewBox")
+        .and_then(|v| v.split(' ').nth(2))
+        .and_then(|w| w.parse().ok())
+        .expect("a viewBox");
+    assert!(at[1] - at[0] < 0.5 * width - 100.0, "{at:?} in {width}");
     assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
     // A panel per generation, named with its trials; rows named by scenario, not numbered, in
@@ -448,8 +457,8 @@ fn saved_rates_figure() {
             && labels.iter().any(|l| l == "Plans of 2: 3 trials"),
         "{labels:?}"
     );
-    // The rows are labelled once, beside the first panel, and name the paper's figure as the
-    // other figures do; the second panel keeps the room, unlabelled.
+    // The rows are labelled once, left of the first panel, and name the paper's figure as the
+    // other figures do.
     assert_eq!(
         labels.iter().filter(|l| *l == "H1 fast (0.08 m/s)").count(),
         1,
