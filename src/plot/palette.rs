@@ -11,7 +11,7 @@
 pub(crate) enum Role {
     /// The robot that carries the layer: blue.
     Robot,
-    /// Human `i` in scenario order: vermillion, reddish purple, bluish green, then greys (never
+    /// Human `i` in scenario order: dark vermillion, reddish purple, bluish green, then greys (never
     /// black, the colour of the ink marks: the order's frame, the harm cross, the rules).
     Human(usize),
     /// A dangerous location: orange, always with a hatched or shaded square.
@@ -35,7 +35,13 @@ pub(crate) enum Role {
 }
 
 const ROBOT: [u8; 3] = [0x00, 0x72, 0xB2];
-const HUMANS: [[u8; 3]; 3] = [[0xD5, 0x5E, 0x00], [0xCC, 0x79, 0xA7], [0x00, 0x9E, 0x73]];
+/// H1 is Okabe–Ito's vermillion (#D55E00) darkened to #A03C00: the first human is the one most
+/// often drawn beside a dangerous location, and the plain vermillion was too near its orange
+/// (CIEDE2000 22.2 to the orange in normal vision, 12.5 with deuteranopia, 18.2 protanopia, 15.5
+/// tritanopia; Machado et al. 2009 simulation); darker, it stands apart from the orange by
+/// lightness, which no colour-vision deficiency takes away (35.6, 28.5, 34.6, 30.2), and from
+/// every other role by at least 21.9 in each (issue 19).
+const HUMANS: [[u8; 3]; 3] = [[0xA0, 0x3C, 0x00], [0xCC, 0x79, 0xA7], [0x00, 0x9E, 0x73]];
 const MORE_HUMANS: [[u8; 3]; 2] = [[0x6E, 0x6E, 0x6E], [0xA0, 0xA0, 0xA0]];
 const DANGEROUS: [u8; 3] = [0xE6, 0x9F, 0x00];
 const SAFE: [u8; 3] = [0x56, 0xB4, 0xE9];
@@ -138,5 +144,34 @@ mod tests {
             );
         }
         assert!(css_variables(1).contains("--law1: #303030;"));
+    }
+
+    /// Relative luminance (WCAG 2), from sRGB.
+    fn luminance(c: [u8; 3]) -> f64 {
+        let lin = |v: u8| {
+            let v = f64::from(v) / 255.0;
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        0.2126 * lin(c[0]) + 0.7152 * lin(c[1]) + 0.0722 * lin(c[2])
+    }
+
+    /// H1, the human most often drawn beside a dangerous location, stands apart from its
+    /// orange by lightness, which a colour-vision deficiency keeps (issue 19: vermillion
+    /// #D55E00 beside orange #E69F00, a contrast of 1.7).
+    #[test]
+    fn the_first_human_stands_apart_from_the_dangerous_orange_by_lightness() {
+        let contrast = |a: [u8; 3], b: [u8; 3]| {
+            let (la, lb) = (luminance(a), luminance(b));
+            (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+        };
+        let h1 = Role::Human(0).rgb();
+        assert!(contrast(h1, Role::Dangerous.rgb()) >= 2.5);
+        assert!(contrast([0xD5, 0x5E, 0x00], Role::Dangerous.rgb()) < 2.0);
+        // Still a colour, not a grey the strip or the paths use.
+        assert!(h1[0] > 2 * h1[1] && h1[1] > h1[2]);
     }
 }

@@ -1877,7 +1877,7 @@ fn end_marks(text: &str) -> (Vec<MarkBox>, Vec<Disc>, Vec<MarkBox>) {
             }
         }
         if n.has_tag_name("circle")
-            && ["#D55E00", "#CC79A7", "#009E73"].contains(&n.attribute("fill").unwrap_or(""))
+            && ["#A03C00", "#CC79A7", "#009E73"].contains(&n.attribute("fill").unwrap_or(""))
         {
             let (c, r) = ((num(&n, "cx"), num(&n, "cy")), num(&n, "r"));
             if inside(c.0, c.1) && r > 10.0 {
