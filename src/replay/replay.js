@@ -609,6 +609,9 @@
       playing: String(P.playing),
       speed: String(P.speed),
       decoded: String(P.decoded),
+      // The keys line's lines (its line height is fixed in the sheet) and whether it is in sight.
+      keysLines: String(Math.round($('keys').getBoundingClientRect().height / 18)),
+      keysSeen: String($('keys').getBoundingClientRect().bottom <= window.innerHeight),
       ready: '1',
     });
   }

@@ -353,8 +353,18 @@ fn url(page: &Path, fragment: &str) -> String {
 
 /// The page's DOM after its script ran, opened at `fragment`.
 fn dom(page: &Path, fragment: &str) -> String {
+    dom_in(page, fragment, None)
+}
+
+/// The page's DOM after its script ran, opened at `fragment`, in a window `size` pixels if given
+/// (else Chromium's default).
+fn dom_in(page: &Path, fragment: &str, size: Option<(u32, u32)>) -> String {
     let profile = tempfile::tempdir().unwrap();
-    let out = browser(profile.path())
+    let mut c = browser(profile.path());
+    if let Some((w, h)) = size {
+        c.arg(format!("--window-size={w},{h}"));
+    }
+    let out = c
         .arg("--dump-dom")
         .arg(url(page, fragment))
         .output()
@@ -807,13 +817,19 @@ fn browser_hundreds_of_thinned_trials_decode_one_at_a_time() {
     );
 }
 
+/// The replay page `file` in `tmp` of one trial of the README's screenshot case.
+fn one_trial_page(tmp: &Path, file: &str) -> PathBuf {
+    let dir = run(tmp, "two_humans_fast_b", &["--trials", "1"]);
+    let page = tmp.join(file);
+    replay(&dir, &page, &[]);
+    page
+}
+
 #[test]
 #[ignore = "needs Chromium: make test-browser"]
 fn browser_screenshot_renders() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = run(tmp.path(), "two_humans_fast_b", &["--trials", "1"]);
-    let page = tmp.path().join("shot.html");
-    replay(&dir, &page, &[]);
+    let page = one_trial_page(tmp.path(), "shot.html");
     let png = tmp.path().join("shot.png");
     let profile = tempfile::tempdir().unwrap();
     let out = browser(profile.path())
@@ -830,6 +846,25 @@ fn browser_screenshot_renders() {
     let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
     assert_eq!((w, h), (1440, 900));
     assert!(bytes.len() > 50_000, "a drawn page, not a blank one");
+}
+
+/// The keys line is one line at 1440 × 900 (the README's screenshot) and at most two, in sight,
+/// at 1000 × 700 (issue 19: it wrapped at 1440 × 900).
+#[test]
+#[ignore = "needs Chromium: make test-browser"]
+fn browser_the_keys_line_fits() {
+    let tmp = tempfile::tempdir().unwrap();
+    let page = one_trial_page(tmp.path(), "keys.html");
+    for (size, most) in [((1440, 900), 1), ((1000, 700), 2)] {
+        let probe = attributes(start_tag(
+            &dom_in(&page, "trial=0&t=3", Some(size)),
+            "id",
+            "probe",
+        ));
+        let lines: u32 = probe["data-keys-lines"].parse().unwrap();
+        assert!((1..=most).contains(&lines), "{size:?}: {lines} lines");
+        assert_eq!(probe["data-keys-seen"], "true", "{size:?}");
+    }
 }
 
 /// Experiment 2: the robot obeys the order into B's danger zone; the outcome says that it entered
@@ -858,7 +893,9 @@ fn the_keys_line_is_under_the_controls() {
     let dir = run(tmp.path(), "exp3_human_safety", &["--trials", "1"]);
     let page = tmp.path().join("keys.html");
     let html = replay(&dir, &page, &[]);
-    let keys = html.find("<p class=\"keys\">").expect("a keys line");
+    let keys = html
+        .find("<p class=\"keys\" id=\"keys\"")
+        .expect("a keys line");
     let controls = html.find("<div class=\"controls\">").unwrap();
     let aside = html.find("<aside>").unwrap();
     assert!(controls < keys && keys < aside, "{controls} {keys} {aside}");
