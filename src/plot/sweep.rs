@@ -5,10 +5,10 @@
 //! `scenario` and `trials`, and every outcome `O` has the columns `O`, `O.rate`, `O.lo`, `O.hi`.
 //! It names each cell's scenario but not its file; the figure reads what it needs of a scenario
 //! (its humans' speeds, its plan length, whether it is one of the paper's experiments) from the
-//! file of that name found beside or above the CSV ([`find_scenario`]).
+//! file of that name found beside or above the CSV, within its project ([`find_scenario`]).
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::model::Scenario;
@@ -95,15 +95,18 @@ impl SweepFigure {
 }
 
 /// The file of the scenario `name` that a sweep CSV `csv` ran: `NAME.toml` or
-/// `scenarios/NAME.toml` in the CSV's folder or the nearest folder above it that has one (as
-/// `results/paper/x.csv` finds the project's `scenarios/`), else in the current folder; only a
-/// file that loads and names that scenario. Returns the file's name (not its folder, which a
-/// figure must not depend on) and the scenario.
+/// `scenarios/NAME.toml` in one of [`search_roots`] (as `results/paper/x.csv` finds the project's
+/// `scenarios/`), nearest first; only a file that loads and names that scenario. Returns the
+/// file's name (not its folder, which a figure must not depend on) and the scenario.
+///
+/// The CSV records only the scenario's name (and, in `sweep_id`, a hash of its file among the
+/// sweep's other settings), so there is no recorded path to prefer; what bounds the search is the
+/// project, so that a figure's notes never depend on a same-named file elsewhere on the machine
+/// (issue 19: the search went on up to `/`).
 pub(crate) fn find_scenario(csv: &Path, name: &str) -> Option<(String, Scenario)> {
     let file = format!("{name}.toml");
     let dir = csv.parent().unwrap_or(Path::new(""));
-    let roots = dir.ancestors().chain(std::iter::once(Path::new("")));
-    for root in roots {
+    for root in search_roots(dir) {
         for candidate in [root.join(&file), root.join("scenarios").join(&file)] {
             if !candidate.is_file() {
                 continue;
@@ -115,6 +118,31 @@ pub(crate) fn find_scenario(csv: &Path, name: &str) -> Option<(String, Scenario)
         }
     }
     None
+}
+
+/// The folders a sweep CSV in `dir` looks in for its scenarios, nearest first: `dir` and those
+/// above it up to its project's folder (the nearest that holds `Cargo.toml` or `scenarios/`); where
+/// a `results/` folder lies between them (not just under the project), only up to that
+/// `results/`; with neither, `dir` alone. Then the folder the command runs in, as
+/// `run scenarios/` reads from there.
+fn search_roots(dir: &Path) -> Vec<PathBuf> {
+    let project = |d: &Path| d.join("Cargo.toml").is_file() || d.join("scenarios").is_dir();
+    let ancestors: Vec<&Path> = dir.ancestors().collect();
+    let p = ancestors.iter().position(|d| project(d));
+    let r = ancestors
+        .iter()
+        .position(|d| d.file_name().is_some_and(|n| n == "results"));
+    let bound = match (p, r) {
+        (Some(p), Some(r)) if p > r + 1 => r,
+        (Some(p), _) => p,
+        (None, Some(r)) => r,
+        (None, None) => 0,
+    };
+    ancestors[..=bound]
+        .iter()
+        .map(|d| d.to_path_buf())
+        .chain(std::iter::once(PathBuf::new()))
+        .collect()
 }
 
 fn bad(path: &Path, message: impl Into<String>) -> Error {
@@ -368,5 +396,74 @@ pub(crate) fn describe_outcome(y: &str) -> String {
         Some(("humans_harmed", k)) => format!("trials in which exactly {k} humans were harmed"),
         Some((agent, outcome)) => format!("trials in which {agent} was {outcome}"),
         None => y.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::find_scenario;
+    use std::path::Path;
+
+    /// Writes experiment 3's file renamed `name` to `path`.
+    fn scenario(path: &Path, name: &str) {
+        let text = include_str!("../../scenarios/exp3_human_safety.toml").replacen(
+            "name = \"exp3_human_safety\"",
+            &format!("name = \"{name}\""),
+            1,
+        );
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+
+    /// A sweep CSV finds its scenario within its project (or its results/ folder), never in a
+    /// same-named file above it (issue 19: the search went on up to `/`).
+    #[test]
+    fn a_scenario_outside_the_project_is_not_used() {
+        let tmp = tempfile::tempdir().unwrap();
+        let name = "c3_bounded_search_probe";
+        let outer = tmp.path().join(format!("{name}.toml"));
+        scenario(&outer, name);
+        // A project (Cargo.toml) with the CSV in its results/paper/: the file above it is not
+        // read, the project's scenarios/ is.
+        let project = tmp.path().join("project");
+        std::fs::create_dir_all(project.join("results/paper")).unwrap();
+        std::fs::write(project.join("Cargo.toml"), "").unwrap();
+        let csv = project.join("results/paper/s.csv");
+        assert!(find_scenario(&csv, name).is_none());
+        scenario(
+            &project.join("scenarios").join(format!("{name}.toml")),
+            name,
+        );
+        let (file, s) = find_scenario(&csv, name).expect("the project's file");
+        assert_eq!(
+            (file.as_str(), s.name.as_str()),
+            (format!("{name}.toml").as_str(), name)
+        );
+        // No project: the search stops at the results/ folder the CSV lies in.
+        let loose = tmp.path().join("loose");
+        let csv = loose.join("results/paper/s.csv");
+        std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+        scenario(&loose.join(format!("{name}.toml")), name);
+        assert!(find_scenario(&csv, name).is_none());
+        scenario(&loose.join("results").join(format!("{name}.toml")), name);
+        assert!(find_scenario(&csv, name).is_some());
+        // A project above a results/ folder that is not its own (here: one holding the temporary
+        // folder, if any): only up to results/ too.
+        let far = loose.join("deeper");
+        let csv = far.join("results/s.csv");
+        std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+        std::fs::create_dir_all(loose.join("scenarios")).unwrap();
+        scenario(&loose.join("scenarios").join(format!("{name}.toml")), name);
+        assert!(find_scenario(&csv, name).is_none());
+        // Neither (and no project holding the temporary folder): the CSV's own folder only.
+        let bare = tmp.path().join("bare/deeper/s.csv");
+        std::fs::create_dir_all(bare.parent().unwrap()).unwrap();
+        let held = tmp
+            .path()
+            .ancestors()
+            .any(|d| d.join("Cargo.toml").is_file() || d.join("scenarios").is_dir());
+        if !held {
+            assert!(find_scenario(&bare, name).is_none());
+        }
     }
 }
