@@ -1,5 +1,6 @@
 //! The one colour scheme of the figures and the replay page: the Okabe–Ito palette (Okabe & Ito
-//! 2008, colour-blind safe), one colour per role. Roles are also told apart by shape (robot a
+//! 2008, colour-blind safe), one colour per role, its vermillion darkened for H1 so that the
+//! human beside a dangerous location stands apart from that location's orange. Roles are also told apart by shape (robot a
 //! triangle, humans circles, locations squares, alternatives hollow diamonds), so a greyscale
 //! print and a reader who cannot tell two colours apart still see who is who.
 //!
