@@ -151,6 +151,7 @@
   function drawArena() {
     arena.replaceChildren();
     layoutArena();
+    view.places = [];
     const defs = el('defs', {}, arena);
     const head = el('marker', { id: 'arrowhead', viewBox: '0 0 10 10', refX: 8, refY: 5, markerWidth: 7, markerHeight: 7, orient: 'auto-start-reverse', markerUnits: 'strokeWidth' }, defs);
     el('path', { d: 'M0,0 L10,5 L0,10 z', fill: INK }, head);
@@ -187,18 +188,21 @@
       const ordered = META.command && META.command[0] === l.name;
       if (ordered) el('rect', { class: 'order', x: X(x) - FRAME, y: Y(y) - FRAME, width: 2 * FRAME, height: 2 * FRAME, fill: 'none', stroke: INK, 'stroke-width': 2 }, gLocs);
       // The label inside the zone, on the side away from the arena's nearest vertical wall.
+      // placeLabels moves it where it is clear of the others and of the marks.
       const right = x < W / 2;
-      el('text', {
-        class: 'location-label', x: X(x) + (right ? 1 : -1) * (SQUARE + 4), y: Y(y) - Math.max(ALT_AROUND + 8, 0.3 * S), 'text-anchor': right ? 'start' : 'end',
-        'font-size': 14, 'font-weight': 650, fill: dark(c), stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke',
-      }, gLabels).textContent = l.name + (l.dangerous ? ' (dangerous)' : ' (safe)') + (ordered ? ', ordered' : '');
+      const t = el('text', {
+        class: 'location-label', 'font-size': 14, 'font-weight': 650, fill: dark(c), stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke',
+      }, gLabels);
+      t.textContent = l.name + (l.dangerous ? ' (dangerous)' : ' (safe)') + (ordered ? ', ordered' : '');
+      view.places.push({ t, x: X(x), y: Y(y), r: ordered ? FRAME : SQUARE, ux: right ? 0.7 : -0.7, uy: -0.7, first: [X(x) + (right ? SQUARE + 4 : -SQUARE - 4), Y(y) - Math.max(ALT_AROUND + 8, 0.3 * S)], right });
     });
   }
 
-  const view = { trails: [], agents: [], arrow: null, legs: null };
+  const view = { trails: [], agents: [], arrow: null, legs: null, places: [], alts: [], ends: [], points: [] };
 
   function buildTrial(d) {
     for (const g of [gTrails, gPlan, gAgents, gPredicted, gArrow]) g.replaceChildren();
+    for (const v of view.agents) v.label.remove();
     view.trails = d.agents.map((a, i) => {
       const parts = [];
       const cum = new Float64Array(ROWS);
@@ -223,7 +227,7 @@
         el('line', { x1: 0, y1: 0, x2: 2.2 * BODY, y2: 0, stroke: colour(i), 'stroke-width': 3, 'stroke-linecap': 'round' }, body);
         el('circle', { r: BODY, fill: colour(i), stroke: '#fff', 'stroke-width': 1.5 }, body);
       }
-      const label = el('text', { y: -BODY - 6, 'text-anchor': 'middle', 'font-size': 13, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 3.5, 'paint-order': 'stroke' }, g);
+      const label = el('text', { class: 'agent-label', 'data-agent': name, 'font-size': 13, 'font-weight': 650, fill: colour(i), stroke: '#fff', 'stroke-width': 3.5, 'paint-order': 'stroke' }, gLabels);
       return { g, body, label };
     });
   }
@@ -233,6 +237,9 @@
   // predicted outcome of the alternative shown (hovered in the table, else the chosen one).
   function drawPlan(d, c, shown) {
     for (const g of [gPlan, gPredicted, gAltLabels, view.legs]) g.replaceChildren();
+    view.alts = [];
+    view.ends = [];
+    view.points = [];
     const cy = d.cycles[c];
     const row = rowAt(cy.t);
     // The humans' predicted paths: the layer's points at fractions f of the segment from the
@@ -282,19 +289,23 @@
     for (const g of groups) {
       const cx = X(g.x), cy2 = Y(g.y);
       const k = stack.slice(0, META.locations.length).some((m) => Math.abs(m.x - cx) <= 3 && Math.abs(m.y - cy2) <= 3) ? ALT_AROUND : ALT;
-      el('path', {
+      // Its names also as a tooltip, for a label placeLabels finds no room for.
+      el('title', {}, el('path', {
         d: diamond(cx, cy2, k), class: 'alt', 'data-alt': g.labels.join(','), 'data-cx': cx.toFixed(1), 'data-cy': cy2.toFixed(1),
         fill: ALT_FILL, stroke: INK, 'stroke-width': 1.1,
-      }, gPlan);
+      }, gPlan)).textContent = g.labels.join(', ');
       stack.push({ x: cx, y: cy2, r: k });
+      view.points.push({ x: cx, y: cy2 });
+      view.ends.push([cx - k - 0.6, cy2 - k - 0.6, cx + k + 0.6, cy2 + k + 0.6]);
       const label = g.labels.filter((l) => !names.has(l)).join(', ');
       if (label) {
         // Beyond the marker as seen from the robot, where the arrow to it cannot pass.
         let ux = cx - rx, uy = cy2 - ry;
         const n = Math.hypot(ux, uy);
         if (n < 1) { ux = 1; uy = 0; } else { ux /= n; uy /= n; }
-        const lx = cx + ux * (k + 6), ly = cy2 + uy * (k + 6) + (uy > 0.3 ? 10 : uy < -0.3 ? -2 : 4);
-        el('text', { x: lx, y: ly, 'text-anchor': ux > 0.3 ? 'start' : ux < -0.3 ? 'end' : 'middle', 'font-size': 12, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gAltLabels).textContent = label;
+        const t = el('text', { class: 'alt-label', 'font-size': 12, fill: '#3d4556', stroke: '#fff', 'stroke-width': 3, 'paint-order': 'stroke' }, gAltLabels);
+        t.textContent = label;
+        view.alts.push({ t, x: cx, y: cy2, r: k, ux, uy, alt: true });
       }
     }
     const a = cy.alts[shown];
@@ -304,6 +315,7 @@
     const rho = Math.max(7, outer(px, py) + 4);
     el('path', { class: 'predicted-end', 'data-agent': META.agents[0].name, d: 'M' + px + ',' + (py - 2 * rho) + ' L' + (px + 1.732 * rho) + ',' + (py + rho) + ' L' + (px - 1.732 * rho) + ',' + (py + rho) + 'z', fill: 'none', stroke: ROBOT, 'stroke-width': 2 }, gPredicted);
     stack.push({ x: px, y: py, r: 2 * rho });
+    view.ends.push([px - 1.732 * rho - 1, py - 2 * rho - 1, px + 1.732 * rho + 1, py + rho + 1]);
     for (let h = 1; h < META.agents.length; h++) {
       const hx = a[9][2 * (h - 1)], hy = a[9][2 * h - 1];
       const cx = X(hx), cy2 = Y(hy);
@@ -319,6 +331,7 @@
         }
       }
       stack.push({ x: cx, y: cy2, r: r * 1.46 });
+      view.ends.push([cx - r - 1.25, cy2 - r - 1.25, cx + r + 1.25, cy2 + r + 1.25]);
     }
     // A plan's later legs: dashed, from target to target (the first leg is the arrow).
     const steps = a[0].split(' then ');
@@ -341,6 +354,86 @@
     e.setAttribute('x1', x1 + ux * a); e.setAttribute('y1', y1 + uy * a);
     e.setAttribute('x2', x2 - ux * b); e.setAttribute('y2', y2 - uy * b);
     return e;
+  }
+
+  // ---- the map's labels: clear of each other and of the marks --------------------------------
+  // Greedy, in order of importance: the agents' labels, the locations', the alternatives'. Each
+  // takes the first spot round its point (nearest its preferred side first, then one and two
+  // lines further out) whose box, halo included, meets no mark and no label placed before it and
+  // stays off the axes, and, for an alternative's label, lies nearer its own diamond than any
+  // other diamond (so that it names the right one); a label with no such spot is hidden (the alternatives' diamonds carry
+  // their names as a tooltip, the agents are in the table). Sizes are measured once per text.
+  const HALO = 2; // the white outline round a label's letters, and a little air
+  const sizes = new Map();
+  function sizeOf(t) {
+    const key = t.getAttribute('font-size') + '|' + t.textContent;
+    let s = sizes.get(key);
+    if (!s) {
+      t.setAttribute('x', 0); t.setAttribute('y', 0); t.setAttribute('text-anchor', 'start');
+      const b = t.getBBox();
+      s = { dx: b.x - HALO, dy: b.y - HALO, w: b.width + 2 * HALO, h: b.height + 2 * HALO };
+      sizes.set(key, s);
+    }
+    return s;
+  }
+  const meets = (a, b) => a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+  const away = (x, y, b) => Math.hypot(Math.max(b[0] - x, 0, x - b[2]), Math.max(b[1] - y, 0, y - b[3]));
+  // The box of an agent's body (as buildTrial draws it) at (x, y) turned to heading h degrees.
+  function bodyBox(i, x, y, h) {
+    const [x0, x1, yy] = i === 0 ? [-BODY - 1, 1.5 * BODY + 1, 1.1 * BODY + 1] : [-BODY - 1, 2.2 * BODY + 1.5, BODY + 1];
+    const c = Math.cos((-h * Math.PI) / 180), s = Math.sin((-h * Math.PI) / 180);
+    const xs = [], ys = [];
+    for (const [u, w] of [[x0, -yy], [x0, yy], [x1, -yy], [x1, yy]]) { xs.push(x + u * c - w * s); ys.push(y + u * s + w * c); }
+    return [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
+  }
+  function placeLabels(now) {
+    const taken = META.locations.map((l) => {
+      const k = META.command && META.command[0] === l.name ? FRAME + 1 : SQUARE;
+      return [X(l.at[0]) - k, Y(l.at[1]) - k, X(l.at[0]) + k, Y(l.at[1]) + k];
+    });
+    taken.push(...view.ends);
+    now.forEach((p, i) => taken.push(bodyBox(i, X(p.x), Y(p.y), p.h)));
+    // Anywhere in the map's box but on the axes' numbers and names.
+    const vb = arena.viewBox.baseVal;
+    const frame = [0, 0, vb.width, vb.height];
+    taken.push([0, 0, X(0), vb.height], [0, Y(0), vb.width, vb.height]);
+    const items = now.map((p, i) => ({ t: view.agents[i].label, x: X(p.x), y: Y(p.y), r: 1.6 * BODY, ux: 0, uy: -1 }));
+    items.push(...view.places, ...view.alts);
+    for (const it of items) {
+      const others = it.alt ? view.points.filter((q) => Math.abs(q.x - it.x) > 3 || Math.abs(q.y - it.y) > 3) : [];
+      const mine = (b) => others.every((q) => away(q.x, q.y, b) > away(it.x, it.y, b));
+      const s = sizeOf(it.t);
+      const spots = [];
+      if (it.first) spots.push([it.right ? it.first[0] : it.first[0] - s.w, it.first[1] + s.dy]);
+      const dirs = [[1, 0], [-1, 0], [0, -1], [0, 1], [0.7, -0.7], [-0.7, -0.7], [0.7, 0.7], [-0.7, 0.7]]
+        .sort((a, b) => (b[0] * it.ux + b[1] * it.uy) - (a[0] * it.ux + a[1] * it.uy));
+      for (const d of [it.r + 2, it.r + 2 + s.h, it.r + 2 + 2 * s.h]) {
+        for (const [ux, uy] of dirs) {
+          const cx = it.x + ux * d, cy = it.y + uy * d;
+          const y0 = uy > 0.3 ? cy : uy < -0.3 ? cy - s.h : cy - s.h / 2;
+          // Above or below, centred or slid to either side.
+          if (Math.abs(ux) < 0.3) for (const f of [0.5, 0.15, 0.85]) spots.push([cx - f * s.w, y0]);
+          else spots.push([ux > 0 ? cx : cx - s.w, y0]);
+        }
+      }
+      const spot = spots.map(([x0, y0]) => [x0, y0, x0 + s.w, y0 + s.h])
+        .find((b) => b[0] >= frame[0] && b[1] >= frame[1] && b[2] <= frame[2] && b[3] <= frame[3] && !taken.some((m) => meets(m, b)) && mine(b));
+      if (!spot) { it.t.setAttribute('visibility', 'hidden'); continue; }
+      it.t.removeAttribute('visibility');
+      it.t.setAttribute('text-anchor', 'start');
+      it.t.setAttribute('x', (spot[0] - s.dx).toFixed(1));
+      it.t.setAttribute('y', (spot[1] - s.dy).toFixed(1));
+      taken.push(spot);
+    }
+  }
+  // The boxes of the labels shown and of the marks, as the browser lays them out, for the tests
+  // (tests/integration/replay.rs): "kind x0 y0 x1 y1" joined by ';', in the arena's pixels.
+  function boxes(selector) {
+    const o = arena.getBoundingClientRect();
+    return [...arena.querySelectorAll(selector)].filter((e) => e.getAttribute('visibility') !== 'hidden').map((e) => {
+      const b = e.getBoundingClientRect();
+      return [(e.getAttribute('class') || e.tagName).split(' ')[0], ...[b.left - o.left, b.top - o.top, b.right - o.left, b.bottom - o.top].map((v) => v.toFixed(1))].join(' ');
+    }).join(';');
   }
 
   // ---- panel D: the Δq history ---------------------------------------------------------------
@@ -413,7 +506,7 @@
     }, agentLabel(i)));
     // As the figures' legends say it (plot::state, plot::arena), in short.
     item((s) => el('line', { x1: 1, y1: 7, x2: 21, y2: 7, stroke: GREY, 'stroke-width': 1.6 }, s), 'predicted path');
-    item((s) => el('path', { d: diamond(11, 7, 6), fill: ALT_FILL, stroke: INK }, s), 'alternative');
+    item((s) => el('path', { d: diamond(11, 7, 6), fill: ALT_FILL, stroke: INK }, s), 'alternative (hover: its name)');
     item((s) => el('path', { d: 'M11,1 L17,12 L5,12z', fill: 'none', stroke: ROBOT, 'stroke-width': 1.4 }, s), "outlined: robot's predicted end");
     item((s) => {
       el('circle', { cx: 11, cy: 7, r: 4.5, fill: 'none', stroke: INK, 'stroke-width': 1.4 }, s);
@@ -551,6 +644,7 @@
       a.dataset.state = state;
       probe.appendChild(a);
     });
+    placeLabels(now);
     // The arrow from the robot to its target after this cycle.
     const r = now[0];
     const tgt = cy.target;
@@ -612,6 +706,8 @@
       // The keys line's lines (its line height is fixed in the sheet) and whether it is in sight.
       keysLines: String(Math.round($('keys').getBoundingClientRect().height / 18)),
       keysSeen: String($('keys').getBoundingClientRect().bottom <= window.innerHeight),
+      labelBoxes: boxes('text.location-label, text.agent-label, text.alt-label'),
+      markBoxes: boxes('rect.location, rect.order, path.alt, [data-agent] > g, #predicted > *'),
       ready: '1',
     });
   }

@@ -986,3 +986,62 @@ fn a_missing_scenario_file_is_named_as_a_file_with_a_hint() {
         .code(2)
         .stderr(contains("did you mean scenarios/exp3_human_safety.toml"));
 }
+
+/// The boxes "kind x0 y0 x1 y1;…" the page writes to the probe's `attr`.
+fn probe_boxes(probe: &HashMap<String, String>, attr: &str) -> Vec<(String, [f64; 4])> {
+    probe[attr]
+        .split(';')
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            let v: Vec<&str> = s.split(' ').collect();
+            let n: Vec<f64> = v[1..].iter().map(|x| x.parse().unwrap()).collect();
+            (v[0].to_string(), [n[0], n[1], n[2], n[3]])
+        })
+        .collect()
+}
+
+/// On the map the labels shown keep clear of each other and of the marks (locations, diamonds,
+/// agents, predicted ends), as the browser lays them out, at the page's two checked sizes and at
+/// several moments (issue 19: at 1000 × 700 "H2@0.25" ran over "B (dangerous)"). The agents' and
+/// the locations' labels are all shown at 1440 × 900, and most labels at 1000 × 700.
+#[test]
+#[ignore = "needs Chromium: make test-browser"]
+fn browser_the_map_labels_keep_clear() {
+    let tmp = tempfile::tempdir().unwrap();
+    let page = one_trial_page(tmp.path(), "labels.html");
+    // Less than half a pixel of touching is rounding.
+    let meets = |a: &[f64; 4], b: &[f64; 4]| {
+        a[0] + 0.5 < b[2] && b[0] + 0.5 < a[2] && a[1] + 0.5 < b[3] && b[1] + 0.5 < a[3]
+    };
+    for size in [(1000, 700), (1440, 900)] {
+        for t in [0.0, 3.0, 8.0, 20.0, 60.0] {
+            let fragment = format!("trial=0&t={t}");
+            let probe = attributes(start_tag(
+                &dom_in(&page, &fragment, Some(size)),
+                "id",
+                "probe",
+            ));
+            let labels = probe_boxes(&probe, "data-label-boxes");
+            let marks = probe_boxes(&probe, "data-mark-boxes");
+            assert!(marks.len() >= 5, "{size:?} t={t}: marks {marks:?}");
+            for (i, (a, ab)) in labels.iter().enumerate() {
+                for (b, bb) in &labels[i + 1..] {
+                    assert!(!meets(ab, bb), "{size:?} t={t}: {a} {ab:?} over {b} {bb:?}");
+                }
+                for (m, mb) in &marks {
+                    assert!(!meets(ab, mb), "{size:?} t={t}: {a} {ab:?} over {m} {mb:?}");
+                }
+            }
+            let shown = |kind: &str| labels.iter().filter(|(k, _)| k == kind).count();
+            if size.0 == 1440 {
+                assert_eq!(shown("agent-label"), 3, "{size:?} t={t}: {labels:?}");
+                assert_eq!(shown("location-label"), 2, "{size:?} t={t}: {labels:?}");
+            }
+            assert!(
+                labels.len() >= 5,
+                "{size:?} t={t}: only {} labels shown",
+                labels.len()
+            );
+        }
+    }
+}
