@@ -30,8 +30,9 @@ pub(crate) enum Role {
     /// (Law 1) to light (none), so that no law shares a colour with a role; a strip of laws
     /// also names each law in words.
     Law(u8),
-    /// Series `i` of a rate figure (sweeps, q(d)): black, sky blue, grey, then again; series
-    /// also differ by marker shape and size.
+    /// Series `i` of a rate figure (sweeps, q(d)): black (the rates' ink), dark purple, pure
+    /// blue, then again: no other role's colour (issue 19: series 2 wore the safe location's
+    /// sky blue); series also differ by marker shape and size.
     Series(usize),
 }
 
@@ -49,7 +50,12 @@ const SAFE: [u8; 3] = [0x56, 0xB4, 0xE9];
 const ALTERNATIVE: [u8; 3] = [0xF0, 0xE4, 0x42];
 const INK: [u8; 3] = [0x00, 0x00, 0x00];
 const GREY: [u8; 3] = [0x6E, 0x6E, 0x6E];
-const SERIES: [[u8; 3]; 3] = [[0x00, 0x00, 0x00], [0x56, 0xB4, 0xE9], [0x8C, 0x8C, 0x8C]];
+/// The two colours after black picked as far as may be from every role's and from white, in
+/// normal vision and simulated deuteranopia, protanopia and tritanopia (Machado et al. 2009):
+/// dark purple #4B0069 is at least CIEDE2000 19.0 from every role (nearest: Law 1's grey in
+/// tritanopia, the robot's blue 19.7 in deuteranopia), blue #0F00D2 at least 14.9 (the robot in
+/// protanopia), and 14.9 from the purple; shapes tell them apart where colours come near.
+const SERIES: [[u8; 3]; 3] = [[0x00, 0x00, 0x00], [0x4B, 0x00, 0x69], [0x0F, 0x00, 0xD2]];
 /// No law, Law 1, Law 2, Law 3.
 const LAWS: [[u8; 3]; 4] = [
     [0xEE, 0xEE, 0xEE],
@@ -145,6 +151,37 @@ mod tests {
             );
         }
         assert!(css_variables(1).contains("--law1: #303030;"));
+    }
+
+    /// A rate figure's series after the first (black, the rates' ink) wear no role's colour, nor
+    /// one near it (issue 19: series 2 was the safe location's sky blue).
+    #[test]
+    fn the_series_wear_no_roles_colour() {
+        let mut roles = vec![
+            Role::Robot,
+            Role::Dangerous,
+            Role::Safe,
+            Role::Alternative,
+            Role::Ink,
+            Role::Grey,
+        ];
+        roles.extend((0..5).map(Role::Human));
+        roles.extend((0..=3).map(Role::Law));
+        let far = |a: [u8; 3], b: [u8; 3]| {
+            a.iter()
+                .zip(b)
+                .map(|(&x, y)| (f64::from(x) - f64::from(y)).powi(2))
+                .sum::<f64>()
+                .sqrt()
+                > 60.0
+        };
+        for i in 1..SERIES.len() {
+            let c = Role::Series(i).rgb();
+            for r in &roles {
+                assert!(far(c, r.rgb()), "series {i} is near {r:?}'s colour");
+            }
+        }
+        assert_eq!(Role::Series(0).rgb(), Role::Ink.rgb());
     }
 
     /// Relative luminance (WCAG 2), from sRGB.
