@@ -15,10 +15,11 @@ run: build
 
 ## Run the paper scenarios with the paper's trial counts (5; 10 for the equal-speed case, as in
 ## the files) and draw every results figure into results/figures/: each experiment's panels B, C,
-## D alone (one column, 85 mm) and as one lettered figure (two columns, 174 mm: B and C side by
-## side, D under them), fig. 9 side by side, the rule sets' rates, the two sweeps (re-run here:
-## see the grids' densities in sweeps/*.toml). Everything is seeded, so running it twice gives
-## byte-identical files.
+## D alone (B and C two columns, 174 mm, with the legend beside; D one column, 85 mm) and as one
+## lettered figure (174 mm: B and C side by side, D under them), fig. 9 side by side, the rule
+## sets' rates, the two sweeps (re-run here: see the grids' densities in sweeps/*.toml); the
+## README's Figures section lists every print size. Everything is seeded, so running it twice
+## gives byte-identical files.
 figures: build
 	rm -rf results/paper results/figures
 	$(BIN) run scenarios/ --out results/paper
