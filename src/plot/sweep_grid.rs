@@ -28,6 +28,13 @@ const VIRIDIS: [(u8, u8, u8); 9] = [
     (0xFD, 0xE7, 0x25),
 ];
 
+/// A cell's 95 % Wilson interval in whole per cent ("0–2%", no space before the sign): short
+/// enough for a cell at print size with air either side, where "0.000–0.019" would not fit.
+fn interval(p: &Point) -> String {
+    let pc = |v: f64| (v * 100.0).round();
+    format!("{}–{}%", pc(p.lo), pc(p.hi))
+}
+
 /// The colour of a rate in [0, 1]: viridis, linear between its stops.
 fn colour(rate: f64) -> RGBColor {
     let r = rate.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
@@ -46,8 +53,9 @@ fn dark(c: RGBColor) -> bool {
 /// The rates the key shows.
 const KEY: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 
-/// A row's height, in drawing units.
-const ROW: u32 = 170;
+/// A row's height, in drawing units: two lines of text (the count and its interval) clear of the
+/// paper's frame inside the cell.
+const ROW: u32 = 260;
 
 /// The paper's cell's frame width.
 const FRAME: u32 = 16;
@@ -136,7 +144,12 @@ impl Panel for GridPanel<'_> {
             outline(area, [(x0, y0), (x1, y1)], WHITE, 4)?;
             let ink = if dark(c) { WHITE } else { BLACK };
             let style = layout::font(layout::TEXT).color(&ink).pos(centred);
-            area.draw_text(&p.count.to_string(), &style, to((i, j)))
+            // The count over its 95 % Wilson interval, one line each about the cell's centre.
+            let (cx, cy) = to((i, j));
+            let half = (layout::TEXT * layout::LINE / 2.0).round() as i32;
+            area.draw_text(&p.count.to_string(), &style, (cx, cy - half))
+                .map_err(layout::draw_err)?;
+            area.draw_text(&interval(p), &style, (cx, cy + half))
                 .map_err(layout::draw_err)?;
         }
         for (j, p, paper) in &self.cells {
@@ -257,7 +270,7 @@ fn notes(fig: &SweepFigure) -> Vec<String> {
         .map(|p| format!(" (at {} of {}: {:.3}–{:.3})", p.count, p.trials, p.lo, p.hi))
         .unwrap_or_default();
     let mut notes = vec![format!(
-        "{per}, a cell at each pair of values run and none elsewhere; its colour is the rate of {}, its number the trials counted. Each cell's 95 % Wilson interval is in the sweep file{example}.",
+        "{per}, a cell at each pair of values run and none elsewhere; its colour is the rate of {}, its number the trials counted, and under it the 95 % Wilson interval of that rate in whole per cent (in the sweep file to three places{example}).",
         super::sweep::describe_outcome(&fig.y)
     )];
     notes.extend(sweep_rates::paper_note(fig, "Framed"));
@@ -283,6 +296,16 @@ mod tests {
         assert_eq!((mid.0, mid.1, mid.2), (0x46, 0x17, 0x68));
         assert!(dark(colour(0.0)) && !dark(colour(1.0)));
         assert_eq!(number("5.0"), "5");
+        let cell = |count, lo, hi| Point {
+            x: 0.0,
+            count,
+            trials: 200,
+            rate: 0.0,
+            lo,
+            hi,
+        };
+        assert_eq!(interval(&cell(0, 0.0, 0.0188)), "0–2%");
+        assert_eq!(interval(&cell(200, 0.9812, 1.0)), "98–100%");
         assert_eq!(number("asimov"), "asimov");
     }
 }

@@ -1045,7 +1045,8 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
 }
 
 /// `--grid`: a cell exactly where one ran (none for a cell missing from the file), coloured by
-/// its rate on the viridis scale (0 dark, 1 yellow) and numbered with its count; the paper's cell
+/// its rate on the viridis scale (0 dark, 1 yellow) and numbered with its count over its
+/// interval; the paper's cell
 /// (plans of 1, H2 at 0.08 m/s) framed and named; without a `--by` key for the rows, or for run
 /// folders, a clear error (exit 2).
 #[test]
@@ -1092,6 +1093,10 @@ fn a_grid_draws_a_cell_only_where_one_ran() {
         3,
         "two cells of 2 of 2 and the row of plans of 2: {words:?}"
     );
+    // Under each count its 95 % Wilson interval in whole per cent: 0 of 2 is 0–66 %, 2 of 2
+    // 34–100 % (issue 19: the intervals were only in the sweep file).
+    let shown = |w: &str| words.iter().filter(|x| *x == w).count();
+    assert_eq!((shown("0–66%"), shown("34–100%")), (3, 2), "{words:?}");
     assert!(!words.iter().any(|w| w == "a"), "one panel, not lettered");
     let all = words.join(" ");
     assert!(all.contains("the paper's setting (framed)"), "{all}");
