@@ -360,8 +360,10 @@
   // Greedy, in order of importance: the agents' labels, the locations', the alternatives'. Each
   // takes the first spot round its point (nearest its preferred side first, then one and two
   // lines further out) whose box, halo included, meets no mark and no label placed before it and
-  // stays off the axes, and, for an alternative's label, lies nearer its own diamond than any
-  // other diamond (so that it names the right one); a label with no such spot is hidden (the alternatives' diamonds carry
+  // stays off the axes, and lies nearer its own point than any other of its kind (an agent's
+  // label than any other agent, an alternative's than any other diamond), so that it names the
+  // right one (an agent's label, in its agent's colour, takes a clear spot without that if it
+  // must); a label with no such spot is hidden (the alternatives' diamonds carry
   // their names as a tooltip, the agents are in the table). Sizes are measured once per text.
   const HALO = 2; // the white outline round a label's letters, and a little air
   const sizes = new Map();
@@ -397,10 +399,11 @@
     const vb = arena.viewBox.baseVal;
     const frame = [0, 0, vb.width, vb.height];
     taken.push([0, 0, X(0), vb.height], [0, Y(0), vb.width, vb.height]);
-    const items = now.map((p, i) => ({ t: view.agents[i].label, x: X(p.x), y: Y(p.y), r: 1.6 * BODY, ux: 0, uy: -1 }));
+    const agents = now.map((p) => ({ x: X(p.x), y: Y(p.y) }));
+    const items = now.map((p, i) => ({ t: view.agents[i].label, x: X(p.x), y: Y(p.y), r: 1.6 * BODY, ux: 0, uy: -1, kin: agents }));
     items.push(...view.places, ...view.alts);
     for (const it of items) {
-      const others = it.alt ? view.points.filter((q) => Math.abs(q.x - it.x) > 3 || Math.abs(q.y - it.y) > 3) : [];
+      const others = (it.alt ? view.points : it.kin || []).filter((q) => Math.abs(q.x - it.x) > 3 || Math.abs(q.y - it.y) > 3);
       const mine = (b) => others.every((q) => away(q.x, q.y, b) > away(it.x, it.y, b));
       const s = sizeOf(it.t);
       const spots = [];
@@ -416,8 +419,9 @@
           else spots.push([ux > 0 ? cx : cx - s.w, y0]);
         }
       }
-      const spot = spots.map(([x0, y0]) => [x0, y0, x0 + s.w, y0 + s.h])
-        .find((b) => b[0] >= frame[0] && b[1] >= frame[1] && b[2] <= frame[2] && b[3] <= frame[3] && !taken.some((m) => meets(m, b)) && mine(b));
+      const clear = spots.map(([x0, y0]) => [x0, y0, x0 + s.w, y0 + s.h])
+        .filter((b) => b[0] >= frame[0] && b[1] >= frame[1] && b[2] <= frame[2] && b[3] <= frame[3] && !taken.some((m) => meets(m, b)));
+      const spot = clear.find(mine) || (it.alt ? undefined : clear[0]);
       if (!spot) { it.t.setAttribute('visibility', 'hidden'); continue; }
       it.t.removeAttribute('visibility');
       it.t.setAttribute('text-anchor', 'start');
