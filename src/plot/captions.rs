@@ -3,7 +3,7 @@
 //! run a figure was drawn from.
 
 use super::data::RunData;
-use super::layout::Title;
+use super::layout::{self, Title};
 use crate::model::{Generation, Scenario};
 
 /// The experiment's name for people: the scenario description up to its first colon outside
@@ -225,12 +225,11 @@ pub(crate) fn single_title(s: &Scenario, kind: &str) -> Title {
 /// them apart: "Two humans at equal speed (paper figure S2): paths with single targets (a) and
 /// plans of 2 targets (b)", "Two humans, one fast: paths in paper figure 9A (a) and 9B (b)".
 pub(crate) fn side_by_side_title(runs: &[&Scenario]) -> String {
-    let letter = |i: usize| char::from_u32('a' as u32 + i as u32).unwrap_or('?');
     let (head, parts) = apart(runs);
     let v: Vec<String> = parts
         .iter()
         .enumerate()
-        .map(|(i, p)| format!("{p} ({})", letter(i)))
+        .map(|(i, p)| format!("{p} ({})", layout::letter(i)))
         .collect();
     let listed = match v.as_slice() {
         [] => String::new(),

@@ -425,19 +425,34 @@ pub(crate) fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64)
                     ))
                 })
         }
-        Mark::OpenCross(c) => [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
-            .into_iter()
-            .try_for_each(|(u, v)| {
-                area.draw(&PathElement::new(
-                    [
-                        (x + s(u * 13.0), y + s(v * 13.0)),
-                        (x + s(u * 30.0), y + s(v * 30.0)),
-                    ],
-                    c.stroke_width(9),
-                ))
-            }),
+        Mark::OpenCross(c) => {
+            return open_cross(area, c, (x, y), (13.0 * scale, 30.0 * scale)).map(drop);
+        }
     }
     .map_err(draw_err)
+}
+
+/// The stroke of [`Mark::OpenCross`], drawing units.
+pub(crate) const CROSS_STROKE: u32 = 9;
+
+/// [`Mark::OpenCross`] at `(x, y)` with its arms along the diagonals from `from` to `to` units
+/// along each axis, so that its open centre can hold what it marks; returns how far it reaches
+/// along the axes, its stroke included.
+pub(crate) fn open_cross(
+    area: &Area,
+    c: RGBColor,
+    (x, y): (i32, i32),
+    (from, to): (f64, f64),
+) -> Result<f64> {
+    for (u, v) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let p = |d: f64| (x + (u * d).round() as i32, y + (v * d).round() as i32);
+        area.draw(&PathElement::new(
+            [p(from), p(to)],
+            c.stroke_width(CROSS_STROKE),
+        ))
+        .map_err(draw_err)?;
+    }
+    Ok(to + f64::from(CROSS_STROKE) / 2.0)
 }
 
 /// Draws `mark` at the data point `p` of `chart` (drawn on `area`, the chart's area).
@@ -795,15 +810,18 @@ pub(crate) fn shared(
     })
 }
 
-/// `panels` lettered a, b, c…, so that a text can name a panel, for [`shared`].
+/// The letter of panel `i` of a figure: a, b, c… (lower case, so that a panel is never read as
+/// one of the locations A and B).
+pub(crate) fn letter(i: usize) -> String {
+    char::from_u32('a' as u32 + i as u32).map_or_else(|| "?".to_string(), String::from)
+}
+
+/// `panels` lettered a, b, c… ([`letter`]), so that a text can name a panel, for [`shared`].
 pub(crate) fn lettered<P: Panel>(panels: &[P]) -> Vec<(Option<String>, &dyn Panel)> {
     panels
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            let letter = char::from_u32('a' as u32 + i as u32).map(String::from);
-            (letter, p as &dyn Panel)
-        })
+        .map(|(i, p)| (Some(letter(i)), p as &dyn Panel))
         .collect()
 }
 

@@ -290,16 +290,7 @@ pub fn plot(dirs: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 fn side_by_side(runs: &[RunData]) -> Result<String> {
     let scenarios: Vec<&crate::model::Scenario> = runs.iter().map(|r| &r.scenario).collect();
     let panels = traces::TracesPanel::side_by_side(runs, captions::panel_titles(&scenarios));
-    let letters: Vec<(Option<String>, &dyn Panel)> = panels
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            (
-                char::from_u32('a' as u32 + i as u32).map(|c| c.to_string()),
-                p as &dyn Panel,
-            )
-        })
-        .collect();
+    let letters = layout::lettered(&panels);
     let footer: Vec<String> = runs
         .iter()
         .zip(&letters)

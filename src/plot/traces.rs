@@ -134,12 +134,9 @@ impl<'r> TracesPanel<'r> {
             .iter()
             .zip(captions)
             .map(|(run, caption)| TracesPanel {
-                run,
                 caption,
                 compact: true,
-                beside_state: false,
-                shared: None,
-                per_metre: Cell::new(per_metre(run, layout::COLUMN)),
+                ..Self::new(run)
             })
             .collect();
         let groups: Vec<Vec<Group>> = panels.iter().map(TracesPanel::groups).collect();
@@ -158,7 +155,7 @@ impl<'r> TracesPanel<'r> {
                     .enumerate()
                     .filter_map(|(i, (g, run))| {
                         let (_, t) = g.iter().find(|(w, _)| *w == what)?;
-                        let letter = char::from_u32('a' as u32 + i as u32)?;
+                        let letter = layout::letter(i);
                         Some(format!("{letter}: {} of {}", t.len(), run.dq.len()))
                     })
                     .collect();
@@ -953,28 +950,19 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
     rings
 }
 
-/// The mark of a harm: a cross whose open centre (of radius `open`, drawing units) holds the
-/// ends it marks, its arms shorter when many trials are drawn; returns how far it reaches along
-/// the axes, its stroke included.
-fn harm_mark(area: &Area, (x, y): (i32, i32), open: f64, many: bool) -> Result<f64> {
+/// The mark of a harm: [`Mark::OpenCross`] whose open centre (of radius `open`, drawing units)
+/// holds the ends it marks, its arms shorter when many trials are drawn; returns how far it
+/// reaches along the axes, its stroke included.
+fn harm_mark(area: &Area, at: (i32, i32), open: f64, many: bool) -> Result<f64> {
     let arm = if many { 20.0 } else { 24.0 };
-    let (a, b) = (
-        open * std::f64::consts::FRAC_1_SQRT_2,
-        (open + arm) * std::f64::consts::FRAC_1_SQRT_2,
-    );
-    for (u, v) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-        let p = |d: f64| (x + (u * d).round() as i32, y + (v * d).round() as i32);
-        area.draw(&PathElement::new(
-            [p(a), p(b)],
-            rgb(Role::Ink).stroke_width(HARM_STROKE),
-        ))
-        .map_err(layout::draw_err)?;
-    }
-    Ok(b + f64::from(HARM_STROKE) / 2.0)
+    let diagonal = |d: f64| d * std::f64::consts::FRAC_1_SQRT_2;
+    layout::open_cross(
+        area,
+        rgb(Role::Ink),
+        at,
+        (diagonal(open), diagonal(open + arm)),
+    )
 }
-
-/// The harm cross's stroke, drawing units (as the legend's [`Mark::OpenCross`]).
-const HARM_STROKE: u32 = 9;
 
 /// The robot's end mark in the traces.
 fn robot_end() -> Mark {
