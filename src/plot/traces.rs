@@ -13,6 +13,7 @@ use plotters::prelude::*;
 use super::arena;
 use super::captions;
 use super::data::RunData;
+use super::font;
 use super::layout::{self, Area, Entry, Mark, Panel, TEXT, entry, rgb};
 use super::palette::Role;
 use super::placer::{Mode, Placer};
@@ -299,14 +300,10 @@ impl<'r> TracesPanel<'r> {
     }
 
     /// The robot's ends of the drawn trials in groups that one triangle marks (at `per_metre`
-    /// drawing units to the metre), so that triangles never merge into a blob and can be
-    /// counted: an end within a triangle's width (its outline included) of a group's first
-    /// end, along both axes, joins it; as the triangle is wider than tall, marks of groups so
-    /// far apart never overlap.
+    /// drawing units to the metre), so that triangles never merge into a blob and each count
+    /// reads as its triangle's: an end within [`end_room`] of a group's first end
+    /// joins it, so that drawn triangles lie at least that far apart.
     fn robot_ends(&self, per_metre: f64) -> Vec<EndGroup> {
-        // The white outline is 3 units wide, half of it outside.
-        let width = 2.0 * layout::half_width(robot_end()) * END_SCALE + 3.0;
-        let within = width / per_metre;
         let ends: Vec<(f64, f64)> = self
             .run
             .traces
@@ -314,7 +311,7 @@ impl<'r> TracesPanel<'r> {
             .take(self.drawn())
             .map(|tr| tr[0][tr[0].len() - 1])
             .collect();
-        near_groups(&ends, within)
+        near_groups(&ends, end_room(per_metre))
     }
 
     /// Whether a triangle stands for more than one trial's end.
@@ -436,12 +433,9 @@ impl Panel for TracesPanel<'_> {
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
         let mut chart = arena::arena(area, s)?;
-        // Drawing units to a metre, as drawn.
-        let metre = {
-            let (x0, _) = chart.backend_coord(&(0.0, 0.0));
-            let (x1, _) = chart.backend_coord(&(1.0, 0.0));
-            f64::from((x1 - x0).max(1))
-        };
+        // Drawing units to a metre, as the legend has it (the layout asked `chart_height` with
+        // this width).
+        let metre = per_metre(self.run, area.dim_in_pixel().0);
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
         let groups = self.groups();
@@ -672,9 +666,10 @@ impl Panel for TracesPanel<'_> {
             }
         }
         if self.shared_ends() {
+            let d = end_room(self.per_metre.get());
             v.push(entry(
                 robot_end(),
-                "the robot's end; ×n: n trials end within a triangle's width",
+                format!("the robot's end; ×n: n trials end within {d:.2} m of it"),
             ));
         }
         for i in 0..s.humans.len() {
@@ -972,6 +967,8 @@ fn robot_end() -> Mark {
 /// The scale of the robot's end mark, and of a human's.
 const END_SCALE: f64 = 0.9;
 const HUMAN_SCALE: f64 = 0.8;
+/// The gap beside a count of trials that keeps it apart from a neighbouring one, drawing units.
+const COUNT_GAP: f64 = 24.0;
 /// The dotted robot path's width, drawing units.
 const DOTTED: u32 = 18;
 
@@ -985,6 +982,21 @@ fn per_metre(run: &RunData, width: u32) -> f64 {
     layout::plot_width(width) / run.scenario.arena.width
 }
 
+/// The least distance between two drawn end triangles (metres, at `per_metre` drawing units to
+/// the metre): the widest count a panel can show ("×20", for [`DRAWN_TRIALS`]) and a gap, so
+/// that a count beside its triangle is read as its own and not a neighbour's, alike in every
+/// panel of a scale; rounded up to the centimetre, so that the legend states the distance the
+/// grouping uses.
+fn end_room(per_metre: f64) -> f64 {
+    let count = font::width(&widest_count(), TEXT) + COUNT_GAP;
+    (count / per_metre * 100.0).ceil() / 100.0
+}
+
+/// The widest count of trials beside a mark.
+fn widest_count() -> String {
+    format!("×{DRAWN_TRIALS}")
+}
+
 /// Points near each other, marked by one mark: the group's first point (where its mark goes)
 /// and every point within `within` of it (metres), that first one included.
 struct EndGroup {
@@ -993,15 +1005,14 @@ struct EndGroup {
 }
 
 /// `points` in groups: each joins the first group whose first point lies within `within` of
-/// it along both axes, else starts one; so groups' marks lie at least `within` apart along one
-/// axis (marks that size never overlap), and each point within `within` of its group's mark
-/// along both.
+/// it (metres), else starts one; so groups' first points (where their marks go) lie at least
+/// `within` apart, and each point within `within` of its group's.
 fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
     let mut groups: Vec<EndGroup> = Vec::new();
     for &p in points {
         match groups
             .iter_mut()
-            .find(|g| (g.at.0 - p.0).abs().max((g.at.1 - p.1).abs()) < within)
+            .find(|g| (g.at.0 - p.0).hypot(g.at.1 - p.1) < within)
         {
             Some(g) => g.members.push(p),
             None => groups.push(EndGroup {
@@ -1016,6 +1027,36 @@ fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        /// Robot ends grouped for their triangles: no two triangles nearer than the legend's
+        /// distance, which leaves room for a count between them at the chart's scale, and every
+        /// trial's end within that distance of its triangle (issue 19: "×2 ×8 ×6" on
+        /// triangles 0.06–0.1 m apart).
+        #[test]
+        fn end_triangles_stand_a_count_apart_and_hold_their_ends(
+            ends in proptest::collection::vec((0.0f64..3.0, 0.0f64..2.5), 1..=DRAWN_TRIALS),
+            per_metre in 200.0f64..1500.0,
+        ) {
+            let d = end_room(per_metre);
+            let count = font::width(&widest_count(), TEXT);
+            proptest::prop_assert!(d * per_metre >= count + COUNT_GAP);
+            proptest::prop_assert!(((d * 100.0).round() - d * 100.0).abs() < 1e-9);
+            let groups = near_groups(&ends, d);
+            let members: usize = groups.iter().map(|g| g.members.len()).sum();
+            proptest::prop_assert_eq!(members, ends.len());
+            for (i, g) in groups.iter().enumerate() {
+                let shown = font::width(&format!("×{}", g.members.len()), TEXT);
+                proptest::prop_assert!(shown <= count + 1e-9);
+                for m in &g.members {
+                    proptest::prop_assert!((m.0 - g.at.0).hypot(m.1 - g.at.1) < d);
+                }
+                for h in &groups[i + 1..] {
+                    proptest::prop_assert!((h.at.0 - g.at.0).hypot(h.at.1 - g.at.1) >= d);
+                }
+            }
+        }
+    }
 
     /// Every outcome's line style has a legend sample of its own, and the styles but the first
     /// are opaque, so that overlapping paths of two styles do not blend (issue 19: translucent
@@ -1087,7 +1128,7 @@ mod tests {
         for (i, g) in groups.iter().enumerate() {
             assert!(g.members.iter().all(|m| (m.0 - g.at.0).abs() < 0.05));
             for h in &groups[i + 1..] {
-                assert!((h.at.0 - g.at.0).abs().max((h.at.1 - g.at.1).abs()) >= 0.05);
+                assert!((h.at.0 - g.at.0).hypot(h.at.1 - g.at.1) >= 0.05);
             }
         }
         let chain: Vec<(usize, (f64, f64))> =
