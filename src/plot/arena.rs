@@ -143,9 +143,28 @@ pub(crate) fn label_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) 
         if s.command == Some(i) {
             text.push_str(", ordered");
         }
-        let c = rgb(role);
-        let ink = RGBColor(c.0 / 2, c.1 / 2, c.2 / 2);
-        placer.label(chart, (x, y), &text, TEXT, &ink, 55.0)?;
+        placer.label(chart, (x, y), &text, TEXT, &label_ink(rgb(role)), 55.0)?;
+    }
+    Ok(())
+}
+
+/// A label's ink in colour `c`: half as bright, so that a light colour reads as text on white.
+fn label_ink(c: RGBColor) -> RGBColor {
+    RGBColor(c.0 / 2, c.1 / 2, c.2 / 2)
+}
+
+/// Names every human ("H1", "H2"…, or the single human's "H") beside `at(i)`, the point the
+/// panel shows human `i` at (its start in the traces), in its colour, so that a human is named in
+/// the plot and not only through the legend's colours.
+pub(crate) fn label_humans(
+    chart: &Chart,
+    placer: &mut Placer,
+    s: &Scenario,
+    at: impl Fn(usize) -> (f64, f64),
+) -> Result<()> {
+    for (i, h) in s.humans.iter().enumerate() {
+        let ink = label_ink(rgb(Role::Human(i)));
+        placer.label(chart, at(i), &h.name, TEXT, &ink, 28.0)?;
     }
     Ok(())
 }

@@ -525,6 +525,9 @@ impl Panel for StatePanel<'_> {
             }
             placer.label(&chart, (a.x, a.y), first, TEXT, &rgb(Role::Ink), 34.0)?;
         }
+        arena::label_humans(&chart, &mut placer, s, |i| {
+            self.run.traces[self.trial][i + 1][tick]
+        })?;
         placer.finish(&chart)
     }
 

@@ -628,9 +628,18 @@ impl Panel for TracesPanel<'_> {
                 placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
             }
         }
-        for (i, t) in &marks[0] {
+        arena::label_humans(&chart, &mut placer, s, |i| self.run.traces[0][i + 1][0])?;
+        // One rule for the time labels: the first and the last time dot of trial 0's robot
+        // path always, the others where there is room (the legend says so).
+        let robot_marks = &marks[0];
+        for (k, (i, t)) in robot_marks.iter().enumerate() {
             let p = self.run.traces[0][0][*i];
-            placer.label_if_clear(&chart, p, &format!("{t:.0} s"), TEXT, &ink, 22.0)?;
+            let text = format!("{t:.0} s");
+            if k == 0 || k + 1 == robot_marks.len() {
+                placer.label(&chart, p, &text, TEXT, &ink, 22.0)?;
+            } else {
+                placer.label_if_clear(&chart, p, &text, TEXT, &ink, 22.0)?;
+            }
         }
         placer.finish(&chart)
     }
@@ -737,6 +746,10 @@ impl Panel for TracesPanel<'_> {
         }
         let n = self.run.dq.len();
         let drawn = self.drawn();
+        // The time labels' rule (see `draw`), said once.
+        if !self.time_marks().1[0].is_empty() {
+            v.push("Labels: the robot's first and last time dot, others where room.".to_string());
+        }
         // A human's harm (the robot's is wherever it came near, its cross at its path's end).
         let outcomes = self.run.outcomes.iter().take(drawn);
         if outcomes
@@ -805,11 +818,7 @@ impl Panel for TracesPanel<'_> {
                 "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
         } else if styled {
-            v.push(
-                "The robot's path is drawn in one line style per outcome (legend); trials of the \
-                 wide solid style drawn translucent."
-                    .to_string(),
-            );
+            v.push("One robot line style per outcome; the wide solid translucent.".to_string());
         }
         v
     }
