@@ -276,11 +276,12 @@ fn draw_sample(area: &Area, mark: Mark, (x, y): (i32, i32)) -> Result<()> {
                 ))
             })
             .map_err(draw_err),
-        // Dots far apart, so that a dotted line is not read as a dashed one.
+        // Round dots as wide as the line, far apart, so that a dotted line is not read as a
+        // dashed one nor its dots as short bars (as the traces draw them).
         Mark::Dotted(c, w) => (0..4)
             .try_for_each(|k| {
-                let a = x + k * DOT_PITCH;
-                area.draw(&PathElement::new([(a, y), (a + DOT, y)], c.stroke_width(w)))
+                let a = x + DOT / 2 + k * DOT_PITCH;
+                area.draw(&Circle::new((a, y), w.div_ceil(2), c.filled()))
             })
             .map_err(draw_err),
         Mark::Band(c) => area

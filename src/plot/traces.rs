@@ -440,6 +440,8 @@ impl Panel for TracesPanel<'_> {
         let alpha = self.alpha();
         let groups = self.groups();
         let drawn = self.drawn();
+        // The robot's dashed and dotted paths drawn so far, per style, with their phases.
+        let mut patterned: Vec<(Style, Vec<Phased>)> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             // Humans first, so that the robot's path lies on top where they cross.
             for (a, pts) in trial.iter().enumerate().rev() {
@@ -458,16 +460,30 @@ impl Panel for TracesPanel<'_> {
                 let alpha = if style.translucent { alpha } else { 1.0 };
                 let pen = c.mix(alpha).stroke_width(style.width);
                 if style.off == 0 {
-                    chart.draw_series(LineSeries::new(line.clone(), pen))
+                    chart
+                        .draw_series(LineSeries::new(line.clone(), pen))
+                        .map_err(layout::draw_err)?;
                 } else {
-                    chart.draw_series(DashedLineSeries::new(
-                        line.clone(),
-                        style.on,
-                        style.off,
-                        pen,
-                    ))
+                    // Phased after the paths of its style drawn before, so that where they
+                    // overlap their dashes or dots overlay.
+                    let k = match patterned.iter().position(|(s, _)| *s == style) {
+                        Some(k) => k,
+                        None => {
+                            patterned.push((style, Vec::new()));
+                            patterned.len() - 1
+                        }
+                    };
+                    let pts: Vec<(f64, f64)> = line
+                        .iter()
+                        .map(|p| {
+                            let (x, y) = layout::to_area(area, &chart, *p);
+                            (f64::from(x), f64::from(y))
+                        })
+                        .collect();
+                    let path = phased(pts, &patterned[k].1, f64::from(2 * style.width));
+                    draw_patterned(area, &path, style, c)?;
+                    patterned[k].1.push(path);
                 }
-                .map_err(layout::draw_err)?;
                 placer.avoid_line(&chart, &line);
             }
         }
@@ -824,6 +840,139 @@ impl Panel for TracesPanel<'_> {
     }
 }
 
+/// A path in drawing units (the panel's area) and, at each of its points, where along the
+/// dash pattern it stands (drawing units from the pattern's start).
+struct Phased {
+    pts: Vec<(f64, f64)>,
+    phase: Vec<f64>,
+}
+
+/// `pts` (drawing units) phased after the same style's paths drawn before (`earlier`): where it
+/// runs within `near` of one of their points it takes the nearest one's phase, so that paths
+/// that overlap overlay their dashes or dots instead of interleaving them (issue 19); elsewhere
+/// its phase grows with the distance along it, from 0 at its start.
+fn phased(pts: Vec<(f64, f64)>, earlier: &[Phased], near: f64) -> Phased {
+    let mut phase: Vec<f64> = Vec::with_capacity(pts.len());
+    for (i, p) in pts.iter().enumerate() {
+        let own = match i {
+            0 => 0.0,
+            _ => phase[i - 1] + dist(pts[i - 1], *p),
+        };
+        let nearest = earlier
+            .iter()
+            .flat_map(|e| e.pts.iter().zip(&e.phase))
+            .map(|(q, f)| (dist(*p, *q), *f))
+            .filter(|(d, _)| *d < near)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        phase.push(nearest.map_or(own, |(_, f)| f));
+    }
+    Phased { pts, phase }
+}
+
+fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
+    (b.0 - a.0).hypot(b.1 - a.1)
+}
+
+/// The points of `path` with one inserted wherever its phase crosses a multiple of `period` or
+/// a multiple plus `on` (where a dash starts or ends), each with its phase.
+fn with_cuts(path: &Phased, on: f64, period: f64) -> Vec<((f64, f64), f64)> {
+    let mut v = Vec::new();
+    for (i, (&p, &f)) in path.pts.iter().zip(&path.phase).enumerate() {
+        if i > 0 {
+            let (a, fa) = (path.pts[i - 1], path.phase[i - 1]);
+            let (lo, hi) = (fa.min(f), fa.max(f));
+            let mut cuts = Vec::new();
+            let mut k = (lo / period).floor();
+            while k * period <= hi {
+                for edge in [k * period, k * period + on] {
+                    if edge > lo && edge < hi {
+                        cuts.push((edge - fa) / (f - fa));
+                    }
+                }
+                k += 1.0;
+            }
+            cuts.sort_by(f64::total_cmp);
+            for t in cuts {
+                v.push((
+                    (a.0 + t * (p.0 - a.0), a.1 + t * (p.1 - a.1)),
+                    fa + t * (f - fa),
+                ));
+            }
+        }
+        v.push((p, f));
+    }
+    v
+}
+
+/// Draws `path` in `style` (dashed, or dotted: round dots as wide as the line, so that at any
+/// zoom they read as dots and not as short bars), its pattern at its phases.
+fn draw_patterned(area: &Area, path: &Phased, style: Style, c: RGBColor) -> Result<()> {
+    let period = f64::from(style.on + style.off);
+    let on = f64::from(style.on);
+    let pts = with_cuts(path, on, period);
+    if let Mark::Dotted(..) = style.mark(c) {
+        // A dot where the pattern starts a period; two points at one place give one dot.
+        let mut last: Option<(f64, f64)> = None;
+        for &(p, f) in &pts {
+            let start = f.rem_euclid(period) < 1e-6 || period - f.rem_euclid(period) < 1e-6;
+            if start && last.is_none_or(|q| dist(p, q) > 1.0) {
+                let at = (p.0.round() as i32, p.1.round() as i32);
+                area.draw(&Circle::new(at, style.width.div_ceil(2), c.filled()))
+                    .map_err(layout::draw_err)?;
+                last = Some(p);
+            }
+        }
+        return Ok(());
+    }
+    let mut piece: Vec<(f64, f64)> = Vec::new();
+    let pen = c.stroke_width(style.width);
+    let draw = |piece: &[(f64, f64)]| {
+        area.draw(&PathElement::new(straightened(piece), pen))
+            .map_err(layout::draw_err)
+    };
+    for w in pts.windows(2) {
+        let ((a, fa), (b, fb)) = (w[0], w[1]);
+        if ((fa + fb) / 2.0).rem_euclid(period) < on {
+            if piece.is_empty() {
+                piece.push(a);
+            }
+            piece.push(b);
+        } else if !piece.is_empty() {
+            draw(&std::mem::take(&mut piece))?;
+        }
+    }
+    if !piece.is_empty() {
+        draw(&piece)?;
+    }
+    Ok(())
+}
+
+/// A dash's points (drawing units) as drawn: a point is left out while every point left out
+/// since the last one kept lies within half a unit of it or of the line from it to the next,
+/// which no one sees (a robot standing at its start repeats its point), so that a dash is a few
+/// points.
+fn straightened(piece: &[(f64, f64)]) -> Vec<(i32, i32)> {
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    let mut left = 0;
+    for (i, &p) in piece.iter().enumerate() {
+        if let (Some(&a), Some(&c)) = (kept.last(), piece.get(i + 1)) {
+            let len = dist(a, c);
+            let off =
+                |q: &(f64, f64)| ((c.0 - a.0) * (q.1 - a.1) - (c.1 - a.1) * (q.0 - a.0)).abs();
+            let on_line = |q: &(f64, f64)| dist(a, *q) < 0.5 || (len > 0.0 && off(q) / len < 0.5);
+            if piece[i - left..=i].iter().all(on_line) {
+                left += 1;
+                continue;
+            }
+        }
+        kept.push(p);
+        left = 0;
+    }
+    kept.iter()
+        .map(|p| (p.0.round() as i32, p.1.round() as i32))
+        .collect()
+}
+
 /// The most time marks along a path.
 const MAX_TIME_MARKS: f64 = 16.0;
 
@@ -1065,6 +1214,35 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A dashed path drawn over one of its style takes that one's phase where it runs within
+    /// reach of it, so that their dashes overlay, and its own along the rest (issue 19:
+    /// overlapping dashed paths with shifted phases looked busy); a dash is drawn with a few
+    /// points, its bends kept.
+    #[test]
+    fn overlapping_patterned_paths_share_their_phase() {
+        let first = phased((0..100).map(|i| (f64::from(i), 0.0)).collect(), &[], 18.0);
+        assert!((first.phase[99] - 99.0).abs() < 1e-9);
+        // The same path, jittered a unit and starting 7 units along: it takes the first's phase.
+        let second: Vec<(f64, f64)> = (7..100).map(|i| (f64::from(i), f64::from(i % 2))).collect();
+        let second = phased(second, std::slice::from_ref(&first), 18.0);
+        for (p, f) in second.pts.iter().zip(&second.phase) {
+            assert!((f - p.0).abs() < 1e-9, "{p:?} at phase {f}");
+        }
+        // A path far from it keeps its own phase, from 0 at its start.
+        let apart = phased(vec![(7.0, 50.0), (17.0, 50.0)], &[first], 18.0);
+        assert_eq!(apart.phase, [0.0, 10.0]);
+        let dash: Vec<(f64, f64)> = (0..=20).map(|i| (f64::from(i), 0.0)).collect();
+        assert_eq!(straightened(&dash), [(0, 0), (20, 0)]);
+        let bent = [
+            (0.0, 0.0),
+            (5.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 5.0),
+            (10.0, 10.0),
+        ];
+        assert_eq!(straightened(&bent), [(0, 0), (10, 0), (10, 10)]);
     }
 
     /// Every outcome's line style has a legend sample of its own, and the styles but the first
