@@ -159,7 +159,7 @@ fn figures_hold_what_they_should() {
     let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
     let lines = polylines(&dq);
     assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 1);
-    assert!(dq.contains("range of Δq over all 3 trials"));
+    assert!(dq.contains("least to greatest Δq of the 3 trials (a line: all agree)"));
     assert!(dq.contains("law strip (trial 0): Law 1") && dq.contains("law strip (trial 0): Law 3"));
     assert!(dq.contains("are not drawn: from cycle"), "the cut is said");
     let mut dashes_by_y = std::collections::BTreeMap::<i64, usize>::new();
@@ -437,6 +437,15 @@ fn saved_rates_figure() {
     at.sort_by(f64::total_cmp);
     at.dedup();
     assert_eq!(at.len(), 2, "all at 0: {marks:?}");
+    // The rows' labels take their room once, left of both panels: the panels' zeros are less
+    // than half the figure apart (issue 19: panel b kept an empty strip where labels would be).
+    let width: f64 = doc
+        .root_element()
+        .attribute("viewBox")
+        .and_then(|v| v.split(' ').nth(2))
+        .and_then(|w| w.parse().ok())
+        .expect("a viewBox");
+    assert!(at[1] - at[0] < 0.5 * width - 100.0, "{at:?} in {width}");
     assert!(text.contains("two_humans_fast_a (3 trials, seed 6)"));
     assert!(text.contains("95 % Wilson interval"));
     // A panel per generation, named with its trials; rows named by scenario, not numbered, in
@@ -448,8 +457,8 @@ fn saved_rates_figure() {
             && labels.iter().any(|l| l == "Plans of 2: 3 trials"),
         "{labels:?}"
     );
-    // The rows are labelled once, beside the first panel, and name the paper's figure as the
-    // other figures do; the second panel keeps the room, unlabelled.
+    // The rows are labelled once, left of the first panel, and name the paper's figure as the
+    // other figures do.
     assert_eq!(
         labels.iter().filter(|l| *l == "H1 fast (0.08 m/s)").count(),
         1,
@@ -1573,7 +1582,7 @@ fn an_order_and_a_zero_dq_are_drawn() {
     // Alone, the Δq figure has no panel B to refer to.
     assert!(dq.contains("Δq = max q_t − min q_t of trial 0") && !dq.contains("panel B"));
     // All trials agree: no band of their range is drawn, so the legend has none.
-    assert!(!dq.contains("range of Δq"));
+    assert!(!dq.contains("greatest Δq of the"));
     assert!(dq.contains("Δq = 0 in every cycle of every trial"));
     let lines = polylines(&dq);
     let axis = lines
@@ -1868,7 +1877,7 @@ fn end_marks(text: &str) -> (Vec<MarkBox>, Vec<Disc>, Vec<MarkBox>) {
             }
         }
         if n.has_tag_name("circle")
-            && ["#D55E00", "#CC79A7", "#009E73"].contains(&n.attribute("fill").unwrap_or(""))
+            && ["#A03C00", "#CC79A7", "#009E73"].contains(&n.attribute("fill").unwrap_or(""))
         {
             let (c, r) = ((num(&n, "cx"), num(&n, "cy")), num(&n, "r"));
             if inside(c.0, c.1) && r > 10.0 {
