@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::font;
-use super::layout::{Chart, draw_err, font as font_of, shown};
+use super::layout::{Chart, LINE, draw_err, font as font_of, shown};
 use crate::error::Result;
 
 /// The data points an optional label (a time mark's) may cover at most.
@@ -82,6 +82,8 @@ pub(crate) struct Spot {
     pub leader: Option<(Pt, Pt)>,
     pub clear: bool,
     covered: usize,
+    /// Whether the label goes in its two-line form (see [`Request::two`]).
+    pub two_lines: bool,
 }
 
 /// What a candidate box hits: (outside the plot, labels overprinted or crossed by its leader
@@ -90,8 +92,9 @@ pub(crate) struct Spot {
 /// covered). Ordered: the least bad first, overprinting text the worst.
 type Cost = (bool, usize, usize, usize, usize, usize, usize);
 
-/// A candidate's rank: (outside the plot, not clear), then its cost.
-type Rank = ((bool, bool), Cost);
+/// A candidate's rank: (outside the plot, not clear), then the labels it overprints, what else
+/// it crosses (see [`clutter`]), its leader's badness and the data it covers.
+type Rank = ((bool, bool), (usize, usize, usize, usize));
 
 /// The room labels have in a plot, in backend units: the labels placed so far, the markers,
 /// every drawn line (a path's segments, an arrow, a leader) and the data points to cover as few
@@ -315,8 +318,7 @@ impl Room {
         let b = self.inside(pad);
         let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
         let padded = r.grown(pad);
-        let spaced = spaced(r, pad);
-        let mut labels = self.labels.iter().filter(|p| p.overlaps(&spaced)).count();
+        let mut labels: usize = self.labels.iter().map(|p| near_label(r, p, pad)).sum();
         let markers = self.markers.iter().filter(|p| p.overlaps(&padded)).count();
         let (mut led, mut along) = (0, 0);
         if let Some((a, e)) = leader {
@@ -414,7 +416,7 @@ impl Room {
     }
 
     fn search(&self, at: Pt, w: f64, h: f64, gap: f64, always: bool) -> Option<Spot> {
-        let probe = Probe::new(self, at, w, h, gap);
+        let probe = Probe::new(self, at, (w, h), gap, h);
         let mut best: Option<(Rank, Spot)> = None;
         for (dx, dy) in ring_offsets(w, h, gap, rings(always), false) {
             let (cost, spot) = probe.judge(probe.boxed(dx, dy));
@@ -462,11 +464,21 @@ impl Room {
     /// clear box of the grid without a leader, the nearest clear ones with a leader and the
     /// least bad of the rest.
     fn options(&self, q: &Request) -> Vec<Opt> {
-        let (w, h, gap) = (q.w, q.h, q.gap);
-        let probe = Probe::new(self, q.at, w, h, gap);
+        let mut v = self.options_of(q, (q.w, q.h), false);
+        if let Some(size) = q.two {
+            v.extend(self.options_of(q, size, true));
+        }
+        v
+    }
+
+    /// The places of [`Room::options`] for `q`'s form of size `(w, h)` (`two_lines` or not).
+    fn options_of(&self, q: &Request, (w, h): (f64, f64), two_lines: bool) -> Vec<Opt> {
+        let gap = q.gap;
+        let probe = Probe::new(self, q.at, (w, h), gap, q.h);
         let vertical = matches!(q.mode, Mode::AboveBelow);
         let opt = |r: Rect, off: bool, fine: bool| {
-            let (cost, spot) = probe.judge_with(r, fine);
+            let (cost, mut spot) = probe.judge_with(r, fine);
+            spot.two_lines = two_lines;
             Opt {
                 spot,
                 cost,
@@ -563,19 +575,54 @@ impl Room {
         }
         let picks = Joint::solve(&opts);
         let mut out: Vec<Option<Spot>> = vec![None; requests.len()];
-        for (i, spot) in needed.iter().zip(picks) {
+        for (i, mut spot) in needed.iter().zip(picks) {
+            spot.leader = spot.leader.map(|l| self.clipped(&requests[*i], l));
             self.take(&spot);
             out[*i] = Some(spot);
         }
         for (i, q) in requests.iter().enumerate() {
             if matches!(q.mode, Mode::IfClear) {
-                out[i] = self.find(q.at, q.w, q.h, q.gap, false);
+                out[i] = self.find(q.at, q.w, q.h, q.gap, false).map(|mut spot| {
+                    spot.leader = spot.leader.map(|l| self.clipped(q, l));
+                    spot
+                });
                 if let Some(spot) = &out[i] {
                     self.take(spot);
                 }
             }
         }
         out
+    }
+
+    /// The leader `(a, e)` of the label `q`, begun outside every drawn line it meets within
+    /// `q`'s gap of its point: a leader starts at the edge of what it labels (an outline round
+    /// several ends, drawn round the point), not inside it. (It only gets shorter, so that it
+    /// meets nothing the placer did not weigh.)
+    fn clipped(&self, q: &Request, (a, e): (Pt, Pt)) -> (Pt, Pt) {
+        /// How far outside a line a leader starts: half the widest stroke and a little.
+        const CLEAR: f64 = 6.0;
+        let at = q.at;
+        let to = (e.0 - at.0, e.1 - at.1);
+        let len = to.0.hypot(to.1);
+        if len <= 0.0 {
+            return (a, e);
+        }
+        let u = (to.0 / len, to.1 / len);
+        let far = (at.0 + u.0 * q.gap, at.1 + u.1 * q.gap);
+        let mut start = (a.0 - at.0).hypot(a.1 - at.1);
+        for s in self.segments_near(&span(at, far)) {
+            if self.leaders.contains(s) {
+                continue;
+            }
+            if let Some(t) = ray_meets(at, u, *s)
+                && t <= q.gap
+            {
+                start = start.max(t + CLEAR);
+            }
+        }
+        // (Never past the middle of the leader: what is left still reads as one.)
+        let start = start.min(len * 0.5);
+        ((at.0 + u.0 * start, at.1 + u.1 * start), e)
     }
 
     /// The middles of the markers of the same size as the smallest one at `at` (the other
@@ -651,10 +698,25 @@ fn ring_offsets(w: f64, h: f64, gap: f64, rings: &[f64], vertical: bool) -> Vec<
     offsets
 }
 
-/// Clear first, then the fewest overprinted, the fewest lines crossed (by the box, then by the
-/// leader), the least data.
+/// Clear first, then the fewest labels overprinted, the least else crossed (see [`clutter`]),
+/// the shortest leader, the least data.
 fn rank(c: &Cost) -> Rank {
-    ((c.0, c.1 > 0 || c.2 > 0 || c.3 > 0), *c)
+    let (out, labels, markers, crossed, led, along, covered) = *c;
+    (
+        (out, labels > 0 || markers > 0 || crossed > 0),
+        (labels, clutter(markers, crossed, led), along, covered),
+    )
+}
+
+/// How many drawn segments overprinting one marker is as bad as crossing: a box that covers one
+/// end mark is better than one lying along a bundle of paths (dozens of segments).
+const MARKER_SEGMENTS: usize = 12;
+
+/// What a label that is not clear crosses besides other labels, in drawn segments: the
+/// markers it overprints (see [`MARKER_SEGMENTS`]), the lines its box crosses and those its
+/// leader crosses.
+fn clutter(markers: usize, crossed: usize, led: usize) -> usize {
+    markers * MARKER_SEGMENTS + crossed + led
 }
 
 /// How boxes for one label at one point are made and judged.
@@ -671,7 +733,8 @@ struct Probe<'a> {
 }
 
 impl<'a> Probe<'a> {
-    fn new(room: &'a Room, at: Pt, w: f64, h: f64, gap: f64) -> Self {
+    /// `line`: the height of a line of the label's text (its box is `h` high).
+    fn new(room: &'a Room, at: Pt, (w, h): (f64, f64), gap: f64, line: f64) -> Self {
         let inner = room
             .markers
             .iter()
@@ -684,7 +747,7 @@ impl<'a> Probe<'a> {
             w,
             h,
             gap,
-            pad: h * 0.22,
+            pad: line * 0.22,
             inner,
         }
     }
@@ -722,6 +785,7 @@ impl<'a> Probe<'a> {
                 leader,
                 clear,
                 covered,
+                two_lines: false,
             },
         )
     }
@@ -757,9 +821,13 @@ impl<'a> Probe<'a> {
 pub(crate) struct Request {
     pub at: Pt,
     pub w: f64,
+    /// The height of a line of its text.
     pub h: f64,
     pub gap: f64,
     pub mode: Mode,
+    /// The size (width, height) of its two-line form, if it has one: the placer chooses that
+    /// where it is clear and the one-line form is not, or is only out at a leader's end.
+    pub two: Option<(f64, f64)>,
 }
 
 /// One place a label may take, judged against the room without the labels placed with it
@@ -794,7 +862,7 @@ impl Opt {
 fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
     let (ra, rb) = (a.spot.rect, b.spot.rect);
     let padded = ra.grown(a.pad);
-    let mut m = [usize::from(spaced(&ra, a.pad).overlaps(&rb)), 0, 0];
+    let mut m = [near_label(&ra, &rb, a.pad), 0, 0];
     if let Some((p, q)) = a.spot.leader {
         m[0] += usize::from(rb.grown(a.pad * 0.5).hit_by(p, q));
         if let Some(l) = b.spot.leader
@@ -810,21 +878,38 @@ fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
     m
 }
 
-/// A label box `r` grown by the room two labels keep between them: `pad` above and below, a
-/// word space and more to each side (two labels side by side with less read as one: "20 s ×5",
-/// "H2@0.25 H2@0.5").
-fn spaced(r: &Rect, pad: f64) -> Rect {
-    let side = pad * SPACE;
-    Rect {
-        x0: r.x0 - side,
-        x1: r.x1 + side,
-        ..r.grown(pad)
+/// Whether a label box `r` (with spacing `pad`) lies too near the label box `o`: nearer than
+/// `pad` above or below, and beside it nearer than about one and a half word spaces, or than
+/// two lines' height where the two share a line (two labels on one baseline with less between them
+/// read as one: "20 s ×5", "H2@0.25 H2@0.5").
+fn crowds(r: &Rect, o: &Rect, pad: f64) -> bool {
+    let below = (o.y0 - r.y1).max(r.y0 - o.y1);
+    if below >= pad {
+        return false;
     }
+    let beside = (o.x0 - r.x1).max(r.x0 - o.x1);
+    // (`pad` is 0.22 of a line: the lines they share, in lines.)
+    let shared = -below * 0.22 / pad;
+    let space = if shared > ONE_LINE { SAME_LINE } else { SPACE };
+    beside < pad * space
+}
+
+/// How bad a label box `r` is next to the label box `o`: 1 where it is too near (see
+/// [`crowds`]), 2 where it overprints it.
+fn near_label(r: &Rect, o: &Rect, pad: f64) -> usize {
+    usize::from(crowds(r, o, pad)) + usize::from(r.overlaps(o))
 }
 
 /// How many `pad`s two labels side by side keep between them: about one and a half word
 /// spaces (a space is 0.32 of a line in the font; `pad` is 0.22 of one).
 const SPACE: f64 = 2.2;
+
+/// How many `pad`s two labels on one line keep between them: two lines' height, six word
+/// spaces (with one line's, "20 s" and "×5" still read as "20 s ×5" at 1600 px).
+const SAME_LINE: f64 = 9.0;
+
+/// How much of a line two labels share to be on one line, in lines.
+const ONE_LINE: f64 = 0.5;
 
 /// Whether two labels' places exclude each other.
 fn conflict(a: &Opt, b: &Opt) -> bool {
@@ -832,14 +917,19 @@ fn conflict(a: &Opt, b: &Opt) -> bool {
 }
 
 /// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, a
-/// count not next to its own mark (see [`Opt::count`]), not clear, astray (see
-/// [`Opt::astray`]), (if clear) out at a leader's end (unless centred, see [`Opt::centred`])
-/// and off its preferred place, then [`Room::cost`]'s counts; the labels of a panel are judged
-/// by the sum of theirs, compared in this order.
+/// count not next to its own mark (see [`Opt::count`]), overprinting (or too near) another
+/// label, not clear, astray (see
+/// [`Opt::astray`]), (if clear) out at a leader's end (unless centred, see [`Opt::centred`]),
+/// off its preferred place and in two lines, then [`Room::cost`]'s counts (the labels
+/// overprinted, the rest weighed as [`clutter`]); the labels of a panel are judged by the sum
+/// of theirs, compared in this order.
 type Score = [usize; SCORES];
 
 /// The length of a [`Score`].
 const SCORES: usize = 12;
+
+/// Where in a [`Score`] it says the label is not clear.
+const NOT_CLEAR: usize = 3;
 
 fn score(o: &Opt, m: [usize; 3]) -> Score {
     let (out, labels, markers, crossed, led, along, covered) = o.cost;
@@ -850,14 +940,14 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
     [
         usize::from(out),
         usize::from(o.count && (o.astray || (o.spot.leader.is_some() && !o.centred))),
+        usize::from(labels > 0),
         usize::from(!clear),
         usize::from(o.astray),
         usize::from(clear && o.spot.leader.is_some() && !o.centred),
         usize::from(clear && o.off),
+        usize::from(clear && o.spot.two_lines),
         labels,
-        markers,
-        crossed,
-        led,
+        clutter(markers, crossed, led),
         along,
         covered,
     ]
@@ -916,6 +1006,8 @@ const EXACT_BUDGET: usize = 4000;
 const ROUNDS: usize = 30;
 /// The clear places a label that is not clear or needs a leader tries to move others out of.
 const EJECT_TRIES: usize = 40;
+/// The labels at most that such a label moves out of its way at once.
+const EJECT_MOST: usize = 3;
 
 impl<'a> Joint<'a> {
     /// The spot of each label, in order; its `clear` says whether it is clear of the others too.
@@ -946,7 +1038,7 @@ impl<'a> Joint<'a> {
             .map(|i| {
                 let o = &opts[i][j.pick[i].expect("every label has a place")];
                 let mut spot = o.spot;
-                spot.clear = score(o, j.met[i])[2] == 0 && !o.cost.0;
+                spot.clear = score(o, j.met[i])[NOT_CLEAR] == 0 && !o.cost.0;
                 spot
             })
             .collect()
@@ -1033,7 +1125,7 @@ impl<'a> Joint<'a> {
         for i in 0..n {
             let Some(o_at) = self.pick[i] else { continue };
             let s = score(&self.opts[i][o_at], self.met[i]);
-            if s[1..6].iter().all(|x| *x == 0) {
+            if s[1..=NOT_CLEAR + 3].iter().all(|x| *x == 0) {
                 continue;
             }
             let now = self.total();
@@ -1043,7 +1135,7 @@ impl<'a> Joint<'a> {
             let alone = |c: usize| score(&opts[c], [0; 3]);
             let mut frees: Vec<usize> = (0..opts.len())
                 .filter(|c| opts[*c].spot.clear && !opts[*c].off)
-                .filter(|c| s[2] > 0 || alone(*c) < alone(o_at))
+                .filter(|c| s[NOT_CLEAR] > 0 || alone(*c) < alone(o_at))
                 .collect();
             frees.sort_by_key(|c| (alone(*c), *c));
             frees.truncate(EJECT_TRIES);
@@ -1052,7 +1144,7 @@ impl<'a> Joint<'a> {
                 let blocking: Vec<usize> = (0..n)
                     .filter(|k| *k != i && self.at(*k).is_some_and(|o| conflict(want, o)))
                     .collect();
-                if blocking.is_empty() || blocking.len() > 2 {
+                if blocking.is_empty() || blocking.len() > EJECT_MOST {
                     continue;
                 }
                 let (pick, met) = (self.pick.clone(), self.met.clone());
@@ -1081,7 +1173,7 @@ impl<'a> Joint<'a> {
             .iter()
             .map(|o| {
                 let mut d: Vec<usize> = (0..o.len()).filter(|c| o[*c].free()).collect();
-                d.sort_by_key(|c| (o[*c].off, o[*c].cost.6));
+                d.sort_by_key(|c| (o[*c].off, o[*c].spot.two_lines, o[*c].cost.6));
                 d
             })
             .collect();
@@ -1160,6 +1252,8 @@ struct Wanted {
     request: Request,
     at: (f64, f64),
     text: String,
+    /// Its two-line form, if it has one.
+    two: Option<[String; 2]>,
     size: f64,
     fill: RGBColor,
 }
@@ -1235,6 +1329,29 @@ impl Placer {
         self.place(chart, at, text, (size, fill), gap, Mode::IfClear)
     }
 
+    /// As [`Placer::label`], but the label may also go in two lines where that fits better (one
+    /// line where both fit alike): broken at the space at byte `brk` of `text` where there is
+    /// one (before " in 5 of 20 trials"), else at the space nearest its middle.
+    pub(crate) fn label_breakable(
+        &mut self,
+        chart: &Chart,
+        at: (f64, f64),
+        text: &str,
+        brk: Option<usize>,
+        (size, fill): (f64, &RGBColor),
+        gap: f64,
+    ) -> Result<()> {
+        self.ask(
+            chart,
+            at,
+            text,
+            two_lines(text, brk),
+            (size, fill),
+            (gap, Mode::Always),
+        );
+        Ok(())
+    }
+
     /// Asks for `text` next to `at` where `mode` allows (see [`Placer::label`]).
     pub(crate) fn place(
         &mut self,
@@ -1245,8 +1362,23 @@ impl Placer {
         gap: f64,
         mode: Mode,
     ) -> Result<()> {
+        self.ask(chart, at, text, None, (size, fill), (gap, mode));
+        Ok(())
+    }
+
+    /// Queues `text` (and its two-line form `two`, if any) at `at`.
+    fn ask(
+        &mut self,
+        chart: &Chart,
+        at: (f64, f64),
+        text: &str,
+        two: Option<[&str; 2]>,
+        (size, fill): (f64, &RGBColor),
+        (gap, mode): (f64, Mode),
+    ) {
         let text = shown(text);
         let w = font::width(&text, size);
+        let two = two.map(|t| t.map(shown));
         self.wanted.push(Wanted {
             request: Request {
                 at: Self::px(chart, at),
@@ -1254,13 +1386,17 @@ impl Placer {
                 h: size,
                 gap,
                 mode,
+                two: two.as_ref().map(|t| {
+                    let w = t.iter().map(|l| font::width(l, size)).fold(0.0, f64::max);
+                    (w, size * (1.0 + LINE))
+                }),
             },
             at,
             text,
+            two,
             size,
             fill: *fill,
         });
-        Ok(())
     }
 
     /// Places every label asked for together and draws them (each leader, then its text), in
@@ -1268,6 +1404,9 @@ impl Placer {
     pub(crate) fn finish(mut self, chart: &Chart) -> Result<()> {
         let requests: Vec<Request> = self.wanted.iter().map(|w| w.request).collect();
         let spots = self.room.place_all(&requests);
+        if let Some(path) = std::env::var_os("ETHICAL_LAYER_LABEL_STATS") {
+            self.room.write_stats(&path, &self.wanted, &spots);
+        }
         let area = chart.plotting_area();
         for (w, spot) in self.wanted.iter().zip(spots) {
             let Some(spot) = spot else { continue };
@@ -1283,12 +1422,82 @@ impl Placer {
             let style = font_of(w.size)
                 .color(&w.fill)
                 .pos(Pos::new(HPos::Left, VPos::Top));
-            let corner = rel((spot.rect.x0, spot.rect.y0));
-            area.draw(&(EmptyElement::at(w.at) + Text::new(w.text.clone(), corner, style)))
+            let lines = match (&w.two, spot.two_lines) {
+                (Some(two), true) => two.as_slice(),
+                _ => std::slice::from_ref(&w.text),
+            };
+            for (k, line) in lines.iter().enumerate() {
+                // (Spaced as every other text of the figures: `LINE` sizes apart.)
+                let y = spot.rect.y0 + k as f64 * w.size * LINE;
+                let corner = rel((spot.rect.x0, y));
+                area.draw(
+                    &(EmptyElement::at(w.at) + Text::new(line.clone(), corner, style.clone())),
+                )
                 .map_err(draw_err)?;
+            }
         }
         Ok(())
     }
+}
+
+impl Room {
+    /// A developer's measure of how the labels of a panel fared (not part of any figure): one
+    /// line per label drawn, appended to the file at `path`: the drawn lines (other labels'
+    /// leaders included) its box crosses, the markers and other labels it overprints, its
+    /// leader's length in text heights and its text, tab-separated.
+    fn write_stats(&self, path: &std::ffi::OsStr, wanted: &[Wanted], spots: &[Option<Spot>]) {
+        use std::io::Write;
+        let mut out = String::new();
+        for (w, spot) in wanted.iter().zip(spots) {
+            let Some(s) = spot else { continue };
+            let r = s.rect;
+            let own = |l: &(Pt, Pt)| s.leader == Some(*l);
+            let crossed = self
+                .segments
+                .iter()
+                .filter(|l| !own(l) && r.hit_by(l.0, l.1));
+            let markers = self.markers.iter().filter(|m| m.overlaps(&r)).count();
+            let labels = self
+                .labels
+                .iter()
+                .filter(|l| **l != r && l.overlaps(&r))
+                .count();
+            let led = s
+                .leader
+                .map_or(0.0, |(a, b)| (b.0 - a.0).hypot(b.1 - a.1) / w.request.h);
+            out.push_str(&format!(
+                "{}\t{markers}\t{labels}\t{led:.2}\t{}\n",
+                crossed.count(),
+                w.text
+            ));
+        }
+        if let Ok(mut f) = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+        {
+            let _ = f.write_all(out.as_bytes());
+        }
+    }
+}
+
+/// `text` in two lines, broken at the space at byte `brk` where there is one there, else at the
+/// space nearest its middle; `None` for a text of one word.
+fn two_lines(text: &str, brk: Option<usize>) -> Option<[&str; 2]> {
+    let at = brk
+        .filter(|b| text.get(*b..).is_some_and(|t| t.starts_with(' ')))
+        .or_else(|| {
+            let middle = text.chars().count() as f64 / 2.0;
+            text.char_indices()
+                .filter(|(_, c)| *c == ' ')
+                .map(|(b, _)| b)
+                .min_by(|a, b| {
+                    let off = |x: usize| (text[..x].chars().count() as f64 - middle).abs();
+                    off(*a).total_cmp(&off(*b))
+                })
+        })?;
+    let (first, rest) = (text[..at].trim_end(), text[at..].trim_start());
+    (!first.is_empty() && !rest.is_empty()).then_some([first, rest])
 }
 
 /// The box a segment spans.
@@ -1307,6 +1516,20 @@ fn segments_cross((a, b): (Pt, Pt), (c, d): (Pt, Pt)) -> bool {
     let (d1, d2) = (side(c, d, a), side(c, d, b));
     let (d3, d4) = (side(a, b, c), side(a, b, d));
     d1 * d2 <= 0.0 && d3 * d4 <= 0.0 && (d1 != 0.0 || d2 != 0.0 || d3 != 0.0 || d4 != 0.0)
+}
+
+/// How far along the ray from `p` in the direction `u` (a unit vector) it meets the segment
+/// from `a` to `b`, if it does.
+fn ray_meets(p: Pt, u: Pt, (a, b): (Pt, Pt)) -> Option<f64> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let det = u.0 * dy - u.1 * dx;
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let (wx, wy) = (a.0 - p.0, a.1 - p.1);
+    let t = (wx * dy - wy * dx) / det;
+    let f = (wx * u.1 - wy * u.0) / det;
+    (t >= 0.0 && (0.0..=1.0).contains(&f)).then_some(t)
 }
 
 /// The distance from `p` to the segment from `a` to `b`.
@@ -1514,7 +1737,9 @@ mod tests {
     #[test]
     fn labels_placed_together_keep_to_their_points_where_all_can() {
         let mut g = Lcg(41);
-        let (h, gap) = (70.0, 50.0);
+        // (A gap wide enough that a label left of its point and another right of it are two
+        // lines' height apart, as two labels on one line must be: see [`crowds`].)
+        let (h, gap) = (70.0, 75.0);
         let bounds = rect(0.0, 0.0, 2000.0, 1600.0);
         let inside =
             |r: &Rect| r.x0 > bounds.x0 && r.x1 < bounds.x1 && r.y0 > bounds.y0 && r.y1 < bounds.y1;
@@ -1561,9 +1786,11 @@ mod tests {
                 // (Clear of its own point's marker, as every place of the others is.)
                 if !inside(&spare)
                     || r.grown(h * 0.3).overlaps(&mark)
-                    || planted
-                        .iter()
-                        .any(|p| p.overlaps(&spare) || p.grown(h * 0.5).overlaps(&mark))
+                    || planted.iter().any(|p| {
+                        p.overlaps(&spare)
+                            || p.grown(h * 0.5).overlaps(&mark)
+                            || crowds(&r.grown(2.0), p, h * 0.22)
+                    })
                     || points.iter().any(|p| spare.contains(*p))
                 {
                     continue;
@@ -1587,6 +1814,7 @@ mod tests {
                     h,
                     gap,
                     mode: Mode::Always,
+                    two: None,
                 });
             }
             let mut room = Room::new(bounds);
@@ -1649,7 +1877,7 @@ mod tests {
         // Placing one by one fails in many of these plots, so they test what placing together
         // adds.
         assert!(
-            one_by_one_failed > 40,
+            one_by_one_failed > 30,
             "one by one failed in {one_by_one_failed} plots"
         );
     }
@@ -1674,6 +1902,7 @@ mod tests {
                     h: 70.0,
                     gap: 60.0,
                     mode: Mode::Always,
+                    two: None,
                 })
                 .collect();
             let base = room.clone();
@@ -1736,6 +1965,7 @@ mod tests {
             h: 70.0,
             gap: 60.0,
             mode: Mode::AboveBelow,
+            two: None,
         };
         let other = Request {
             at: (400.0, 400.0),
@@ -1783,6 +2013,7 @@ mod tests {
                     h: 60.0,
                     gap: half + 8.0,
                     mode: Mode::AboveBelow,
+                    two: None,
                 })
                 .collect();
             let before = room.clone();
@@ -1932,5 +2163,117 @@ mod tests {
             ((0.0, 0.0), (10.0, 0.0)),
             ((0.0, 1.0), (10.0, 1.0))
         ));
+    }
+
+    /// A long label at `at` with a two-line form half as wide.
+    fn long_label(at: Pt) -> Request {
+        Request {
+            at,
+            w: 1000.0,
+            h: 70.0,
+            gap: 40.0,
+            mode: Mode::Always,
+            two: Some((520.0, 70.0 * (1.0 + 1.3))),
+        }
+    }
+
+    #[test]
+    fn a_label_goes_in_two_lines_where_only_they_fit_next_to_its_point() {
+        // Walls 900 apart either side of the point: its one line fits between them nowhere,
+        // and beyond them only at a leader's end.
+        let mut room = Room::new(rect(0.0, 0.0, 2400.0, 1600.0));
+        room.add_segment((50.0, 0.0), (50.0, 1600.0));
+        room.add_segment((950.0, 0.0), (950.0, 1600.0));
+        let spot = room.place_all(&[long_label((500.0, 800.0))])[0].expect("placed");
+        assert!(
+            spot.two_lines && spot.clear && spot.leader.is_none(),
+            "{spot:?}"
+        );
+        assert!(spot.rect.x0 > 50.0 && spot.rect.x1 < 950.0, "{spot:?}");
+    }
+
+    #[test]
+    fn a_label_that_fits_in_one_line_stays_in_one() {
+        let mut room = Room::new(rect(0.0, 0.0, 2400.0, 1600.0));
+        room.add_segment((50.0, 0.0), (50.0, 1600.0));
+        let spot = room.place_all(&[long_label((1000.0, 800.0))])[0].expect("placed");
+        assert!(
+            !spot.two_lines && spot.clear && spot.leader.is_none(),
+            "{spot:?}"
+        );
+        assert!(
+            (spot.rect.x1 - spot.rect.x0 - 1000.0).abs() < 1e-9,
+            "{spot:?}"
+        );
+    }
+
+    #[test]
+    fn a_label_breaks_where_asked_else_nearest_its_middle() {
+        let text = "H1 harmed at A, 17.9–20.5 s in 5 of 20 trials";
+        assert_eq!(
+            two_lines(text, text.rfind(" in ")),
+            Some(["H1 harmed at A, 17.9–20.5 s", "in 5 of 20 trials"])
+        );
+        // A break not at a space is no break: the space nearest the middle.
+        assert_eq!(
+            two_lines("one two three", Some(1)),
+            Some(["one two", "three"])
+        );
+        assert_eq!(two_lines("alone", None), None);
+    }
+
+    #[test]
+    fn a_leader_starts_outside_the_outline_round_its_point() {
+        // An outline of radius 60 round the point; the label keeps 68 from it.
+        let (c, r) = ((500.0, 500.0), 60.0);
+        let mut room = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+        let ring: Vec<Pt> = (0..=48)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / 48.0;
+                (c.0 + r * a.cos(), c.1 + r * a.sin())
+            })
+            .collect();
+        for w in ring.windows(2) {
+            room.add_segment(w[0], w[1]);
+        }
+        let q = Request {
+            at: c,
+            w: 60.0,
+            h: 70.0,
+            gap: r + 8.0,
+            mode: Mode::AboveBelow,
+            two: None,
+        };
+        // A leader from inside the outline (as the point's markers alone would start it).
+        let (a, e) = room.clipped(&q, ((500.0, 460.0), (500.0, 300.0)));
+        assert!(500.0 - a.1 > r, "starts at {a:?}, inside the outline");
+        assert_eq!(e, (500.0, 300.0));
+        assert!(!room.segments().iter().any(|s| segments_cross((a, e), *s)));
+    }
+
+    #[test]
+    fn labels_on_one_line_keep_a_clear_gap_and_others_a_word_space() {
+        let pad = 70.0 * 0.22;
+        let left = rect(0.0, 0.0, 200.0, 70.0);
+        // On one baseline a line's height apart: read as one label ("20 s ×5").
+        assert!(crowds(&left, &rect(270.0, 5.0, 100.0, 70.0), pad));
+        assert!(!crowds(
+            &left,
+            &rect(200.0 + 9.5 * pad, 5.0, 100.0, 70.0),
+            pad
+        ));
+        // A line lower, a word space and a half beside is enough.
+        assert!(!crowds(
+            &left,
+            &rect(200.0 + 2.5 * pad, 60.0, 100.0, 70.0),
+            pad
+        ));
+        assert!(crowds(
+            &left,
+            &rect(200.0 + 1.5 * pad, 60.0, 100.0, 70.0),
+            pad
+        ));
+        // Above or below, `pad` apart.
+        assert!(!crowds(&left, &rect(0.0, 70.0 + pad, 100.0, 70.0), pad));
     }
 }

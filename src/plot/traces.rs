@@ -634,7 +634,10 @@ impl Panel for TracesPanel<'_> {
         fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
         for (_, text, end) in fates {
             if let Some(end) = end {
-                placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
+                // Two lines where one does not fit: "H1 harmed at A, 17.9–20.5 s" over "in 5
+                // of 20 trials".
+                let brk = text.rfind(" in ");
+                placer.label_breakable(&chart, end, &text, brk, (TEXT, &ink), 40.0)?;
             }
         }
         for (i, t) in &marks[0] {

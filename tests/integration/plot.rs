@@ -1751,14 +1751,22 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
         .expect("the axes");
     let (left, right, top, bottom) = (axis[0].0, axis[2].0, axis[0].1, axis[1].1);
     let (boxes, _) = text_boxes(&traces);
+    // (A fate may go in two lines, its second "in 5 of 20 trials" right under its first.)
     let fates: Vec<_> = boxes
         .iter()
-        .filter(|(s, _)| s.contains(" harmed at ") || s.contains(" intercepted at "))
+        .filter(|(s, _)| {
+            s.contains(" harmed at ")
+                || s.contains(" intercepted at ")
+                || (s.starts_with("in ") && s.ends_with(" trials"))
+        })
         .collect();
+    let under = |a: &TextBox, b: &TextBox| (a.x0 - b.x0).abs() < 1.0 && b.y0 > a.y0;
     assert!(
-        fates
-            .iter()
-            .any(|(s, _)| s.starts_with("H1 harmed at A, ") && s.contains(" of 20 trials")),
+        fates.iter().any(|(s, a)| s.starts_with("H1 harmed at A, ")
+            && (s.contains(" of 20 trials")
+                || fates.iter().any(|(t, b)| {
+                    t.starts_with("in ") && t.ends_with(" of 20 trials") && under(a, b)
+                }))),
         "the harm labelled: {fates:?}"
     );
     assert!(
