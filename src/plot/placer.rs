@@ -1241,11 +1241,20 @@ pub(crate) enum Mode {
 
 /// Places labels in a chart (see the module's documentation): a panel tells it what it draws
 /// and which labels it wants, and [`Placer::finish`] places all the labels together and draws
-/// them, over everything else.
-pub(crate) struct Placer {
+/// them, over everything else. Every way out draws them: a placer dropped without `finish`
+/// (a panel that forgot it, or returned early) draws its labels as it goes.
+pub(crate) struct Placer<'b> {
     room: Room,
     wanted: Vec<Wanted>,
+    /// The chart's plotting area, where the labels are drawn.
+    area: PlotArea<'b>,
 }
+
+/// A chart's plotting area (see [`Chart`]).
+type PlotArea<'b> = DrawingArea<
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
 
 /// A label asked for: where and how to place it, and what to draw.
 struct Wanted {
@@ -1258,11 +1267,13 @@ struct Wanted {
     fill: RGBColor,
 }
 
-impl Placer {
+impl<'b> Placer<'b> {
     /// A placer for the plotting area of `chart`.
-    pub(crate) fn new(chart: &Chart) -> Self {
-        let (xr, yr) = chart.plotting_area().get_pixel_range();
+    pub(crate) fn new(chart: &Chart<'_, 'b>) -> Self {
+        let area = chart.plotting_area().clone();
+        let (xr, yr) = area.get_pixel_range();
         Placer {
+            area,
             room: Room::new(Rect {
                 x0: f64::from(xr.start),
                 y0: f64::from(yr.start),
@@ -1401,14 +1412,23 @@ impl Placer {
 
     /// Places every label asked for together and draws them (each leader, then its text), in
     /// the order they were asked for.
-    pub(crate) fn finish(mut self, chart: &Chart) -> Result<()> {
-        let requests: Vec<Request> = self.wanted.iter().map(|w| w.request).collect();
+    pub(crate) fn finish(mut self) -> Result<()> {
+        self.draw()
+    }
+
+    /// As [`Placer::finish`], leaving the placer empty (so that dropping it draws nothing more).
+    fn draw(&mut self) -> Result<()> {
+        let wanted = std::mem::take(&mut self.wanted);
+        if wanted.is_empty() {
+            return Ok(());
+        }
+        let requests: Vec<Request> = wanted.iter().map(|w| w.request).collect();
         let spots = self.room.place_all(&requests);
         if let Some(path) = std::env::var_os("ETHICAL_LAYER_LABEL_STATS") {
-            self.room.write_stats(&path, &self.wanted, &spots);
+            self.room.write_stats(&path, &wanted, &spots);
         }
-        let area = chart.plotting_area();
-        for (w, spot) in self.wanted.iter().zip(spots) {
+        let area = &self.area;
+        for (w, spot) in wanted.iter().zip(spots) {
             let Some(spot) = spot else { continue };
             let (ax, ay) = w.request.at;
             let rel = |(x, y): Pt| ((x - ax) as i32, (y - ay) as i32);
@@ -1477,6 +1497,17 @@ impl Room {
             .open(path)
         {
             let _ = f.write_all(out.as_bytes());
+        }
+    }
+}
+
+impl Drop for Placer<'_> {
+    /// Draws the labels of a placer that was not finished: a panel that queues labels cannot
+    /// lose them. (The SVG backend only fails when it writes its file, at `present`, so that an
+    /// error here, which a drop cannot return, is not expected; it is reported, not hidden.)
+    fn drop(&mut self) {
+        if let Err(e) = self.draw() {
+            eprintln!("warning: labels not drawn: {e}");
         }
     }
 }
@@ -2275,5 +2306,61 @@ mod tests {
         ));
         // Above or below, `pad` apart.
         assert!(!crowds(&left, &rect(0.0, 70.0 + pad, 100.0, 70.0), pad));
+    }
+
+    /// The SVG of a chart 0..10 × 0..10 whose placer `queue` labels, drawn with `finish` or,
+    /// when `finish` is false, only dropped.
+    fn drawn(finish: bool, queue: impl Fn(&Chart, &mut Placer) -> Result<()>) -> String {
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (800, 600)).into_drawing_area();
+            let chart = plotters::chart::ChartBuilder::on(&root)
+                .build_cartesian_2d(0.0..10.0, 0.0..10.0)
+                .unwrap();
+            let mut placer = Placer::new(&chart);
+            queue(&chart, &mut placer).unwrap();
+            if finish {
+                placer.finish().unwrap();
+            }
+        }
+        svg
+    }
+
+    #[test]
+    fn a_placer_draws_its_labels_on_every_way_out() {
+        let queue = |chart: &Chart, p: &mut Placer| {
+            p.avoid_line(chart, &[(0.0, 5.0), (10.0, 5.0)]);
+            p.label(chart, (5.0, 5.0), "queued", 20.0, &BLACK, 10.0)
+        };
+        for finish in [true, false] {
+            let svg = drawn(finish, queue);
+            assert_eq!(
+                svg.matches(">\nqueued\n<").count(),
+                1,
+                "finish {finish}: {svg}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_label_in_two_lines_draws_each_line_a_line_apart() {
+        // Walls close either side of the point: only two lines fit between them.
+        let svg = drawn(true, |chart, p| {
+            p.avoid_line(chart, &[(3.0, 0.0), (3.0, 10.0)]);
+            p.avoid_line(chart, &[(7.0, 0.0), (7.0, 10.0)]);
+            let text = "one two three four five six seven eight";
+            p.label_breakable(chart, (5.0, 5.0), text, None, (20.0, &BLACK), 10.0)
+        });
+        let ys: Vec<f64> = ["one two three four", "five six seven eight"]
+            .iter()
+            .map(|l| {
+                let at = svg
+                    .find(&format!(">\n{l}\n<"))
+                    .unwrap_or_else(|| panic!("{l}: {svg}"));
+                let y = &svg[..at].rsplit(" y=\"").next().unwrap();
+                y[..y.find('"').unwrap()].parse().unwrap()
+            })
+            .collect();
+        assert!((ys[1] - ys[0] - 20.0 * LINE).abs() <= 1.0, "{ys:?}");
     }
 }

@@ -525,7 +525,7 @@ impl Panel for StatePanel<'_> {
             }
             placer.label(&chart, (a.x, a.y), first, TEXT, &rgb(Role::Ink), 34.0)?;
         }
-        placer.finish(&chart)
+        placer.finish()
     }
 
     fn legend(&self) -> Vec<Entry> {

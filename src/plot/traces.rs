@@ -644,7 +644,7 @@ impl Panel for TracesPanel<'_> {
             let p = self.run.traces[0][0][*i];
             placer.label_if_clear(&chart, p, &format!("{t:.0} s"), TEXT, &ink, 22.0)?;
         }
-        placer.finish(&chart)
+        placer.finish()
     }
 
     fn legend(&self) -> Vec<Entry> {
