@@ -94,11 +94,12 @@ pub(crate) fn axis(key: &str) -> String {
 }
 
 /// A value of `key` for a legend: "rule set asimov", "H2's speed 0.08 m/s", "plans of 2
-/// targets" ("plans of 1 target (single actions)": the planner's plans of 1 are the paper's rule).
+/// targets" ("plans of 1 target (single targets)": the planner's plans of 1 are the paper's
+/// single targets, as every figure calls them).
 pub(crate) fn value(key: &str, v: &str) -> String {
     if key == "layer.plan_length" {
         return match v {
-            "1" => "plans of 1 target (single actions)".to_string(),
+            "1" => "plans of 1 target (single targets)".to_string(),
             _ => format!("plans of {v} targets"),
         };
     }
@@ -132,6 +133,11 @@ mod tests {
         assert_eq!(axis("human.*.speed"), "every human's speed (m/s)");
         assert_eq!(axis("no.such.key"), "no.such.key");
         assert_eq!(value("layer.plan_length", "3"), "plans of 3 targets");
+        // The words of every other figure: no "single actions".
+        assert_eq!(
+            value("layer.plan_length", "1"),
+            "plans of 1 target (single targets)"
+        );
         assert_eq!(value("layer.t", "0.25"), "midpoint t of q(d) 0.25 m");
         assert!(lookup("human.H2.x.speed").is_none());
     }
