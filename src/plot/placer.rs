@@ -111,8 +111,6 @@ pub(crate) struct Room {
     near_segments: Grid<u32>,
     /// The data points, each in the cell it lies in.
     points: Grid<Pt>,
-    /// For [`Grid::ids_near`]: the last query's number and which segments it has given.
-    seen: std::cell::RefCell<(u32, Vec<u32>)>,
 }
 
 /// A uniform grid of cells over a plot, each holding the items that lie in it, so that a box
@@ -210,18 +208,11 @@ impl Grid<u32> {
             }
         }
     }
-    /// The ids of the segments that may pass through `r`, each once; `seen` (one entry per
-    /// segment) marks those already given for query `query`.
-    fn ids_near(&self, r: &Rect, seen: &mut Vec<u32>, query: u32, count: usize) -> Vec<u32> {
-        seen.resize(count, 0);
-        let mut v = Vec::new();
-        for &id in self.around(r) {
-            let s = &mut seen[id as usize];
-            if *s != query {
-                *s = query;
-                v.push(id);
-            }
-        }
+    /// The ids of the segments that may pass through `r`, each once.
+    fn ids_near(&self, r: &Rect) -> Vec<u32> {
+        let mut v: Vec<u32> = self.around(r).copied().collect();
+        v.sort_unstable();
+        v.dedup();
         v
     }
 }
@@ -237,7 +228,6 @@ impl Room {
             leaders: Vec::new(),
             near_segments: Grid::new(bounds),
             points: Grid::new(bounds),
-            seen: std::cell::RefCell::new((0, Vec::new())),
         }
     }
 
@@ -250,17 +240,7 @@ impl Room {
 
     /// The drawn lines that may pass through `r`, each once.
     fn segments_near(&self, r: &Rect) -> impl Iterator<Item = &(Pt, Pt)> {
-        let mut seen = self.seen.borrow_mut();
-        let (query, marks) = &mut *seen;
-        *query = query.wrapping_add(1);
-        if *query == 0 {
-            // Wrapped round: forget every mark, so that none is taken for this query's.
-            marks.iter_mut().for_each(|m| *m = 0);
-            *query = 1;
-        }
-        let ids = self
-            .near_segments
-            .ids_near(r, marks, *query, self.segments.len());
+        let ids = self.near_segments.ids_near(r);
         ids.into_iter().map(|i| &self.segments[i as usize])
     }
 
@@ -463,7 +443,7 @@ impl Room {
     /// other labels placed with it): every place near the point that [`Room::find`] tries, every
     /// clear box of the grid without a leader, the nearest clear ones with a leader and the
     /// least bad of the rest.
-    fn options(&self, q: &Request) -> Vec<Opt> {
+    fn options<'q>(&self, q: &'q Request) -> Vec<Opt<'q>> {
         let mut v = self.options_of(q, (q.w, q.h), false);
         if let Some(size) = q.two {
             v.extend(self.options_of(q, size, true));
@@ -472,7 +452,7 @@ impl Room {
     }
 
     /// The places of [`Room::options`] for `q`'s form of size `(w, h)` (`two_lines` or not).
-    fn options_of(&self, q: &Request, (w, h): (f64, f64), two_lines: bool) -> Vec<Opt> {
+    fn options_of<'q>(&self, q: &'q Request, (w, h): (f64, f64), two_lines: bool) -> Vec<Opt<'q>> {
         let gap = q.gap;
         let probe = Probe::new(self, q.at, (w, h), gap, q.h);
         let vertical = matches!(q.mode, Mode::AboveBelow);
@@ -480,23 +460,27 @@ impl Room {
             let (cost, mut spot) = probe.judge_with(r, fine);
             spot.two_lines = two_lines;
             Opt {
+                q,
                 spot,
                 cost,
                 off,
-                centred: vertical && !off,
-                count: vertical,
                 astray: false,
-                pad: probe.pad,
             }
         };
         let mut v: Vec<Opt> = Vec::new();
-        if vertical {
-            for (dx, dy) in ring_offsets(w, h, gap, rings(false), true) {
-                v.push(opt(probe.boxed(dx, dy), false, true));
-            }
+        let centred = if vertical {
+            ring_offsets(w, h, gap, rings(false), true)
+        } else {
+            Vec::new()
+        };
+        for (dx, dy) in &centred {
+            v.push(opt(probe.boxed(*dx, *dy), false, true));
         }
+        // (Those judged as centred already are not judged again, off their place.)
         for (dx, dy) in ring_offsets(w, h, gap, rings(true), false) {
-            v.push(opt(probe.boxed(dx, dy), vertical, true));
+            if !centred.contains(&(dx, dy)) {
+                v.push(opt(probe.boxed(dx, dy), vertical, true));
+            }
         }
         // Enough clear places with a leader to choose from, nearest first and apart from each
         // other (a quarter of the label's length or a line), so that the other labels cannot
@@ -570,7 +554,7 @@ impl Room {
             if count && opts[k].iter().any(own) {
                 opts[k].retain(|o| o.spot.leader.is_none());
             } else if count {
-                opts[k].retain(|o| o.spot.leader.is_none() || o.centred);
+                opts[k].retain(|o| o.spot.leader.is_none() || o.centred());
             }
         }
         let picks = Joint::solve(&opts);
@@ -747,7 +731,7 @@ impl<'a> Probe<'a> {
             w,
             h,
             gap,
-            pad: line * 0.22,
+            pad: line * PAD,
             inner,
         }
     }
@@ -833,27 +817,39 @@ pub(crate) struct Request {
 /// One place a label may take, judged against the room without the labels placed with it
 /// (those are weighed by [`Joint`]).
 #[derive(Debug, Clone, Copy)]
-struct Opt {
+struct Opt<'a> {
+    /// The label asked for.
+    q: &'a Request,
     spot: Spot,
     cost: Cost,
     /// Not where the label's mode prefers it (a count off the middle of its outline).
     off: bool,
-    /// Above or below the point for a label that prefers that (a count over the middle of its
-    /// outline); a count has a leader only so (see [`Room::place_all`]).
-    centred: bool,
-    /// A count (×n) at a mark: where it is astray or out at a leader's end (but straight above
-    /// or below) it is read as another mark's or as none's, worse than any other label's fault.
-    count: bool,
     /// Without a leader, and read as another label's point's (see [`astray`]).
     astray: bool,
-    pad: f64,
 }
 
-impl Opt {
+impl Opt<'_> {
     /// Clear of everything in the room and next to its point (or centred over it), and not
     /// astray.
     fn free(&self) -> bool {
-        self.spot.clear && (self.spot.leader.is_none() || self.centred) && !self.astray
+        self.spot.clear && (self.spot.leader.is_none() || self.centred()) && !self.astray
+    }
+
+    /// A count (×n) at a mark: where it is astray or out at a leader's end (but straight above
+    /// or below) it is read as another mark's or as none's, worse than any other label's fault.
+    fn count(&self) -> bool {
+        matches!(self.q.mode, Mode::AboveBelow)
+    }
+
+    /// Above or below the point for a label that prefers that (a count over the middle of its
+    /// outline); a count has a leader only so (see [`Room::place_all`]).
+    fn centred(&self) -> bool {
+        self.count() && !self.off
+    }
+
+    /// The space the label keeps from what is round it (see [`Probe::pad`]).
+    fn pad(&self) -> f64 {
+        self.q.h * PAD
     }
 }
 
@@ -861,10 +857,10 @@ impl Opt {
 /// overprinted or crossed by its leader, leaders crossing its box, lines its leader crosses).
 fn meets(a: &Opt, b: &Opt) -> [usize; 3] {
     let (ra, rb) = (a.spot.rect, b.spot.rect);
-    let padded = ra.grown(a.pad);
-    let mut m = [near_label(&ra, &rb, a.pad), 0, 0];
+    let padded = ra.grown(a.pad());
+    let mut m = [near_label(&ra, &rb, a.pad()), 0, 0];
     if let Some((p, q)) = a.spot.leader {
-        m[0] += usize::from(rb.grown(a.pad * 0.5).hit_by(p, q));
+        m[0] += usize::from(rb.grown(a.pad() * 0.5).hit_by(p, q));
         if let Some(l) = b.spot.leader
             && segments_cross((p, q), l)
         {
@@ -889,7 +885,7 @@ fn crowds(r: &Rect, o: &Rect, pad: f64) -> bool {
     }
     let beside = (o.x0 - r.x1).max(r.x0 - o.x1);
     // (`pad` is 0.22 of a line: the lines they share, in lines.)
-    let shared = -below * 0.22 / pad;
+    let shared = -below * PAD / pad;
     let space = if shared > ONE_LINE { SAME_LINE } else { SPACE };
     beside < pad * space
 }
@@ -899,6 +895,9 @@ fn crowds(r: &Rect, o: &Rect, pad: f64) -> bool {
 fn near_label(r: &Rect, o: &Rect, pad: f64) -> usize {
     usize::from(crowds(r, o, pad)) + usize::from(r.overlaps(o))
 }
+
+/// The space a label keeps from what is round it, in lines of its text.
+const PAD: f64 = 0.22;
 
 /// How many `pad`s two labels side by side keep between them: about one and a half word
 /// spaces (a space is 0.32 of a line in the font; `pad` is 0.22 of one).
@@ -939,11 +938,11 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
     // clear goes where it crosses least, leader or not (but never where it reads as another's).
     [
         usize::from(out),
-        usize::from(o.count && (o.astray || (o.spot.leader.is_some() && !o.centred))),
+        usize::from(o.count() && (o.astray || (o.spot.leader.is_some() && !o.centred()))),
         usize::from(labels > 0),
         usize::from(!clear),
         usize::from(o.astray),
-        usize::from(clear && o.spot.leader.is_some() && !o.centred),
+        usize::from(clear && o.spot.leader.is_some() && !o.centred()),
         usize::from(clear && o.off),
         usize::from(clear && o.spot.two_lines),
         labels,
@@ -966,10 +965,12 @@ fn sum(a: Score, b: Score) -> Score {
 /// its own, the one or two labels there moving out of its way. Deterministic: everything is
 /// tried in a fixed order and only a strictly better total is taken.
 struct Joint<'a> {
-    opts: &'a [Vec<Opt>],
+    opts: &'a [Vec<Opt<'a>>],
     pick: Vec<Option<usize>>,
     /// What each placed label meets in the other placed ones.
     met: Vec<[usize; 3]>,
+    /// The sum of the placed labels' scores, kept as they move.
+    total: Score,
 }
 
 /// How much nearer its middle another point must lie for a label to be read as that one's.
@@ -1011,12 +1012,13 @@ const EJECT_MOST: usize = 3;
 
 impl<'a> Joint<'a> {
     /// The spot of each label, in order; its `clear` says whether it is clear of the others too.
-    fn solve(opts: &'a [Vec<Opt>]) -> Vec<Spot> {
+    fn solve(opts: &'a [Vec<Opt<'a>>]) -> Vec<Spot> {
         let n = opts.len();
         let mut j = Joint {
             opts,
             pick: vec![None; n],
             met: vec![[0; 3]; n],
+            total: [0; SCORES],
         };
         if let Some(picks) = j.exact() {
             for (i, c) in picks.into_iter().enumerate() {
@@ -1024,7 +1026,7 @@ impl<'a> Joint<'a> {
             }
         } else {
             for i in 0..n {
-                if let Some(c) = j.best_for(i) {
+                if let Some((_, c)) = j.best_for(i) {
                     j.set(i, c);
                 }
             }
@@ -1044,14 +1046,20 @@ impl<'a> Joint<'a> {
             .collect()
     }
 
-    fn at(&self, i: usize) -> Option<&Opt> {
+    fn at(&self, i: usize) -> Option<&Opt<'a>> {
         self.pick[i].map(|c| &self.opts[i][c])
     }
 
     fn total(&self) -> Score {
-        (0..self.opts.len())
-            .filter_map(|i| Some(score(self.at(i)?, self.met[i])))
-            .fold([0; SCORES], sum)
+        self.total
+    }
+
+    /// Takes the score of `o` meeting `m` out of the total (`add` false) or into it.
+    fn tally(&mut self, o: &Opt, m: [usize; 3], add: bool) {
+        let s = score(o, m);
+        for (t, x) in self.total.iter_mut().zip(s) {
+            *t = if add { *t + x } else { *t - x };
+        }
     }
 
     /// The total were label `i` at its option `c`, every other label where it is.
@@ -1083,30 +1091,36 @@ impl<'a> Joint<'a> {
     fn set(&mut self, i: usize, c: usize) {
         let old = self.at(i).copied();
         let new = self.opts[i][c];
+        if let Some(old) = &old {
+            self.tally(old, self.met[i], false);
+        }
         let mut mine = [0; 3];
         for k in (0..self.opts.len()).filter(|k| *k != i) {
             let Some(o) = self.at(k).copied() else {
                 continue;
             };
+            self.tally(&o, self.met[k], false);
             if let Some(old) = &old {
                 let was = meets(&o, old);
                 (0..3).for_each(|x| self.met[k][x] -= was[x]);
             }
             let is = meets(&o, &new);
             (0..3).for_each(|x| self.met[k][x] += is[x]);
+            self.tally(&o, self.met[k], true);
             let n = meets(&new, &o);
             (0..3).for_each(|x| mine[x] += n[x]);
         }
         self.pick[i] = Some(c);
         self.met[i] = mine;
+        self.tally(&new, mine, true);
     }
 
-    /// Label `i`'s option that gives the least total, the others where they are.
-    fn best_for(&self, i: usize) -> Option<usize> {
+    /// Label `i`'s option that gives the least total, the others where they are, and that
+    /// total.
+    fn best_for(&self, i: usize) -> Option<(Score, usize)> {
         (0..self.opts[i].len())
             .map(|c| (self.total_if(i, c), c))
             .min()
-            .map(|(_, c)| c)
     }
 
     /// One round of moves; whether the total went down.
@@ -1114,9 +1128,8 @@ impl<'a> Joint<'a> {
         let n = self.opts.len();
         let mut better = false;
         for i in 0..n {
-            let now = self.total();
-            if let Some(c) = self.best_for(i)
-                && self.total_if(i, c) < now
+            if let Some((total, c)) = self.best_for(i)
+                && total < self.total()
             {
                 self.set(i, c);
                 better = true;
@@ -1150,7 +1163,7 @@ impl<'a> Joint<'a> {
                 let (pick, met) = (self.pick.clone(), self.met.clone());
                 self.set(i, c);
                 for k in &blocking {
-                    if let Some(b) = self.best_for(*k) {
+                    if let Some((_, b)) = self.best_for(*k) {
                         self.set(*k, b);
                     }
                 }
@@ -1160,6 +1173,7 @@ impl<'a> Joint<'a> {
                 }
                 self.pick = pick;
                 self.met = met;
+                self.total = now;
             }
         }
         better
