@@ -553,7 +553,7 @@ impl Panel for StatePanel<'_> {
         arena::label_humans(&chart, &mut placer, s, |i| {
             self.run.traces[self.trial][i + 1][tick]
         })?;
-        placer.finish(&chart)
+        placer.finish()
     }
 
     fn legend(&self) -> Vec<Entry> {
