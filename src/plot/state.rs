@@ -550,7 +550,10 @@ impl Panel for StatePanel<'_> {
             }
             placer.label(&chart, (a.x, a.y), first, TEXT, &rgb(Role::Ink), 34.0)?;
         }
-        placer.finish(&chart)
+        arena::label_humans(&chart, &mut placer, s, |i| {
+            self.run.traces[self.trial][i + 1][tick]
+        })?;
+        placer.finish()
     }
 
     fn legend(&self) -> Vec<Entry> {

@@ -13,6 +13,7 @@ use plotters::prelude::*;
 use super::arena;
 use super::captions;
 use super::data::RunData;
+use super::font;
 use super::layout::{self, Area, Entry, Mark, Panel, TEXT, entry, rgb};
 use super::palette::Role;
 use super::placer::{Mode, Placer};
@@ -134,12 +135,9 @@ impl<'r> TracesPanel<'r> {
             .iter()
             .zip(captions)
             .map(|(run, caption)| TracesPanel {
-                run,
                 caption,
                 compact: true,
-                beside_state: false,
-                shared: None,
-                per_metre: Cell::new(per_metre(run, layout::COLUMN)),
+                ..Self::new(run)
             })
             .collect();
         let groups: Vec<Vec<Group>> = panels.iter().map(TracesPanel::groups).collect();
@@ -158,7 +156,7 @@ impl<'r> TracesPanel<'r> {
                     .enumerate()
                     .filter_map(|(i, (g, run))| {
                         let (_, t) = g.iter().find(|(w, _)| *w == what)?;
-                        let letter = char::from_u32('a' as u32 + i as u32)?;
+                        let letter = layout::letter(i);
                         Some(format!("{letter}: {} of {}", t.len(), run.dq.len()))
                     })
                     .collect();
@@ -302,14 +300,10 @@ impl<'r> TracesPanel<'r> {
     }
 
     /// The robot's ends of the drawn trials in groups that one triangle marks (at `per_metre`
-    /// drawing units to the metre), so that triangles never merge into a blob and can be
-    /// counted: an end within a triangle's width (its outline included) of a group's first
-    /// end, along both axes, joins it; as the triangle is wider than tall, marks of groups so
-    /// far apart never overlap.
+    /// drawing units to the metre), so that triangles never merge into a blob and each count
+    /// reads as its triangle's: an end within [`end_room`] of a group's first end
+    /// joins it, so that drawn triangles lie at least that far apart.
     fn robot_ends(&self, per_metre: f64) -> Vec<EndGroup> {
-        // The white outline is 3 units wide, half of it outside.
-        let width = 2.0 * layout::half_width(robot_end()) * END_SCALE + 3.0;
-        let within = width / per_metre;
         let ends: Vec<(f64, f64)> = self
             .run
             .traces
@@ -317,7 +311,7 @@ impl<'r> TracesPanel<'r> {
             .take(self.drawn())
             .map(|tr| tr[0][tr[0].len() - 1])
             .collect();
-        near_groups(&ends, within)
+        near_groups(&ends, end_room(per_metre))
     }
 
     /// Whether a triangle stands for more than one trial's end.
@@ -439,16 +433,15 @@ impl Panel for TracesPanel<'_> {
     fn draw(&self, area: &Area) -> Result<()> {
         let s = &self.run.scenario;
         let mut chart = arena::arena(area, s)?;
-        // Drawing units to a metre, as drawn.
-        let metre = {
-            let (x0, _) = chart.backend_coord(&(0.0, 0.0));
-            let (x1, _) = chart.backend_coord(&(1.0, 0.0));
-            f64::from((x1 - x0).max(1))
-        };
+        // Drawing units to a metre, as the legend has it (the layout asked `chart_height` with
+        // this width).
+        let metre = per_metre(self.run, area.dim_in_pixel().0);
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
         let groups = self.groups();
         let drawn = self.drawn();
+        // The robot's dashed and dotted paths drawn so far, per style, with their phases.
+        let mut patterned: Vec<(Style, Vec<Phased>)> = Vec::new();
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             // Humans first, so that the robot's path lies on top where they cross.
             for (a, pts) in trial.iter().enumerate().rev() {
@@ -467,16 +460,30 @@ impl Panel for TracesPanel<'_> {
                 let alpha = if style.translucent { alpha } else { 1.0 };
                 let pen = c.mix(alpha).stroke_width(style.width);
                 if style.off == 0 {
-                    chart.draw_series(LineSeries::new(line.clone(), pen))
+                    chart
+                        .draw_series(LineSeries::new(line.clone(), pen))
+                        .map_err(layout::draw_err)?;
                 } else {
-                    chart.draw_series(DashedLineSeries::new(
-                        line.clone(),
-                        style.on,
-                        style.off,
-                        pen,
-                    ))
+                    // Phased after the paths of its style drawn before, so that where they
+                    // overlap their dashes or dots overlay.
+                    let k = match patterned.iter().position(|(s, _)| *s == style) {
+                        Some(k) => k,
+                        None => {
+                            patterned.push((style, Vec::new()));
+                            patterned.len() - 1
+                        }
+                    };
+                    let pts: Vec<(f64, f64)> = line
+                        .iter()
+                        .map(|p| {
+                            let (x, y) = layout::to_area(area, &chart, *p);
+                            (f64::from(x), f64::from(y))
+                        })
+                        .collect();
+                    let path = phased(pts, &patterned[k].1, f64::from(2 * style.width));
+                    draw_patterned(area, &path, style, c)?;
+                    patterned[k].1.push(path);
                 }
-                .map_err(layout::draw_err)?;
                 placer.avoid_line(&chart, &line);
             }
         }
@@ -634,14 +641,26 @@ impl Panel for TracesPanel<'_> {
         fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
         for (_, text, end) in fates {
             if let Some(end) = end {
-                placer.label(&chart, end, &text, TEXT, &ink, 40.0)?;
+                // Two lines where one does not fit: "H1 harmed at A, 17.9–20.5 s" over "in 5
+                // of 20 trials".
+                let brk = text.rfind(" in ");
+                placer.label_breakable(&chart, end, &text, brk, (TEXT, &ink), 40.0)?;
             }
         }
-        for (i, t) in &marks[0] {
+        arena::label_humans(&chart, &mut placer, s, |i| self.run.traces[0][i + 1][0])?;
+        // One rule for the time labels: the first and the last time dot of trial 0's robot
+        // path always, the others where there is room (the legend says so).
+        let robot_marks = &marks[0];
+        for (k, (i, t)) in robot_marks.iter().enumerate() {
             let p = self.run.traces[0][0][*i];
-            placer.label_if_clear(&chart, p, &format!("{t:.0} s"), TEXT, &ink, 22.0)?;
+            let text = format!("{t:.0} s");
+            if k == 0 || k + 1 == robot_marks.len() {
+                placer.label(&chart, p, &text, TEXT, &ink, 22.0)?;
+            } else {
+                placer.label_if_clear(&chart, p, &text, TEXT, &ink, 22.0)?;
+            }
         }
-        placer.finish(&chart)
+        placer.finish()
     }
 
     fn legend(&self) -> Vec<Entry> {
@@ -675,9 +694,10 @@ impl Panel for TracesPanel<'_> {
             }
         }
         if self.shared_ends() {
+            let d = end_room(self.per_metre.get());
             v.push(entry(
                 robot_end(),
-                "the robot's end; ×n: n trials end within a triangle's width",
+                format!("the robot's end; ×n: n trials end within {d:.2} m of it"),
             ));
         }
         for i in 0..s.humans.len() {
@@ -745,6 +765,10 @@ impl Panel for TracesPanel<'_> {
         }
         let n = self.run.dq.len();
         let drawn = self.drawn();
+        // The time labels' rule (see `draw`), said once.
+        if !self.time_marks().1[0].is_empty() {
+            v.push("Labels: the robot's first and last time dot, others where room.".to_string());
+        }
         // A human's harm (the robot's is wherever it came near, its cross at its path's end).
         let outcomes = self.run.outcomes.iter().take(drawn);
         if outcomes
@@ -813,14 +837,143 @@ impl Panel for TracesPanel<'_> {
                 "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
         } else if styled {
-            v.push(
-                "The robot's path is drawn in one line style per outcome (legend); trials of the \
-                 wide solid style drawn translucent."
-                    .to_string(),
-            );
+            v.push("One robot line style per outcome; the wide solid translucent.".to_string());
         }
         v
     }
+}
+
+/// A path in drawing units (the panel's area) and, at each of its points, where along the
+/// dash pattern it stands (drawing units from the pattern's start).
+struct Phased {
+    pts: Vec<(f64, f64)>,
+    phase: Vec<f64>,
+}
+
+/// `pts` (drawing units) phased after the same style's paths drawn before (`earlier`): where it
+/// runs within `near` of one of their points it takes the nearest one's phase, so that paths
+/// that overlap overlay their dashes or dots instead of interleaving them (issue 19); elsewhere
+/// its phase grows with the distance along it, from 0 at its start.
+fn phased(pts: Vec<(f64, f64)>, earlier: &[Phased], near: f64) -> Phased {
+    let mut phase: Vec<f64> = Vec::with_capacity(pts.len());
+    for (i, p) in pts.iter().enumerate() {
+        let own = match i {
+            0 => 0.0,
+            _ => phase[i - 1] + dist(pts[i - 1], *p),
+        };
+        let nearest = earlier
+            .iter()
+            .flat_map(|e| e.pts.iter().zip(&e.phase))
+            .map(|(q, f)| (dist(*p, *q), *f))
+            .filter(|(d, _)| *d < near)
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        phase.push(nearest.map_or(own, |(_, f)| f));
+    }
+    Phased { pts, phase }
+}
+
+fn dist(a: (f64, f64), b: (f64, f64)) -> f64 {
+    (b.0 - a.0).hypot(b.1 - a.1)
+}
+
+/// The points of `path` with one inserted wherever its phase crosses a multiple of `period` or
+/// a multiple plus `on` (where a dash starts or ends), each with its phase.
+fn with_cuts(path: &Phased, on: f64, period: f64) -> Vec<((f64, f64), f64)> {
+    let mut v = Vec::new();
+    for (i, (&p, &f)) in path.pts.iter().zip(&path.phase).enumerate() {
+        if i > 0 {
+            let (a, fa) = (path.pts[i - 1], path.phase[i - 1]);
+            let (lo, hi) = (fa.min(f), fa.max(f));
+            let mut cuts = Vec::new();
+            let mut k = (lo / period).floor();
+            while k * period <= hi {
+                for edge in [k * period, k * period + on] {
+                    if edge > lo && edge < hi {
+                        cuts.push((edge - fa) / (f - fa));
+                    }
+                }
+                k += 1.0;
+            }
+            cuts.sort_by(f64::total_cmp);
+            for t in cuts {
+                v.push((
+                    (a.0 + t * (p.0 - a.0), a.1 + t * (p.1 - a.1)),
+                    fa + t * (f - fa),
+                ));
+            }
+        }
+        v.push((p, f));
+    }
+    v
+}
+
+/// Draws `path` in `style` (dashed, or dotted: round dots as wide as the line, so that at any
+/// zoom they read as dots and not as short bars), its pattern at its phases.
+fn draw_patterned(area: &Area, path: &Phased, style: Style, c: RGBColor) -> Result<()> {
+    let period = f64::from(style.on + style.off);
+    let on = f64::from(style.on);
+    let pts = with_cuts(path, on, period);
+    if let Mark::Dotted(..) = style.mark(c) {
+        // A dot where the pattern starts a period; two points at one place give one dot.
+        let mut last: Option<(f64, f64)> = None;
+        for &(p, f) in &pts {
+            let start = f.rem_euclid(period) < 1e-6 || period - f.rem_euclid(period) < 1e-6;
+            if start && last.is_none_or(|q| dist(p, q) > 1.0) {
+                let at = (p.0.round() as i32, p.1.round() as i32);
+                area.draw(&Circle::new(at, style.width.div_ceil(2), c.filled()))
+                    .map_err(layout::draw_err)?;
+                last = Some(p);
+            }
+        }
+        return Ok(());
+    }
+    let mut piece: Vec<(f64, f64)> = Vec::new();
+    let pen = c.stroke_width(style.width);
+    let draw = |piece: &[(f64, f64)]| {
+        area.draw(&PathElement::new(straightened(piece), pen))
+            .map_err(layout::draw_err)
+    };
+    for w in pts.windows(2) {
+        let ((a, fa), (b, fb)) = (w[0], w[1]);
+        if ((fa + fb) / 2.0).rem_euclid(period) < on {
+            if piece.is_empty() {
+                piece.push(a);
+            }
+            piece.push(b);
+        } else if !piece.is_empty() {
+            draw(&std::mem::take(&mut piece))?;
+        }
+    }
+    if !piece.is_empty() {
+        draw(&piece)?;
+    }
+    Ok(())
+}
+
+/// A dash's points (drawing units) as drawn: a point is left out while every point left out
+/// since the last one kept lies within half a unit of it or of the line from it to the next,
+/// which no one sees (a robot standing at its start repeats its point), so that a dash is a few
+/// points.
+fn straightened(piece: &[(f64, f64)]) -> Vec<(i32, i32)> {
+    let mut kept: Vec<(f64, f64)> = Vec::new();
+    let mut left = 0;
+    for (i, &p) in piece.iter().enumerate() {
+        if let (Some(&a), Some(&c)) = (kept.last(), piece.get(i + 1)) {
+            let len = dist(a, c);
+            let off =
+                |q: &(f64, f64)| ((c.0 - a.0) * (q.1 - a.1) - (c.1 - a.1) * (q.0 - a.0)).abs();
+            let on_line = |q: &(f64, f64)| dist(a, *q) < 0.5 || (len > 0.0 && off(q) / len < 0.5);
+            if piece[i - left..=i].iter().all(on_line) {
+                left += 1;
+                continue;
+            }
+        }
+        kept.push(p);
+        left = 0;
+    }
+    kept.iter()
+        .map(|p| (p.0.round() as i32, p.1.round() as i32))
+        .collect()
 }
 
 /// The most time marks along a path.
@@ -953,28 +1106,19 @@ fn clusters(ends: &[(usize, (f64, f64))], within: f64) -> Vec<Cluster> {
     rings
 }
 
-/// The mark of a harm: a cross whose open centre (of radius `open`, drawing units) holds the
-/// ends it marks, its arms shorter when many trials are drawn; returns how far it reaches along
-/// the axes, its stroke included.
-fn harm_mark(area: &Area, (x, y): (i32, i32), open: f64, many: bool) -> Result<f64> {
+/// The mark of a harm: [`Mark::OpenCross`] whose open centre (of radius `open`, drawing units)
+/// holds the ends it marks, its arms shorter when many trials are drawn; returns how far it
+/// reaches along the axes, its stroke included.
+fn harm_mark(area: &Area, at: (i32, i32), open: f64, many: bool) -> Result<f64> {
     let arm = if many { 20.0 } else { 24.0 };
-    let (a, b) = (
-        open * std::f64::consts::FRAC_1_SQRT_2,
-        (open + arm) * std::f64::consts::FRAC_1_SQRT_2,
-    );
-    for (u, v) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-        let p = |d: f64| (x + (u * d).round() as i32, y + (v * d).round() as i32);
-        area.draw(&PathElement::new(
-            [p(a), p(b)],
-            rgb(Role::Ink).stroke_width(HARM_STROKE),
-        ))
-        .map_err(layout::draw_err)?;
-    }
-    Ok(b + f64::from(HARM_STROKE) / 2.0)
+    let diagonal = |d: f64| d * std::f64::consts::FRAC_1_SQRT_2;
+    layout::open_cross(
+        area,
+        rgb(Role::Ink),
+        at,
+        (diagonal(open), diagonal(open + arm)),
+    )
 }
-
-/// The harm cross's stroke, drawing units (as the legend's [`Mark::OpenCross`]).
-const HARM_STROKE: u32 = 9;
 
 /// The robot's end mark in the traces.
 fn robot_end() -> Mark {
@@ -984,6 +1128,8 @@ fn robot_end() -> Mark {
 /// The scale of the robot's end mark, and of a human's.
 const END_SCALE: f64 = 0.9;
 const HUMAN_SCALE: f64 = 0.8;
+/// The gap beside a count of trials that keeps it apart from a neighbouring one, drawing units.
+const COUNT_GAP: f64 = 24.0;
 /// The dotted robot path's width, drawing units.
 const DOTTED: u32 = 18;
 
@@ -997,6 +1143,21 @@ fn per_metre(run: &RunData, width: u32) -> f64 {
     layout::plot_width(width) / run.scenario.arena.width
 }
 
+/// The least distance between two drawn end triangles (metres, at `per_metre` drawing units to
+/// the metre): the widest count a panel can show ("×20", for [`DRAWN_TRIALS`]) and a gap, so
+/// that a count beside its triangle is read as its own and not a neighbour's, alike in every
+/// panel of a scale; rounded up to the centimetre, so that the legend states the distance the
+/// grouping uses.
+fn end_room(per_metre: f64) -> f64 {
+    let count = font::width(&widest_count(), TEXT) + COUNT_GAP;
+    (count / per_metre * 100.0).ceil() / 100.0
+}
+
+/// The widest count of trials beside a mark.
+fn widest_count() -> String {
+    format!("×{DRAWN_TRIALS}")
+}
+
 /// Points near each other, marked by one mark: the group's first point (where its mark goes)
 /// and every point within `within` of it (metres), that first one included.
 struct EndGroup {
@@ -1005,15 +1166,14 @@ struct EndGroup {
 }
 
 /// `points` in groups: each joins the first group whose first point lies within `within` of
-/// it along both axes, else starts one; so groups' marks lie at least `within` apart along one
-/// axis (marks that size never overlap), and each point within `within` of its group's mark
-/// along both.
+/// it (metres), else starts one; so groups' first points (where their marks go) lie at least
+/// `within` apart, and each point within `within` of its group's.
 fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
     let mut groups: Vec<EndGroup> = Vec::new();
     for &p in points {
         match groups
             .iter_mut()
-            .find(|g| (g.at.0 - p.0).abs().max((g.at.1 - p.1).abs()) < within)
+            .find(|g| (g.at.0 - p.0).hypot(g.at.1 - p.1) < within)
         {
             Some(g) => g.members.push(p),
             None => groups.push(EndGroup {
@@ -1028,6 +1188,65 @@ fn near_groups(points: &[(f64, f64)], within: f64) -> Vec<EndGroup> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        /// Robot ends grouped for their triangles: no two triangles nearer than the legend's
+        /// distance, which leaves room for a count between them at the chart's scale, and every
+        /// trial's end within that distance of its triangle (issue 19: "×2 ×8 ×6" on
+        /// triangles 0.06–0.1 m apart).
+        #[test]
+        fn end_triangles_stand_a_count_apart_and_hold_their_ends(
+            ends in proptest::collection::vec((0.0f64..3.0, 0.0f64..2.5), 1..=DRAWN_TRIALS),
+            per_metre in 200.0f64..1500.0,
+        ) {
+            let d = end_room(per_metre);
+            let count = font::width(&widest_count(), TEXT);
+            proptest::prop_assert!(d * per_metre >= count + COUNT_GAP);
+            proptest::prop_assert!(((d * 100.0).round() - d * 100.0).abs() < 1e-9);
+            let groups = near_groups(&ends, d);
+            let members: usize = groups.iter().map(|g| g.members.len()).sum();
+            proptest::prop_assert_eq!(members, ends.len());
+            for (i, g) in groups.iter().enumerate() {
+                let shown = font::width(&format!("×{}", g.members.len()), TEXT);
+                proptest::prop_assert!(shown <= count + 1e-9);
+                for m in &g.members {
+                    proptest::prop_assert!((m.0 - g.at.0).hypot(m.1 - g.at.1) < d);
+                }
+                for h in &groups[i + 1..] {
+                    proptest::prop_assert!((h.at.0 - g.at.0).hypot(h.at.1 - g.at.1) >= d);
+                }
+            }
+        }
+    }
+
+    /// A dashed path drawn over one of its style takes that one's phase where it runs within
+    /// reach of it, so that their dashes overlay, and its own along the rest (issue 19:
+    /// overlapping dashed paths with shifted phases looked busy); a dash is drawn with a few
+    /// points, its bends kept.
+    #[test]
+    fn overlapping_patterned_paths_share_their_phase() {
+        let first = phased((0..100).map(|i| (f64::from(i), 0.0)).collect(), &[], 18.0);
+        assert!((first.phase[99] - 99.0).abs() < 1e-9);
+        // The same path, jittered a unit and starting 7 units along: it takes the first's phase.
+        let second: Vec<(f64, f64)> = (7..100).map(|i| (f64::from(i), f64::from(i % 2))).collect();
+        let second = phased(second, std::slice::from_ref(&first), 18.0);
+        for (p, f) in second.pts.iter().zip(&second.phase) {
+            assert!((f - p.0).abs() < 1e-9, "{p:?} at phase {f}");
+        }
+        // A path far from it keeps its own phase, from 0 at its start.
+        let apart = phased(vec![(7.0, 50.0), (17.0, 50.0)], &[first], 18.0);
+        assert_eq!(apart.phase, [0.0, 10.0]);
+        let dash: Vec<(f64, f64)> = (0..=20).map(|i| (f64::from(i), 0.0)).collect();
+        assert_eq!(straightened(&dash), [(0, 0), (20, 0)]);
+        let bent = [
+            (0.0, 0.0),
+            (5.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 5.0),
+            (10.0, 10.0),
+        ];
+        assert_eq!(straightened(&bent), [(0, 0), (10, 0), (10, 10)]);
+    }
 
     /// Every outcome's line style has a legend sample of its own, and the styles but the first
     /// are opaque, so that overlapping paths of two styles do not blend (issue 19: translucent
@@ -1099,7 +1318,7 @@ mod tests {
         for (i, g) in groups.iter().enumerate() {
             assert!(g.members.iter().all(|m| (m.0 - g.at.0).abs() < 0.05));
             for h in &groups[i + 1..] {
-                assert!((h.at.0 - g.at.0).abs().max((h.at.1 - g.at.1).abs()) >= 0.05);
+                assert!((h.at.0 - g.at.0).hypot(h.at.1 - g.at.1) >= 0.05);
             }
         }
         let chain: Vec<(usize, (f64, f64))> =
