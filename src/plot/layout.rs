@@ -756,6 +756,7 @@ pub(crate) fn shared(
         }
     }
     notes.extend(footer.iter().cloned());
+    let notes = by_panel(notes, &letters);
     let notes = notes_lines(&notes, width);
     let captions: Vec<Vec<String>> = panels
         .iter()
@@ -841,6 +842,24 @@ fn shared_entry(e: &Entry, keys: &[Vec<Entry>], letters: &[Option<&str>]) -> Ent
     }
     let letters: Vec<&str> = letters.into_iter().flatten().collect();
     entry(e.mark, format!("{}: {}", letters.join(", "), e.text))
+}
+
+/// `notes` of lettered panels in the order the reader looks for them: those of every panel
+/// first, then each panel's own (by its first letter, "a: …" before "b: …"), each in the order
+/// it came, so that a caption does not alternate a, b, a, b (issue 19).
+fn by_panel(notes: Vec<String>, letters: &[Option<&str>]) -> Vec<String> {
+    let first = |note: &str| {
+        let (head, _) = note.split_once(": ")?;
+        let own: Vec<usize> = head
+            .split(", ")
+            .map(|l| letters.iter().position(|m| *m == Some(l)))
+            .collect::<Option<_>>()?;
+        own.first().copied()
+    };
+    let mut keyed: Vec<(Option<usize>, String)> =
+        notes.into_iter().map(|n| (first(&n), n)).collect();
+    keyed.sort_by_key(|(k, _)| *k);
+    keyed.into_iter().map(|(_, n)| n).collect()
 }
 
 /// A note of one of several lettered panels, said once: as it is when every panel has it, else
@@ -1069,6 +1088,34 @@ mod tests {
         assert_eq!(
             shared_note("x", &[vec!["x".to_string()]], &[Some("a")]),
             "a: x"
+        );
+    }
+
+    /// Side by side, the notes every panel has come first, then each panel's own in panel
+    /// order, footer lines included (issue 19: fig9's caption ran a, b, a, b).
+    #[test]
+    fn side_by_side_notes_go_panel_by_panel() {
+        let notes: Vec<String> = [
+            "a: one",
+            "both",
+            "b: two",
+            "a: three",
+            "b: four",
+            "Outcome: x",
+        ]
+        .map(String::from)
+        .to_vec();
+        let letters = [Some("a"), Some("b")];
+        assert_eq!(
+            by_panel(notes, &letters),
+            [
+                "both",
+                "Outcome: x",
+                "a: one",
+                "a: three",
+                "b: two",
+                "b: four"
+            ]
         );
     }
 
