@@ -65,10 +65,10 @@ const STYLES: [Style; 4] = [
 ];
 
 impl Style {
-    /// The legend's sample of the style.
-    fn mark(self, c: RGBColor) -> Mark {
+    /// The legend's sample of the style, translucent at `alpha` where the paths are.
+    fn mark(self, c: RGBColor, alpha: f64) -> Mark {
         match (self.off, self.on < 20) {
-            (0, _) => Mark::Line(c, self.width, 1.0),
+            (0, _) => Mark::Line(c, self.width, if self.translucent { alpha } else { 1.0 }),
             (_, false) => Mark::Dashed(c, self.width),
             (_, true) => Mark::Dotted(c, self.width),
         }
@@ -83,10 +83,12 @@ pub(crate) struct TracesPanel<'r> {
     compact: bool,
     /// Drawn beside the state panel (whose crossed ring the notes refer to).
     beside_state: bool,
-    /// Beside other runs: every run's outcomes in one order, a line style each, with how many
-    /// trials of each panel had it ("a: 5 of 10, b: 1 of 20"), so that a style means one
-    /// outcome in every panel and the legend lists the styles once.
-    shared: Option<Vec<(String, String)>>,
+    /// Beside other runs: every run's sets of harmed humans, a line style each, with how many
+    /// trials of each panel had it ("a: 5 of 10, b: 1 of 20"), so that the legend lists the
+    /// styles once.
+    shared: Option<Vec<Shared>>,
+    /// Beside other runs: the alpha of the translucent style's legend sample, one for all.
+    legend_alpha: Option<f64>,
     /// Drawing units to a metre at the width the panel is laid out at (every layout asks
     /// [`Panel::chart_height`] with that width before the legend and the drawing), so that the
     /// legend groups ends as the chart does.
@@ -98,6 +100,53 @@ type Fate = (usize, String, Option<(f64, f64)>);
 
 /// Trials with the same outcome for every human: (what happened, the trials).
 type Group = (String, Vec<usize>);
+
+/// A robot line style's outcome: the humans harmed (agent numbers), what became of every human
+/// in its trials (one text per outcome group), and how many trials had it.
+#[derive(Debug, Clone)]
+struct Shared {
+    key: Vec<usize>,
+    what: Vec<String>,
+    counts: String,
+}
+
+/// Where a set of harmed humans (agent numbers 1..=`humans`) stands in a fixed order that no
+/// count changes: no human harmed first, then one (H1, H2, …), then two (H1 and H2, H1 and
+/// H3, …) and so on.
+fn harm_rank(key: &[usize], humans: usize) -> usize {
+    let n = humans.min(16);
+    let mut all: Vec<Vec<usize>> = (0u32..1 << n)
+        .map(|m| (1..=n).filter(|a| m & (1 << (a - 1)) != 0).collect())
+        .collect();
+    all.sort_by(|x: &Vec<usize>, y| (x.len(), x).cmp(&(y.len(), y)));
+    all.iter().position(|k| k == key).unwrap_or(all.len())
+}
+
+/// The style of each of `keys` (sets of harmed humans): its place in [`harm_rank`]'s order,
+/// so that an outcome is drawn alike in every figure whatever else the figure holds (issue
+/// 19: the same run swapped styles between its own figure and one beside another run); with
+/// three or more humans, an outcome beyond the styles takes the first one its figure leaves
+/// free.
+fn style_index(keys: &[Vec<usize>], humans: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..keys.len()).collect();
+    order.sort_by_key(|&i| harm_rank(&keys[i], humans));
+    let mut taken = vec![false; STYLES.len()];
+    let mut index = vec![0; keys.len()];
+    for i in order {
+        let rank = harm_rank(&keys[i], humans);
+        let g = if rank < STYLES.len() && !taken[rank] {
+            rank
+        } else {
+            // Never the wide solid, which says no human was harmed.
+            (1..STYLES.len())
+                .find(|&g| !taken[g])
+                .unwrap_or(1 + rank % (STYLES.len() - 1))
+        };
+        taken[g] = true;
+        index[i] = g;
+    }
+    index
+}
 
 impl<'r> TracesPanel<'r> {
     /// The traces of `run`, captioned "Traces of N trials".
@@ -114,6 +163,7 @@ impl<'r> TracesPanel<'r> {
             compact: false,
             beside_state: false,
             shared: None,
+            legend_alpha: None,
             per_metre: Cell::new(per_metre(run, layout::COLUMN)),
         }
     }
@@ -129,7 +179,7 @@ impl<'r> TracesPanel<'r> {
     /// The panels of `runs` side by side (figure 9), lettered a, b… in order, captioned by
     /// `captions`: their legends name the humans only (their speeds, which differ between the
     /// runs, go into the notes), and the robot's line styles stand for the same outcome in
-    /// every panel.
+    /// every panel, as in every other figure ([`style_index`]).
     pub(crate) fn side_by_side(runs: &'r [RunData], captions: Vec<String>) -> Vec<Self> {
         let mut panels: Vec<Self> = runs
             .iter()
@@ -140,31 +190,41 @@ impl<'r> TracesPanel<'r> {
                 ..Self::new(run)
             })
             .collect();
-        let groups: Vec<Vec<Group>> = panels.iter().map(TracesPanel::groups).collect();
-        let mut order: Vec<String> = Vec::new();
-        for (what, _) in groups.iter().flatten() {
-            if !order.contains(what) {
-                order.push(what.clone());
-            }
-        }
-        let shared: Vec<(String, String)> = order
+        let mut keys: Vec<Vec<usize>> = panels.iter().flat_map(TracesPanel::keys).collect();
+        let humans = runs.first().map_or(0, |r| r.scenario.humans.len());
+        keys.sort_by_key(|k| harm_rank(k, humans));
+        keys.dedup();
+        let shared: Vec<Shared> = keys
             .into_iter()
-            .map(|what| {
-                let counts: Vec<String> = groups
-                    .iter()
-                    .zip(runs)
-                    .enumerate()
-                    .filter_map(|(i, (g, run))| {
-                        let (_, t) = g.iter().find(|(w, _)| *w == what)?;
-                        let letter = layout::letter(i);
-                        Some(format!("{letter}: {} of {}", t.len(), run.dq.len()))
-                    })
-                    .collect();
-                (what, counts.join(", "))
+            .map(|key| {
+                let mut what: Vec<String> = Vec::new();
+                let mut counts: Vec<String> = Vec::new();
+                for (i, p) in panels.iter().enumerate() {
+                    let trials = p.trials_of(&key);
+                    if trials.is_empty() {
+                        continue;
+                    }
+                    for (w, _) in p.groups() {
+                        if p.key_of_group(&w, &key) && !what.contains(&w) {
+                            what.push(w);
+                        }
+                    }
+                    let letter = layout::letter(i);
+                    counts.push(format!("{letter}: {} of {}", trials.len(), p.run.dq.len()));
+                }
+                Shared {
+                    key,
+                    what,
+                    counts: counts.join(", "),
+                }
             })
             .collect();
+        // One sample for every panel's translucent style, so that the legend says it once:
+        // as light as the lightest panel draws it.
+        let alpha = panels.iter().map(TracesPanel::alpha).fold(1.0, f64::min);
         for p in &mut panels {
             p.shared = Some(shared.clone());
+            p.legend_alpha = Some(alpha);
         }
         panels
     }
@@ -205,24 +265,90 @@ impl<'r> TracesPanel<'r> {
         groups
     }
 
-    /// The outcomes that have a line style each, in order (empty: one style for all): the
-    /// panel's groups, or beside other runs every run's outcomes.
-    fn styled(&self, groups: &[Group]) -> Vec<String> {
-        let order: Vec<String> = match &self.shared {
-            Some(shared) => shared.iter().map(|(w, _)| w.clone()).collect(),
-            None => groups.iter().map(|(w, _)| w.clone()).collect(),
-        };
-        if order.len() < 2 { Vec::new() } else { order }
+    /// The humans harmed in trial `t` (their agent numbers, in order): what picks the robot's
+    /// line style.
+    fn harmed_in(&self, t: usize) -> Vec<usize> {
+        self.run.outcomes[t]
+            .iter()
+            .enumerate()
+            .skip(1)
+            .filter(|(_, o)| o.outcome == "harmed")
+            .map(|(a, _)| a)
+            .collect()
     }
 
-    /// The robot's line style in trial `t`: by its outcome group when the groups differ.
-    fn style_of(&self, groups: &[Group], t: usize) -> Style {
-        let styled = self.styled(groups);
-        let Some((what, _)) = groups.iter().find(|(_, v)| v.contains(&t)) else {
-            return STYLES[0];
+    /// The trials in which exactly the humans `key` were harmed.
+    fn trials_of(&self, key: &[usize]) -> Vec<usize> {
+        (0..self.run.outcomes.len())
+            .filter(|&t| self.harmed_in(t) == key)
+            .collect()
+    }
+
+    /// Whether the trials of outcome group `what` harmed exactly the humans `key`.
+    fn key_of_group(&self, what: &str, key: &[usize]) -> bool {
+        self.groups()
+            .iter()
+            .find(|(w, _)| w == what)
+            .is_some_and(|(_, t)| self.harmed_in(t[0]) == key)
+    }
+
+    /// The panel's sets of harmed humans, in the order of [`harm_rank`].
+    fn keys(&self) -> Vec<Vec<usize>> {
+        let mut keys: Vec<Vec<usize>> = (0..self.run.outcomes.len())
+            .map(|t| self.harmed_in(t))
+            .collect();
+        keys.sort_by_key(|k| harm_rank(k, self.run.scenario.humans.len()));
+        keys.dedup();
+        keys
+    }
+
+    /// The figure's robot line styles: per set of harmed humans (of every panel beside this
+    /// one too), in the order of [`harm_rank`], what became of the humans in its trials, how
+    /// many trials had it, and its style's number ([`style_index`]).
+    fn styles(&self) -> Vec<(Shared, usize)> {
+        let shared = match &self.shared {
+            Some(shared) => shared.clone(),
+            None => self
+                .keys()
+                .into_iter()
+                .map(|key| {
+                    let what = self
+                        .groups()
+                        .into_iter()
+                        .filter(|(_, t)| self.harmed_in(t[0]) == key)
+                        .map(|(w, _)| w)
+                        .collect();
+                    let counts = format!("{} of {}", self.trials_of(&key).len(), self.run.dq.len());
+                    Shared { key, what, counts }
+                })
+                .collect(),
         };
-        let g = styled.iter().position(|w| w == what).unwrap_or(0);
-        STYLES[g % STYLES.len()]
+        let humans = self.run.scenario.humans.len();
+        let keys: Vec<Vec<usize>> = shared.iter().map(|s| s.key.clone()).collect();
+        let index = style_index(&keys, humans);
+        shared.into_iter().zip(index).collect()
+    }
+
+    /// Whether the legend lists the robot's styles by outcome: unless every trial of the figure
+    /// harmed no human (one style, the wide solid).
+    fn styled(&self) -> bool {
+        let styles = self.styles();
+        !(styles.len() == 1 && styles[0].0.key.is_empty())
+    }
+
+    /// The robot's line style in trial `t`: by the humans harmed in it.
+    fn style_of(&self, styles: &[(Shared, usize)], t: usize) -> Style {
+        let key = self.harmed_in(t);
+        let g = styles
+            .iter()
+            .find(|(s, _)| s.key == key)
+            .map_or(0, |(_, g)| *g);
+        STYLES[g]
+    }
+
+    /// The alpha of the translucent paths' legend sample.
+    fn sample_alpha(&self) -> f64 {
+        self.legend_alpha.unwrap_or_else(|| self.alpha())
     }
 
     /// The time of trace row `i`, s.
@@ -314,6 +440,80 @@ impl<'r> TracesPanel<'r> {
         near_groups(&ends, end_room(per_metre))
     }
 
+    /// The harm crosses of the drawn trials: per agent, the harmed ends that one cross marks
+    /// and the radius of its open middle (drawing units, at `per_metre` to the metre), which
+    /// holds them: round the robot's triangles that stand for harmed ends, round a human's
+    /// harmed ends that lie together.
+    fn harm_groups(&self, per_metre: f64) -> Vec<(usize, EndGroup, f64)> {
+        let drawn = self.drawn();
+        let robot_ends = self.robot_ends(per_metre);
+        let mut v = Vec::new();
+        for a in 0..self.run.agents().len() {
+            let harmed: Vec<(f64, f64)> = (0..drawn)
+                .filter(|&t| self.run.outcomes[t][a].outcome == "harmed")
+                .map(|t| {
+                    let pts = &self.run.traces[t][a];
+                    pts[pts.len() - 1]
+                })
+                .collect();
+            let (reach, groups) = if a == 0 {
+                let groups = robot_ends
+                    .iter()
+                    .filter(|g| g.members.iter().any(|m| harmed.contains(m)))
+                    .map(|g| EndGroup {
+                        at: g.at,
+                        members: g.members.clone(),
+                    })
+                    .collect();
+                (layout::extent(robot_end(), END_SCALE), groups)
+            } else {
+                let reach = layout::extent(human_end(a), HUMAN_SCALE);
+                (reach, near_groups(&harmed, 2.0 * reach / per_metre))
+            };
+            for g in groups {
+                let spread = g
+                    .members
+                    .iter()
+                    .map(|m| (m.0 - g.at.0).hypot(m.1 - g.at.1) * per_metre)
+                    .fold(0.0, f64::max);
+                v.push((a, g, spread + reach + 4.0));
+            }
+        }
+        v
+    }
+
+    /// The drawn end marks that a time dot must not lie under: each one's point (metres) and
+    /// how far it reaches (drawing units, at `per_metre` to the metre): the robot's triangles,
+    /// the humans' ends, the harm crosses' open middles.
+    fn end_marks(&self, per_metre: f64) -> Vec<((f64, f64), f64)> {
+        let mut v: Vec<((f64, f64), f64)> = self
+            .robot_ends(per_metre)
+            .iter()
+            .map(|g| (g.at, layout::extent(robot_end(), END_SCALE)))
+            .collect();
+        for trial in self.run.traces.iter().take(self.drawn()) {
+            for (a, pts) in trial.iter().enumerate().skip(1) {
+                v.push((
+                    pts[pts.len() - 1],
+                    layout::extent(human_end(a), HUMAN_SCALE),
+                ));
+            }
+        }
+        v.extend(
+            self.harm_groups(per_metre)
+                .into_iter()
+                .map(|(_, g, r)| (g.at, r)),
+        );
+        v
+    }
+
+    /// Whether a human's harm cross stands for more than one trial's end.
+    fn shared_crosses(&self) -> bool {
+        self.harm_groups(self.per_metre.get())
+            .iter()
+            .any(|(a, g, _)| *a > 0 && g.members.len() > 1)
+    }
+
     /// Whether a triangle stands for more than one trial's end.
     fn shared_ends(&self) -> bool {
         self.robot_ends(self.per_metre.get())
@@ -321,8 +521,16 @@ impl<'r> TracesPanel<'r> {
             .any(|g| g.members.len() > 1)
     }
 
+    /// Whether a fate's label gives a time range over trials.
+    fn ranged(&self) -> bool {
+        self.fates()
+            .iter()
+            .any(|(_, text, _)| text.contains(" between "))
+    }
+
     /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
-    /// (or "at 5.9–6.3 s" over the trials), "H2 harmed at B, 28.6 s", with "in 3 of 10 trials"
+    /// (or "between 5.9 and 6.3 s" over the trials), "H2 harmed at B, at 28.6 s", "robot
+    /// harmed on reaching B's edge", with "in 3 of 10 trials"
     /// when not in all of them; per agent (the robot too) and outcome that happened in any
     /// trial, with the end of the first drawn trial it happened in (where the label goes).
     fn fates(&self) -> Vec<Fate> {
@@ -352,12 +560,14 @@ impl<'r> TracesPanel<'r> {
                     .collect();
                 let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                // A spread over trials as "between", never "5.3–10.7 s", which reads as a
+                // duration (issue 19); the notes say so once ([`Self::ranged`]).
                 let when = if times.is_empty() {
                     String::new()
                 } else if (hi - lo).abs() < 0.05 {
-                    format!("{lo:.1} s")
+                    format!("at {lo:.1} s")
                 } else {
-                    format!("{lo:.1}–{hi:.1} s")
+                    format!("between {lo:.1} and {hi:.1} s")
                 };
                 let places: std::collections::BTreeSet<&str> = hits
                     .iter()
@@ -365,10 +575,17 @@ impl<'r> TracesPanel<'r> {
                     .filter(|r| !r.is_empty())
                     .collect();
                 let place = places.into_iter().collect::<Vec<_>>().join(" or ");
+                // The robot stops short of a location by as much as a dangerous one harms
+                // within: it is harmed on reaching the location's edge (the notes say so).
+                let at = if a == 0 {
+                    format!("on reaching {place}'s edge")
+                } else {
+                    format!("at {place}")
+                };
                 let what = match (kind, place.is_empty(), when.is_empty()) {
-                    ("harmed", false, false) => format!("harmed at {place}, {when}"),
-                    ("harmed", false, true) => format!("harmed at {place}"),
-                    (k, _, false) => format!("{k} at {when}"),
+                    ("harmed", false, false) => format!("harmed {at}, {when}"),
+                    ("harmed", false, true) => format!("harmed {at}"),
+                    (k, _, false) => format!("{k} {when}"),
                     (k, _, true) => k.to_string(),
                 };
                 let n = hits.len();
@@ -411,12 +628,22 @@ pub(crate) fn spread(run: &RunData, trials: usize) -> f64 {
     worst
 }
 
-/// A list of trial numbers, at most a dozen of them.
-fn trial_list(v: &[usize]) -> String {
-    let shown: Vec<String> = v.iter().take(12).map(usize::to_string).collect();
-    let more = if v.len() > 12 { ", …" } else { "" };
-    let s = if v.len() == 1 { "" } else { "s" };
-    format!("trial{s} {}{more}", shown.join(", "))
+/// A list of trial numbers `v` of `n` trials, at most a dozen of them: "all but trials …"
+/// where the trials left out are fewer (issue 19: "trials 0, 1, 2, …, 12, …" cut off a list
+/// of 15 of 20).
+fn trial_list(v: &[usize], n: usize) -> String {
+    let list = |v: &[usize]| {
+        let shown: Vec<String> = v.iter().take(12).map(usize::to_string).collect();
+        let more = if v.len() > 12 { ", …" } else { "" };
+        let s = if v.len() == 1 { "" } else { "s" };
+        format!("trial{s} {}{more}", shown.join(", "))
+    };
+    let rest: Vec<usize> = (0..n).filter(|t| !v.contains(t)).collect();
+    if !rest.is_empty() && rest.len() < v.len() {
+        format!("all but {}", list(&rest))
+    } else {
+        list(v)
+    }
 }
 
 impl Panel for TracesPanel<'_> {
@@ -438,7 +665,7 @@ impl Panel for TracesPanel<'_> {
         let metre = per_metre(self.run, area.dim_in_pixel().0);
         let mut placer = Placer::new(&chart);
         let alpha = self.alpha();
-        let groups = self.groups();
+        let styles = self.styles();
         let drawn = self.drawn();
         // The robot's dashed and dotted paths drawn so far, per style, with their phases.
         let mut patterned: Vec<(Style, Vec<Phased>)> = Vec::new();
@@ -446,7 +673,7 @@ impl Panel for TracesPanel<'_> {
             // Humans first, so that the robot's path lies on top where they cross.
             for (a, pts) in trial.iter().enumerate().rev() {
                 let (c, style) = if a == 0 {
-                    (rgb(Role::Robot), self.style_of(&groups, t))
+                    (rgb(Role::Robot), self.style_of(&styles, t))
                 } else {
                     (
                         rgb(Role::Human(a - 1)),
@@ -521,11 +748,49 @@ impl Panel for TracesPanel<'_> {
             })
             .collect();
         let ink = rgb(Role::Ink);
+        // A time dot under an end mark (a triangle, a human's end, a harm cross's middle) is
+        // not drawn: half hidden it reads as part of the mark (issue 19: "25 s" under the
+        // robot's end); the legend says so.
+        let covers = self.end_marks(metre);
+        let tick_r = layout::extent(Mark::Tick, 1.0);
+        let marks: Vec<Vec<(usize, f64)>> = marks
+            .into_iter()
+            .enumerate()
+            .map(|(a, rows)| {
+                rows.into_iter()
+                    .filter(|(i, _)| {
+                        let p = self.run.traces[0][a][*i];
+                        !covers
+                            .iter()
+                            .any(|(q, r)| (p.0 - q.0).hypot(p.1 - q.1) * metre < r + tick_r)
+                    })
+                    .collect()
+            })
+            .collect();
+        // Where the robot's path runs back over itself, an arrowhead beside each of its time
+        // dots points the way it went, so that the order of the legs reads (issue 19).
+        let back = retraces(&self.run.traces[0][0]);
         for (a, rows) in marks.iter().enumerate() {
             for (i, _) in rows {
-                let p = self.run.traces[0][a][*i];
+                let pts = &self.run.traces[0][a];
+                let p = pts[*i];
                 layout::mark_at(area, &chart, p, Mark::Tick, 1.0)?;
                 placer.avoid_disc(&chart, p, 14.0);
+                if a == 0 && back {
+                    let to = |q: (f64, f64)| {
+                        let (x, y) = layout::to_area(area, &chart, q);
+                        (f64::from(x), f64::from(y))
+                    };
+                    if let Some(u) = heading(pts, *i) {
+                        let (c, d) = (to(p), to((p.0 + u.0, p.1 + u.1)));
+                        let len = (d.0 - c.0).hypot(d.1 - c.1);
+                        if len > 0.0 {
+                            let dir = ((d.0 - c.0) / len, (d.1 - c.1) / len);
+                            arrowhead(area, c, dir)?;
+                            placer.avoid_disc(&chart, p, ARROW_REACH);
+                        }
+                    }
+                }
             }
         }
         // Many trials' ends would clump into a chain of black rings, crosses and triangles:
@@ -536,40 +801,13 @@ impl Panel for TracesPanel<'_> {
         // label says how many trials and when).
         let many = drawn > MANY_DRAWN;
         let robot_ends = self.robot_ends(metre);
-        for a in 0..self.run.agents().len() {
-            let harmed: Vec<(f64, f64)> = (0..drawn)
-                .filter(|&t| self.run.outcomes[t][a].outcome == "harmed")
-                .map(|t| {
-                    let pts = &self.run.traces[t][a];
-                    pts[pts.len() - 1]
-                })
-                .collect();
-            let (mark, groups) = if a == 0 {
-                // Round the robot's triangles that stand for harmed ends.
-                let groups = robot_ends
-                    .iter()
-                    .filter(|g| g.members.iter().any(|m| harmed.contains(m)))
-                    .map(|g| EndGroup {
-                        at: g.at,
-                        members: g.members.clone(),
-                    })
-                    .collect();
-                (robot_end(), groups)
-            } else {
-                let reach = layout::extent(human_end(a), HUMAN_SCALE);
-                (human_end(a), near_groups(&harmed, 2.0 * reach / metre))
-            };
-            let reach = layout::extent(mark, if a == 0 { END_SCALE } else { HUMAN_SCALE });
-            for g in groups {
-                let spread = g
-                    .members
-                    .iter()
-                    .map(|m| (m.0 - g.at.0).hypot(m.1 - g.at.1) * metre)
-                    .fold(0.0, f64::max);
-                let at = layout::to_area(area, &chart, g.at);
-                let outer = harm_mark(area, at, spread + reach + 4.0, many)?;
-                placer.avoid_marker(&chart, g.at, outer);
-            }
+        // How far each harm cross reaches (drawing units), for the count beside it.
+        let mut crosses: Vec<(usize, (f64, f64), usize, f64)> = Vec::new();
+        for (a, g, open) in self.harm_groups(metre) {
+            let at = layout::to_area(area, &chart, g.at);
+            let outer = harm_mark(area, at, open, many)?;
+            placer.avoid_marker(&chart, g.at, outer);
+            crosses.push((a, g.at, g.members.len(), outer));
         }
         for (t, trial) in self.run.traces.iter().enumerate().take(drawn) {
             for (a, pts) in trial.iter().enumerate().skip(1) {
@@ -623,14 +861,33 @@ impl Panel for TracesPanel<'_> {
                 Mode::AboveBelow,
             )?;
         }
-        // Every triangle standing for several trials' ends says how many, likewise.
+        // Every triangle standing for several trials' ends says how many, likewise, in the
+        // robot's colour, so that a count between a ring and a triangle says whose it is
+        // (issue 19); outside the harm cross round it, where there is one, so that the marks at
+        // the robot's end nest (triangle, cross, count) instead of piling up.
+        let robot = rgb(Role::Robot);
         for g in robot_ends.iter().filter(|g| g.members.len() > 1) {
+            let outer = crosses
+                .iter()
+                .find(|(a, at, _, _)| *a == 0 && *at == g.at)
+                .map_or(layout::extent(robot_end(), END_SCALE), |c| c.3);
             placer.place(
                 &chart,
                 g.at,
                 &format!("×{}", g.members.len()),
+                (TEXT, &robot),
+                outer + 8.0,
+                Mode::AboveBelow,
+            )?;
+        }
+        // A human's harm cross that several trials share says how many, as rings do.
+        for (_, at, n, outer) in crosses.iter().filter(|c| c.0 > 0 && c.2 > 1) {
+            placer.place(
+                &chart,
+                *at,
+                &format!("×{n}"),
                 (TEXT, &ink),
-                layout::extent(robot_end(), END_SCALE) + 8.0,
+                outer + 8.0,
                 Mode::AboveBelow,
             )?;
         }
@@ -641,9 +898,11 @@ impl Panel for TracesPanel<'_> {
         fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
         for (_, text, end) in fates {
             if let Some(end) = end {
-                // Two lines where one does not fit: "H1 harmed at A, 17.9–20.5 s" over "in 5
-                // of 20 trials".
-                let brk = text.rfind(" in ");
+                // Two lines where one does not fit: "H1 harmed at A, between 17.9 and 20.5 s"
+                // over "in 5 of 20 trials", else at the comma before the time.
+                let brk = text
+                    .rfind(" in ")
+                    .or_else(|| text.find(", ").map(|i| i + 1));
                 placer.label_breakable(&chart, end, &text, brk, (TEXT, &ink), 40.0)?;
             }
         }
@@ -665,39 +924,29 @@ impl Panel for TracesPanel<'_> {
 
     fn legend(&self) -> Vec<Entry> {
         let s = &self.run.scenario;
-        let groups = self.groups();
         let robot = rgb(Role::Robot);
+        let alpha = self.sample_alpha();
         let mut v = Vec::new();
-        let styled = self.styled(&groups);
-        if styled.is_empty() {
-            v.push(entry(
-                STYLES[0].mark(robot),
-                format!("robot (▲ at the end): {} m/s", s.robot.speed),
-            ));
-        } else {
+        if self.styled() {
             // Beside other runs, every panel lists every style with each panel's count, so the
             // entries are alike and said once, in one block.
-            for (g, what) in styled.iter().enumerate().take(STYLES.len()) {
-                let count = match &self.shared {
-                    Some(shared) => shared[g].1.clone(),
-                    None => groups
-                        .iter()
-                        .find(|(w, _)| w == what)
-                        .map_or(String::new(), |(_, t)| {
-                            format!("{} of {}", t.len(), self.run.dq.len())
-                        }),
-                };
+            for (st, g) in self.styles() {
                 v.push(entry(
-                    STYLES[g].mark(robot),
-                    format!("robot where {what} ({count})"),
+                    STYLES[g].mark(robot, alpha),
+                    format!("robot where {} ({})", st.what.join(" or "), st.counts),
                 ));
             }
+        } else {
+            v.push(entry(
+                STYLES[0].mark(robot, alpha),
+                format!("robot (▲ at the end): {} m/s", s.robot.speed),
+            ));
         }
         if self.shared_ends() {
             let d = end_room(self.per_metre.get());
             v.push(entry(
                 robot_end(),
-                format!("the robot's end; ×n: n trials end within {d:.2} m of it"),
+                format!("the robot's end; blue ×n: n trials end within {d:.2} m of it"),
             ));
         }
         for i in 0..s.humans.len() {
@@ -727,10 +976,15 @@ impl Panel for TracesPanel<'_> {
             intercepted |= o.outcome == "intercepted";
         }
         if harmed {
+            let shared = if self.shared_crosses() {
+                "; ×n: n trials"
+            } else {
+                ""
+            };
             v.push(entry(
                 Mark::OpenCross(rgb(Role::Ink)),
                 format!(
-                    "harmed: within {} m of a dangerous location",
+                    "harmed: within {} m of a dangerous location{shared}",
                     s.world.collision_distance
                 ),
             ));
@@ -746,9 +1000,14 @@ impl Panel for TracesPanel<'_> {
             v.push(entry(Mark::Ring(rgb(Role::Ink)), text));
         }
         let (step, _) = self.time_marks();
+        let way = if retraces(&self.run.traces[0][0]) {
+            "; an arrowhead beside the robot's points the way it went"
+        } else {
+            ""
+        };
         v.push(entry(
             Mark::Tick,
-            format!("every {step:.0} s along trial 0's paths"),
+            format!("every {step:.0} s along trial 0's paths (none under an end mark){way}"),
         ));
         v.extend(arena::location_entries(s));
         v
@@ -800,7 +1059,7 @@ impl Panel for TracesPanel<'_> {
                     if t.len() == n {
                         format!("{what} in all {n} trials")
                     } else {
-                        format!("{what} in {} of {n} ({})", t.len(), trial_list(t))
+                        format!("{what} in {} of {n} ({})", t.len(), trial_list(t, n))
                     }
                 })
                 .collect();
@@ -814,17 +1073,32 @@ impl Panel for TracesPanel<'_> {
             .collect();
         if !robot.is_empty() {
             let r = s.world.collision_distance;
-            v.push(if robot.len() == n {
-                format!("The robot is harmed (comes within {r} m of a dangerous location) in every trial.")
+            let when = if robot.len() == n {
+                "in every trial".to_string()
             } else {
+                format!("in {} of {n} ({})", robot.len(), trial_list(&robot, n))
+            };
+            // Where it was harmed at a location it went to, why the stop harms it.
+            let at_edge = robot
+                .iter()
+                .all(|&t| !self.run.outcomes[t][0].reached.is_empty());
+            v.push(if at_edge {
                 format!(
-                    "The robot is harmed (comes within {r} m of a dangerous location) in {} of {n} ({}).",
-                    robot.len(),
-                    trial_list(&robot)
+                    "The robot is harmed {when}: it stops {r} m short of a location it goes to, \
+                     and a dangerous location harms within {r} m, so reaching its edge harms it."
                 )
+            } else {
+                format!("The robot is harmed (comes within {r} m of a dangerous location) {when}.")
             });
         }
-        let styled = !self.styled(&groups).is_empty();
+        if self.ranged() {
+            v.push(
+                "A label's \"between … and … s\" spans the trials, from the earliest to the \
+                 latest; it is not a duration."
+                    .to_string(),
+            );
+        }
+        let styled = self.styled();
         if drawn > 1 && !styled {
             let d = spread(self.run, drawn);
             let cm = (d * 100.0).ceil().max(1.0);
@@ -837,7 +1111,21 @@ impl Panel for TracesPanel<'_> {
                 "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
         } else if styled {
-            v.push("One robot line style per outcome; the wide solid translucent.".to_string());
+            // The same in every figure while each outcome has the style of its rank.
+            let humans = s.humans.len();
+            let fixed = self
+                .styles()
+                .iter()
+                .all(|(st, g)| harm_rank(&st.key, humans) == *g);
+            let every = if fixed {
+                ", the same in every figure"
+            } else {
+                ""
+            };
+            v.push(format!(
+                "The robot's line style says which humans were harmed{every}: wide translucent \
+                 solid where none was."
+            ));
         }
         v
     }
@@ -913,7 +1201,7 @@ fn draw_patterned(area: &Area, path: &Phased, style: Style, c: RGBColor) -> Resu
     let period = f64::from(style.on + style.off);
     let on = f64::from(style.on);
     let pts = with_cuts(path, on, period);
-    if let Mark::Dotted(..) = style.mark(c) {
+    if let Mark::Dotted(..) = style.mark(c, 1.0) {
         // A dot where the pattern starts a period; two points at one place give one dot.
         let mut last: Option<(f64, f64)> = None;
         for &(p, f) in &pts {
@@ -974,6 +1262,74 @@ fn straightened(piece: &[(f64, f64)]) -> Vec<(i32, i32)> {
     kept.iter()
         .map(|p| (p.0.round() as i32, p.1.round() as i32))
         .collect()
+}
+
+/// How far a time dot's arrowhead reaches from the dot's centre, drawing units.
+const ARROW_REACH: f64 = 56.0;
+
+/// An arrowhead in ink just beyond the time dot at `c` (drawing units), pointing along `dir`
+/// (a unit vector in drawing units).
+fn arrowhead(area: &Area, c: (f64, f64), dir: (f64, f64)) -> Result<()> {
+    let r = layout::extent(Mark::Tick, 1.0);
+    let (base, tip) = (r + 4.0, ARROW_REACH);
+    let half = 16.0;
+    let at = |along: f64, side: f64| {
+        (
+            (c.0 + dir.0 * along - dir.1 * side).round() as i32,
+            (c.1 + dir.1 * along + dir.0 * side).round() as i32,
+        )
+    };
+    let head = vec![at(tip, 0.0), at(base, half), at(base, -half)];
+    area.draw(&Polygon::new(head, rgb(Role::Ink).filled()))
+        .map_err(layout::draw_err)
+}
+
+/// The way a path `pts` (metres) goes at point `i`: the step from a point behind it to one
+/// ahead, each at least [`HEADING_SPAN`] away (None where it does not move there).
+fn heading(pts: &[(f64, f64)], i: usize) -> Option<(f64, f64)> {
+    let far = |q: &(f64, f64)| (q.0 - pts[i].0).hypot(q.1 - pts[i].1) >= HEADING_SPAN;
+    let ahead = pts[i..].iter().find(|q| far(q)).copied();
+    let behind = pts[..i].iter().rev().find(|q| far(q)).copied();
+    let (from, to) = match (behind, ahead) {
+        (Some(b), Some(a)) => (b, a),
+        (None, Some(a)) => (pts[i], a),
+        (Some(b), None) => (b, pts[i]),
+        (None, None) => return None,
+    };
+    Some((to.0 - from.0, to.1 - from.1))
+}
+
+/// The distance over which [`heading`] takes a path's direction, metres.
+const HEADING_SPAN: f64 = 0.03;
+
+/// Whether a path (metres) runs back over itself: a later stretch, at least 0.2 m of path
+/// after an earlier one, passes within 8 cm of it heading the other way (issue 19: a leg out
+/// and back along one line, or back beside it, read as one leg).
+fn retraces(pts: &[(f64, f64)]) -> bool {
+    // Points 2 cm apart along the path, with the way it goes there.
+    let mut at: Vec<(f64, f64)> = Vec::new();
+    for &p in pts {
+        if at
+            .last()
+            .is_none_or(|q| (p.0 - q.0).hypot(p.1 - q.1) >= 0.02)
+        {
+            at.push(p);
+        }
+    }
+    let dir: Vec<(f64, f64)> = at
+        .windows(2)
+        .map(|w| {
+            let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+            let l = dx.hypot(dy);
+            (dx / l, dy / l)
+        })
+        .collect();
+    (0..dir.len()).any(|a| {
+        (a + 10..dir.len()).any(|b| {
+            let near = (at[a].0 - at[b].0).hypot(at[a].1 - at[b].1) < 0.08;
+            near && dir[a].0 * dir[b].0 + dir[a].1 * dir[b].1 < -0.5
+        })
+    })
 }
 
 /// The most time marks along a path.
@@ -1248,13 +1604,66 @@ mod tests {
         assert_eq!(straightened(&bent), [(0, 0), (10, 0), (10, 10)]);
     }
 
+    /// An outcome's style follows from who was harmed, not from how many trials had it or
+    /// what else the figure holds (issue 19: the same run swapped styles between figures).
+    #[test]
+    fn a_robot_style_is_fixed_by_who_was_harmed() {
+        assert_eq!(harm_rank(&[], 2), 0);
+        assert_eq!(harm_rank(&[1], 2), 1);
+        assert_eq!(harm_rank(&[2], 2), 2);
+        assert_eq!(harm_rank(&[1, 2], 2), 3);
+        // One human harmed ranks alike whatever the number of humans.
+        assert_eq!(harm_rank(&[2], 3), 2);
+        // A figure's other outcomes do not move a style.
+        assert_eq!(style_index(&[vec![1]], 2), vec![1]);
+        assert_eq!(style_index(&[vec![2], vec![], vec![1]], 2), vec![2, 0, 1]);
+        // Beyond the styles, a free one other than the wide solid (no human harmed).
+        assert_eq!(style_index(&[vec![1, 3]], 3), vec![1]);
+        assert_eq!(style_index(&[vec![1, 3], vec![1]], 3), vec![2, 1]);
+    }
+
+    /// A list of most trials names the few left out (issue 19).
+    #[test]
+    fn a_trial_list_of_most_trials_names_those_left_out() {
+        assert_eq!(trial_list(&[0, 1, 2, 4], 5), "all but trial 3");
+        assert_eq!(trial_list(&[3], 5), "trial 3");
+        assert_eq!(trial_list(&[0, 1], 4), "trials 0, 1");
+        let most: Vec<usize> = (0..20).filter(|t| *t != 8 && *t != 9).collect();
+        assert_eq!(trial_list(&most, 20), "all but trials 8, 9");
+    }
+
+    /// A path out and back along one line, or back beside it, retraces itself; a straight
+    /// one or an L does not.
+    #[test]
+    fn a_path_that_comes_back_over_itself_is_told_apart() {
+        let line = |a: (f64, f64), b: (f64, f64)| -> Vec<(f64, f64)> {
+            (0..=50)
+                .map(|k| {
+                    let f = f64::from(k) / 50.0;
+                    (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))
+                })
+                .collect()
+        };
+        let straight = line((0.0, 0.0), (1.0, 0.0));
+        assert!(!retraces(&straight));
+        let mut l = line((0.0, 0.0), (1.0, 0.0));
+        l.extend(line((1.0, 0.0), (1.0, 1.0)));
+        assert!(!retraces(&l));
+        let mut back = line((0.0, 0.0), (1.0, 0.0));
+        back.extend(line((1.0, 0.0), (0.5, 0.03)));
+        assert!(retraces(&back));
+        // The way it goes, in metres, at a point of it.
+        let u = heading(&back, 25).unwrap();
+        assert!(u.0 > 0.0 && u.1.abs() < 1e-9);
+    }
+
     /// Every outcome's line style has a legend sample of its own, and the styles but the first
     /// are opaque, so that overlapping paths of two styles do not blend (issue 19: translucent
     /// dashed and dotted paths interleaved into a moiré).
     #[test]
     fn every_robot_line_style_reads_apart() {
         let c = rgb(Role::Robot);
-        let marks: Vec<Mark> = STYLES.iter().map(|s| s.mark(c)).collect();
+        let marks: Vec<Mark> = STYLES.iter().map(|s| s.mark(c, 1.0)).collect();
         for (i, m) in marks.iter().enumerate() {
             for n in &marks[i + 1..] {
                 assert_ne!(m, n);
