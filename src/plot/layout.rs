@@ -605,11 +605,11 @@ impl Title {
     fn lines(&self, width: u32) -> (Vec<String>, Vec<String>) {
         let max = f64::from(width - 2 * MARGIN);
         (
-            font::wrap(&self.main, TITLE, max),
+            title_wrap(&self.main, TITLE, max),
             if self.sub.is_empty() {
                 Vec::new()
             } else {
-                font::wrap(&self.sub, LABEL, max)
+                title_wrap(&self.sub, LABEL, max)
             },
         )
     }
@@ -810,6 +810,53 @@ pub(crate) fn shared(
         }
         text_lines(&rest, &notes, TEXT, (MARGIN as i32, 0), &BLACK)
     })
+}
+
+/// `text` wrapped to `max` wide at `size` in as many lines as [`font::wrap`] takes, but with
+/// no line of one or two words (issue 19: "paths and Δq" alone on a title's second line): two
+/// lines break after a colon (else a comma) where both fit, else where the longer is shortest; more
+/// lines are as even as their number allows.
+fn title_wrap(text: &str, size: f64, max: f64) -> Vec<String> {
+    let greedy = font::wrap(text, size, max);
+    let words: Vec<&str> = text.split_whitespace().collect();
+    if greedy.len() < 2 || words.len() < 6 {
+        return greedy;
+    }
+    if greedy.len() == 2 {
+        let split = |k: usize| [words[..k].join(" "), words[k..].join(" ")];
+        let longer = |k: usize| {
+            let [a, b] = split(k);
+            font::width(&a, size).max(font::width(&b, size))
+        };
+        let fits: Vec<usize> = (3..=words.len() - 3)
+            .filter(|&k| longer(k) <= max)
+            .collect();
+        // A colon first (it parts what the figure is of from what it shows), then a comma.
+        let at_mark = [':', ';', ','].into_iter().find_map(|mark| {
+            fits.iter()
+                .copied()
+                .filter(|&k| words[k - 1].ends_with(mark))
+                .min_by(|a, b| longer(*a).total_cmp(&longer(*b)))
+        });
+        let best = at_mark.or_else(|| {
+            fits.iter()
+                .copied()
+                .min_by(|a, b| longer(*a).total_cmp(&longer(*b)))
+        });
+        return best.map_or(greedy, |k| split(k).to_vec());
+    }
+    // The narrowest width that keeps the number of lines.
+    let n = greedy.len();
+    let (mut lo, mut hi) = (max / n as f64, max);
+    for _ in 0..24 {
+        let mid = (lo + hi) / 2.0;
+        if font::wrap(text, size, mid).len() <= n {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    font::wrap(text, size, hi)
 }
 
 /// The letter of panel `i` of a figure: a, b, c… (lower case, so that a panel is never read as
@@ -1089,6 +1136,33 @@ mod tests {
             shared_note("x", &[vec!["x".to_string()]], &[Some("a")]),
             "a: x"
         );
+    }
+
+    /// A title that wraps leaves no one- or two-word line: it breaks after a colon where both
+    /// halves fit, else evenly (issue 19).
+    #[test]
+    fn a_wrapped_title_leaves_no_orphan() {
+        let max = font::width(
+            "Three humans walk into danger, two from the left: internal state, paths",
+            TITLE,
+        );
+        let t = "Three humans walk into danger, two from the left: internal state, paths and Δq";
+        let greedy = font::wrap(t, TITLE, max);
+        assert!(greedy.last().unwrap().split(' ').count() <= 3, "{greedy:?}");
+        let lines = title_wrap(t, TITLE, max);
+        assert_eq!(
+            lines,
+            [
+                "Three humans walk into danger, two from the left:",
+                "internal state, paths and Δq"
+            ]
+        );
+        for l in title_wrap(&format!("{t} {t}"), TITLE, max) {
+            assert!(l.split(' ').count() > 2, "{l}");
+            assert!(font::width(&l, TITLE) <= max);
+        }
+        // What fits stays on one line.
+        assert_eq!(title_wrap(t, TITLE, 4.0 * max).len(), 1);
     }
 
     /// Side by side, the notes every panel has come first, then each panel's own in panel
