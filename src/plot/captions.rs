@@ -358,8 +358,8 @@ pub(crate) fn paper_panels(s: &Scenario) -> String {
             "Paper figure 5's panel A, {PHOTO}, has no counterpart here; its B–D are {AS_HERE}."
         ),
         "6" => format!(
-            "Paper figure 6's panels are figure 5's (its caption): A, {PHOTO}, has no \
-             counterpart here; B–D are {AS_HERE}."
+            "Paper figure 6 has the same panels as figure 5, its caption says: A, {PHOTO}, \
+             has no counterpart here; B–D are {AS_HERE}."
         ),
         "7" => format!(
             "Paper figure 7's panel A, {PHOTO}, has no counterpart here; its B and C are the \

@@ -149,8 +149,8 @@ impl<'r> StatePanel<'r> {
 
 impl StatePanel<'_> {
     /// Where several marks share a location, how they nest there (inmost first), for the
-    /// notes: "Marks sharing a location nest, inmost first; at B: the location's square, the
-    /// alternative's diamond, the order's frame, the robot's predicted end."
+    /// notes: "At B the marks nest from the inmost out: the location's square, the
+    /// alternative's diamond, the order's frame."
     fn nest_note(&self) -> Option<String> {
         let s = &self.run.scenario;
         let same = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 0.01;
@@ -175,7 +175,7 @@ impl StatePanel<'_> {
             }
             if kinds.len() >= 2 {
                 places.push(format!(
-                    "{}: the location's square, {}",
+                    "at {} the marks nest from the inmost out: the location's square, {}",
                     l.name,
                     kinds.join(", ")
                 ));
@@ -184,10 +184,14 @@ impl StatePanel<'_> {
         if places.is_empty() {
             return None;
         }
-        Some(format!(
-            "Marks sharing a location nest, inmost first; at {}.",
-            places.join("; at ")
-        ))
+        let all = places.join("; ");
+        let mut first = all.chars();
+        Some(
+            first
+                .next()
+                .map_or(String::new(), |c| c.to_uppercase().chain(first).collect())
+                + ".",
+        )
     }
 }
 
@@ -642,10 +646,14 @@ impl Panel for StatePanel<'_> {
         v.extend(self.nest_note());
         if self.shown().is_some() {
             // The distances the reader sees between the ends and the marks they stop at.
+            // The prediction runs to a location itself (MODEL.md §4), the world stops the
+            // robot short of it (§3): why the traces end short of the predicted end.
+            let s = &self.run.scenario;
             v.push(format!(
-                "Predicted ends: the robot's {} m short of a human it meets, else at its \
-                 target; a human's in danger on the location.",
-                self.run.scenario.layer.stop_distance
+                "Predicted ends: the robot's lies {} m short of a human it would meet, else on \
+                 its target, though in the world it stops {} m short of a location; a human's \
+                 in danger lies on the location.",
+                s.layer.stop_distance, s.world.collision_distance
             ));
         }
         v

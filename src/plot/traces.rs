@@ -1053,8 +1053,13 @@ impl Panel for TracesPanel<'_> {
         }
         let groups = self.groups();
         if n > 1 {
-            let parts: Vec<String> = groups
+            // Most trials' outcome last, as "the other 14", after the others' lists.
+            let most = groups
+                .first()
+                .filter(|(_, t)| groups.len() > 1 && 2 * t.len() > n);
+            let mut parts: Vec<String> = groups
                 .iter()
+                .skip(usize::from(most.is_some()))
                 .map(|(what, t)| {
                     if t.len() == n {
                         format!("{what} in all {n} trials")
@@ -1063,6 +1068,9 @@ impl Panel for TracesPanel<'_> {
                     }
                 })
                 .collect();
+            if let Some((what, t)) = most {
+                parts.push(format!("{what} in the other {}", t.len()));
+            }
             v.push(format!("Outcome: {}.", parts.join("; ")));
         } else if let Some((what, _)) = groups.first() {
             v.push(format!("Outcome: {what}."));
@@ -1093,9 +1101,7 @@ impl Panel for TracesPanel<'_> {
         }
         if self.ranged() {
             v.push(
-                "A label's \"between … and … s\" spans the trials, from the earliest to the \
-                 latest; it is not a duration."
-                    .to_string(),
+                "A label's \"between … s\" runs from the earliest trial to the latest.".to_string(),
             );
         }
         let styled = self.styled();
@@ -1117,14 +1123,9 @@ impl Panel for TracesPanel<'_> {
                 .styles()
                 .iter()
                 .all(|(st, g)| harm_rank(&st.key, humans) == *g);
-            let every = if fixed {
-                ", the same in every figure"
-            } else {
-                ""
-            };
+            let every = if fixed { ", alike in every figure" } else { "" };
             v.push(format!(
-                "The robot's line style says which humans were harmed{every}: wide translucent \
-                 solid where none was."
+                "The robot's line style says who was harmed{every}."
             ));
         }
         v

@@ -1766,6 +1766,7 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
         .filter(|(s, _)| {
             s.contains(" harmed at ")
                 || s.contains(" intercepted at ")
+                || s.contains(" intercepted between ")
                 || (s.starts_with("in ") && s.ends_with(" trials"))
         })
         .collect();
@@ -1778,11 +1779,7 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
                 }))),
         "the harm labelled: {fates:?}"
     );
-    assert!(
-        fates
-            .iter()
-            .any(|(s, _)| s.starts_with("H2 intercepted at "))
-    );
+    assert!(fates.iter().any(|(s, _)| s.starts_with("H2 intercepted ")));
     // Half a unit of tolerance, as in `assert_legible`.
     let tol = 0.5;
     for (s, b) in &fates {
@@ -2002,7 +1999,7 @@ fn marks_at_a_location_nest_each_clear_of_the_next() {
     plot(&["--cycle", "0"], &[&dir]).success();
     let state = svg(&dir.join("exp2_obedience_state.svg"));
     assert_nested(&state);
-    assert!(state.contains("Marks sharing a location nest, inmost first; at B:"));
+    assert!(state.contains("At B the marks nest from the inmost out: the location's square, "));
 }
 
 /// The nesting checks of [`marks_at_a_location_nest_each_clear_of_the_next`].
