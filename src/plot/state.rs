@@ -153,7 +153,7 @@ impl StatePanel<'_> {
     /// alternative's diamond, the order's frame."
     fn nest_note(&self) -> Option<String> {
         let s = &self.run.scenario;
-        let same = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < 0.01;
+        let same = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) < SAME_POINT;
         // In the order they are drawn, inside out.
         let mut places = Vec::new();
         for (i, l) in s.arena.locations.iter().enumerate() {
@@ -198,9 +198,23 @@ impl StatePanel<'_> {
 /// The space kept between marks nested at one point, drawing units (0.6 pt at print size).
 const NEST_GAP: f64 = 6.0;
 
-/// Whether two drawn points coincide (within a few drawing units).
-fn near(a: (i32, i32), b: (i32, i32)) -> bool {
-    (a.0 - b.0).abs() <= 6 && (a.1 - b.1).abs() <= 6
+/// Marks whose points lie this near share a point, metres: they nest there, and the notes say
+/// so ([`StatePanel::nest_note`]); one tolerance for both, so that the note names exactly the
+/// marks drawn nested.
+const SAME_POINT: f64 = 0.01;
+
+/// [`SAME_POINT`] in drawing units on `chart`.
+fn same_point(area: &Area, chart: &Chart) -> f64 {
+    let (a, b) = (
+        layout::to_area(area, chart, (0.0, 0.0)),
+        layout::to_area(area, chart, (1.0, 0.0)),
+    );
+    SAME_POINT * f64::from((b.0 - a.0).abs())
+}
+
+/// Whether two drawn points coincide: within `tol` drawing units ([`same_point`]).
+fn near(a: (i32, i32), b: (i32, i32), tol: f64) -> bool {
+    f64::from(a.0 - b.0).hypot(f64::from(a.1 - b.1)) < tol
 }
 
 /// How far a mark reaches from its point: along the axes (what a square frame round it must
@@ -226,9 +240,8 @@ impl Reach {
     }
 }
 
-/// The marks drawn so far at each point.
-#[derive(Default)]
-struct Stack(Vec<((i32, i32), Reach)>);
+/// The marks drawn so far at each point, and how near two points coincide (drawing units).
+struct Stack(Vec<((i32, i32), Reach)>, f64);
 
 impl Stack {
     fn add(&mut self, p: (i32, i32), r: Reach) {
@@ -244,7 +257,7 @@ impl Stack {
     fn outer(&self, p: (i32, i32)) -> Reach {
         self.0
             .iter()
-            .filter(|(q, _)| near(*q, p))
+            .filter(|(q, _)| near(*q, p, self.1))
             .fold(Reach::default(), |m, (_, r)| Reach {
                 axis: m.axis.max(r.axis),
                 radius: m.radius.max(r.radius),
@@ -304,7 +317,9 @@ fn arrow(
     let af = (f64::from(a.0), f64::from(a.1));
     let mut crossed: Vec<(f64, f64)> = marks
         .iter()
-        .filter(|(c, _)| !near(*c, b) && layout::to_area(area, chart, from) != *c)
+        .filter(|(c, _)| {
+            !near(*c, b, same_point(area, chart)) && layout::to_area(area, chart, from) != *c
+        })
         .filter_map(|m| through(af, (ux, uy), (m.0, m.1 + 8.0)))
         .filter(|(t0, t1)| *t1 > 0.0 && *t0 < len - short)
         .collect();
@@ -436,7 +451,7 @@ impl Panel for StatePanel<'_> {
         // lies inside it, so that every one stays visible: the location's filled square; the
         // alternative's filled diamond under it and round it; the order's frame round both;
         // then the predicted ends' outlines round all of them.
-        let mut stack = Stack::default();
+        let mut stack = Stack(Vec::new(), same_point(area, &chart));
         let at = |p: (f64, f64)| layout::to_area(area, &chart, p);
         let squares: Vec<(f64, f64)> = s
             .arena
@@ -452,7 +467,7 @@ impl Panel for StatePanel<'_> {
         let mut diamonds: Vec<((i32, i32), f64)> = Vec::new();
         for a in &alts {
             let p = (a.x, a.y);
-            let on_location = squares.iter().any(|q| near(at(*q), at(p)));
+            let on_location = squares.iter().any(|q| near(at(*q), at(p), stack.1));
             let mark = Mark::Diamond(rgb(Role::Alternative));
             // Round the square: the diamond's sides clear its corners by the gap.
             let scale = if on_location {
