@@ -976,7 +976,8 @@ impl Panel for TracesPanel<'_> {
             intercepted |= o.outcome == "intercepted";
         }
         if harmed {
-            let shared = if self.shared_crosses() {
+            // Beside other runs, alike in every panel, so that the legend says it once.
+            let shared = if self.shared.is_some() || self.shared_crosses() {
                 "; ×n: n trials"
             } else {
                 ""
@@ -1000,14 +1001,9 @@ impl Panel for TracesPanel<'_> {
             v.push(entry(Mark::Ring(rgb(Role::Ink)), text));
         }
         let (step, _) = self.time_marks();
-        let way = if retraces(&self.run.traces[0][0]) {
-            "; an arrowhead beside the robot's points the way it went"
-        } else {
-            ""
-        };
         v.push(entry(
             Mark::Tick,
-            format!("every {step:.0} s along trial 0's paths (none under an end mark){way}"),
+            format!("every {step:.0} s along trial 0's paths (none under an end mark)"),
         ));
         v.extend(arena::location_entries(s));
         v
@@ -1027,6 +1023,11 @@ impl Panel for TracesPanel<'_> {
         // The time labels' rule (see `draw`), said once.
         if !self.time_marks().1[0].is_empty() {
             v.push("Labels: the robot's first and last time dot, others where room.".to_string());
+            if retraces(&self.run.traces[0][0]) {
+                v.push(
+                    "The arrowheads at the robot's time dots point the way it went.".to_string(),
+                );
+            }
         }
         // A human's harm (the robot's is wherever it came near, its cross at its path's end).
         let outcomes = self.run.outcomes.iter().take(drawn);

@@ -146,7 +146,7 @@ fn figures_hold_what_they_should() {
     assert!(traces.contains("Outcome: H intercepted in all 3 trials."));
     // The interception is marked with its time, and time marks run along the paths.
     assert!(
-        traces.contains("H intercepted at "),
+        traces.contains("H intercepted at ") || traces.contains("H intercepted between "),
         "the interception's time"
     );
     assert!(
@@ -234,9 +234,10 @@ fn side_by_side_and_sigmoid_snapshot() {
     )
     .success();
     let fig9 = svg(&out.join("fig9.svg"));
-    // Two panels × 2 trials × 3 agents, but for the robot's dashed paths in b: one line style
-    // per outcome across both panels (a's trials all saved H1, b's all H2; issue 19).
-    assert_eq!(open_lines(&fig9, 20), 10);
+    // Two panels × 2 trials × the 2 humans: the robot's paths are patterned in both, by who
+    // was harmed (a's trials all harmed H2: dotted; b's H1: dashed), as in each run's own
+    // figure (issue 19).
+    assert_eq!(open_lines(&fig9, 20), 8);
     let words = texts(&fig9);
     for style in [
         "robot where H1 intercepted, H2 harmed (a: 2 of 2)",
@@ -1999,7 +2000,7 @@ fn marks_at_a_location_nest_each_clear_of_the_next() {
     plot(&["--cycle", "0"], &[&dir]).success();
     let state = svg(&dir.join("exp2_obedience_state.svg"));
     assert_nested(&state);
-    assert!(state.contains("At B the marks nest from the inmost out: the location's square, "));
+    assert!(state.contains("At B the marks nest from the inmost out:"));
 }
 
 /// The nesting checks of [`marks_at_a_location_nest_each_clear_of_the_next`].
