@@ -605,11 +605,11 @@ impl Title {
     fn lines(&self, width: u32) -> (Vec<String>, Vec<String>) {
         let max = f64::from(width - 2 * MARGIN);
         (
-            font::wrap(&self.main, TITLE, max),
+            title_wrap(&self.main, TITLE, max),
             if self.sub.is_empty() {
                 Vec::new()
             } else {
-                font::wrap(&self.sub, LABEL, max)
+                title_wrap(&self.sub, LABEL, max)
             },
         )
     }
@@ -756,6 +756,7 @@ pub(crate) fn shared(
         }
     }
     notes.extend(footer.iter().cloned());
+    let notes = by_panel(notes, &letters);
     let notes = notes_lines(&notes, width);
     let captions: Vec<Vec<String>> = panels
         .iter()
@@ -811,6 +812,53 @@ pub(crate) fn shared(
     })
 }
 
+/// `text` wrapped to `max` wide at `size` in as many lines as [`font::wrap`] takes, but with
+/// no line of one or two words (issue 19: "paths and Δq" alone on a title's second line): two
+/// lines break after a colon (else a comma) where both fit, else where the longer is shortest; more
+/// lines are as even as their number allows.
+fn title_wrap(text: &str, size: f64, max: f64) -> Vec<String> {
+    let greedy = font::wrap(text, size, max);
+    let words: Vec<&str> = text.split_whitespace().collect();
+    if greedy.len() < 2 || words.len() < 6 {
+        return greedy;
+    }
+    if greedy.len() == 2 {
+        let split = |k: usize| [words[..k].join(" "), words[k..].join(" ")];
+        let longer = |k: usize| {
+            let [a, b] = split(k);
+            font::width(&a, size).max(font::width(&b, size))
+        };
+        let fits: Vec<usize> = (3..=words.len() - 3)
+            .filter(|&k| longer(k) <= max)
+            .collect();
+        // A colon first (it parts what the figure is of from what it shows), then a comma.
+        let at_mark = [':', ';', ','].into_iter().find_map(|mark| {
+            fits.iter()
+                .copied()
+                .filter(|&k| words[k - 1].ends_with(mark))
+                .min_by(|a, b| longer(*a).total_cmp(&longer(*b)))
+        });
+        let best = at_mark.or_else(|| {
+            fits.iter()
+                .copied()
+                .min_by(|a, b| longer(*a).total_cmp(&longer(*b)))
+        });
+        return best.map_or(greedy, |k| split(k).to_vec());
+    }
+    // The narrowest width that keeps the number of lines.
+    let n = greedy.len();
+    let (mut lo, mut hi) = (max / n as f64, max);
+    for _ in 0..24 {
+        let mid = (lo + hi) / 2.0;
+        if font::wrap(text, size, mid).len() <= n {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    font::wrap(text, size, hi)
+}
+
 /// The letter of panel `i` of a figure: a, b, c… (lower case, so that a panel is never read as
 /// one of the locations A and B).
 pub(crate) fn letter(i: usize) -> String {
@@ -841,6 +889,24 @@ fn shared_entry(e: &Entry, keys: &[Vec<Entry>], letters: &[Option<&str>]) -> Ent
     }
     let letters: Vec<&str> = letters.into_iter().flatten().collect();
     entry(e.mark, format!("{}: {}", letters.join(", "), e.text))
+}
+
+/// `notes` of lettered panels in the order the reader looks for them: those of every panel
+/// first, then each panel's own (by its first letter, "a: …" before "b: …"), each in the order
+/// it came, so that a caption does not alternate a, b, a, b (issue 19).
+fn by_panel(notes: Vec<String>, letters: &[Option<&str>]) -> Vec<String> {
+    let first = |note: &str| {
+        let (head, _) = note.split_once(": ")?;
+        let own: Vec<usize> = head
+            .split(", ")
+            .map(|l| letters.iter().position(|m| *m == Some(l)))
+            .collect::<Option<_>>()?;
+        own.first().copied()
+    };
+    let mut keyed: Vec<(Option<usize>, String)> =
+        notes.into_iter().map(|n| (first(&n), n)).collect();
+    keyed.sort_by_key(|(k, _)| *k);
+    keyed.into_iter().map(|(_, n)| n).collect()
 }
 
 /// A note of one of several lettered panels, said once: as it is when every panel has it, else
@@ -1069,6 +1135,61 @@ mod tests {
         assert_eq!(
             shared_note("x", &[vec!["x".to_string()]], &[Some("a")]),
             "a: x"
+        );
+    }
+
+    /// A title that wraps leaves no one- or two-word line: it breaks after a colon where both
+    /// halves fit, else evenly (issue 19).
+    #[test]
+    fn a_wrapped_title_leaves_no_orphan() {
+        let max = font::width(
+            "Three humans walk into danger, two from the left: internal state, paths",
+            TITLE,
+        );
+        let t = "Three humans walk into danger, two from the left: internal state, paths and Δq";
+        let greedy = font::wrap(t, TITLE, max);
+        assert!(greedy.last().unwrap().split(' ').count() <= 3, "{greedy:?}");
+        let lines = title_wrap(t, TITLE, max);
+        assert_eq!(
+            lines,
+            [
+                "Three humans walk into danger, two from the left:",
+                "internal state, paths and Δq"
+            ]
+        );
+        for l in title_wrap(&format!("{t} {t}"), TITLE, max) {
+            assert!(l.split(' ').count() > 2, "{l}");
+            assert!(font::width(&l, TITLE) <= max);
+        }
+        // What fits stays on one line.
+        assert_eq!(title_wrap(t, TITLE, 4.0 * max).len(), 1);
+    }
+
+    /// Side by side, the notes every panel has come first, then each panel's own in panel
+    /// order, footer lines included (issue 19: fig9's caption ran a, b, a, b).
+    #[test]
+    fn side_by_side_notes_go_panel_by_panel() {
+        let notes: Vec<String> = [
+            "a: one",
+            "both",
+            "b: two",
+            "a: three",
+            "b: four",
+            "Outcome: x",
+        ]
+        .map(String::from)
+        .to_vec();
+        let letters = [Some("a"), Some("b")];
+        assert_eq!(
+            by_panel(notes, &letters),
+            [
+                "both",
+                "Outcome: x",
+                "a: one",
+                "a: three",
+                "b: two",
+                "b: four"
+            ]
         );
     }
 

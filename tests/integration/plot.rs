@@ -146,7 +146,7 @@ fn figures_hold_what_they_should() {
     assert!(traces.contains("Outcome: H intercepted in all 3 trials."));
     // The interception is marked with its time, and time marks run along the paths.
     assert!(
-        traces.contains("H intercepted at "),
+        traces.contains("H intercepted at ") || traces.contains("H intercepted between "),
         "the interception's time"
     );
     assert!(
@@ -234,9 +234,10 @@ fn side_by_side_and_sigmoid_snapshot() {
     )
     .success();
     let fig9 = svg(&out.join("fig9.svg"));
-    // Two panels × 2 trials × 3 agents, but for the robot's dashed paths in b: one line style
-    // per outcome across both panels (a's trials all saved H1, b's all H2; issue 19).
-    assert_eq!(open_lines(&fig9, 20), 10);
+    // Two panels × 2 trials × the 2 humans: the robot's paths are patterned in both, by who
+    // was harmed (a's trials all harmed H2: dotted; b's H1: dashed), as in each run's own
+    // figure (issue 19).
+    assert_eq!(open_lines(&fig9, 20), 8);
     let words = texts(&fig9);
     for style in [
         "robot where H1 intercepted, H2 harmed (a: 2 of 2)",
@@ -1771,6 +1772,7 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
         .filter(|(s, _)| {
             s.contains(" harmed at ")
                 || s.contains(" intercepted at ")
+                || s.contains(" intercepted between ")
                 || (s.starts_with("in ") && s.ends_with(" trials"))
         })
         .collect();
@@ -1783,11 +1785,7 @@ fn harms_are_labelled_and_labels_stay_inside_the_plot() {
                 }))),
         "the harm labelled: {fates:?}"
     );
-    assert!(
-        fates
-            .iter()
-            .any(|(s, _)| s.starts_with("H2 intercepted at "))
-    );
+    assert!(fates.iter().any(|(s, _)| s.starts_with("H2 intercepted ")));
     // Half a unit of tolerance, as in `assert_legible`.
     let tol = 0.5;
     for (s, b) in &fates {
@@ -2007,7 +2005,7 @@ fn marks_at_a_location_nest_each_clear_of_the_next() {
     plot(&["--cycle", "0"], &[&dir]).success();
     let state = svg(&dir.join("exp2_obedience_state.svg"));
     assert_nested(&state);
-    assert!(state.contains("Marks sharing a location nest, inmost first; at B:"));
+    assert!(state.contains("At B the marks nest from the inmost out:"));
 }
 
 /// The nesting checks of [`marks_at_a_location_nest_each_clear_of_the_next`].
