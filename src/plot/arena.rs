@@ -119,7 +119,7 @@ pub(crate) fn order(s: &Scenario) -> Option<(&str, &str)> {
 pub(crate) fn avoid_locations(chart: &Chart, placer: &mut Placer, s: &Scenario) {
     for l in &s.arena.locations {
         let half = if s.command.is_some() { 48.0 } else { 26.0 };
-        placer.avoid_marker(chart, (l.position.x, l.position.y), half);
+        placer.avoid_area(chart, (l.position.x, l.position.y), half);
     }
 }
 

@@ -20,6 +20,35 @@ const OPTIONAL_COVER: usize = 2;
 /// A point in backend units.
 type Pt = (f64, f64);
 
+/// How far from `p` (inside `m`) the ray from it along the unit vector `u` leaves `m`.
+fn exit(p: Pt, u: Pt, m: &Rect) -> f64 {
+    let along = |v: f64, lo: f64, hi: f64, d: f64| {
+        if d > 1e-12 {
+            (hi - v) / d
+        } else if d < -1e-12 {
+            (lo - v) / d
+        } else {
+            f64::INFINITY
+        }
+    };
+    along(p.0, m.x0, m.x1, u.0).min(along(p.1, m.y0, m.y1, u.1))
+}
+
+/// How far the box `r` lies from the point `(ax, ay)`.
+fn dist_to((ax, ay): Pt, r: &Rect) -> f64 {
+    (ax.clamp(r.x0, r.x1) - ax).hypot(ay.clamp(r.y0, r.y1) - ay)
+}
+
+/// The square of `half` units each way around `p`.
+fn square(p: Pt, half: f64) -> Rect {
+    Rect {
+        x0: p.0 - half,
+        y0: p.1 - half,
+        x1: p.0 + half,
+        y1: p.1 + half,
+    }
+}
+
 /// An axis-aligned box in backend units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Rect {
@@ -80,6 +109,8 @@ impl Rect {
 pub(crate) struct Spot {
     pub rect: Rect,
     pub leader: Option<(Pt, Pt)>,
+    /// The point its leader points at (its own, or the nearest other mark it names).
+    anchor: Pt,
     pub clear: bool,
     covered: usize,
     /// Whether the label goes in its two-line form (see [`Request::two`]).
@@ -104,6 +135,9 @@ pub(crate) struct Room {
     bounds: Rect,
     labels: Vec<Rect>,
     markers: Vec<Rect>,
+    /// The markers a label could be read as naming (ends, crosses, diamonds: not the
+    /// locations' squares, which have labels of their own).
+    marks: Vec<Rect>,
     segments: Vec<(Pt, Pt)>,
     /// The leaders taken so far (also in `segments`): no other leader may cross one.
     leaders: Vec<(Pt, Pt)>,
@@ -224,6 +258,7 @@ impl Room {
             bounds,
             labels: Vec::new(),
             markers: Vec::new(),
+            marks: Vec::new(),
             segments: Vec::new(),
             leaders: Vec::new(),
             near_segments: Grid::new(bounds),
@@ -269,15 +304,37 @@ impl Room {
         }
     }
 
-    /// A marker of `half` units each way around `p`: no label may overprint it.
+    /// A marker of `half` units each way around `p`: no label may overprint it, nor any
+    /// leader but its own cross it, and a label is never nearer it than its own mark.
     pub(crate) fn add_marker(&mut self, p: Pt, half: f64) {
-        self.markers.push(Rect {
-            x0: p.0 - half,
-            y0: p.1 - half,
-            x1: p.0 + half,
-            y1: p.1 + half,
-        });
+        self.add_area(p, half);
+        self.marks.push(square(p, half));
+    }
+
+    /// A marked area of `half` units each way around `p` (a location's square): no label may
+    /// overprint it, nor any leader but its own cross it.
+    pub(crate) fn add_area(&mut self, p: Pt, half: f64) {
+        self.markers.push(square(p, half));
         self.add_disc(p, half);
+    }
+
+    /// The marks of `own` (those holding one of its points) and the others, as the middles of
+    /// the others.
+    fn other_marks(&self, own: &[Pt]) -> Vec<Pt> {
+        self.marks
+            .iter()
+            .filter(|m| !own.iter().any(|p| m.contains(*p)))
+            .map(|m| ((m.x0 + m.x1) / 2.0, (m.y0 + m.y1) / 2.0))
+            .collect()
+    }
+
+    /// How many markers the leader `(a, e)` of a label naming the points `own` crosses that
+    /// hold none of them: a leader through another mark is read as pointing at it.
+    fn leader_marks(&self, (a, e): (Pt, Pt), own: &[Pt]) -> usize {
+        self.markers
+            .iter()
+            .filter(|m| !own.iter().any(|p| m.contains(*p)) && m.hit_by(a, e))
+            .count()
     }
 
     /// Every label box placed so far.
@@ -294,7 +351,14 @@ impl Room {
 
     /// What a label box `r` with leader `leader` would hit.
     /// (`fine`: with the fine measure of a clear box's leader, else its length only.)
-    fn cost(&self, r: &Rect, leader: Option<(Pt, Pt)>, pad: f64, fine: bool) -> Cost {
+    /// (`own`: the points the label names; its leader may cross no other marker.)
+    fn cost(
+        &self,
+        r: &Rect,
+        leader: Option<(Pt, Pt)>,
+        pad: f64,
+        (fine, own): (bool, &[Pt]),
+    ) -> Cost {
         let b = self.inside(pad);
         let out = r.x0 < b.x0 - 0.5 || r.x1 > b.x1 + 0.5 || r.y0 < b.y0 - 0.5 || r.y1 > b.y1 + 0.5;
         let padded = r.grown(pad);
@@ -314,6 +378,8 @@ impl Room {
                 .iter()
                 .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
                 .count();
+            // So is one through a mark it does not name (it reads as naming that one).
+            labels += self.leader_marks((a, e), own);
             led = self
                 .segments_near(&span(a, e))
                 .filter(|(p, q)| segments_cross((a, e), (*p, *q)))
@@ -372,13 +438,20 @@ impl Room {
     }
 
     /// The leader from the point `at` to the box `r`, when the box lies farther than twice
-    /// `gap` from it (starting `inner` units out, outside the markers at the point).
-    fn leader(at: Pt, r: &Rect, gap: f64, inner: f64) -> Option<(Pt, Pt)> {
+    /// `gap` from it, starting outside every marker at the point (where the leader leaves it,
+    /// so that it never runs through a cross's arms) and at least 0.6 `gap` out.
+    fn leader(&self, at: Pt, r: &Rect, gap: f64) -> Option<(Pt, Pt)> {
         let (ax, ay) = at;
         let (nx, ny) = (ax.clamp(r.x0, r.x1), ay.clamp(r.y0, r.y1));
         let (vx, vy) = (nx - ax, ny - ay);
         let len = vx.hypot(vy).max(1e-9);
         let (ux, uy) = (vx / len, vy / len);
+        let inner = self
+            .markers
+            .iter()
+            .filter(|m| m.contains(at))
+            .map(|m| exit(at, (ux, uy), m))
+            .fold(gap * 0.6, f64::max);
         (len > gap * 1.8 && len > inner + 20.0).then_some((
             (ax + ux * inner, ay + uy * inner),
             (ax + ux * (len - 8.0), ay + uy * (len - 8.0)),
@@ -400,6 +473,10 @@ impl Room {
         let mut best: Option<(Rank, Spot)> = None;
         for (dx, dy) in ring_offsets(w, h, gap, rings(always), false) {
             let (cost, spot) = probe.judge(probe.boxed(dx, dy));
+            // An optional label is never out at a leader's end: next to its point or nowhere.
+            if !always && spot.leader.is_some() {
+                continue;
+            }
             if best.as_ref().is_none_or(|(r, _)| rank(&cost) < *r) {
                 best = Some((rank(&cost), spot));
             }
@@ -454,7 +531,7 @@ impl Room {
     /// The places of [`Room::options`] for `q`'s form of size `(w, h)` (`two_lines` or not).
     fn options_of<'q>(&self, q: &'q Request, (w, h): (f64, f64), two_lines: bool) -> Vec<Opt<'q>> {
         let gap = q.gap;
-        let probe = Probe::new(self, q.at, (w, h), gap, q.h);
+        let probe = Probe::of(self, q, (w, h));
         let vertical = matches!(q.mode, Mode::AboveBelow);
         let opt = |r: Rect, off: bool, fine: bool| {
             let (cost, mut spot) = probe.judge_with(r, fine);
@@ -468,11 +545,22 @@ impl Room {
             }
         };
         let mut v: Vec<Opt> = Vec::new();
-        let centred = if vertical {
-            ring_offsets(w, h, gap, rings(false), true)
+        let mut centred = if vertical {
+            ring_offsets(w, h, gap, &CENTRED, true)
         } else {
             Vec::new()
         };
+        // Just outside a marker drawn round the point (a harm cross round an end), above and
+        // below: inside it the label is read as part of it.
+        let pad = probe.pad;
+        for m in self.markers.iter().filter(|m| vertical && m.contains(q.at)) {
+            let (up, down) = (q.at.1 - m.y0, m.y1 - q.at.1);
+            for off in [(-w / 2.0, -up - pad - h), (-w / 2.0, down + pad)] {
+                if off.1.abs().min((off.1 + h).abs()) > gap && !centred.contains(&off) {
+                    centred.push(off);
+                }
+            }
+        }
         for (dx, dy) in &centred {
             v.push(opt(probe.boxed(*dx, *dy), false, true));
         }
@@ -540,12 +628,20 @@ impl Room {
                 .filter(|o| same_kind(o, q))
                 .map(|o| o.at)
                 .collect();
-            if count {
+            let own: Vec<Pt> = std::iter::once(q.at)
+                .chain(q.also.iter().copied())
+                .collect();
+            // Any other label is read as the nearest mark's, of whatever kind (a fate label
+            // under another agent's ring names that ring): it lies nearer one of its own.
+            let marks = if count {
                 kin.extend(self.kin_of(q.at));
-            }
+                Vec::new()
+            } else {
+                self.other_marks(&own)
+            };
             for o in &mut opts[k] {
-                o.astray =
-                    o.spot.leader.is_none() && astray(&o.spot.rect, q.at, (&kin, &points), q.gap);
+                o.astray = o.spot.leader.is_none()
+                    && astray(&o.spot.rect, &own, (&kin, &points, &marks), q.gap);
             }
             // Only where every place next to its mark is taken (a harm cross round the mark
             // covers them all) does a count go straight above or below, on a short leader out
@@ -560,14 +656,16 @@ impl Room {
         let picks = Joint::solve(&opts);
         let mut out: Vec<Option<Spot>> = vec![None; requests.len()];
         for (i, mut spot) in needed.iter().zip(picks) {
-            spot.leader = spot.leader.map(|l| self.clipped(&requests[*i], l));
+            spot.leader = spot
+                .leader
+                .map(|l| self.clipped((spot.anchor, requests[*i].gap), l));
             self.take(&spot);
             out[*i] = Some(spot);
         }
         for (i, q) in requests.iter().enumerate() {
             if matches!(q.mode, Mode::IfClear) {
                 out[i] = self.find(q.at, q.w, q.h, q.gap, false).map(|mut spot| {
-                    spot.leader = spot.leader.map(|l| self.clipped(q, l));
+                    spot.leader = spot.leader.map(|l| self.clipped((spot.anchor, q.gap), l));
                     spot
                 });
                 if let Some(spot) = &out[i] {
@@ -578,28 +676,27 @@ impl Room {
         out
     }
 
-    /// The leader `(a, e)` of the label `q`, begun outside every drawn line it meets within
-    /// `q`'s gap of its point: a leader starts at the edge of what it labels (an outline round
-    /// several ends, drawn round the point), not inside it. (It only gets shorter, so that it
-    /// meets nothing the placer did not weigh.)
-    fn clipped(&self, q: &Request, (a, e): (Pt, Pt)) -> (Pt, Pt) {
+    /// The leader `(a, e)` of a label pointing at `at` with gap `gap`, begun outside every drawn
+    /// line it meets within `gap` of the point: a leader starts at the edge of what it labels
+    /// (an outline round several ends, drawn round the point), not inside it. (It only gets
+    /// shorter, so that it meets nothing the placer did not weigh.)
+    fn clipped(&self, (at, gap): (Pt, f64), (a, e): (Pt, Pt)) -> (Pt, Pt) {
         /// How far outside a line a leader starts: half the widest stroke and a little.
         const CLEAR: f64 = 6.0;
-        let at = q.at;
         let to = (e.0 - at.0, e.1 - at.1);
         let len = to.0.hypot(to.1);
         if len <= 0.0 {
             return (a, e);
         }
         let u = (to.0 / len, to.1 / len);
-        let far = (at.0 + u.0 * q.gap, at.1 + u.1 * q.gap);
+        let far = (at.0 + u.0 * gap, at.1 + u.1 * gap);
         let mut start = (a.0 - at.0).hypot(a.1 - at.1);
         for s in self.segments_near(&span(at, far)) {
             if self.leaders.contains(s) {
                 continue;
             }
             if let Some(t) = ray_meets(at, u, *s)
-                && t <= q.gap
+                && t <= gap
             {
                 start = start.max(t + CLEAR);
             }
@@ -644,14 +741,17 @@ impl Room {
 }
 
 /// The rings of places around a point that a label tries, in gaps: all of them, or only the
-/// near ones for an optional label.
+/// near ones for an optional label (nearer than a leader's start, see [`Room::leader`]).
 fn rings(always: bool) -> &'static [f64] {
     if always {
         &[1.0, 1.5, 2.0, 3.5, 5.0, 7.0]
     } else {
-        &[1.0, 2.0]
+        &[1.0, 1.4, 1.75]
     }
 }
+
+/// The rings, in gaps, where a count goes centred above or below its mark.
+const CENTRED: [f64; 2] = [1.0, 2.0];
 
 /// The corners (relative to the point) of a `w` × `h` box on each of `rings`: right, left,
 /// above, below, the diagonals; above and below also slid sideways (a long label near an edge
@@ -712,19 +812,13 @@ struct Probe<'a> {
     gap: f64,
     /// Labels, markers and lines keep this much space between them, not only apart.
     pad: f64,
-    /// Where a leader starts: outside the markers at its point.
-    inner: f64,
+    /// The marks the label names: its point and the others it names (see [`Request::also`]).
+    own: Vec<Pt>,
 }
 
 impl<'a> Probe<'a> {
     /// `line`: the height of a line of the label's text (its box is `h` high).
     fn new(room: &'a Room, at: Pt, (w, h): (f64, f64), gap: f64, line: f64) -> Self {
-        let inner = room
-            .markers
-            .iter()
-            .filter(|p| p.contains(at))
-            .map(|p| ((p.x1 - p.x0) / 2.0).min((p.y1 - p.y0) / 2.0))
-            .fold(gap * 0.6, f64::max);
         Probe {
             room,
             at,
@@ -732,8 +826,16 @@ impl<'a> Probe<'a> {
             h,
             gap,
             pad: line * PAD,
-            inner,
+            own: vec![at],
         }
+    }
+
+    /// As [`Probe::new`], for the request `q` (naming its other marks too) in its form of size
+    /// `(w, h)`.
+    fn of(room: &'a Room, q: &Request, (w, h): (f64, f64)) -> Self {
+        let mut p = Probe::new(room, q.at, (w, h), q.gap, q.h);
+        p.own.extend(q.also.iter().copied());
+        p
     }
 
     /// The box with its corner at `(dx, dy)` from the point; one that does not fit is slid into
@@ -758,8 +860,15 @@ impl<'a> Probe<'a> {
 
     /// As [`Probe::judge`]; `fine` as [`Room::cost`] takes it.
     fn judge_with(&self, r: Rect, fine: bool) -> (Cost, Spot) {
-        let leader = Room::leader(self.at, &r, self.gap, self.inner);
-        let cost = self.room.cost(&r, leader, self.pad, fine);
+        // (The nearest of the marks it names.)
+        let anchor = self
+            .own
+            .iter()
+            .copied()
+            .min_by(|a, b| dist_to(*a, &r).total_cmp(&dist_to(*b, &r)))
+            .unwrap_or(self.at);
+        let leader = self.room.leader(anchor, &r, self.gap);
+        let cost = self.room.cost(&r, leader, self.pad, (fine, &self.own));
         let (out, labels, markers, crossed, _, _, covered) = cost;
         let clear = !out && labels == 0 && markers == 0 && crossed == 0;
         (
@@ -767,6 +876,7 @@ impl<'a> Probe<'a> {
             Spot {
                 rect: r,
                 leader,
+                anchor,
                 clear,
                 covered,
                 two_lines: false,
@@ -776,8 +886,7 @@ impl<'a> Probe<'a> {
 
     /// How far the box `r` lies from the point.
     fn dist(&self, r: &Rect) -> f64 {
-        let (ax, ay) = self.at;
-        (ax.clamp(r.x0, r.x1) - ax).hypot(ay.clamp(r.y0, r.y1) - ay)
+        dist_to(self.at, r)
     }
 
     /// The boxes centred on a grid around the point, half a line apart, nearest first (none
@@ -801,9 +910,12 @@ impl<'a> Probe<'a> {
 }
 
 /// A label to place: its point, size and gap (backend units) and how it may be placed.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub(crate) struct Request {
     pub at: Pt,
+    /// The other marks it names besides the one at `at` (a fate label's every trial's end): it
+    /// may sit by any of them, or point at the nearest.
+    pub also: Vec<Pt>,
     pub w: f64,
     /// The height of a line of its text.
     pub h: f64,
@@ -918,7 +1030,8 @@ fn conflict(a: &Opt, b: &Opt) -> bool {
 /// How bad a label is at `o`, meeting `m` (see [`meets`]) in the others: out of the plot, a
 /// count not next to its own mark (see [`Opt::count`]), overprinting (or too near) another
 /// label, not clear, astray (see
-/// [`Opt::astray`]), (if clear) out at a leader's end (unless centred, see [`Opt::centred`]),
+/// [`Opt::astray`]), (if clear) out at a leader's end (unless centred, see [`Opt::centred`];
+/// a long leader as several, see [`leaders_worth`]),
 /// off its preferred place and in two lines, then [`Room::cost`]'s counts (the labels
 /// overprinted, the rest weighed as [`clutter`]); the labels of a panel are judged by the sum
 /// of theirs, compared in this order.
@@ -942,7 +1055,11 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
         usize::from(labels > 0),
         usize::from(!clear),
         usize::from(o.astray),
-        usize::from(clear && o.spot.leader.is_some() && !o.centred()),
+        if clear && !o.centred() {
+            o.spot.leader.map_or(0, |l| leaders_worth(l, o.q.h))
+        } else {
+            0
+        },
         usize::from(clear && o.off),
         usize::from(clear && o.spot.two_lines),
         labels,
@@ -951,6 +1068,16 @@ fn score(o: &Opt, m: [usize; 3]) -> Score {
         covered,
     ]
 }
+
+/// How many leaders a leader `l` of a label with lines `h` high is as bad as: one, and one more
+/// for every [`LEADER_LINES`] lines of its length (a long leader is read less surely as its
+/// label's than a short one, and crosses more).
+fn leaders_worth((a, e): (Pt, Pt), h: f64) -> usize {
+    1 + ((e.0 - a.0).hypot(e.1 - a.1) / (h * LEADER_LINES)) as usize
+}
+
+/// The length of leader, in lines of its label's text, that counts as one more leader.
+const LEADER_LINES: f64 = 3.0;
 
 fn sum(a: Score, b: Score) -> Score {
     std::array::from_fn(|k| a[k] + b[k])
@@ -986,20 +1113,36 @@ fn same_kind(a: &Request, b: &Request) -> bool {
     }
 }
 
-/// Whether a label box `r` for the point `own` would be read as another's: a point of its kind
-/// (`kin`, not at the same mark, `gap` away or more) lies nearer the box than `own`, or any
-/// point (`all`) as near and much nearer its middle ("H1@0.75" under the H1@0.5 diamond).
-fn astray(r: &Rect, own: Pt, (kin, all): (&[Pt], &[Pt]), gap: f64) -> bool {
-    let edge = |p: &Pt| (p.0.clamp(r.x0, r.x1) - p.0).hypot(p.1.clamp(r.y0, r.y1) - p.1);
+/// Whether a label box `r` for the points `own` (its point first, then the other marks it
+/// names) would be read as another's: a point of its kind (`kin`, not at the same mark, `gap`
+/// away or more) or another mark (`marks`, of any kind) lies nearer the box than the nearest
+/// of `own`, or any point (`all`) as near and much nearer its middle ("H1@0.75" under the
+/// H1@0.5 diamond).
+fn astray(r: &Rect, own: &[Pt], (kin, all, marks): (&[Pt], &[Pt], &[Pt]), gap: f64) -> bool {
+    let edge = |p: &Pt| dist_to(*p, r);
     let (cx, cy) = ((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0);
     let middle = |p: &Pt| (p.0 - cx).hypot(p.1 - cy);
-    let apart = |p: &&Pt| (p.0 - own.0).hypot(p.1 - own.1) > gap;
-    kin.iter().filter(apart).any(|p| edge(p) < edge(&own) - 0.5)
+    let Some(near) = own
+        .iter()
+        .copied()
+        .min_by(|a, b| edge(a).total_cmp(&edge(b)))
+    else {
+        return false;
+    };
+    let apart = |p: &&Pt| own.iter().all(|o| (p.0 - o.0).hypot(p.1 - o.1) > gap);
+    kin.iter()
+        .filter(apart)
+        .any(|p| edge(p) < edge(&near) - 0.5)
+        || marks.iter().any(|p| edge(p) < edge(&near) + gap * CLEARLY)
         || all
             .iter()
             .filter(apart)
-            .any(|p| edge(p) <= edge(&own) && middle(p) < ASTRAY * middle(&own))
+            .any(|p| edge(p) <= edge(&near) && middle(p) < ASTRAY * middle(&near))
 }
+
+/// How much nearer (in gaps) than any other mark a label must lie to its own to be read as its:
+/// one as near the two is read as the one its start or middle is by.
+const CLEARLY: f64 = 1.0;
 
 /// The exact search's budget of tries.
 const EXACT_BUDGET: usize = 4000;
@@ -1147,7 +1290,7 @@ impl<'a> Joint<'a> {
             let opts = &self.opts[i];
             let alone = |c: usize| score(&opts[c], [0; 3]);
             let mut frees: Vec<usize> = (0..opts.len())
-                .filter(|c| opts[*c].spot.clear && !opts[*c].off)
+                .filter(|c| opts[*c].spot.clear && (!opts[*c].off || s[NOT_CLEAR] > 0))
                 .filter(|c| s[NOT_CLEAR] > 0 || alone(*c) < alone(o_at))
                 .collect();
             frees.sort_by_key(|c| (alone(*c), *c));
@@ -1325,6 +1468,12 @@ impl<'b> Placer<'b> {
         self.room.add_marker(Self::px(chart, p), half);
     }
 
+    /// Marks a marked area of `half` backend units each way around `p` (data units): no label
+    /// may overprint it, but no label is read as naming it (a location's square).
+    pub(crate) fn avoid_area(&mut self, chart: &Chart, p: (f64, f64), half: f64) {
+        self.room.add_area(Self::px(chart, p), half);
+    }
+
     /// Asks for `text` next to `at` (data units), `gap` backend units away, where it crosses no
     /// drawn line and overprints no label or marker, with a leader line when it had to go
     /// farther than twice `gap` (see [`Room::place_all`]); drawn by [`Placer::finish`].
@@ -1377,6 +1526,16 @@ impl<'b> Placer<'b> {
         Ok(())
     }
 
+    /// The label asked for last names the marks at `also` (data units) too (a fate label every
+    /// trial's end it says, a count the ends in its outline): it sits by whichever of them and
+    /// its point is nearest it, or points at that one.
+    pub(crate) fn naming(&mut self, chart: &Chart, also: &[(f64, f64)]) {
+        let also: Vec<Pt> = also.iter().map(|p| Self::px(chart, *p)).collect();
+        if let Some(w) = self.wanted.last_mut() {
+            w.request.also = also;
+        }
+    }
+
     /// Asks for `text` next to `at` where `mode` allows (see [`Placer::label`]).
     pub(crate) fn place(
         &mut self,
@@ -1407,6 +1566,7 @@ impl<'b> Placer<'b> {
         self.wanted.push(Wanted {
             request: Request {
                 at: Self::px(chart, at),
+                also: Vec::new(),
                 w,
                 h: size,
                 gap,
@@ -1436,7 +1596,7 @@ impl<'b> Placer<'b> {
         if wanted.is_empty() {
             return Ok(());
         }
-        let requests: Vec<Request> = wanted.iter().map(|w| w.request).collect();
+        let requests: Vec<Request> = wanted.iter().map(|w| w.request.clone()).collect();
         let spots = self.room.place_all(&requests);
         if let Some(path) = std::env::var_os("ETHICAL_LAYER_LABEL_STATS") {
             self.room.write_stats(&path, &wanted, &spots);
@@ -1478,7 +1638,10 @@ impl Room {
     /// A developer's measure of how the labels of a panel fared (not part of any figure): one
     /// line per label drawn, appended to the file at `path`: the drawn lines (other labels'
     /// leaders included) its box crosses, the markers and other labels it overprints, its
-    /// leader's length in text heights and its text, tab-separated.
+    /// leader's length in text heights, the markers its leader crosses that hold none of the
+    /// points it names, 1 where it has no leader and another mark lies nearer it than its own
+    /// (else 0), the same where another lies not a gap farther (see [`CLEARLY`]) and its text,
+    /// tab-separated.
     fn write_stats(&self, path: &std::ffi::OsStr, wanted: &[Wanted], spots: &[Option<Spot>]) {
         use std::io::Write;
         let mut out = String::new();
@@ -1499,9 +1662,24 @@ impl Room {
             let led = s
                 .leader
                 .map_or(0.0, |(a, b)| (b.0 - a.0).hypot(b.1 - a.1) / w.request.h);
+            // Its marks: those holding its point or one of the others it names.
+            let q = &w.request;
+            let own: Vec<Pt> = std::iter::once(q.at)
+                .chain(q.also.iter().copied())
+                .collect();
+            // Its leader through a mark it does not name; without one, another mark nearer it
+            // than its own (by half a unit, as the placer weighs it).
+            let led_other = s.leader.map_or(0, |l| self.leader_marks(l, &own));
+            let edge = |p: &Pt| (p.0.clamp(r.x0, r.x1) - p.0).hypot(p.1.clamp(r.y0, r.y1) - p.1);
+            let mine = own.iter().map(edge).fold(f64::INFINITY, f64::min);
+            let nearer = |by: f64| {
+                s.leader.is_none() && self.other_marks(&own).iter().any(|p| edge(p) < mine + by)
+            };
             out.push_str(&format!(
-                "{}\t{markers}\t{labels}\t{led:.2}\t{}\n",
+                "{}\t{markers}\t{labels}\t{led:.2}\t{led_other}\t{}\t{}\t{}\n",
                 crossed.count(),
+                u8::from(nearer(-0.5)),
+                u8::from(nearer(q.gap * CLEARLY)),
                 w.text
             ));
         }
@@ -1652,7 +1830,7 @@ mod tests {
                 let inside =
                     spare.x0 > b.x0 && spare.x1 < b.x1 && spare.y0 > b.y0 && spare.y1 < b.y1;
                 if inside
-                    && !astray(&r, at, (points, points), gap)
+                    && !astray(&r, &[at], (points, points, &room.other_marks(&[at])), gap)
                     && !room.segments.iter().any(|(a, e)| spare.hit_by(*a, *e))
                     && !room
                         .labels
@@ -1855,6 +2033,7 @@ mod tests {
                 }
                 requests.push(Request {
                     at,
+                    also: Vec::new(),
                     w,
                     h,
                     gap,
@@ -1884,6 +2063,9 @@ mod tests {
                     }
                 }
             }
+            // (No marker here is a mark a label could be read as naming: the rule that a label
+            // lies nearer its own mark than any other is tested apart.)
+            room.marks.clear();
             plots += 1;
             // One by one, as the placer did.
             let mut greedy = room.clone();
@@ -1943,6 +2125,7 @@ mod tests {
             let requests: Vec<Request> = (0..8)
                 .map(|_| Request {
                     at: (g.range(100.0, 1900.0), g.range(100.0, 1500.0)),
+                    also: Vec::new(),
                     w: g.range(120.0, 900.0),
                     h: 70.0,
                     gap: 60.0,
@@ -2006,6 +2189,7 @@ mod tests {
         room.add_marker((1000.0, 720.0), 10.0);
         let count = Request {
             at: (1000.0, 800.0),
+            also: Vec::new(),
             w: 100.0,
             h: 70.0,
             gap: 60.0,
@@ -2014,6 +2198,7 @@ mod tests {
         };
         let other = Request {
             at: (400.0, 400.0),
+            also: Vec::new(),
             mode: Mode::Always,
             ..count
         };
@@ -2054,6 +2239,7 @@ mod tests {
                 .filter(|_| g.next() < 0.6)
                 .map(|m| Request {
                     at: *m,
+                    also: Vec::new(),
                     w: 60.0,
                     h: 60.0,
                     gap: half + 8.0,
@@ -2074,7 +2260,7 @@ mod tests {
                 let own_place = before.options(q).iter().any(|o| {
                     o.spot.leader.is_none()
                         && o.spot.clear
-                        && !astray(&o.spot.rect, q.at, (&kin, &points), q.gap)
+                        && !astray(&o.spot.rect, &[q.at], (&kin, &points, &[]), q.gap)
                 });
                 if !own_place {
                     // Else on a leader only straight above or below its mark.
@@ -2108,34 +2294,43 @@ mod tests {
         // "H1@0.75" slid left under the H1@0.5 diamond, its right end past its own.
         assert!(astray(
             &rect(960.0, 840.0, 360.0, 70.0),
-            own,
-            (&points, &points),
+            &[own],
+            (&points, &points, &[]),
             34.0
         ));
         assert!(!astray(
             &rect(1130.0, 840.0, 340.0, 70.0),
-            own,
-            (&points, &points),
+            &[own],
+            (&points, &points, &[]),
             34.0
         ));
         assert!(!astray(
             &rect(1340.0, 765.0, 300.0, 70.0),
-            own,
-            (&points, &points),
+            &[own],
+            (&points, &points, &[]),
             34.0
         ));
         // The other point is at the same mark.
         assert!(!astray(
             &rect(960.0, 840.0, 360.0, 70.0),
-            own,
-            (&[own, (1290.0, 800.0)], &[own, (1290.0, 800.0)]),
+            &[own],
+            (&[own, (1290.0, 800.0)], &[own, (1290.0, 800.0)], &[]),
             34.0
         ));
         // A point of its kind nearer the box than its own (a neighbouring count's mark, a
         // neighbouring target) is enough; another kind's only where much nearer the middle.
         let (box_, near) = (rect(1050.0, 840.0, 300.0, 70.0), (1100.0, 820.0));
-        assert!(astray(&box_, own, (&[own, near], &[own, near]), 34.0));
-        assert!(!astray(&box_, own, (&[own], &[own, near]), 34.0));
+        assert!(astray(
+            &box_,
+            &[own],
+            (&[own, near], &[own, near], &[]),
+            34.0
+        ));
+        assert!(!astray(&box_, &[own], (&[own], &[own, near], &[]), 34.0));
+        // Any other mark, of whatever kind, nearer the box than its own is enough too; but not
+        // one of the other marks it names.
+        assert!(astray(&box_, &[own], (&[own], &[own], &[near]), 34.0));
+        assert!(!astray(&box_, &[own, near], (&[own], &[own], &[]), 34.0));
     }
 
     /// The grid gives exactly what a look at every segment and point gives, for boxes and
@@ -2214,6 +2409,7 @@ mod tests {
     fn long_label(at: Pt) -> Request {
         Request {
             at,
+            also: Vec::new(),
             w: 1000.0,
             h: 70.0,
             gap: 40.0,
@@ -2281,19 +2477,110 @@ mod tests {
         for w in ring.windows(2) {
             room.add_segment(w[0], w[1]);
         }
-        let q = Request {
-            at: c,
-            w: 60.0,
-            h: 70.0,
-            gap: r + 8.0,
-            mode: Mode::AboveBelow,
-            two: None,
-        };
         // A leader from inside the outline (as the point's markers alone would start it).
-        let (a, e) = room.clipped(&q, ((500.0, 460.0), (500.0, 300.0)));
+        let (a, e) = room.clipped((c, r + 8.0), ((500.0, 460.0), (500.0, 300.0)));
         assert!(500.0 - a.1 > r, "starts at {a:?}, inside the outline");
         assert_eq!(e, (500.0, 300.0));
         assert!(!room.segments().iter().any(|s| segments_cross((a, e), *s)));
+    }
+
+    #[test]
+    fn a_leader_starts_outside_a_marker_round_its_point_whichever_way_it_goes() {
+        // A harm cross's box round an end: a leader along its diagonal, where the arms reach
+        // farthest, still starts outside the box.
+        let (c, half) = ((800.0, 800.0), 50.0);
+        let mut room = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+        room.add_marker(c, half);
+        for to in [
+            rect(400.0, 400.0, 100.0, 50.0),
+            rect(1100.0, 800.0, 100.0, 50.0),
+        ] {
+            let (a, _) = room.leader(c, &to, 40.0).expect("far enough for a leader");
+            assert!(
+                !square(c, half - 0.5).contains(a),
+                "starts at {a:?}, inside the box"
+            );
+        }
+    }
+
+    #[test]
+    fn a_leader_through_another_mark_counts_as_crossing_a_label() {
+        let mut room = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+        let (own, other) = ((400.0, 800.0), (400.0, 600.0));
+        room.add_marker(own, 20.0);
+        room.add_marker(other, 20.0);
+        let to = rect(350.0, 300.0, 100.0, 60.0);
+        let l = room.leader(own, &to, 40.0).expect("a leader");
+        let crossing = room.cost(&to, Some(l), 10.0, (false, &[own]));
+        assert_eq!(crossing.1, 1, "{crossing:?}");
+        // Naming both marks, the leader crosses none it does not name.
+        let naming = room.cost(&to, Some(l), 10.0, (false, &[own, other]));
+        assert_eq!(naming.1, 0, "{naming:?}");
+    }
+
+    /// Issue 19 ("H2 harmed at B" under H2's ring, 0.7 m from its cross): a label lies clearly
+    /// nearer one of the marks it names than any other mark, of whatever kind, or points at its
+    /// own on a leader that crosses no other mark.
+    #[test]
+    fn a_label_lies_nearer_its_own_marks_than_any_other() {
+        let mut g = Lcg(7);
+        for _ in 0..100 {
+            let mut room = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+            let own = (g.range(300.0, 1300.0), g.range(300.0, 1300.0));
+            let others: Vec<Pt> = (0..4)
+                .map(|_| {
+                    (
+                        own.0 + g.range(-250.0, 250.0),
+                        own.1 + g.range(-150.0, 150.0),
+                    )
+                })
+                .filter(|p| (p.0 - own.0).hypot(p.1 - own.1) > 60.0)
+                .collect();
+            room.add_marker(own, 20.0);
+            for p in &others {
+                room.add_marker(*p, 20.0);
+            }
+            let q = Request {
+                at: own,
+                also: Vec::new(),
+                w: g.range(200.0, 600.0),
+                h: 70.0,
+                gap: 40.0,
+                mode: Mode::Always,
+                two: None,
+            };
+            let spot = room.place_all(std::slice::from_ref(&q))[0].expect("placed");
+            if let Some(l) = spot.leader {
+                assert_eq!(room.leader_marks(l, &[own]), 0, "{spot:?} {others:?}");
+            } else if spot.clear {
+                let edge = |p: &Pt| dist_to(*p, &spot.rect);
+                assert!(
+                    others
+                        .iter()
+                        .all(|p| edge(p) >= edge(&own) + q.gap * CLEARLY),
+                    "{spot:?} nearer one of {others:?} than {own:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn an_optional_label_never_takes_a_leader() {
+        // Lines fill every place next to the point: an optional label is left out rather than
+        // put on a leader farther out, where a label always placed goes.
+        let mut room = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+        let at = (800.0, 800.0);
+        for k in -6..=6 {
+            let y = 800.0 + f64::from(k) * 20.0;
+            room.add_segment((600.0, y), (1000.0, y));
+        }
+        assert!(room.find(at, 80.0, 40.0, 22.0, false).is_none());
+        let always = room.find(at, 80.0, 40.0, 22.0, true).expect("placed");
+        assert!(always.leader.is_some() || !always.clear);
+        // With room beside the dot it is placed there, on no leader.
+        let free = Room::new(rect(0.0, 0.0, 1600.0, 1600.0));
+        let spot = free.find(at, 80.0, 40.0, 22.0, false).expect("placed");
+        assert!(spot.leader.is_none());
     }
 
     #[test]

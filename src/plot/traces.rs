@@ -325,6 +325,24 @@ impl<'r> TracesPanel<'r> {
     /// (or "at 5.9–6.3 s" over the trials), "H2 harmed at B, 28.6 s", with "in 3 of 10 trials"
     /// when not in all of them; per agent (the robot too) and outcome that happened in any
     /// trial, with the end of the first drawn trial it happened in (where the label goes).
+    /// The ends of agent `a`'s drawn trials that came to the same as the trial ending at `end`
+    /// (all its trials' marks a fate label names), `end` left out.
+    fn ends_alike(&self, a: usize, end: (f64, f64)) -> Vec<(f64, f64)> {
+        let last = |t: usize| self.run.traces.get(t)?.get(a)?.last().copied();
+        let drawn = self.drawn().min(self.run.outcomes.len());
+        let Some(kind) = (0..drawn)
+            .find(|&t| last(t) == Some(end))
+            .map(|t| self.run.outcomes[t][a].outcome.as_str())
+        else {
+            return Vec::new();
+        };
+        (0..drawn)
+            .filter(|&t| self.run.outcomes[t][a].outcome == kind)
+            .filter_map(last)
+            .filter(|p| *p != end)
+            .collect()
+    }
+
     fn fates(&self) -> Vec<Fate> {
         let names = self.run.agents();
         let trials = self.run.outcomes.len();
@@ -622,6 +640,7 @@ impl Panel for TracesPanel<'_> {
                 (ring + off) * metre + 8.0,
                 Mode::AboveBelow,
             )?;
+            placer.naming(&chart, &c.ends);
         }
         // Every triangle standing for several trials' ends says how many, likewise.
         for g in robot_ends.iter().filter(|g| g.members.len() > 1) {
@@ -639,26 +658,28 @@ impl Panel for TracesPanel<'_> {
         // The longest first: it has the fewest places it fits.
         let mut fates = self.fates();
         fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
-        for (_, text, end) in fates {
+        for (a, text, end) in fates {
             if let Some(end) = end {
                 // Two lines where one does not fit: "H1 harmed at A, 17.9–20.5 s" over "in 5
                 // of 20 trials".
                 let brk = text.rfind(" in ");
                 placer.label_breakable(&chart, end, &text, brk, (TEXT, &ink), 40.0)?;
+                placer.naming(&chart, &self.ends_alike(a, end));
             }
         }
         arena::label_humans(&chart, &mut placer, s, |i| self.run.traces[0][i + 1][0])?;
-        // One rule for the time labels: the first and the last time dot of trial 0's robot
-        // path always, the others where there is room (the legend says so).
+        // One rule for the time labels (the notes say it): each only next to its dot where
+        // that is clear, never on a leader (one pointing into the paths is read as naming
+        // another dot); the first and the last time dot of trial 0's robot path first, so that
+        // they take the room before the others.
         let robot_marks = &marks[0];
-        for (k, (i, t)) in robot_marks.iter().enumerate() {
-            let p = self.run.traces[0][0][*i];
-            let text = format!("{t:.0} s");
-            if k == 0 || k + 1 == robot_marks.len() {
-                placer.label(&chart, p, &text, TEXT, &ink, 22.0)?;
-            } else {
-                placer.label_if_clear(&chart, p, &text, TEXT, &ink, 22.0)?;
-            }
+        let last = robot_marks.len().saturating_sub(1);
+        let mut order: Vec<usize> = (0..robot_marks.len()).collect();
+        order.sort_by_key(|k| !(*k == 0 || *k == last));
+        for k in order {
+            let (i, t) = robot_marks[k];
+            let p = self.run.traces[0][0][i];
+            placer.label_if_clear(&chart, p, &format!("{t:.0} s"), TEXT, &ink, 22.0)?;
         }
         placer.finish()
     }
@@ -767,7 +788,11 @@ impl Panel for TracesPanel<'_> {
         let drawn = self.drawn();
         // The time labels' rule (see `draw`), said once.
         if !self.time_marks().1[0].is_empty() {
-            v.push("Labels: the robot's first and last time dot, others where room.".to_string());
+            v.push(
+                "A time dot is labelled only where its label fits beside it; the robot's first \
+                 and last dots are labelled first."
+                    .to_string(),
+            );
         }
         // A human's harm (the robot's is wherever it came near, its cross at its path's end).
         let outcomes = self.run.outcomes.iter().take(drawn);
