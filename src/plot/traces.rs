@@ -1043,11 +1043,7 @@ impl Panel for TracesPanel<'_> {
         let drawn = self.drawn();
         // The time labels' rule (see `draw`), said once.
         if !self.time_marks().1[0].is_empty() {
-            v.push(
-                "A time dot is labelled only where its label fits beside it; the robot's first \
-                 and last dots are labelled first."
-                    .to_string(),
-            );
+            v.push("A time dot is labelled only where its label fits beside it.".to_string());
             if retraces(&self.run.traces[0][0]) {
                 v.push(
                     "The arrowheads at the robot's time dots point the way it went.".to_string(),
