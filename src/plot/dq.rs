@@ -22,7 +22,7 @@ const ORDER_BAND: f64 = 0.14;
 
 /// What panel D shows: its caption, and the title of the panel drawn alone (which then has no
 /// caption of its own).
-pub(crate) const CAPTION: &str = "Δq and the law each cycle rests on";
+pub(crate) const CAPTION: &str = "Δq and the law behind each cycle's decision";
 
 /// What Δq is, for the legend.
 const DEFINITION: &str = "Δq = max q_t − min q_t";
@@ -42,6 +42,44 @@ const LAWS: [(&str, u8, &str); 4] = [
     ("law3", 3, "Law 3"),
     ("none", 0, "no law"),
 ];
+
+/// The law whose strip cells are hatched, not only shaded (Law 3: light grey beside the near
+/// white of "no law").
+const HATCHED: u8 = 3;
+
+/// What a law in the strip means, for the legend (src/layer/rules: `law` of each rule set):
+/// Law 2 and no law are alike in every rule set, nothing enforced with an order given (so the
+/// order stands) or without one; Law 1 and Law 3 are enforcements, told apart by the Asimov
+/// rule sets by danger or an order, by the others by whether the enforced alternative puts
+/// fewer humans in danger than the robot's own.
+fn law_meaning(law: u8, asimov: bool) -> &'static str {
+    match (law, asimov) {
+        (1, true) => "an alternative enforced with a human in danger or an order given",
+        (1, false) => "an alternative enforced that puts fewer humans in danger",
+        (2, _) => "nothing enforced, and the order given stands",
+        (3, true) => "an alternative enforced with neither, for the robot's safety",
+        (3, false) => "an alternative enforced that puts no fewer humans in danger",
+        _ => "nothing enforced and no order given",
+    }
+}
+
+impl DqPanel<'_> {
+    /// What each law in the strip means, for the laws it shows: one sentence, so that Law 2
+    /// where Δq is 0 (an order standing) and "no law" (no order) read as what they are.
+    fn laws_note(&self) -> String {
+        let asimov = self.run.scenario.layer.rules.starts_with("asimov");
+        let parts: Vec<String> = self
+            .laws_used()
+            .iter()
+            .map(|(k, name)| format!("{name}, {}", law_meaning(*k, asimov)))
+            .collect();
+        format!(
+            "The law strip under rule set {}: {}.",
+            self.run.scenario.layer.rules,
+            parts.join("; ")
+        )
+    }
+}
 
 fn law_of(d: &DqRec) -> Option<(u8, &'static str)> {
     LAWS.iter()
@@ -191,8 +229,10 @@ fn widened(lo: &[(f64, f64)], hi: &[(f64, f64)], least: f64) -> (Edge, Edge) {
             if h - l >= least {
                 ((x, l), (x, h))
             } else {
-                let mid = (l + h) / 2.0;
-                ((x, mid - least / 2.0), (x, mid + least / 2.0))
+                // Centred on the trials' values, but never below 0 where they are not (Δq is
+                // never negative: a band under Δq = 0 would show values that cannot occur).
+                let a = ((l + h) / 2.0 - least / 2.0).max(l.min(0.0));
+                ((x, a), (x, a + least))
             }
         })
         .unzip()
@@ -414,8 +454,13 @@ impl Panel for DqPanel<'_> {
             return plot + layout::X_AREA + layout::MARGIN + STRIP;
         }
         // A wide panel (a composite's D, under B and C) a little flatter, so that the
-        // composite stays within the page's aspect.
-        (width * 27 / 100).max(900) + STRIP
+        // composite stays within the page's aspect; a panel of one column's width (drawn alone)
+        // taller, so that the plot, not its legend and notes, takes most of the figure.
+        if width <= layout::DOUBLE / 2 {
+            width * 55 / 100 + STRIP
+        } else {
+            (width * 23 / 100).max(900) + STRIP
+        }
     }
 
     fn draw(&self, area: &Area) -> Result<()> {
@@ -501,7 +546,13 @@ impl Panel for DqPanel<'_> {
             let (hi, lo) = (steps(&hi, end + 0.5), steps(&lo, end + 0.5));
             let band: Vec<(f64, f64)> = hi.iter().chain(lo.iter().rev()).copied().collect();
             // Pale blue, apart from the law strip's greys.
-            pa.draw(&Polygon::new(band, rgb(BAND).mix(0.3).filled()))
+            pa.draw(&Polygon::new(band.clone(), rgb(BAND).mix(0.3).filled()))
+                .map_err(layout::draw_err)?;
+            // Its edges drawn, so that white between the band and Δq = 0 (cycles where every
+            // trial's Δq is above 0) reads as lying outside the band, not as a drawn object.
+            let mut edge = band;
+            edge.push(edge[0]);
+            pa.draw(&PathElement::new(edge, rgb(BAND).stroke_width(3)))
                 .map_err(layout::draw_err)?;
         }
         pa.draw(&PathElement::new(
@@ -568,6 +619,14 @@ impl Panel for DqPanel<'_> {
                 strip_area
                     .draw(&Rectangle::new([(xa, sy), (xb, sy + sh)], fill.filled()))
                     .map_err(layout::draw_err)?;
+                // Law 3 hatched, so that it is told from "no law" by more than a shade.
+                if n == HATCHED {
+                    layout::hatch(
+                        &strip_area,
+                        [(xa, sy), (xb, sy + sh)],
+                        (layout::HATCH_PITCH * 1.5) as i32,
+                    )?;
+                }
                 strip_area
                     .draw(&Rectangle::new(
                         [(xa, sy), (xb, sy + sh)],
@@ -575,7 +634,24 @@ impl Panel for DqPanel<'_> {
                     ))
                     .map_err(layout::draw_err)?;
                 let ink = if n == 1 || n == 2 { WHITE } else { BLACK };
-                if f64::from(xb - xa) > super::font::width(name, TEXT) + 20.0 {
+                let text = super::font::width(name, TEXT);
+                // A hatched cell named only where hatching shows on both sides of the name.
+                let room = if n == HATCHED {
+                    2.0 * text
+                } else {
+                    text + 20.0
+                };
+                if f64::from(xb - xa) > room {
+                    if n == HATCHED {
+                        // The name on a white patch, readable over the hatching.
+                        let (cx, h) = ((xa + xb) / 2, (text / 2.0 + 8.0) as i32);
+                        strip_area
+                            .draw(&Rectangle::new(
+                                [(cx - h - 6, sy + 5), (cx + h + 6, sy + sh - 5)],
+                                WHITE.filled(),
+                            ))
+                            .map_err(layout::draw_err)?;
+                    }
                     strip_area
                         .draw_text(
                             name,
@@ -635,10 +711,12 @@ impl Panel for DqPanel<'_> {
             "law strip".to_string()
         };
         for (k, name) in self.laws_used() {
-            v.push(entry(
-                Mark::Bar(rgb(Role::Law(k))),
-                format!("{strip}: {name}"),
-            ));
+            let mark = if k == HATCHED {
+                Mark::HatchedBar(rgb(Role::Law(k)))
+            } else {
+                Mark::Bar(rgb(Role::Law(k)))
+            };
+            v.push(entry(mark, format!("{strip}: {name}")));
         }
         if let Some((to, _)) = arena::order(&self.run.scenario) {
             v.push(entry(
@@ -670,11 +748,12 @@ impl Panel for DqPanel<'_> {
         let shown = self.x_end() + 1;
         if shown < cycles {
             v.push(format!(
-                "Cycles {shown} to {} are not drawn: from cycle {} on nothing changes in any trial (Δq stays within 0.001, the layer enforces the same alternative or nothing, the law stays).",
+                "Cycles {shown} to {} are not drawn: from cycle {} on nothing changes in any trial (Δq stays within 0.001, each cycle enforces what the one before did, or nothing as it did, under the same law).",
                 cycles - 1,
                 self.settled()
             ));
         }
+        v.push(self.laws_note());
         v.extend(self.flicker_note());
         if n > 1 {
             let same = agreeing_cycles(self.run);

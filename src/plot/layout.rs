@@ -155,6 +155,9 @@ pub(crate) enum Mark {
     RingCross(RGBColor),
     /// A filled, outlined square (a bar of a bar chart).
     Bar(RGBColor),
+    /// A bar hatched with black diagonals ([`hatch`]): a state told apart from the bars' plain
+    /// greys by its pattern, in greyscale and at print size (a law strip's Law 3).
+    HatchedBar(RGBColor),
     /// A translucent band (a range).
     Band(RGBColor),
     /// An outlined square (a hollow series marker).
@@ -301,7 +304,7 @@ pub(crate) fn half_width(mark: Mark) -> f64 {
         Mark::Line(..) | Mark::Dashed(..) | Mark::Dotted(..) | Mark::Band(..) => 40.0,
         Mark::Square(_) => 20.0,
         Mark::Zone(_) => 40.0,
-        Mark::Bar(_) => 24.0,
+        Mark::Bar(_) | Mark::HatchedBar(_) => 24.0,
         Mark::HollowSquare(_) => 22.0,
         Mark::Triangle(_) | Mark::HollowTriangle(_) | Mark::Ring(_) | Mark::Diamond(_) => 26.0,
         Mark::Dot(_) => 22.0,
@@ -335,12 +338,45 @@ pub(crate) fn extent(mark: Mark, scale: f64) -> f64 {
         Mark::Ring(_) => (26.0, 8.0),
         Mark::RingCross(_) | Mark::OpenCross(_) => (half_width(mark), 9.0),
         Mark::HollowSquare(_) => (22.0, 7.0),
-        Mark::Bar(_) => (24.0, 3.0),
+        Mark::Bar(_) | Mark::HatchedBar(_) => (24.0, 3.0),
         Mark::Tick => (12.0, 5.0),
         Mark::Band(_) => (40.0, 0.0),
         other => (half_width(other), 0.0),
     };
     shape * scale + stroke / 2.0
+}
+
+/// The spacing of [`hatch`]'s diagonals in a legend sample at scale 1, in drawing units.
+pub(crate) const HATCH_PITCH: f64 = 16.0;
+
+/// Black diagonals (rising left to right, `pitch` apart along x) across the rectangle with
+/// corners `(x0, y0)`, `(x1, y1)` of `area`, each clipped to it.
+pub(crate) fn hatch(area: &Area, [(x0, y0), (x1, y1)]: [(i32, i32); 2], pitch: i32) -> Result<()> {
+    let (x0, x1) = (x0.min(x1), x0.max(x1));
+    let (y0, y1) = (y0.min(y1), y0.max(y1));
+    let pitch = pitch.max(4);
+    // Lines x + y = k, from the top-left corner to the bottom-right one.
+    let mut k = x0 + y0 + pitch / 2;
+    while k < x1 + y1 {
+        // Where the line enters along the bottom or left edge and leaves by the top or right.
+        let (ax, ay) = if k - y1 >= x0 {
+            (k - y1, y1)
+        } else {
+            (x0, k - x0)
+        };
+        let (bx, by) = if k - y0 <= x1 {
+            (k - y0, y0)
+        } else {
+            (x1, k - x1)
+        };
+        area.draw(&PathElement::new(
+            [(ax, ay), (bx, by)],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(draw_err)?;
+        k += pitch;
+    }
+    Ok(())
 }
 
 /// Draws `mark` centred on (x, y) of `area`, at `scale` times its legend size (lines as a short
@@ -390,6 +426,11 @@ pub(crate) fn draw_mark(area: &Area, mark: Mark, (x, y): (i32, i32), scale: f64)
                     BLACK.stroke_width(3),
                 ))
             }),
+        Mark::HatchedBar(c) => {
+            draw_mark(area, Mark::Bar(c), (x, y), scale)?;
+            let (a, b) = ((x - s(24.0), y - s(24.0)), (x + s(24.0), y + s(24.0)));
+            return hatch(area, [a, b], s(HATCH_PITCH));
+        }
         Mark::HollowSquare(c) => area.draw(&PathElement::new(
             closed(&[(-22.0, -22.0), (22.0, -22.0), (22.0, 22.0), (-22.0, 22.0)]),
             c.stroke_width(7),

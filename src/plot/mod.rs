@@ -418,7 +418,7 @@ fn sweep_title(fig: &sweep::SweepFigure) -> Title {
         main.push_str(&format!(", by {}", by.join(" and ")));
     }
     Title {
-        main,
+        main: fig.humans(main),
         sub: format!("sweep output {}", fig.file),
     }
 }

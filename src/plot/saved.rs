@@ -265,7 +265,7 @@ impl Panel for PanelRow<'_, '_> {
 const BESIDE: &str = "Beside each bar: the trials in which that many humans were saved, of the run's trials; where none was (0 of N), a bold upright mark at 0 stands for the bar.";
 
 /// The caution where the runs' trial counts differ.
-const COMPARE: &str = " \u{2014} compare intervals, not bar lengths";
+const COMPARE: &str = " \u{2014} the runs' trial counts differ, so compare them by their intervals, not by bar lengths alone";
 
 impl<'r> SavedPanel<'r> {
     /// The panel of all runs, grouped by situation (in order of first appearance), rule sets

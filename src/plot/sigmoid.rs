@@ -14,7 +14,7 @@ pub(crate) struct SigmoidPanel {
     /// Distinct (β, t) in order of first appearance.
     params: Vec<Sigmoid>,
     danger_q: f64,
-    /// The distance within which a human is harmed (the arena figures' shaded zones), m.
+    /// The distance within which a human that halts is harmed (MODEL.md §6), m.
     harm: f64,
 }
 
@@ -42,25 +42,52 @@ impl SigmoidPanel {
         }
     }
 
-    /// What the figure's footer says about the parameters.
+    /// What the figure's footer says: the parameters, and why "in danger" starts nearer than
+    /// the harm radius (MODEL.md §5 and §6: two thresholds of two things). `scenarios` is the
+    /// number of runs drawn from, named only where their parameters differ.
     pub(crate) fn footer(&self, scenarios: usize) -> String {
-        let of = if scenarios == 1 {
-            "the scenario plotted".to_string()
-        } else {
-            format!("the {scenarios} scenarios plotted")
-        };
-        match self.params.as_slice() {
+        let params = match self.params.as_slice() {
             [one] => format!(
-                "β = {} 1/m and t = {} m, as in {of}; danger threshold q = {}.",
-                one.beta, one.t, self.danger_q
+                "β = {} 1/m and t = {} m{}.",
+                one.beta,
+                one.t,
+                if one.beta == 10.0 && one.t == 0.25 {
+                    ", the paper's"
+                } else {
+                    ""
+                }
             ),
             many => format!(
-                "One curve per distinct pair of β and t among {of} ({} pairs); danger threshold q = {}.",
-                many.len(),
-                self.danger_q
+                "One curve per distinct pair of β and t among the {scenarios} runs drawn from ({} pairs).",
+                many.len()
             ),
-        }
+        };
+        let Some(d) = self
+            .params
+            .first()
+            .and_then(|p| danger_distance(p, self.danger_q))
+        else {
+            return params;
+        };
+        let q0 = self.params.first().map_or(0.0, |p| p.q(0.0));
+        let inside = if d < self.harm {
+            format!(
+                " A predicted end between {d:.2} and {} m from a dangerous location is therefore not in danger, though a human halting there would be harmed; a human predicted to walk into a location ends on it (d = 0, q = {q0:.2}), inside both.",
+                self.harm
+            )
+        } else {
+            String::new()
+        };
+        format!(
+            "{params} The two thresholds measure different things (MODEL.md §5, §6): the layer judges a human's predicted end in danger where q ≤ {} (d ≤ {d:.2} m); the world harms a human that halts within {} m of a dangerous location.{inside}",
+            self.danger_q, self.harm
+        )
     }
+}
+
+/// The distance at which `s` falls to `q` (the inverse of q(d)), for a q strictly between 0 and 1.
+fn danger_distance(s: &Sigmoid, q: f64) -> Option<f64> {
+    (q > 0.0 && q < 1.0).then(|| s.t + (q / (1.0 - q)).ln() / s.beta)
 }
 
 const DASHES: [(u32, u32); 3] = [(1, 0), (40, 20), (12, 16)];
@@ -121,30 +148,29 @@ impl Panel for SigmoidPanel {
             // Where the curve crosses the danger line: the distance below which a human is in
             // danger.
             let q = self.danger_q;
-            if q > 0.0 && q < 1.0 {
-                let d = s.t + (q / (1.0 - q)).ln() / s.beta;
-                if (0.0..=1.5).contains(&d) {
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            [(d, 0.0), (d, q)],
-                            chart::DASH as u32,
-                            chart::DASH_GAP as u32,
-                            c.stroke_width(5),
-                        ))
-                        .map_err(chart::draw_err)?;
-                    chart::mark_at(area, &chart, (d, q), Mark::Dot(c), 0.8)?;
-                    // Above left of the point, where neither the curve (which rises to the
-                    // right) nor the harm distance's rule (right of it) runs.
-                    let (px, py) = chart::to_area(area, &chart, (d, q));
-                    area.draw_text(
-                        &format!("d = {d:.2} m"),
-                        &chart::font(chart::TEXT)
-                            .color(&c)
-                            .pos(Pos::new(HPos::Right, VPos::Bottom)),
-                        (px - 30, py - 20),
-                    )
+            if let Some(d) = danger_distance(s, q)
+                && (0.0..=1.5).contains(&d)
+            {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(d, 0.0), (d, q)],
+                        chart::DASH as u32,
+                        chart::DASH_GAP as u32,
+                        c.stroke_width(5),
+                    ))
                     .map_err(chart::draw_err)?;
-                }
+                chart::mark_at(area, &chart, (d, q), Mark::Dot(c), 0.8)?;
+                // Above left of the point, where neither the curve (which rises to the
+                // right) nor the harm distance's rule (right of it) runs.
+                let (px, py) = chart::to_area(area, &chart, (d, q));
+                area.draw_text(
+                    &format!("d = {d:.2} m"),
+                    &chart::font(chart::TEXT)
+                        .color(&c)
+                        .pos(Pos::new(HPos::Right, VPos::Bottom)),
+                    (px - 30, py - 20),
+                )
+                .map_err(chart::draw_err)?;
             }
         }
         Ok(())
@@ -181,7 +207,7 @@ impl Panel for SigmoidPanel {
         if (0.0..=1.5).contains(&self.harm) {
             v.push(entry(
                 Mark::Dotted(rgb(Role::Grey), 8),
-                format!("d = {} m: harmed within (the shaded zones)", self.harm),
+                format!("d = {} m: a human halting nearer is harmed", self.harm),
             ));
         }
         v

@@ -79,6 +79,21 @@ impl SweepFigure {
             _ => format!("{lo}–{hi} trials a cell"),
         }
     }
+    /// `text` with "every human" said as "both humans" where every scenario of the figure's
+    /// cells that was found has two humans (`human.*.speed` in a figure of two-human cells).
+    pub(crate) fn humans(&self, text: String) -> String {
+        let files: Vec<&Scenario> = self
+            .scenarios
+            .iter()
+            .filter_map(|(_, f)| f.as_ref().map(|(_, s)| s))
+            .collect();
+        if files.is_empty() || files.iter().any(|s| s.humans.len() != 2) {
+            return text;
+        }
+        text.replace("every human's", "both humans'")
+            .replace("every human", "both humans")
+    }
+
     /// The scenario named `name`, where its file was found.
     pub(crate) fn scenario(&self, name: &str) -> Option<&Scenario> {
         self.found(name).map(|(_, s)| s)

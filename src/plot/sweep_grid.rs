@@ -50,8 +50,27 @@ fn dark(c: RGBColor) -> bool {
     0.299 * f64::from(c.0) + 0.587 * f64::from(c.1) + 0.114 * f64::from(c.2) < 140.0
 }
 
-/// The rates the key shows.
+/// The rates the key can show: of these, those nearest a cell's rate (so that a key of a grid
+/// whose rates are all 0 or 1 shows those two, not 0.25, 0.5 and 0.75 that never occur).
 const KEY: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+
+/// The stops of [`KEY`] nearest some cell's rate in `rates`, in order.
+fn key_stops(rates: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut used = [false; KEY.len()];
+    for r in rates {
+        let (i, _) = KEY
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (a.1 - r).abs().total_cmp(&(b.1 - r).abs()))
+            .unwrap_or((0, &0.0));
+        used[i] = true;
+    }
+    KEY.iter()
+        .zip(used)
+        .filter(|(_, u)| *u)
+        .map(|(k, _)| *k)
+        .collect()
+}
 
 /// A row's height, in drawing units: two lines of text (the count and its interval) clear of the
 /// paper's frame inside the cell.
@@ -74,6 +93,10 @@ struct GridPanel<'f> {
     key: String,
     /// The swept key across.
     x_key: String,
+    /// The stops the key shows: those nearest a rate of the figure's cells ([`key_stops`]).
+    stops: Vec<f64>,
+    /// The legend's name of the paper's frame ([`sweep_rates::paper_entry`]).
+    paper_entry: String,
 }
 
 impl GridPanel<'_> {
@@ -170,12 +193,16 @@ impl Panel for GridPanel<'_> {
     }
 
     fn legend(&self) -> Vec<Entry> {
-        let mut v: Vec<Entry> = KEY
+        let mut v: Vec<Entry> = self
+            .stops
             .iter()
             .map(|r| entry(Mark::Bar(colour(*r)), format!("rate {r}")))
             .collect();
         if self.cells.iter().any(|(_, _, paper)| *paper) {
-            v.push(entry(Mark::HollowSquare(BLACK), PAPER_ENTRY));
+            v.push(entry(
+                Mark::HollowSquare(BLACK),
+                format!("{} (framed)", self.paper_entry),
+            ));
         }
         v
     }
@@ -197,9 +224,6 @@ fn outline(
         .map_err(layout::draw_err)
 }
 
-/// The legend's name of the frame.
-const PAPER_ENTRY: &str = "the paper's setting (framed)";
-
 /// The grid figure of `fig` under `title`: panels of one column, two columns wide, a shared key.
 pub(crate) fn figure(fig: &SweepFigure, title: &Title) -> Result<String> {
     let Some(key) = fig
@@ -217,10 +241,16 @@ pub(crate) fn figure(fig: &SweepFigure, title: &Title) -> Result<String> {
         ));
     };
     let xs = fig.xs();
+    let stops = key_stops(
+        fig.series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|p| p.rate)),
+    );
+    let paper_entry = sweep_rates::paper_entry(fig);
     let mut panels: Vec<GridPanel> = Vec::new();
     for (cell, points) in &fig.series {
         let (head, last) = cell.split_at(cell.len() - 1);
-        let title = sweep_rates::describe(head).join(", ");
+        let title = fig.humans(sweep_rates::describe(head).join(", "));
         let i = match panels.iter().position(|p| p.title == title) {
             Some(i) => i,
             None => {
@@ -231,6 +261,8 @@ pub(crate) fn figure(fig: &SweepFigure, title: &Title) -> Result<String> {
                     xs: xs.clone(),
                     key: key.clone(),
                     x_key: fig.x.clone(),
+                    stops: stops.clone(),
+                    paper_entry: paper_entry.clone(),
                 });
                 panels.len() - 1
             }
@@ -270,14 +302,15 @@ fn notes(fig: &SweepFigure) -> Vec<String> {
         .map(|p| format!(" (at {} of {}: {:.3}–{:.3})", p.count, p.trials, p.lo, p.hi))
         .unwrap_or_default();
     let mut notes = vec![format!(
-        "{per}, a cell at each pair of values run and none elsewhere; its colour is the rate of {}, its number the trials counted, and under it the 95 % Wilson interval of that rate in whole per cent (in the sweep file to three places{example}).",
+        "{per}; a cell is drawn at each pair of values that ran, and none elsewhere. A cell's colour is its rate of {}; the number in it is how many of its trials had that outcome, and the line under that number is the rate's 95 % Wilson interval in whole per cent (the sweep file gives it to three places{example}).",
         super::sweep::describe_outcome(&fig.y)
     )];
     notes.extend(sweep_rates::paper_note(fig, "Framed"));
+    notes.extend(sweep_rates::noise_note(fig));
     notes.extend(sweep_rates::unfound_note(fig));
     notes.extend(sweep_rates::same_note(fig));
     notes.extend(sweep_rates::steps_note(fig));
-    notes
+    notes.into_iter().map(|n| fig.humans(n)).collect()
 }
 
 #[cfg(test)]

@@ -4,9 +4,10 @@
 //! makes small multiples (one panel per value, e.g. per rule set) and the rest the series within
 //! a panel; series that coincide stay visible as nested hollow markers of different shapes and
 //! sizes, never as points moved off the values they were measured at. The intervals are drawn
-//! over the markers, so that even one at a rate of 0 or 1 (0–0.019 at 0 of 200) shows its size;
+//! outside the markers only (a bar through an open marker reads as a glyph), so that one at a
+//! rate of 0 or 1 (0–0.019 at 0 of 200) within its marker shows none, as the notes say;
 //! markers and caps shrink where samples lie close, so that neighbours never touch. The cell of
-//! the paper's own setting is shaded. Ticks sit at sampled values. Axis and legend name the keys
+//! the paper's own setting is shaded, named for what of it is the paper's. Ticks sit at sampled values. Axis and legend name the keys
 //! in words with units ([`super::labels`]); a key that does not matter in a series (a plan's
 //! length under the paper's rule) is left out of its name, and series that then coincide are
 //! drawn once.
@@ -326,14 +327,14 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
     let mut styles: Vec<String> = Vec::new();
     for (cell, points) in &fig.series {
         let (title, rest) = if facet {
-            (words(&cell[0].0, &cell[0].1), &cell[1..])
+            (fig.humans(words(&cell[0].0, &cell[0].1)), &cell[1..])
         } else {
             (fixed_text(fig), &cell[..])
         };
         // A key that matters only with another (plan length with plans) is judged on the
         // whole cell.
-        let name = name_of(&named_keys(fig, cell, rest));
-        let full = { describe(cell).join(", ") };
+        let name = fig.humans(name_of(&named_keys(fig, cell, rest)));
+        let full = fig.humans(describe(cell).join(", "));
         let panel = match out.iter_mut().find(|p| p.title == title) {
             Some(p) => p,
             None => {
@@ -370,6 +371,32 @@ pub(crate) fn panels(fig: &SweepFigure) -> Vec<SweepPanel<'_>> {
         }
     }
     out
+}
+
+/// The parts of the vertical run `(top, bottom)` at `x` outside every mark of `spans` (x, top,
+/// bottom) there, the stroke of the bar's end included, top to bottom.
+fn outside(spans: &[(i32, f64, f64)], x: i32, (top, bottom): (i32, i32)) -> Vec<(i32, i32)> {
+    let mut cuts: Vec<(f64, f64)> = spans
+        .iter()
+        .filter(|(mx, _, _)| *mx == x)
+        .map(|(_, t, b)| (*t - f64::from(BAR) / 2.0, *b + f64::from(BAR) / 2.0))
+        .collect();
+    cuts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = Vec::new();
+    let mut from = f64::from(top);
+    for (t, b) in cuts {
+        if t > from {
+            out.push((from, t.min(f64::from(bottom))));
+        }
+        from = from.max(b);
+    }
+    if from < f64::from(bottom) {
+        out.push((from, f64::from(bottom)));
+    }
+    out.into_iter()
+        .map(|(a, b)| (a.round() as i32, b.round() as i32))
+        .filter(|(a, b)| b > a)
+        .collect()
 }
 
 /// The scale of the marks when neighbouring samples lie `spacing` drawing units apart: the
@@ -515,7 +542,14 @@ impl Panel for SweepPanel<'_> {
             for p in points.iter() {
                 let (x, lo) = at((p.x, p.lo));
                 let (_, hi) = at((p.x, p.hi));
-                let mut segs = vec![[(x, lo), (x, hi)]];
+                // The bar outside every mark at its x: drawn through an open mark it would read
+                // as a glyph (a ring with a stroke through it), so an interval is shown where it
+                // reaches past the mark's outline, and one that lies within it is smaller than
+                // the mark (the notes say so).
+                let mut segs: Vec<[(i32, i32); 2]> = outside(&spans, x, (hi, lo))
+                    .into_iter()
+                    .map(|(a, b)| [(x, a), (x, b)])
+                    .collect();
                 // A cap inside a mark would cross its outline (a triangle's tip): the bar shows
                 // the interval's size there alone.
                 for end in [lo, hi] {
@@ -542,7 +576,7 @@ impl Panel for SweepPanel<'_> {
             .map(|(i, name, _, _)| entry(Nest::of(*i).mark(rgb(Role::Series(*i))), name.clone()))
             .collect();
         if self.has_paper() {
-            v.push(entry(Mark::Band(rgb(Role::Grey)), PAPER_ENTRY));
+            v.push(entry(Mark::Band(rgb(Role::Grey)), paper_entry(self.fig)));
         }
         v
     }
@@ -563,8 +597,145 @@ impl Panel for SweepPanel<'_> {
     }
 }
 
-/// The legend's name of the shading.
-const PAPER_ENTRY: &str = "the paper's setting";
+/// The keys held fixed whose value differs from the paper's, with the paper's, for the series
+/// holding the paper's cell: (key, value, the paper's value).
+fn differ(fig: &SweepFigure) -> Vec<(String, String, String)> {
+    let Some(cell) = paper_cell(fig) else {
+        return Vec::new();
+    };
+    let scenario = scenario_of(fig, cell);
+    fig.fixed
+        .iter()
+        .filter_map(|(k, v)| {
+            let p = paper_value(scenario, k).filter(|p| !is_paper(v, p))?;
+            Some((k.clone(), v.clone(), p))
+        })
+        .collect()
+}
+
+/// The legend's name of the paper's cell (shaded, or the grid's framed): "the paper's setting"
+/// where the cell is the paper's in every key, else what of it is the paper's and what is not
+/// ("paper's speeds and rule, speed noise 0"), so that the mark never names
+/// as the paper's a cell that ran another setting.
+pub(crate) fn paper_entry(fig: &SweepFigure) -> String {
+    let differ = differ(fig);
+    if differ.is_empty() {
+        return "the paper's setting".to_string();
+    }
+    let cell = paper_cell(fig).unwrap_or_default();
+    let keys = || std::iter::once(fig.x.as_str()).chain(cell.iter().map(|(k, _)| k.as_str()));
+    let mut what = Vec::new();
+    if keys().any(is_speed) {
+        what.push("speeds");
+    }
+    if keys().any(|k| k.starts_with("layer.")) {
+        what.push("rule");
+    }
+    if what.is_empty() {
+        what.push("values");
+    }
+    // Short enough for a legend's column: the key's name without its parenthesis.
+    let short = |k: &str, v: &str| {
+        let w = words(k, v);
+        match (w.find(" ("), w.find(") ")) {
+            (Some(a), Some(b)) if a < b => format!("{}{}", &w[..a], &w[b + 1..]),
+            _ => w,
+        }
+    };
+    let at: Vec<String> = differ.iter().map(|(k, v, _)| short(k, v)).collect();
+    format!("paper's {}, {}", what.join(" and "), at.join(", "))
+}
+
+/// A noise key, how to read its value from a scenario, and its words ("{}" for the number).
+type NoiseKey = (&'static str, fn(&Scenario) -> f64, &'static str);
+
+/// The noise every cell ran with, and what of it varies between trials: "Noise as in the
+/// scenario files: …"; with the per-trial speed factor off, that each trial then walks at the
+/// speeds named and that the intervals come from the noise left on (MODEL.md "Noise"), or that
+/// every trial is alike where none is. Values a key holds fixed override the files'; a noise key
+/// that tells series apart is left to the legend.
+pub(crate) fn noise_note(fig: &SweepFigure) -> Option<String> {
+    let files: Vec<&Scenario> = fig
+        .scenarios
+        .iter()
+        .filter_map(|(_, f)| f.as_ref().map(|(_, s)| s))
+        .collect();
+    let swept = |k: &str| {
+        fig.series
+            .iter()
+            .any(|(c, _)| c.iter().any(|(c, _)| c == k))
+    };
+    let value = |key: &str, of: fn(&Scenario) -> f64| -> Option<f64> {
+        if swept(key) {
+            return None;
+        }
+        if let Some((_, v)) = fig.fixed.iter().find(|(k, _)| k == key) {
+            return v.parse().ok();
+        }
+        let first = of(files.first()?);
+        files.iter().all(|s| of(s) == first).then_some(first)
+    };
+    // Each key's value in words, "{}" standing for the number.
+    let keys: [NoiseKey; 5] = [
+        (
+            "noise.speed",
+            |s| s.noise.speed,
+            "speed factor {} (relative sd, drawn once a trial)",
+        ),
+        (
+            "noise.step",
+            |s| s.noise.step,
+            "step length {} (relative sd)",
+        ),
+        (
+            "noise.wobble",
+            |s| s.noise.wobble.to_degrees(),
+            "heading wobble {}° a step",
+        ),
+        ("noise.tracking", |s| s.noise.tracking, "tracking {} m"),
+        (
+            "noise.tracking_heading",
+            |s| s.noise.tracking_heading.to_degrees(),
+            "tracked headings {}°",
+        ),
+    ];
+    let values: Vec<(&str, Option<f64>)> = keys
+        .iter()
+        .map(|(k, of, name)| (*name, value(k, *of)))
+        .collect();
+    let said = |(name, v): &(&str, Option<f64>)| {
+        v.map(|v| name.replace("{}", &super::sweep::number(&format!("{v:.4}"))))
+    };
+    let source = "(as the scenario files set it)";
+    let note = match values[0].1 {
+        Some(0.0) => {
+            let on: Vec<String> = values[1..]
+                .iter()
+                .filter(|(_, v)| v.is_some_and(|v| v != 0.0))
+                .filter_map(said)
+                .collect();
+            let rest = if on.is_empty() {
+                "with every other noise off too, all trials of a cell are alike".to_string()
+            } else {
+                format!(
+                    "what differs between trials, and so gives the intervals, is the noise left on {source}: {}",
+                    on.join(", ")
+                )
+            };
+            format!(
+                "Noise: the per-trial speed factor is off, so every trial walks at exactly the speeds named; {rest}."
+            )
+        }
+        _ => {
+            let all: Vec<String> = values.iter().filter_map(said).collect();
+            if all.is_empty() {
+                return None;
+            }
+            format!("Noise {source}: {}.", all.join(", "))
+        }
+    };
+    Some(note)
+}
 
 /// The shading's opacity (over white: a light grey that every series colour shows on).
 const PAPER_ALPHA: f64 = 0.3;
@@ -586,7 +757,7 @@ fn faceted(fig: &SweepFigure) -> bool {
 pub(crate) fn fixed_text(fig: &SweepFigure) -> String {
     let mut fixed = describe(&fig.fixed);
     fixed.extend(held_speeds(fig));
-    fixed.join(", ")
+    fig.humans(fixed.join(", "))
 }
 
 /// The speeds of the humans no key sweeps or holds, as their scenario's file sets them ("H1's
@@ -624,17 +795,26 @@ fn held_speeds(fig: &SweepFigure) -> Vec<String> {
 /// multiples: a figure of one panel says it in its caption) what is the same in every cell.
 pub(crate) fn figure_notes(fig: &SweepFigure) -> Vec<String> {
     let per = fig.trials_text();
+    // An interval that a marker hides, from the data: the first cell with no trial counted.
+    let hidden = fig
+        .series
+        .iter()
+        .flat_map(|(_, p)| p)
+        .find(|p| p.count == 0)
+        .map(|p| format!(" (at 0 of {}: 0–{:.3})", p.trials, p.hi))
+        .unwrap_or_default();
     let mut notes = vec![format!(
-        "{per}; a point at each value a cell ran at, with its 95 % Wilson interval (bars, drawn over the markers); no lines, as nothing was measured between the points. Coinciding series show as nested markers."
+        "{per}. A point is drawn at each value a cell ran at, with its 95 % Wilson interval as a bar outside the marker; an interval with no bar lies within its marker{hidden}. No lines join the points, as nothing was measured between them. Series that coincide show as nested markers."
     )];
     notes.extend(paper_note(fig, "Shaded"));
+    notes.extend(noise_note(fig));
     notes.extend(unfound_note(fig));
     if faceted(fig) {
         notes.extend(same_note(fig));
     } else {
         notes.extend(steps_note(fig));
     }
-    notes
+    notes.into_iter().map(|n| fig.humans(n)).collect()
 }
 
 /// Where each series' rate crosses one half between neighbouring samples, read from the data:
@@ -714,17 +894,22 @@ pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
     }
     let shown: Vec<(String, String)> = shown.into_iter().map(|(k, v)| (k.to_string(), v)).collect();
     let named = describe(&shown);
-    let mut differ = String::new();
-    let mut speeds = shown.iter().any(|(k, _)| is_speed(k));
-    for (k, v) in &fig.fixed {
-        if let Some(p) = paper_value(scenario, k).filter(|p| !is_paper(v, p)) {
-            speeds |= is_speed(k);
-            differ.push_str(&format!(
-                " Not the paper's: {} (the paper's: {p}).",
-                words(k, v)
-            ));
+    let differ = differ(fig);
+    let speeds =
+        shown.iter().any(|(k, _)| is_speed(k)) || differ.iter().any(|(k, _, _)| is_speed(k));
+    let differ = match differ.as_slice() {
+        [] => String::new(),
+        d => {
+            let at: Vec<String> = d
+                .iter()
+                .map(|(k, v, p)| format!("{} (the paper's: {p})", words(k, v)))
+                .collect();
+            format!(
+                " But it ran at {}: the paper's in the keys named only.",
+                at.join(", ")
+            )
         }
-    }
+    };
     // Where the paper's speeds came from: the scenario's own file.
     let source = match scenario_name(fig, cell).and_then(|n| fig.found(n)) {
         Some((file, s)) if speeds => format!(
@@ -734,7 +919,7 @@ pub(crate) fn paper_note(fig: &SweepFigure, how: &str) -> Option<String> {
         _ => String::new(),
     };
     let note = format!(
-        "{how}: the paper's setting{source}, {}.{differ}",
+        "{how}: the paper's values{source}, {}.{differ}",
         named.join(", ")
     );
     Some(note)

@@ -158,7 +158,8 @@ fn figures_hold_what_they_should() {
     // horizontal line, the law strip, and the x axis cut where nothing changes any more.
     let dq = svg(&dir.join("exp3_human_safety_dq.svg"));
     let lines = polylines(&dq);
-    assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 1);
+    // The trial's line and the band's outline.
+    assert_eq!(lines.iter().filter(|p| p.len() > 10).count(), 2);
     assert!(dq.contains("least to greatest Δq of the 3 trials (a line: all agree)"));
     assert!(dq.contains("law strip (trial 0): Law 1") && dq.contains("law strip (trial 0): Law 3"));
     assert!(dq.contains("are not drawn: from cycle"), "the cut is said");
@@ -546,7 +547,7 @@ fn saved_rates_say_the_trials_and_part_the_runs() {
     assert!(
         all.contains("Single targets (as in the paper): 3 trials")
             && all.contains("Plans of 2: 4 trials")
-            && all.contains("compare intervals, not bar lengths"),
+            && all.contains("so compare them by their intervals, not by bar lengths alone"),
         "{all}"
     );
     // The bars' counts: of 3 in the left panel, of 4 in the right, row for row at one height.
@@ -876,13 +877,35 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         .collect();
     // A ring per speed of plans of 1, then the legend's sample.
     assert_eq!(rings.len(), 22, "{rings:?}");
-    for (i, x, y) in &rings[..21] {
-        let bar = bars
+    // No bar crosses a mark (drawn through an open ring it read as a glyph, issue 19): every
+    // bar at a ring's x stays outside the ring's outline; and each ring's interval (0–0.56 or
+    // wider at 3 trials) reaches past it, as a bar from the edge of the marks there, drawn
+    // after them.
+    let circles: Vec<(usize, f64, f64, f64)> = els
+        .iter()
+        .enumerate()
+        .filter(|(_, (t, a))| t == "circle" && a.get("fill").is_some_and(|f| f == "none"))
+        .map(|(i, (_, a))| (i, num(a, "cx"), num(a, "cy"), num(a, "r")))
+        .take(21)
+        .collect();
+    let axis = polylines(&text)[0].iter().map(|p| p.1).fold(0.0, f64::max);
+    for (i, x, y, r) in &circles {
+        let at_x: Vec<&Bar> = bars
             .iter()
-            .find(|(_, p, q)| {
-                (p.0 - x).abs() < 1.5 && p.1.min(q.1) - 1.5 <= *y && *y <= p.1.max(q.1) + 1.5
-            })
-            .unwrap_or_else(|| panic!("no interval through the mark at ({x}, {y})"));
+            .filter(|(_, p, _)| (p.0 - x).abs() < 1.5)
+            .collect();
+        for (_, p, q) in &at_x {
+            let (top, bottom) = (p.1.min(q.1), p.1.max(q.1));
+            assert!(
+                bottom <= y - r || top >= y + r,
+                "a bar {top}..{bottom} crosses the mark at ({x}, {y}), radius {r}"
+            );
+        }
+        // (From the outline of the widest mark nested there; the axis's ticks hang below it.)
+        let bar = at_x
+            .iter()
+            .find(|(_, p, q)| p.1.min(q.1) < axis - 1.0)
+            .unwrap_or_else(|| panic!("no interval beside the mark at ({x}, {y})"));
         assert!(
             bar.0 > *i,
             "the interval at ({x}, {y}) is drawn under its mark"
@@ -903,21 +926,13 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         let overlap_x = (a.1 + a.2) / 2.0 != (b.1 + b.2) / 2.0 && a.0 == b.0 && b.1 <= a.2 + 10.0;
         assert!(!overlap_x, "caps of neighbouring cells join: {a:?} {b:?}");
     }
-    // No cap crosses a mark: none at a ring's x lies within the ring's radius of its centre
-    // (there the bar alone shows the interval: at 0 of 3 the interval's lower end, 0, is the
-    // marks' centre).
+    // No cap crosses a mark: none at a ring's x lies within the ring's radius of its centre.
     let radii: Vec<(f64, f64, f64)> = els
         .iter()
         .filter(|(t, a)| t == "circle" && a.get("fill").is_some_and(|f| f == "none"))
         .map(|(_, a)| (num(a, "cx"), num(a, "cy"), num(a, "r")))
         .take(21)
         .collect();
-    assert!(
-        radii.iter().any(|(x, y, _)| bars.iter().any(|(_, p, q)| {
-            (p.0 - x).abs() < 1.5 && ((p.1 - y).abs() < 1.5 || (q.1 - y).abs() < 1.5)
-        })),
-        "an interval ends at a mark's centre, where its cap would cross the mark"
-    );
     for (x, y, r) in &radii {
         for (cy, x0, x1) in &caps {
             let at_x = ((x0 + x1) / 2.0 - x).abs() < 1.5;
@@ -951,7 +966,12 @@ fn sweep_intervals_show_over_their_marks_and_the_paper_is_marked() {
         ]
     );
     let words = texts(&text).join(" ");
-    assert!(words.contains("the paper's setting"), "{words}");
+    // At speed noise 0 the shading is the paper's in speeds and rule only, and says so.
+    assert!(
+        words.contains("paper's speeds and rule, speed noise 0"),
+        "{words}"
+    );
+    assert!(!words.contains("the paper's setting"), "{words}");
     assert!(
         words.contains("H2's speed 0.08 m/s, plans of 1 target (single targets)"),
         "{words}"
@@ -1025,11 +1045,15 @@ fn small_multiples_keep_their_legend_in_the_empty_cell() {
         2,
         "two rows, one y title each"
     );
-    // The speed noise held off is said once, as not the paper's, not again among what is the
-    // same in every cell.
+    // The speed noise held off is said in the legend's name of the shading and once in the
+    // notes, as not the paper's, not again among what is the same in every cell.
     let words = texts(&text).join(" ");
-    assert!(words.contains("Not the paper's: speed noise"), "{words}");
-    assert_eq!(words.matches("speed noise").count(), 1, "{words}");
+    assert!(words.contains("But it ran at speed noise"), "{words}");
+    assert!(
+        words.contains("a: paper's speeds and rule, speed noise 0"),
+        "{words}"
+    );
+    assert_eq!(words.matches("speed noise").count(), 2, "{words}");
     // Held as a number reads, as in a figure of one panel ("0", not "0.0" as the file writes it).
     assert!(
         words.contains("speed noise (relative sd) 0 (the paper's: 0.1)"),
@@ -1099,8 +1123,17 @@ fn a_grid_draws_a_cell_only_where_one_ran() {
     assert_eq!((shown("0–66%"), shown("34–100%")), (3, 2), "{words:?}");
     assert!(!words.iter().any(|w| w == "a"), "one panel, not lettered");
     let all = words.join(" ");
-    assert!(all.contains("the paper's setting (framed)"), "{all}");
-    assert!(all.contains("Framed: the paper's setting"), "{all}");
+    // The grid ran at speed noise 0: the frame is named for what of the cell is the paper's.
+    assert!(
+        all.contains("paper's speeds and rule, speed noise 0 (framed)"),
+        "{all}"
+    );
+    assert!(all.contains("Framed: the paper's values"), "{all}");
+    assert!(!all.contains("the paper's setting"), "{all}");
+    assert!(
+        all.contains("what differs between trials, and so gives the intervals"),
+        "{all}"
+    );
     assert!(
         all.contains("plan length (targets)"),
         "the rows' title: {all}"
@@ -1809,21 +1842,31 @@ fn a_dq_figure_starts_its_chart_under_its_titles() {
     let dir = tmp.path().join("exp3_human_safety");
     plot(&[], &[&dir]).success();
     let text = svg(&dir.join("exp3_human_safety_dq.svg"));
-    // The chart's frame is the first polyline: its top left corner.
-    let top = polylines(&text)[0][0].1;
+    // The chart's frame is the first polyline: its top left corner, and its right end (a
+    // legend drawn beside the chart, level with it, is not over it).
+    let frame = &polylines(&text)[0];
+    let top = frame[0].1;
+    let right = frame.iter().map(|p| p.0).fold(0.0, f64::max);
     let doc = roxmltree::Document::parse(&text).unwrap();
     let header: Vec<String> = doc
         .descendants()
         .filter(|n| n.has_tag_name("text"))
         .filter(|n| n.attribute("y").and_then(|y| y.parse::<f64>().ok()) < Some(top))
+        .filter(|n| n.attribute("x").and_then(|x| x.parse::<f64>().ok()) < Some(right))
         .filter_map(|n| n.text().map(|t| t.trim().to_string()))
         .collect();
     let header = header.join(" ");
     assert!(
-        header.ends_with(": Δq and the law each cycle rests on rule set asimov, single targets"),
+        header.ends_with(
+            ": Δq and the law behind each cycle's decision rule set asimov, single targets"
+        ),
         "the subtitle is the last line over the chart: {header:?}"
     );
-    assert_eq!(header.matches("rests on").count(), 1, "{header:?}");
+    assert_eq!(
+        header.matches("behind each cycle's decision").count(),
+        1,
+        "{header:?}"
+    );
     // A history that changes keeps its full height.
     let (left, top, right, bottom) = plot_area(&text);
     assert!(bottom - top > 0.3 * (right - left), "{top}..{bottom}");
@@ -1831,7 +1874,7 @@ fn a_dq_figure_starts_its_chart_under_its_titles() {
     assert!(
         texts(&combined)
             .iter()
-            .any(|t| t.contains("each cycle rests on"))
+            .any(|t| t.contains("behind each cycle's decision"))
     );
 }
 
