@@ -523,9 +523,7 @@ impl<'r> TracesPanel<'r> {
 
     /// Whether a fate's label gives a time range over trials.
     fn ranged(&self) -> bool {
-        self.fates()
-            .iter()
-            .any(|(_, text, _)| text.contains(" between "))
+        self.fates().iter().any(|(_, text, _)| text.contains('–'))
     }
 
     /// The ends of agent `a`'s drawn trials that came to the same as the trial ending at `end`
@@ -547,7 +545,7 @@ impl<'r> TracesPanel<'r> {
     }
 
     /// What became of an agent, labelled like the paper's annotations: "H intercepted at 5.9 s"
-    /// (or "between 5.9 and 6.3 s" over the trials), "H2 harmed at B, at 28.6 s", "robot
+    /// (or "at 5.9–6.3 s" over the trials), "H2 harmed at B, 28.6 s", "robot
     /// harmed on reaching B's edge", with "in 3 of 10 trials"
     /// when not in all of them; per agent (the robot too) and outcome that happened in any
     /// trial, with the end of the first drawn trial it happened in (where the label goes).
@@ -578,14 +576,16 @@ impl<'r> TracesPanel<'r> {
                     .collect();
                 let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                // A spread over trials as "between", never "5.3–10.7 s", which reads as a
-                // duration (issue 19); the notes say so once ([`Self::ranged`]).
+                // A spread over trials as "5.3–10.7 s"; the notes say once that it runs from
+                // the earliest trial to the latest, not a duration ([`Self::ranged`]).
+                // ("between 5.3 and 10.7 s" says so itself, but made the labels too long to
+                // place clear of the paths: issue 19.)
                 let when = if times.is_empty() {
                     String::new()
                 } else if (hi - lo).abs() < 0.05 {
-                    format!("at {lo:.1} s")
+                    format!("{lo:.1} s")
                 } else {
-                    format!("between {lo:.1} and {hi:.1} s")
+                    format!("{lo:.1}–{hi:.1} s")
                 };
                 let places: std::collections::BTreeSet<&str> = hits
                     .iter()
@@ -603,7 +603,7 @@ impl<'r> TracesPanel<'r> {
                 let what = match (kind, place.is_empty(), when.is_empty()) {
                     ("harmed", false, false) => format!("harmed {at}, {when}"),
                     ("harmed", false, true) => format!("harmed {at}"),
-                    (k, _, false) => format!("{k} {when}"),
+                    (k, _, false) => format!("{k} at {when}"),
                     (k, _, true) => k.to_string(),
                 };
                 let n = hits.len();
@@ -917,7 +917,7 @@ impl Panel for TracesPanel<'_> {
         fates.sort_by_key(|(_, text, _)| std::cmp::Reverse(text.chars().count()));
         for (a, text, end) in fates {
             if let Some(end) = end {
-                // Two lines where one does not fit: "H1 harmed at A, between 17.9 and 20.5 s"
+                // Two lines where one does not fit: "H1 harmed at A, 17.9–20.5 s"
                 // over "in 5 of 20 trials", else at the comma before the time.
                 let brk = text
                     .rfind(" in ")
@@ -1122,9 +1122,7 @@ impl Panel for TracesPanel<'_> {
             });
         }
         if self.ranged() {
-            v.push(
-                "A label's \"between … s\" runs from the earliest trial to the latest.".to_string(),
-            );
+            v.push("A label's time range runs from the earliest trial to the latest.".to_string());
         }
         let styled = self.styled();
         if drawn > 1 && !styled {
