@@ -1137,16 +1137,23 @@ impl Panel for TracesPanel<'_> {
                 "Trials drawn translucent: darker where their paths coincide.".to_string()
             });
         } else if styled {
-            // The same in every figure while each outcome has the style of its rank.
+            // The same in every figure with as many humans while each outcome has the style of
+            // its rank (the ranks depend on the number of humans: H3 harmed takes the style that
+            // H1 and H2 harmed has with two).
             let humans = s.humans.len();
             let fixed = self
                 .styles()
                 .iter()
                 .all(|(st, g)| harm_rank(&st.key, humans) == *g);
-            let every = if fixed { ", alike in every figure" } else { "" };
-            v.push(format!(
-                "The robot's line style says who was harmed{every}."
-            ));
+            let many = ["one", "two", "three", "four", "five"]
+                .get(humans.wrapping_sub(1))
+                .map_or_else(|| humans.to_string(), |w| w.to_string());
+            let every = if fixed {
+                format!(", as in every {many}-human figure")
+            } else {
+                String::new()
+            };
+            v.push(format!("The line style says who was harmed{every}."));
         }
         v
     }
