@@ -145,8 +145,7 @@ pub(crate) fn figure(runs: &[RunData], title: &str) -> Result<String> {
     // A row of panels is drawn as one, its rows' labels once at its left and the panels' bars
     // in equal columns right of them: every bar on one scale, and no panel keeps an empty
     // strip where the labels would be (issue 19: a blank strip beside panel b).
-    let letters = ('a'..='z').map(String::from);
-    let lettered: Vec<(String, SavedPanel)> = letters.zip(panels).collect();
+    let lettered: Vec<(String, SavedPanel)> = (0..).map(chart::letter).zip(panels).collect();
     let rows: Vec<PanelRow> = lettered
         .chunks(cols)
         .map(|c| PanelRow { panels: c })

@@ -51,7 +51,9 @@ impl SigmoidPanel {
                 "β = {} 1/m and t = {} m{}.",
                 one.beta,
                 one.t,
-                if one.beta == 10.0 && one.t == 0.25 {
+                if super::sweep_rates::is_paper_layer("layer.beta", one.beta)
+                    && super::sweep_rates::is_paper_layer("layer.t", one.t)
+                {
                     ", the paper's"
                 } else {
                     ""

@@ -71,6 +71,16 @@ fn is_paper(value: &str, paper: &str) -> bool {
     }
 }
 
+/// Whether `value` is the paper's setting of the layer's `key` ([`PAPER_LAYER`]), for figures
+/// that name the paper's β and t.
+pub(crate) fn is_paper_layer(key: &str, value: f64) -> bool {
+    PAPER_LAYER
+        .iter()
+        .find(|(k, _)| *k == key)
+        .and_then(|(_, v)| v.parse::<f64>().ok())
+        .is_some_and(|p| same_value(value, p))
+}
+
 /// Whether two numbers are one value written two ways (0.08 and 0.06 + 0.02).
 fn same_value(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * b.abs().max(1.0)
