@@ -68,10 +68,7 @@ pub(crate) fn panel_titles(runs: &[&Scenario]) -> Vec<String> {
         .into_iter()
         .zip(fast)
         .map(|(part, fast)| {
-            let mut c = part.chars();
-            let part: String = c
-                .next()
-                .map_or(String::new(), |f| f.to_uppercase().chain(c).collect());
+            let part = super::layout::capitalised(&part);
             match fast.filter(|_| differ) {
                 Some(f) => format!("{part}: {f}"),
                 None => part,

@@ -906,6 +906,13 @@ pub(crate) fn letter(i: usize) -> String {
     char::from_u32('a' as u32 + i as u32).map_or_else(|| "?".to_string(), String::from)
 }
 
+/// `s` with its first letter in upper case ("rule set" → "Rule set").
+pub(crate) fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+}
+
 /// `panels` lettered a, b, c… ([`letter`]), so that a text can name a panel, for [`shared`].
 pub(crate) fn lettered<P: Panel>(panels: &[P]) -> Vec<(Option<String>, &dyn Panel)> {
     panels

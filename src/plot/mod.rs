@@ -397,12 +397,9 @@ fn plot_sweeps(files: &[PathBuf], opts: &PlotOptions) -> Result<Vec<PathBuf>> {
 /// paper's setting).
 fn sweep_title(fig: &sweep::SweepFigure) -> Title {
     let what = sweep::describe_outcome(&fig.y);
-    let mut c = what.chars();
-    let first = c.next().map(|f| f.to_uppercase().collect::<String>());
     let mut main = format!(
-        "{}{}, against {}",
-        first.unwrap_or_default(),
-        c.as_str(),
+        "{}, against {}",
+        layout::capitalised(&what),
         labels::name(&fig.x)
     );
     let mut by: Vec<String> = Vec::new();

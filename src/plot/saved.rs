@@ -475,12 +475,7 @@ impl Panel for SavedPanel<'_> {
                 Some(r) if self.grouping().contains("rule set") => {
                     format!("Rule set {}. {trials}", r.scenario.layer.rules)
                 }
-                _ => {
-                    let mut c = trials.chars();
-                    c.next()
-                        .map(|f| f.to_uppercase().chain(c).collect())
-                        .unwrap_or_default()
-                }
+                _ => chart::capitalised(&trials),
             };
         }
         let warn = if differ { COMPARE } else { "" };

@@ -185,13 +185,7 @@ impl StatePanel<'_> {
             return None;
         }
         let all = places.join("; ");
-        let mut first = all.chars();
-        Some(
-            first
-                .next()
-                .map_or(String::new(), |c| c.to_uppercase().chain(first).collect())
-                + ".",
-        )
+        Some(layout::capitalised(&all) + ".")
     }
 }
 
@@ -315,11 +309,10 @@ fn arrow(
     // The marks along the way (not those at either end, which the gaps clear): the head stops
     // before the first it would enter, the shaft breaks round the others.
     let af = (f64::from(a.0), f64::from(a.1));
+    let (same, start_at) = (same_point(area, chart), layout::to_area(area, chart, from));
     let mut crossed: Vec<(f64, f64)> = marks
         .iter()
-        .filter(|(c, _)| {
-            !near(*c, b, same_point(area, chart)) && layout::to_area(area, chart, from) != *c
-        })
+        .filter(|(c, _)| !near(*c, b, same) && start_at != *c)
         .filter_map(|m| through(af, (ux, uy), (m.0, m.1 + 8.0)))
         .filter(|(t0, t1)| *t1 > 0.0 && *t0 < len - short)
         .collect();
